@@ -1,0 +1,291 @@
+//! The arm's geometry, joint limits, servo calibration and home pose.
+
+use core::fmt;
+
+pub use crate::joints::Joint;
+use crate::joints::Joints;
+use crate::math::{deg, to_deg};
+use crate::servo::Calibration;
+
+/// A joint's allowed range (rad), `min ≤ max`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimit {
+    /// Lowest allowed angle (rad).
+    pub min: f32,
+    /// Highest allowed angle (rad).
+    pub max: f32,
+}
+
+/// Slack on limit checks (rad, about 0.0006°), so a solution exactly on a limit is not rejected
+/// over the last bit of rounding.
+pub(crate) const LIMIT_SLACK: f32 = 1e-5;
+
+impl JointLimit {
+    /// A range from radians.
+    #[must_use]
+    pub const fn new(min: f32, max: f32) -> Self {
+        Self { min, max }
+    }
+
+    /// A range from degrees.
+    #[must_use]
+    pub fn from_degrees(min_deg: f32, max_deg: f32) -> Self {
+        Self::new(deg(min_deg), deg(max_deg))
+    }
+
+    /// Whether `angle` (rad) lies in the range (with [`LIMIT_SLACK`]).
+    #[inline]
+    #[must_use]
+    pub fn contains(&self, angle: f32) -> bool {
+        angle >= self.min - LIMIT_SLACK && angle <= self.max + LIMIT_SLACK
+    }
+
+    /// How far outside the range `angle` lies (rad); 0 inside.
+    #[inline]
+    #[must_use]
+    pub fn excess(&self, angle: f32) -> f32 {
+        (self.min - angle).max(angle - self.max).max(0.0)
+    }
+}
+
+/// A tabletop arm with four active joints (base yaw, shoulder, elbow, wrist pitch) plus wrist roll
+/// and gripper.
+///
+/// Lengths in centimetres, angles in radians. The base frame has its origin on the table at the
+/// centre of the base, z up. The shoulder axis is `base_height` above it, on the base's yaw axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arm {
+    /// Height of the shoulder axis above the base frame's origin, d0 (cm).
+    pub base_height: f32,
+    /// Upper arm, shoulder to elbow, L1 (cm).
+    pub l1: f32,
+    /// Forearm, elbow to wrist, L2 (cm).
+    pub l2: f32,
+    /// Hand, wrist pitch axis to tool tip, L3 (cm).
+    pub l3: f32,
+    /// Allowed range of each of the six joints, in [`Joint::ALL`] order.
+    pub limits: [JointLimit; 6],
+    /// Pulse-width mapping of each servo.
+    pub calibration: Calibration,
+    /// The pose the arm starts from and returns to; also the default "previous pose" for solving.
+    pub home: Joints,
+    /// Wrist roll held during IK (rad).
+    pub wrist_roll: f32,
+    /// Gripper angle held during IK (rad).
+    pub gripper: f32,
+}
+
+/// An arm description that cannot work.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ArmError {
+    /// A length is not a positive finite number of centimetres (or the base height is negative).
+    InvalidLength {
+        /// Which length ("l1", "base_height", …).
+        name: &'static str,
+        /// The value given (cm).
+        value: f32,
+    },
+    /// A joint's range is empty, reversed or not finite.
+    InvalidLimit {
+        /// The joint.
+        joint: Joint,
+        /// Lower end given (rad).
+        min: f32,
+        /// Upper end given (rad).
+        max: f32,
+    },
+    /// A servo channel's numbers are not usable (non-positive µs per degree, empty pulse range).
+    InvalidServo {
+        /// The channel.
+        joint: Joint,
+    },
+    /// The home pose, or a held angle, lies outside the joint's range.
+    HomeOutsideLimits {
+        /// The joint.
+        joint: Joint,
+    },
+}
+
+impl fmt::Display for ArmError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::InvalidLength { name, value } => write!(
+                f,
+                "arm length {name} = {value} cm is not usable; lengths must be positive finite centimetres"
+            ),
+            Self::InvalidLimit { joint, min, max } => write!(
+                f,
+                "{joint} limits {:.1}° to {:.1}° are not a range; give min below max, in degrees",
+                to_deg(min),
+                to_deg(max)
+            ),
+            Self::InvalidServo { joint } => write!(
+                f,
+                "{joint} servo calibration is not usable; us_per_deg must be positive and min_us below max_us"
+            ),
+            Self::HomeOutsideLimits { joint } => write!(
+                f,
+                "home pose puts the {joint} outside its limits; move the home angle into the range"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for ArmError {}
+
+impl Default for Arm {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl Arm {
+    /// The paper's arm: d0 = 11 cm, L1 = 12 cm, L2 = 12 cm, L3 = 12.5 cm, on 0°–180° hobby servos.
+    ///
+    /// The base height follows from the paper's Table I, whose target (0, 0, 47.5) is the arm fully
+    /// upright: 47.5 − (12 + 12 + 12.5) = 11 cm. Each servo's 180° travel is mounted to give:
+    ///
+    /// | joint | range | servo at 90° (1500 µs) means |
+    /// |---|---|---|
+    /// | base | −90° … 90° | facing +x |
+    /// | shoulder | 0° … 180° | upper arm upright |
+    /// | elbow | −90° … 90° | forearm in line with the upper arm |
+    /// | wrist pitch | −90° … 90° | hand in line with the forearm |
+    /// | wrist roll | −90° … 90° | jaws level |
+    /// | gripper | 0° … 180° | half open |
+    ///
+    /// Home is all six servos at 1500 µs: the arm upright.
+    #[must_use]
+    pub fn paper() -> Self {
+        let half = JointLimit::from_degrees(-90.0, 90.0);
+        let full = JointLimit::from_degrees(0.0, 180.0);
+        Self {
+            base_height: 11.0,
+            l1: 12.0,
+            l2: 12.0,
+            l3: 12.5,
+            limits: [half, full, half, half, half, full],
+            calibration: Calibration::paper(),
+            home: Joints::from_degrees([0.0, 90.0, 0.0, 0.0]),
+            wrist_roll: 0.0,
+            gripper: deg(90.0),
+        }
+    }
+
+    /// The limit of one joint.
+    #[must_use]
+    pub fn limit(&self, joint: Joint) -> JointLimit {
+        self.limits[joint.index()]
+    }
+
+    /// Longest reach from the shoulder, L1 + L2 + L3 (cm).
+    #[must_use]
+    pub fn max_reach(&self) -> f32 {
+        self.l1 + self.l2 + self.l3
+    }
+
+    /// Checks that the description can work.
+    ///
+    /// # Errors
+    /// The first problem found, as an [`ArmError`].
+    pub fn validate(&self) -> Result<(), ArmError> {
+        for (name, value) in [("l1", self.l1), ("l2", self.l2), ("l3", self.l3)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ArmError::InvalidLength { name, value });
+            }
+        }
+        if !(self.base_height.is_finite() && self.base_height >= 0.0) {
+            return Err(ArmError::InvalidLength {
+                name: "base_height",
+                value: self.base_height,
+            });
+        }
+        for joint in Joint::ALL {
+            let l = self.limit(joint);
+            if !(l.min.is_finite() && l.max.is_finite() && l.min <= l.max) {
+                return Err(ArmError::InvalidLimit {
+                    joint,
+                    min: l.min,
+                    max: l.max,
+                });
+            }
+            let s = &self.calibration.channels[joint.index()];
+            let ok = s.us_per_deg.is_finite()
+                && s.us_per_deg > 0.0
+                && s.pulse_at_zero_us.is_finite()
+                && s.min_us.is_finite()
+                && s.max_us.is_finite()
+                && s.min_us < s.max_us;
+            if !ok {
+                return Err(ArmError::InvalidServo { joint });
+            }
+        }
+        let held = [
+            self.home.base,
+            self.home.shoulder,
+            self.home.elbow,
+            self.home.wrist_pitch,
+            self.wrist_roll,
+            self.gripper,
+        ];
+        for joint in Joint::ALL {
+            if !self.limit(joint).contains(held[joint.index()]) {
+                return Err(ArmError::HomeOutsideLimits { joint });
+            }
+        }
+        Ok(())
+    }
+
+    /// The first joint of `joints` outside its limits, as a [`crate::IkError::JointLimit`].
+    #[must_use]
+    pub fn check_limits(&self, joints: &Joints) -> Option<crate::IkError> {
+        let a = joints.to_array();
+        for joint in [
+            Joint::Base,
+            Joint::Shoulder,
+            Joint::Elbow,
+            Joint::WristPitch,
+        ] {
+            let l = self.limit(joint);
+            let angle = a[joint.index()];
+            if !l.contains(angle) {
+                return Some(crate::IkError::JointLimit {
+                    joint,
+                    angle,
+                    min: l.min,
+                    max: l.max,
+                });
+            }
+        }
+        None
+    }
+
+    /// Servo pulse widths (µs) for a pose, with wrist roll and gripper at the held angles.
+    ///
+    /// # Errors
+    /// [`crate::servo::ServoError`] when an angle maps outside a servo's pulse range.
+    pub fn pulses_us(&self, joints: &Joints) -> Result<[f32; 6], crate::servo::ServoError> {
+        self.pulses_us_with(joints, self.wrist_roll, self.gripper)
+    }
+
+    /// Servo pulse widths (µs) for a pose and given wrist roll and gripper angles (rad).
+    ///
+    /// # Errors
+    /// [`crate::servo::ServoError`] when an angle maps outside a servo's pulse range.
+    pub fn pulses_us_with(
+        &self,
+        joints: &Joints,
+        wrist_roll: f32,
+        gripper: f32,
+    ) -> Result<[f32; 6], crate::servo::ServoError> {
+        let j = joints.to_array();
+        self.calibration
+            .pulses_us([j[0], j[1], j[2], j[3], wrist_roll, gripper])
+    }
+}
+
+#[cfg(feature = "serde")]
+mod file;
+#[cfg(feature = "serde")]
+pub use file::{ArmFile, JointFile, ServoFile};

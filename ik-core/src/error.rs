@@ -1,0 +1,99 @@
+//! Why a target could not be solved.
+
+use core::fmt;
+
+use crate::arm::Joint;
+use crate::math::to_deg;
+
+/// The reason a target has no solution. Every unreachable target gets exactly one.
+///
+/// Lengths are in centimetres and angles in radians (the `Display` text says degrees).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum IkError {
+    /// A coordinate or the requested pitch is NaN or infinite.
+    NotFinite,
+    /// The target lies farther from the shoulder than the stretched arm reaches.
+    OutOfReach {
+        /// Distance from the shoulder joint to the target (cm).
+        distance_cm: f32,
+        /// The arm's largest reach from the shoulder, L1 + L2 + L3 (cm).
+        max_reach_cm: f32,
+    },
+    /// The target lies so close to the shoulder joint that the folded arm cannot get there.
+    TooClose {
+        /// Distance from the shoulder joint to the target (cm).
+        distance_cm: f32,
+        /// The smallest distance from the shoulder the arm can reach, given the elbow's range (cm).
+        min_reach_cm: f32,
+    },
+    /// The target is within reach, but not with the requested fixed tool pitch.
+    PitchInfeasible {
+        /// The requested tool pitch (rad).
+        pitch: f32,
+        /// Lowest tool pitch that reaches this target (rad).
+        min: f32,
+        /// Highest tool pitch that reaches this target (rad).
+        max: f32,
+    },
+    /// Every geometric solution needs a joint beyond its limits.
+    JointLimit {
+        /// The joint that would leave its range.
+        joint: Joint,
+        /// The angle it would need (rad).
+        angle: f32,
+        /// Its lower limit (rad).
+        min: f32,
+        /// Its upper limit (rad).
+        max: f32,
+    },
+}
+
+impl IkError {
+    /// A short, stable, machine-readable name for the reason (`"out_of_reach"`, …).
+    #[must_use]
+    pub const fn code(&self) -> &'static str {
+        match self {
+            Self::NotFinite => "not_finite",
+            Self::OutOfReach { .. } => "out_of_reach",
+            Self::TooClose { .. } => "too_close",
+            Self::PitchInfeasible { .. } => "pitch_infeasible",
+            Self::JointLimit { .. } => "joint_limit",
+        }
+    }
+}
+
+impl fmt::Display for IkError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::NotFinite => f.write_str(
+                "target is not a finite number (NaN or infinity); give x, y, z in cm and the pitch in degrees as ordinary numbers",
+            ),
+            Self::OutOfReach { distance_cm, max_reach_cm } => write!(
+                f,
+                "target is {distance_cm:.2} cm from the shoulder, beyond the arm's reach of {max_reach_cm:.2} cm; move it closer"
+            ),
+            Self::TooClose { distance_cm, min_reach_cm } => write!(
+                f,
+                "target is {distance_cm:.2} cm from the shoulder, inside the {min_reach_cm:.2} cm the folded arm cannot reach; move it away from the shoulder"
+            ),
+            Self::PitchInfeasible { pitch, min, max } => write!(
+                f,
+                "tool pitch {:.1}° cannot reach this target; pitches from {:.1}° to {:.1}° can (or use auto pitch)",
+                to_deg(pitch),
+                to_deg(min),
+                to_deg(max)
+            ),
+            Self::JointLimit { joint, angle, min, max } => write!(
+                f,
+                "{} would need {:.1}°, outside its range {:.1}° to {:.1}°; pick another target or pitch, or widen the limit",
+                joint.name(),
+                to_deg(angle),
+                to_deg(min),
+                to_deg(max)
+            ),
+        }
+    }
+}
+
+impl core::error::Error for IkError {}

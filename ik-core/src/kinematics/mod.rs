@@ -1,0 +1,6 @@
+//! Forward and inverse kinematics.
+
+pub mod batch;
+pub mod forward;
+pub mod inverse;
+pub mod target;

@@ -1,0 +1,30 @@
+#![doc = include_str!("../README.md")]
+#![no_std]
+#![warn(missing_docs)]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!(
+    "ik-core needs a maths backend: enable the `std` feature (default) or `libm` (no_std targets)"
+);
+
+pub mod arm;
+mod error;
+pub mod joints;
+pub mod kinematics;
+pub mod math;
+pub mod metrics;
+pub mod servo;
+
+pub use arm::{Arm, ArmError, JointLimit};
+pub use error::IkError;
+pub use joints::{Joint, Joints};
+pub use kinematics::batch::{JointColumns, LengthMismatch, Status};
+pub use kinematics::forward::{Chain, Frame};
+pub use kinematics::inverse::Solver;
+pub use kinematics::target::{
+    Branch, Candidate, Elbow, PitchPolicy, Reach, Solution, Solutions, Target,
+};
+pub use servo::{Calibration, ServoChannel, ServoError};

@@ -1,0 +1,349 @@
+//! Inverse kinematics: exactness against forward kinematics, every branch, the paper's targets,
+//! and a reason for every failure.
+
+mod common;
+
+use common::{assert_close_deg, assert_close3, table1, within_limits};
+use ik_core::{Arm, Branch, IkError, Joint, Joints, PitchPolicy, Reach, Solver, Target};
+use proptest::prelude::*;
+
+/// Random joints within the paper arm's limits.
+fn joints_in_limits() -> impl Strategy<Value = Joints> {
+    let arm = Arm::paper();
+    let l = arm.limits;
+    (
+        l[0].min..=l[0].max,
+        l[1].min..=l[1].max,
+        l[2].min..=l[2].max,
+        l[3].min..=l[3].max,
+    )
+        .prop_map(|(a, b, c, d)| Joints::new(a, b, c, d))
+}
+
+/// A reachable target, with the pitch of a pose that reaches it, and the pose.
+fn reachable() -> impl Strategy<Value = ([f32; 3], f32, Joints)> {
+    joints_in_limits()
+        .prop_filter("tip on the base axis leaves yaw undefined", |j| {
+            let t = Arm::paper().tip(j);
+            t[0].hypot(t[1]) > 1e-2
+        })
+        .prop_map(|j| {
+            let arm = Arm::paper();
+            (arm.tip(&j), arm.tool_pitch(&j), j)
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 10_000, ..ProptestConfig::default() })]
+
+    /// FK∘IK with the pose's own pitch: solves, in limits, within 1e-4 cm.
+    #[test]
+    fn fixed_pitch_round_trip((tip, pitch, _) in reachable()) {
+        let arm = Arm::paper();
+        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+        let s = arm.solve(t).unwrap_or_else(|e| panic!("{tip:?} pitch {pitch}: {e}"));
+        prop_assert!(within_limits(&arm, &s.joints));
+        assert_close3(arm.tip(&s.joints), tip, 1e-4);
+        prop_assert!((arm.tool_pitch(&s.joints) - pitch).abs() < 1e-4);
+    }
+
+    /// FK∘IK with auto pitch: every reachable target solves, in limits, within 1e-4 cm.
+    #[test]
+    fn auto_pitch_round_trip((tip, _, _) in reachable()) {
+        let arm = Arm::paper();
+        let s = arm.solve(Target::new(tip[0], tip[1], tip[2]))
+            .unwrap_or_else(|e| panic!("{tip:?}: {e}"));
+        prop_assert!(within_limits(&arm, &s.joints));
+        assert_close3(arm.tip(&s.joints), tip, 1e-4);
+        prop_assert!((arm.tool_pitch(&s.joints) - s.pitch).abs() < 1e-4);
+    }
+
+    /// Every branch that `solutions` lists reaches the target, flagged or not.
+    #[test]
+    fn every_branch_reaches((tip, pitch, _) in reachable()) {
+        let arm = Arm::paper();
+        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+        let all = arm.solutions(t).unwrap();
+        let mut in_limits = 0;
+        for (c, b) in all.iter().zip(Branch::ALL) {
+            prop_assert_eq!(c.solution.branch, b);
+            assert_close3(arm.tip(&c.solution.joints), tip, 1e-4);
+            prop_assert_eq!(c.in_limits(), within_limits(&arm, &c.solution.joints));
+            in_limits += c.in_limits() as usize;
+        }
+        prop_assert!(in_limits >= 1);
+    }
+
+    /// Solving again from the pose just reached keeps its branch and pose. (Within 0.01 rad: near a
+    /// straight elbow the law of cosines is ill-conditioned in f32, though the tip stays exact.)
+    #[test]
+    fn nearest_previous_keeps_branch((tip, pitch, j) in reachable()) {
+        let arm = Arm::paper();
+        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+        let s = arm.solve_near(t, &j).unwrap();
+        prop_assert!(s.joints.distance_squared(j) < 1e-4, "{:?} vs {:?}", s.joints, j);
+        assert_close3(arm.tip(&s.joints), tip, 1e-4);
+    }
+
+    /// Any input at all: an answer or a reason, never a panic, and only finite joints.
+    #[test]
+    fn never_panics(x in any::<f32>(), y in any::<f32>(), z in any::<f32>(), p in any::<f32>()) {
+        let arm = Arm::paper();
+        for pitch in [PitchPolicy::Fixed(p), PitchPolicy::Auto { preferred: p }, PitchPolicy::auto()] {
+            match arm.solve(Target { x, y, z, pitch }) {
+                Ok(s) => prop_assert!(s.joints.is_finite()),
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+            }
+            let _ = arm.solutions(Target { x, y, z, pitch });
+        }
+    }
+}
+
+#[test]
+fn upright_pose() {
+    let arm = Arm::paper();
+    for pitch in [PitchPolicy::auto(), PitchPolicy::fixed_degrees(90.0)] {
+        let s = arm
+            .solve(Target::new(0.0, 0.0, 47.5).with_pitch(pitch))
+            .unwrap();
+        let d = s.joints.to_degrees();
+        assert_close_deg(s.joints.base, 0.0, 1e-3);
+        assert!(
+            (d[1] - 90.0).abs() < 1e-3 && d[2].abs() < 1e-3 && d[3].abs() < 1e-3,
+            "{d:?}"
+        );
+        assert_close_deg(s.pitch, 90.0, 1e-3);
+        assert_close3(arm.tip(&s.joints), [0.0, 0.0, 47.5], 1e-4);
+        // It is the home pose: every servo at mid-travel.
+        for us in arm.pulses_us(&s.joints).unwrap() {
+            assert!((us - 1500.0).abs() < 0.05, "{us}");
+        }
+    }
+}
+
+#[test]
+fn table1_targets_solve() {
+    let arm = Arm::paper();
+    let rows = table1();
+    assert_eq!(rows.len(), 10);
+    for (target, _) in rows {
+        let s = arm
+            .solve(Target::new(target[0], target[1], target[2]))
+            .unwrap_or_else(|e| panic!("{target:?}: {e}"));
+        assert!(within_limits(&arm, &s.joints));
+        assert_close3(arm.tip(&s.joints), target, 1e-4);
+    }
+}
+
+#[test]
+fn default_pitch_points_down_when_it_can() {
+    let arm = Arm::paper();
+    let s = arm.solve(Target::new(20.0, 0.0, 5.0)).unwrap();
+    assert_close_deg(s.pitch, -90.0, 1e-3);
+    // Directly above the base the tool cannot point down; auto takes the nearest reaching pitch.
+    let s = arm.solve(Target::new(0.0, 0.0, 30.0)).unwrap();
+    assert!(s.pitch > (-90f32).to_radians() + 0.1);
+    assert_close3(arm.tip(&s.joints), [0.0, 0.0, 30.0], 1e-4);
+}
+
+#[test]
+fn behind_the_base_reaches_over() {
+    let arm = Arm::paper();
+    let s = arm.solve(Target::new(-10.0, 3.0, 30.0)).unwrap();
+    assert_eq!(s.branch.reach, Reach::Over);
+    assert_close3(arm.tip(&s.joints), [-10.0, 3.0, 30.0], 1e-4);
+    // Without the over branch it would need a base yaw beyond 90°.
+    let all = arm.solutions(Target::new(-10.0, 3.0, 30.0)).unwrap();
+    let front = all.branch(Branch::ALL[0]);
+    assert!(matches!(
+        front.limit_error,
+        Some(IkError::JointLimit {
+            joint: Joint::Base,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn out_of_reach_says_how_far() {
+    let arm = Arm::paper();
+    match arm.solve(Target::new(40.0, 0.0, 11.0)) {
+        Err(IkError::OutOfReach {
+            distance_cm,
+            max_reach_cm,
+        }) => {
+            assert!((distance_cm - 40.0).abs() < 1e-4);
+            assert!((max_reach_cm - 36.5).abs() < 1e-4);
+        }
+        other => panic!("{other:?}"),
+    }
+    let msg = arm
+        .solve(Target::new(40.0, 0.0, 11.0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("40.00 cm") && msg.contains("36.50 cm"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn too_close_to_the_shoulder() {
+    let arm = Arm::paper();
+    // 2 cm from the shoulder: the elbow (±90°) cannot fold that tight.
+    match arm.solve(Target::new(2.0, 0.0, 11.0)) {
+        Err(IkError::TooClose {
+            distance_cm,
+            min_reach_cm,
+        }) => {
+            assert!((distance_cm - 2.0).abs() < 1e-4);
+            // √(12² + 12²) − 12.5
+            assert!(
+                (min_reach_cm - (288f32.sqrt() - 12.5)).abs() < 1e-3,
+                "{min_reach_cm}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn non_finite_and_huge_inputs() {
+    let arm = Arm::paper();
+    for v in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        assert_eq!(
+            arm.solve(Target::new(v, 0.0, 20.0)),
+            Err(IkError::NotFinite)
+        );
+        assert_eq!(
+            arm.solve(Target::new(10.0, v, 20.0)),
+            Err(IkError::NotFinite)
+        );
+        assert_eq!(
+            arm.solve(Target::new(10.0, 0.0, v)),
+            Err(IkError::NotFinite)
+        );
+        let t = Target::new(10.0, 0.0, 20.0).with_pitch(PitchPolicy::Fixed(v));
+        assert_eq!(arm.solve(t), Err(IkError::NotFinite));
+    }
+    for t in [
+        Target::new(1e30, 0.0, 0.0),
+        Target::new(0.0, -1e30, 0.0),
+        Target::new(1e30, 1e30, 1e30),
+    ] {
+        assert!(
+            matches!(arm.solve(t), Err(IkError::OutOfReach { .. })),
+            "{t:?}"
+        );
+    }
+}
+
+#[test]
+fn fixed_pitch_that_cannot_reach() {
+    let arm = Arm::paper();
+    // 30 cm out at shoulder height: pointing straight down leaves the wrist 32.5 cm away (> 24).
+    let t = Target::new(30.0, 0.0, 11.0).with_pitch(PitchPolicy::fixed_degrees(-90.0));
+    match arm.solve(t) {
+        Err(IkError::PitchInfeasible { min, max, .. }) => {
+            assert!(min < 0.0 && max > 0.0, "{min} {max}");
+            // The bounds themselves reach.
+            for p in [min, max] {
+                let s = arm.solutions(t.with_pitch(PitchPolicy::Fixed(p))).unwrap();
+                assert_close3(
+                    arm.tip(&s.candidates[0].solution.joints),
+                    [30.0, 0.0, 11.0],
+                    1e-3,
+                );
+            }
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn joint_limit_names_the_joint() {
+    let mut arm = Arm::paper();
+    // A base that turns only ±30°: a target at 90° is out of its range facing it or reaching over.
+    arm.limits[0] = ik_core::JointLimit::from_degrees(-30.0, 30.0);
+    match arm.solve(Target::new(0.0, 20.0, 20.0)) {
+        Err(IkError::JointLimit { joint, .. }) => assert_eq!(joint, Joint::Base),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn batch_matches_scalar() {
+    let arm = Arm::paper();
+    let solver = Solver::new(&arm);
+    let n = 4096;
+    let mut xs = Vec::new();
+    let mut ys = Vec::new();
+    let mut zs = Vec::new();
+    let mut seed = 12345u32;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed as f32 / u32::MAX as f32
+    };
+    for _ in 0..n {
+        xs.push(next() * 80.0 - 40.0);
+        ys.push(next() * 80.0 - 40.0);
+        zs.push(next() * 60.0 - 5.0);
+    }
+    xs[7] = f32::NAN;
+    let (mut b, mut s, mut e, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut st = vec![ik_core::Status::Solved; n];
+    let out = ik_core::JointColumns {
+        base: &mut b,
+        shoulder: &mut s,
+        elbow: &mut e,
+        wrist_pitch: &mut w,
+        status: &mut st,
+    };
+    let solved = solver
+        .solve_columns(PitchPolicy::auto(), &xs, &ys, &zs, out)
+        .unwrap();
+    assert!(solved > n / 10 && solved < n, "{solved}");
+    for i in 0..n {
+        let r = arm.solve(Target::new(xs[i], ys[i], zs[i]));
+        match r {
+            Ok(sol) => {
+                assert_eq!(st[i], ik_core::Status::Solved, "target {i}");
+                let got = Joints::new(b[i], s[i], e[i], w[i]);
+                assert!(
+                    got.distance_squared(sol.joints) < 1e-8,
+                    "{i}: {got:?} vs {:?}",
+                    sol.joints
+                );
+            }
+            Err(err) => {
+                assert_eq!(st[i], ik_core::Status::from_error(&err), "target {i}");
+                assert!(b[i].is_nan());
+            }
+        }
+    }
+}
+
+#[test]
+fn batch_rejects_mismatched_columns() {
+    let solver = Solver::new(&Arm::paper());
+    let (mut b, mut s, mut e, mut w) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3], vec![0.0; 2]);
+    let mut st = vec![ik_core::Status::Solved; 3];
+    let out = ik_core::JointColumns {
+        base: &mut b,
+        shoulder: &mut s,
+        elbow: &mut e,
+        wrist_pitch: &mut w,
+        status: &mut st,
+    };
+    let err = solver.solve_columns(PitchPolicy::auto(), &[1.0; 3], &[1.0; 3], &[1.0; 3], out);
+    assert_eq!(
+        err,
+        Err(ik_core::LengthMismatch {
+            expected: 3,
+            found: 2
+        })
+    );
+    assert_eq!(b, vec![0.0; 3]);
+}
