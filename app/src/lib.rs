@@ -1,1 +1,21 @@
-//! placeholder
+//! reachlab's page: type a target, see the joint angles and servo pulses ik-core solves for it.
+//!
+//! Client-side rendered with Leptos and compiled to wasm; every number on the page comes from
+//! ik-core, the same library the firmware runs. [`state`] holds the page's state as plain data and
+//! is tested on the host; [`ui`] holds the components. Build and serve with `cargo xtask serve`.
+
+#![warn(missing_docs)]
+
+pub mod defaults;
+pub mod state;
+pub mod ui;
+
+use wasm_bindgen::prelude::wasm_bindgen;
+
+/// The wasm module's entry point, run by the generated JS when the page loads: mounts [`ui::App`].
+#[wasm_bindgen(start)]
+pub fn start() {
+    // Panics reach the browser console as readable messages instead of a bare "unreachable".
+    console_error_panic_hook::set_once();
+    leptos::mount::mount_to_body(ui::App);
+}

@@ -1,9 +1,34 @@
 //! Host-testable core of reachlab's ESP32 firmware.
 //!
-//! This crate is `no_std` and has no hardware dependencies: everything here is
-//! plain arithmetic and tables, so `cargo test -p firmware` runs it on the
-//! host. The esp-hal binary in `src/main.rs` uses it to drive the arm's six
-//! hobby servos from the chip's LEDC (LED PWM) peripheral.
+//! This crate is `no_std` and has no hardware dependencies, so `cargo test -p firmware` runs it
+//! on the host, and the page compiles it to wasm as its "virtual arm". [`Controller`] is the whole
+//! firmware logic: bytes in, servo pulses and replies out (see [`controller`] for its rules);
+//! [`storage`] keeps its configuration; the tables and arithmetic below map pulses onto the
+//! chip's LEDC (LED PWM) peripheral. The esp-hal binary in `src/main.rs` only wires these to
+//! the hardware, and `src/bin/firmware-sim.rs` serves the same controller on a host pty.
+//!
+//! ```
+//! use firmware::{Controller, MemoryStorage, Options};
+//! use firmware::ik_core::proto::{self, Chip, HostMessage};
+//!
+//! let mut arm = Controller::new(MemoryStorage::new(), Options::new(Chip::Virtual));
+//! // Soft start: six servos attached 250 ms apart, then home.
+//! let mut now = 0;
+//! while arm.state() != proto::State::Idle {
+//!     arm.tick(now);
+//!     now += 20;
+//! }
+//! let mut frame = [0u8; proto::MAX_FRAME];
+//! let n = proto::encode(
+//!     &HostMessage::SetJoints { seq: 1, joints: [1000, 9000, 0, 0, 0, 9000], duration_ms: None },
+//!     &mut frame,
+//! )
+//! .unwrap();
+//! arm.receive(&frame[..n]);
+//! arm.tick(now);
+//! // 90 °/s at 50 Hz: the base has moved 1.8° of its 10° (20 µs of pulse).
+//! assert!((arm.pulses_us()[0] - 1520.0).abs() < 0.1);
+//! ```
 //!
 //! # Servo signal
 //!
@@ -22,6 +47,15 @@
 extern crate std;
 
 use core::fmt;
+
+pub mod controller;
+pub mod output;
+pub mod storage;
+
+pub use controller::{Controller, Options};
+/// The kinematics, motion and wire-protocol crate the controller is built on.
+pub use ik_core;
+pub use storage::{MemoryStorage, Storage, StorageError};
 
 /// PWM period of a hobby servo signal, in microseconds (20 ms).
 pub const SERVO_PERIOD_US: f32 = 20_000.0;
@@ -45,51 +79,7 @@ const _: () = {
     assert!(HOME_PULSE_US > 0.0 && HOME_PULSE_US < SERVO_PERIOD_US);
 };
 
-/// One of the arm's six servo-driven joints, base first.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Joint {
-    /// Rotation of the whole arm about the vertical axis.
-    Base,
-    /// First pitch joint, lifting the upper arm.
-    Shoulder,
-    /// Second pitch joint, between upper arm and forearm.
-    Elbow,
-    /// Pitch of the wrist.
-    WristPitch,
-    /// Roll of the wrist about the forearm axis.
-    WristRoll,
-    /// Opening of the gripper.
-    Gripper,
-}
-
-impl Joint {
-    /// All six joints, in chain order (the order of [`PINS`]).
-    pub const ALL: [Joint; 6] = [
-        Joint::Base,
-        Joint::Shoulder,
-        Joint::Elbow,
-        Joint::WristPitch,
-        Joint::WristRoll,
-        Joint::Gripper,
-    ];
-
-    /// Position of this joint in [`Joint::ALL`] and in [`PINS`] (0 = base).
-    pub const fn index(self) -> usize {
-        self as usize
-    }
-
-    /// Short lower-case name, for logs.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Joint::Base => "base",
-            Joint::Shoulder => "shoulder",
-            Joint::Elbow => "elbow",
-            Joint::WristPitch => "wrist pitch",
-            Joint::WristRoll => "wrist roll",
-            Joint::Gripper => "gripper",
-        }
-    }
-}
+pub use ik_core::Joint;
 
 /// Which GPIO carries the signal of which servo.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

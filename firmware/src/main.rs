@@ -1,14 +1,23 @@
 //! reachlab's firmware image for the ESP32-C3 (and, with
 //! `--no-default-features --features esp32`, the classic ESP32).
 //!
-//! On boot it sets up one LEDC low-speed timer at 50 Hz with 14-bit duty,
-//! connects six LEDC channels to the GPIOs in [`firmware::PINS`], parks every
-//! servo at the 1500 µs home pulse and then idles, printing a heartbeat.
+//! Only wiring lives here; the logic is [`firmware::Controller`], tested on the host. On boot:
 //!
-//! Build and flash with `cargo fw-run` (see `.cargo/config.toml`). On any
-//! other target (the host, wasm) this binary is an empty stub so that
-//! workspace-wide `cargo clippy --all-targets` and `cargo test` stay
-//! hardware-free.
+//! 1. one LEDC low-speed timer at 50 Hz with 14-bit duty, six LEDC channels on the GPIOs of
+//!    [`firmware::PINS`], all held low (no pulses: servos limp until the soft start attaches
+//!    them one by one);
+//! 2. the stored configuration from the start of the flash's `nvs` data partition (factory
+//!    defaults when there is none; the record format is in `firmware::storage`);
+//! 3. the serial link: the built-in USB-Serial-JTAG (the C3's USB port, what the browser sees),
+//!    or UART0 at 115200 8N1 with `--features uart0` (GPIO20 RX, GPIO21 TX on the C3; the classic
+//!    ESP32 always uses UART0, its board's USB-UART bridge);
+//! 4. a loop: bytes from the link go into the controller as they arrive; every 20 ms it ticks
+//!    and the six pulse widths go to LEDC; pending replies go out as the link takes them, never
+//!    blocking.
+//!
+//! Build and flash with `cargo fw-run` (see `.cargo/config.toml`). On any other target (the
+//! host, wasm) this binary is an empty stub so that workspace-wide `cargo clippy --all-targets`
+//! and `cargo test` stay hardware-free.
 
 #![cfg_attr(target_os = "none", no_std, no_main)]
 
@@ -33,9 +42,127 @@ use esp_backtrace as _;
 #[cfg(target_os = "none")]
 esp_bootloader_esp_idf::esp_app_desc!();
 
+/// The serial link and the flash record, behind the two small interfaces the loop needs.
+#[cfg(target_os = "none")]
+mod board {
+    use esp_bootloader_esp_idf::partitions::{
+        DataPartitionSubType, PARTITION_TABLE_MAX_LEN, PartitionType, read_partition_table,
+    };
+    use esp_hal::Blocking;
+    use esp_storage::FlashStorage;
+    use firmware::storage::{MAX_RECORD, Storage, StorageError};
+
+    /// A byte link that never blocks.
+    pub trait Link {
+        /// Reads what has arrived into `buf`; returns how many bytes.
+        fn read_some(&mut self, buf: &mut [u8]) -> usize;
+        /// Writes as much of `data` as the link takes now; returns how many bytes.
+        fn write_some(&mut self, data: &[u8]) -> usize;
+    }
+
+    impl Link for esp_hal::uart::Uart<'_, Blocking> {
+        fn read_some(&mut self, buf: &mut [u8]) -> usize {
+            if self.read_ready() {
+                // An overrun or framing error loses bytes; the frame CRC catches the damage.
+                self.read(buf).unwrap_or(0)
+            } else {
+                0
+            }
+        }
+
+        fn write_some(&mut self, data: &[u8]) -> usize {
+            if data.is_empty() || !self.write_ready() {
+                return 0;
+            }
+            self.write(data).unwrap_or(0)
+        }
+    }
+
+    #[cfg(feature = "esp32c3")]
+    impl Link for esp_hal::usb::usb_serial_jtag::UsbSerialJtag<'_, Blocking> {
+        fn read_some(&mut self, buf: &mut [u8]) -> usize {
+            let mut n = 0;
+            while n < buf.len() {
+                match self.read_byte() {
+                    Ok(b) => {
+                        buf[n] = b;
+                        n += 1;
+                    }
+                    Err(_) => break,
+                }
+            }
+            n
+        }
+
+        fn write_some(&mut self, data: &[u8]) -> usize {
+            let mut n = 0;
+            for &b in data {
+                if self.write_byte_nb(b).is_err() {
+                    break;
+                }
+                n += 1;
+            }
+            if n > 0 {
+                // Hand the USB FIFO to the host now rather than when 64 bytes have piled up;
+                // with no host attached this just reports "would block".
+                let _ = self.flush_tx_nb();
+            }
+            n
+        }
+    }
+
+    /// The configuration record at the start of the `nvs` data partition (the ESP-IDF NVS
+    /// library is not used, so the partition is free; espflash's default table has one).
+    pub struct FlashRecord<'d> {
+        flash: FlashStorage<'d>,
+        offset: Option<u32>,
+    }
+
+    impl<'d> FlashRecord<'d> {
+        /// Finds the partition; without one, loads fail (factory defaults) and stores are refused.
+        pub fn new(flash: esp_hal::peripherals::FLASH<'d>) -> Self {
+            let mut flash = FlashStorage::new(flash);
+            let mut table = [0u8; PARTITION_TABLE_MAX_LEN];
+            let offset = read_partition_table(&mut flash, &mut table)
+                .ok()
+                .and_then(|t| {
+                    t.find_partition(PartitionType::Data(DataPartitionSubType::Nvs))
+                        .ok()
+                        .flatten()
+                })
+                .filter(|p| p.len() as usize >= MAX_RECORD)
+                .map(|p| p.offset());
+            Self { flash, offset }
+        }
+    }
+
+    impl Storage for FlashRecord<'_> {
+        fn load(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
+            let offset = self.offset.ok_or(StorageError::Io)?;
+            let n = buf.len().min(MAX_RECORD);
+            self.flash
+                .read(offset, &mut buf[..n])
+                .map_err(|_| StorageError::Io)?;
+            Ok(n)
+        }
+
+        fn store(&mut self, record: &[u8]) -> Result<(), StorageError> {
+            let offset = self.offset.ok_or(StorageError::Io)?;
+            if record.len() > MAX_RECORD {
+                return Err(StorageError::TooLarge);
+            }
+            // Read-modify-write of the 4 KiB sector, erased first (esp-storage does it).
+            self.flash
+                .write(offset, record)
+                .map_err(|_| StorageError::Io)
+        }
+    }
+}
+
 #[cfg(target_os = "none")]
 #[esp_hal::main]
 fn main() -> ! {
+    use board::Link;
     use esp_hal::{
         gpio::{AnyPin, DriveMode, Pin},
         ledc::{
@@ -45,19 +172,11 @@ fn main() -> ! {
         },
         time::{Duration, Instant, Rate},
     };
-    use esp_println::println;
-    use firmware::{
-        DUTY_BITS, HOME_PULSE_US, PINS, PWM_FREQUENCY_HZ, SERVO_PERIOD_US, pulse_to_duty,
-    };
+    use firmware::controller::TICK_MS;
+    use firmware::ik_core::proto::Chip;
+    use firmware::{Controller, DUTY_BITS, Options, PINS, PWM_FREQUENCY_HZ, ServoOutput};
 
     let peripherals = esp_hal::init(esp_hal::Config::default());
-
-    println!(
-        "reachlab firmware {} says hello: {} Hz servo PWM, {}-bit duty",
-        env!("CARGO_PKG_VERSION"),
-        PWM_FREQUENCY_HZ,
-        DUTY_BITS
-    );
 
     // The typed GPIO singletons for each entry of `PINS`, in the same order;
     // the loop below asserts that the numbers agree.
@@ -95,9 +214,6 @@ fn main() -> ! {
         })
         .expect("LEDC timer accepts 50 Hz at 14 bits");
 
-    let home = pulse_to_duty(HOME_PULSE_US, SERVO_PERIOD_US, DUTY_BITS)
-        .expect("the home pulse fits in the servo period");
-
     let [pin0, pin1, pin2, pin3, pin4, pin5] = servo_pins;
     let mut channels = [
         (channel::Number::Channel0, pin0),
@@ -117,6 +233,7 @@ fn main() -> ! {
             *gpio, servo.gpio,
             "servo_pins out of step with firmware::PINS"
         );
+        // Duty 0: the output stays low, no pulses, until the soft start attaches the servo.
         channel
             .configure(channel::config::Config {
                 timer: &servo_timer,
@@ -124,25 +241,65 @@ fn main() -> ! {
                 drive_mode: DriveMode::PushPull,
             })
             .expect("LEDC channel configures");
-        // Straight to the exact duty value: `duty_pct` only has 1 % steps.
-        channel.set_duty_hw(u32::from(home));
-        println!(
-            "  {:<11} GPIO{:<2} -> {} us home (duty {}/{})",
-            servo.joint.name(),
-            servo.gpio,
-            HOME_PULSE_US as u32,
-            home,
-            1u32 << DUTY_BITS
-        );
     }
 
-    println!("all six servos at home; idling");
+    let storage = board::FlashRecord::new(peripherals.FLASH);
 
-    let mut beats: u32 = 0;
+    #[cfg(all(feature = "esp32c3", not(feature = "uart0")))]
+    let (mut link, chip) = (
+        esp_hal::usb::usb_serial_jtag::UsbSerialJtag::new(peripherals.USB_DEVICE),
+        Chip::Esp32c3,
+    );
+    #[cfg(all(feature = "esp32c3", feature = "uart0"))]
+    let (mut link, chip) = (
+        esp_hal::uart::Uart::new(peripherals.UART0, esp_hal::uart::Config::default())
+            .expect("UART0 takes 115200 8N1")
+            .with_rx(peripherals.GPIO20)
+            .with_tx(peripherals.GPIO21),
+        Chip::Esp32c3,
+    );
+    #[cfg(all(feature = "esp32", not(feature = "esp32c3")))]
+    let (mut link, chip) = (
+        esp_hal::uart::Uart::new(peripherals.UART0, esp_hal::uart::Config::default())
+            .expect("UART0 takes 115200 8N1")
+            .with_rx(peripherals.GPIO3)
+            .with_tx(peripherals.GPIO1),
+        Chip::Esp32,
+    );
+
+    let mut controller = Controller::new(storage, Options::new(chip));
+    let output = ServoOutput::DEFAULT;
+    let period = Duration::from_millis(u64::from(TICK_MS));
+    let mut next_tick = Instant::now();
+    let mut rx = [0u8; 64];
+
     loop {
-        let start = Instant::now();
-        while start.elapsed() < Duration::from_secs(10) {}
-        beats = beats.wrapping_add(1);
-        println!("heartbeat {beats}: holding home pose");
+        let n = link.read_some(&mut rx);
+        if n > 0 {
+            controller.receive(&rx[..n]);
+        }
+
+        let now = Instant::now();
+        if now >= next_tick {
+            // The controller's clock: milliseconds since boot, wrapping after 49 days.
+            controller.tick(now.duration_since_epoch().as_millis() as u32);
+            for ((_, channel), pulse_us) in channels.iter_mut().zip(controller.pulses_us()) {
+                // pulse_us / 20000 µs × 2^14 steps (1.22 µs each); 0 µs keeps the line low.
+                // The controller only gives pulses in the servo's range, which always fit.
+                let duty = output.duty(pulse_us).unwrap_or(0);
+                channel.set_duty_hw(u32::from(duty));
+            }
+            next_tick += period;
+            // After a stall, carry on from now instead of ticking in a burst to catch up.
+            if now >= next_tick + period {
+                next_tick = now + period;
+            }
+        }
+
+        let pending = controller.output();
+        if !pending.is_empty() {
+            let written = link.write_some(pending);
+            controller.consume_output(written);
+        }
     }
 }

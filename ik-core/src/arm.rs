@@ -86,7 +86,7 @@ pub enum ArmError {
         /// The value given (cm).
         value: f32,
     },
-    /// A joint's range is empty, reversed or not finite.
+    /// A joint's range is empty, reversed, wider than 360° or not finite.
     InvalidLimit {
         /// The joint.
         joint: Joint,
@@ -116,7 +116,7 @@ impl fmt::Display for ArmError {
             ),
             Self::InvalidLimit { joint, min, max } => write!(
                 f,
-                "{joint} limits {:.1}° to {:.1}° are not a range; give min below max, in degrees",
+                "{joint} limits {:.1}° to {:.1}° are not a usable range; give min below max, at most 360° apart, in degrees",
                 to_deg(min),
                 to_deg(max)
             ),
@@ -203,7 +203,9 @@ impl Arm {
         }
         for joint in Joint::ALL {
             let l = self.limit(joint);
-            if !(l.min.is_finite() && l.max.is_finite() && l.min <= l.max) {
+            // A range wider than a full turn has no single angle per pose.
+            let width_ok = l.max - l.min <= 2.0 * core::f32::consts::PI + LIMIT_SLACK;
+            if !(l.min.is_finite() && l.max.is_finite() && l.min <= l.max && width_ok) {
                 return Err(ArmError::InvalidLimit {
                     joint,
                     min: l.min,

@@ -27,14 +27,13 @@ pub enum IkError {
         /// The smallest distance from the shoulder the arm can reach, given the elbow's range (cm).
         min_reach_cm: f32,
     },
-    /// The target is within reach, but not with the requested fixed tool pitch.
+    /// The target is within reach, but not with the requested fixed tool pitch: the wrist would
+    /// land beyond the stretched arm or inside the folded one.
     PitchInfeasible {
         /// The requested tool pitch (rad).
         pitch: f32,
-        /// Lowest tool pitch that reaches this target (rad).
-        min: f32,
-        /// Highest tool pitch that reaches this target (rad).
-        max: f32,
+        /// The reaching pitch nearest the requested one (rad).
+        nearest: f32,
     },
     /// Every geometric solution needs a joint beyond its limits.
     JointLimit {
@@ -77,12 +76,11 @@ impl fmt::Display for IkError {
                 f,
                 "target is {distance_cm:.2} cm from the shoulder, inside the {min_reach_cm:.2} cm the folded arm cannot reach; move it away from the shoulder"
             ),
-            Self::PitchInfeasible { pitch, min, max } => write!(
+            Self::PitchInfeasible { pitch, nearest } => write!(
                 f,
-                "tool pitch {:.1}° cannot reach this target; pitches from {:.1}° to {:.1}° can (or use auto pitch)",
+                "tool pitch {:.1}° cannot reach this target; the nearest pitch that can is {:.1}° (or use auto pitch)",
                 to_deg(pitch),
-                to_deg(min),
-                to_deg(max)
+                to_deg(nearest),
             ),
             Self::JointLimit { joint, angle, min, max } => write!(
                 f,

@@ -16,7 +16,11 @@ pub mod joints;
 pub mod kinematics;
 pub mod math;
 pub mod metrics;
+pub mod motion;
+#[cfg(feature = "proto")]
+pub mod proto;
 pub mod servo;
+pub mod urdf;
 
 pub use arm::{Arm, ArmError, JointLimit};
 pub use error::IkError;

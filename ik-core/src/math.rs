@@ -12,9 +12,9 @@ mod backend {
     pub fn sqrt(x: f32) -> f32 {
         x.sqrt()
     }
-    /// `(sin x, cos x)`.
+    /// `(sin x, cos x)` of the platform, for arguments too large for [`super::sin_cos`]'s reduction.
     #[inline(always)]
-    pub fn sin_cos(x: f32) -> (f32, f32) {
+    pub fn sin_cos_wide(x: f32) -> (f32, f32) {
         x.sin_cos()
     }
     /// `√(x² + y²)` without overflow.
@@ -32,8 +32,9 @@ mod backend {
         libm::sqrtf(x)
     }
     /// `(sin x, cos x)`.
+    /// `(sin x, cos x)` from libm, for arguments too large for [`super::sin_cos`]'s reduction.
     #[inline(always)]
-    pub fn sin_cos(x: f32) -> (f32, f32) {
+    pub fn sin_cos_wide(x: f32) -> (f32, f32) {
         libm::sincosf(x)
     }
     /// `√(x² + y²)` without overflow.
@@ -43,7 +44,20 @@ mod backend {
     }
 }
 
-pub use backend::{hypot, sin_cos, sqrt};
+use backend::sin_cos_wide;
+pub use backend::{hypot, sqrt};
+
+/// `√(a² + b²)`: the plain formula (fast, vectorisable, identical in the batch kernel) when the
+/// squares cannot overflow, `hypot` otherwise.
+#[inline(always)]
+#[must_use]
+pub fn norm2(a: f32, b: f32) -> f32 {
+    if a.abs() < 1e18 && b.abs() < 1e18 {
+        sqrt(a * a + b * b)
+    } else {
+        hypot(a, b)
+    }
+}
 
 /// π as `f32`.
 pub const PI: f32 = core::f32::consts::PI;
@@ -111,25 +125,57 @@ pub fn acos(c: f32) -> f32 {
     atan2(sqrt((1.0 - c) * (1.0 + c)), c)
 }
 
-/// Wraps an angle to `(-π, π]`.
-#[inline]
+/// Below this magnitude (rad) [`sin_cos`] reduces the argument itself; above, the platform's does.
+const SIN_COS_REDUCTION_LIMIT: f32 = 1.0e3;
+
+/// `(sin x, cos x)`: reduced to `r ∈ [−π/4, π/4]` by a two-part π/2 (Cody–Waite), then the Taylor
+/// series to x⁹ (sine) and x⁸ (cosine), whose truncation error there is below 3e-8. Same results
+/// on every target, and no calls, so loops over it vectorise.
+#[inline(always)]
+#[must_use]
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    if x.abs() > SIN_COS_REDUCTION_LIMIT || x.is_nan() {
+        return sin_cos_wide(x);
+    }
+    // π/2 split so that k·PIO2_HI is exact for |k| < 2¹² (its last 12 mantissa bits are zero).
+    const PIO2_HI: f32 = 1.570_312_5;
+    const PIO2_LO: f32 = 4.838_267_9e-4;
+    // The magic sum's low mantissa bits hold k itself, so the quadrant needs no conversion.
+    let m = x * core::f32::consts::FRAC_2_PI + ROUNDING_MAGIC;
+    let quadrant = m.to_bits();
+    let k = m - ROUNDING_MAGIC;
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let r2 = r * r;
+    let s = r
+        * (1.0
+            + r2 * (-1.0 / 6.0
+                + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0)))));
+    let c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0))));
+    // Quadrant q: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s) for q = 0, 1, 2, 3.
+    let swap = quadrant & 1 != 0;
+    let (a, b) = if swap { (c, s) } else { (s, c) };
+    let sin = if quadrant & 2 != 0 { -a } else { a };
+    let cos = if (quadrant + 1) & 2 != 0 { -b } else { b };
+    (sin, cos)
+}
+
+/// Adding and subtracting 1.5·2²³ rounds an `f32` of magnitude below 2²² to the nearest integer
+/// (ties to even): the sum's unit in the last place is 1. Two additions, no conversion, no branch.
+const ROUNDING_MAGIC: f32 = 12_582_912.0;
+
+/// Nearest integer to `t` (|t| < 2²²), as `f32`.
+#[inline(always)]
+fn round_to_int(t: f32) -> f32 {
+    (t + ROUNDING_MAGIC) - ROUNDING_MAGIC
+}
+
+/// Wraps an angle to `[-π, π]`: `a − 2π·round(a / 2π)`, without branches. Exact for the sums this
+/// crate forms; meaningless (but finite) beyond |a| ≈ 10⁷.
+#[inline(always)]
 #[must_use]
 pub fn wrap_angle(a: f32) -> f32 {
-    // Two conditional steps suffice for inputs within (-3π, 3π], which is every sum this crate forms.
-    let mut a = a;
-    if a > PI {
-        a -= 2.0 * PI;
-    }
-    if a <= -PI {
-        a += 2.0 * PI;
-    }
-    if a > PI {
-        a -= 2.0 * PI;
-    }
-    if a <= -PI {
-        a += 2.0 * PI;
-    }
-    a
+    const TAU: f32 = 2.0 * PI;
+    a - TAU * round_to_int(a * (1.0 / TAU))
 }
 
 /// Degrees to radians.
@@ -190,11 +236,29 @@ mod tests {
     }
 
     #[test]
+    fn sin_cos_matches_std() {
+        let mut worst = 0.0f64;
+        for i in -200_000..=200_000 {
+            let x = i as f32 * 5e-4;
+            let (s, c) = sin_cos(x);
+            let (ws, wc) = (x as f64).sin_cos();
+            worst = worst.max((s as f64 - ws).abs()).max((c as f64 - wc).abs());
+        }
+        assert!(worst < 2.5e-7, "worst sin/cos error {worst}");
+        // Outside the reduction range the platform's functions take over.
+        let (s, c) = sin_cos(1.0e6);
+        assert!((s as f64 - 1.0e6f64.sin()).abs() < 1e-3 && (c * c + s * s - 1.0).abs() < 1e-5);
+        assert!(sin_cos(f32::NAN).0.is_nan());
+        assert!(sin_cos(f32::INFINITY).0.is_nan());
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+    }
+
+    #[test]
     fn wrap_angle_range() {
-        for i in -300..=300 {
-            let a = i as f32 * 0.03;
+        for i in -3000..=3000 {
+            let a = i as f32 * 0.031;
             let w = wrap_angle(a);
-            assert!(w > -PI - 1e-6 && w <= PI + 1e-6, "{a} -> {w}");
+            assert!(w >= -PI - 1e-6 && w <= PI + 1e-6, "{a} -> {w}");
             let d = (w - a) / (2.0 * PI);
             assert!((d - d.round()).abs() < 1e-4);
         }

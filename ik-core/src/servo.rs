@@ -74,8 +74,10 @@ impl fmt::Display for ServoError {
 
 impl core::error::Error for ServoError {}
 
-/// Tolerance on the pulse range, so an angle exactly at a limit never fails on rounding (µs).
-const PULSE_SLACK_US: f32 = 1e-3;
+/// Tolerance on the pulse range (µs), so an angle on a joint limit never fails on rounding. It covers
+/// the IK's limit slack (1e-5 rad ≈ 0.0064 µs on a standard servo); pulses inside it are clamped
+/// onto the range, a change far below the 1.22 µs step of the firmware's PWM.
+const PULSE_SLACK_US: f32 = 0.01;
 
 impl ServoChannel {
     /// A standard 500–2500 µs, 180° servo whose joint reads 0° at `pulse_at_zero_us`.

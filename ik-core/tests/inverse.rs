@@ -56,6 +56,8 @@ proptest! {
         prop_assert!(within_limits(&arm, &s.joints));
         assert_close3(arm.tip(&s.joints), tip, 1e-4);
         prop_assert!((arm.tool_pitch(&s.joints) - s.pitch).abs() < 1e-4);
+        // A solution within the limits always maps onto the servos.
+        prop_assert!(arm.pulses_us(&s.joints).is_ok(), "{:?}", arm.pulses_us(&s.joints));
     }
 
     /// Every branch that `solutions` lists reaches the target, flagged or not.
@@ -244,17 +246,40 @@ fn fixed_pitch_that_cannot_reach() {
     // 30 cm out at shoulder height: pointing straight down leaves the wrist 32.5 cm away (> 24).
     let t = Target::new(30.0, 0.0, 11.0).with_pitch(PitchPolicy::fixed_degrees(-90.0));
     match arm.solve(t) {
-        Err(IkError::PitchInfeasible { min, max, .. }) => {
-            assert!(min < 0.0 && max > 0.0, "{min} {max}");
-            // The bounds themselves reach.
-            for p in [min, max] {
-                let s = arm.solutions(t.with_pitch(PitchPolicy::Fixed(p))).unwrap();
-                assert_close3(
-                    arm.tip(&s.candidates[0].solution.joints),
-                    [30.0, 0.0, 11.0],
-                    1e-3,
-                );
-            }
+        Err(IkError::PitchInfeasible { nearest, .. }) => {
+            // Straight down is out; the nearest reaching pitch still points downward, and reaches.
+            assert!(
+                nearest < 0.0 && nearest > (-90f32).to_radians(),
+                "{nearest}"
+            );
+            let s = arm
+                .solutions(t.with_pitch(PitchPolicy::Fixed(nearest)))
+                .unwrap();
+            assert_close3(
+                arm.tip(&s.candidates[0].solution.joints),
+                [30.0, 0.0, 11.0],
+                1e-3,
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn fixed_pitch_inside_the_folded_band() {
+    let arm = Arm::paper();
+    // Pointing the hand straight at a nearby target would fold the wrist onto the shoulder.
+    let t = Target::new(5.0, -10.0, 30.0).with_pitch(PitchPolicy::fixed_degrees(60.0));
+    match arm.solve(t) {
+        Err(IkError::PitchInfeasible { nearest, .. }) => {
+            let s = arm
+                .solutions(t.with_pitch(PitchPolicy::Fixed(nearest)))
+                .unwrap();
+            assert_close3(
+                arm.tip(&s.candidates[0].solution.joints),
+                [5.0, -10.0, 30.0],
+                1e-3,
+            );
         }
         other => panic!("{other:?}"),
     }

@@ -1,1 +1,152 @@
-fn main() {}
+//! reachlab's build and test entry points, run as `cargo xtask <command>`.
+//!
+//! - `dist` builds the page into `dist/` (wasm with LTO, JS bindings, `index.html`, `assets/`).
+//! - `serve [--port N]` builds it and serves `dist/` on 127.0.0.1.
+//! - `test [STEP…]` runs every check CI runs, in order, and stops at the first failure.
+//!
+//! Everything runs through ordinary `cargo`, `rustup`, `npm` and `node` invocations, printed as they
+//! run, so any step can be repeated by hand.
+
+mod cmd;
+mod dist;
+mod fixture;
+mod serve;
+mod test;
+
+use std::env;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+
+/// The opening target of the page, shared with the app so the fixture checks what the page shows.
+#[path = "../../app/src/defaults.rs"]
+mod page_defaults;
+
+const USAGE: &str = "\
+usage: cargo xtask <command>
+
+commands:
+  dist               build the page into dist/ (wasm32, LTO, JS bindings, assets)
+  serve [--port N]   build the page and serve dist/ at http://127.0.0.1:N/ (default 8080)
+  test [STEP...]     run the checks CI runs, in order, stopping at the first failure;
+                     name steps to run only those (`cargo xtask test --list` lists them)
+  help               this text
+";
+
+/// Paths every command needs.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    /// The repository root (the workspace's directory).
+    pub root: PathBuf,
+    /// Cargo's target directory: `$CARGO_TARGET_DIR` or `<root>/target`.
+    pub target_dir: PathBuf,
+}
+
+impl Workspace {
+    fn locate() -> Result<Self> {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .parent()
+            .context("xtask's manifest has no parent directory")?
+            .to_path_buf();
+        let target_dir = match env::var_os("CARGO_TARGET_DIR") {
+            Some(dir) if !dir.is_empty() => {
+                let dir = PathBuf::from(dir);
+                if dir.is_absolute() {
+                    dir
+                } else {
+                    env::current_dir()?.join(dir)
+                }
+            }
+            _ => root.join("target"),
+        };
+        Ok(Self { root, target_dir })
+    }
+
+    /// `dist/` under the root.
+    #[must_use]
+    pub fn dist_dir(&self) -> PathBuf {
+        self.root.join("dist")
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("xtask: error: {error:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &[String]) -> Result<()> {
+    let ws = Workspace::locate()?;
+    let Some((command, rest)) = args.split_first() else {
+        print!("{USAGE}");
+        bail!("no command given");
+    };
+    match command.as_str() {
+        "dist" => {
+            no_more_args(rest)?;
+            dist::dist(&ws).map(|_| ())
+        }
+        "serve" => serve::serve_command(&ws, parse_port(rest)?),
+        "test" => test::test_command(&ws, rest),
+        "help" | "--help" | "-h" => {
+            print!("{USAGE}");
+            Ok(())
+        }
+        // `bench` arrives with the benchmarks issue.
+        other => {
+            print!("{USAGE}");
+            bail!("unknown command `{other}`")
+        }
+    }
+}
+
+fn no_more_args(rest: &[String]) -> Result<()> {
+    match rest.first() {
+        Some(arg) => bail!("unexpected argument `{arg}`"),
+        None => Ok(()),
+    }
+}
+
+/// `--port N` or `--port=N`; 8080 when absent.
+fn parse_port(rest: &[String]) -> Result<u16> {
+    let mut port = 8080;
+    let mut it = rest.iter();
+    while let Some(arg) = it.next() {
+        let value = if arg == "--port" {
+            it.next().context("`--port` needs a number")?.as_str()
+        } else if let Some(v) = arg.strip_prefix("--port=") {
+            v
+        } else {
+            bail!("unexpected argument `{arg}` (serve takes only `--port N`)");
+        };
+        port = value
+            .parse()
+            .with_context(|| format!("`--port {value}` is not a port number"))?;
+    }
+    Ok(port)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn strings(args: &[&str]) -> Vec<String> {
+        args.iter().map(|s| (*s).to_owned()).collect()
+    }
+
+    #[test]
+    fn port_parsing() {
+        assert_eq!(parse_port(&[]).unwrap(), 8080);
+        assert_eq!(parse_port(&strings(&["--port", "9000"])).unwrap(), 9000);
+        assert_eq!(parse_port(&strings(&["--port=0"])).unwrap(), 0);
+        assert!(parse_port(&strings(&["--port"])).is_err());
+        assert!(parse_port(&strings(&["--port", "http"])).is_err());
+        assert!(parse_port(&strings(&["--verbose"])).is_err());
+    }
+}

@@ -8,10 +8,11 @@
 
 use core::fmt;
 
+use crate::arm::LIMIT_SLACK;
 use crate::error::IkError;
-use crate::joints::Joints;
-use crate::kinematics::inverse::Solver;
+use crate::kinematics::inverse::{AXIS_EPS_CM, REACH_SLACK, Solver};
 use crate::kinematics::target::{PitchPolicy, Target};
+use crate::math::{PI, atan2, sin_cos, sqrt, wrap_angle};
 
 /// Targets processed together by the lane kernel.
 pub const LANES: usize = 8;
@@ -91,6 +92,13 @@ impl fmt::Display for LengthMismatch {
 
 impl core::error::Error for LengthMismatch {}
 
+/// One lane's result from the kernel: joints and whether the kernel settled it.
+#[derive(Clone, Copy)]
+struct Lane {
+    joints: [f32; 4],
+    settled: bool,
+}
+
 impl Solver {
     /// Solves every target `(xs[i], ys[i], zs[i])` with one pitch policy, from the home pose.
     /// Returns how many were solved.
@@ -112,6 +120,8 @@ impl Solver {
             out.base.len(),
             out.shoulder.len(),
             out.elbow.len(),
+            out.wrist_pitch.len(),
+            out.status.len(),
         ] {
             if len != n {
                 return Err(LengthMismatch {
@@ -120,37 +130,203 @@ impl Solver {
                 });
             }
         }
-        for len in [out.wrist_pitch.len(), out.status.len()] {
-            if len != n {
-                return Err(LengthMismatch {
-                    expected: n,
-                    found: len,
-                });
-            }
-        }
-        let home = self.arm().home;
+        let k = self.kernel_constants(pitch);
         let mut solved = 0;
-        for i in 0..n {
-            let t = Target {
-                x: xs[i],
-                y: ys[i],
-                z: zs[i],
-                pitch,
-            };
-            let (j, s) = match self.solve_near(t, &home) {
-                Ok(sol) => (sol.joints, Status::Solved),
-                Err(e) => (
-                    Joints::new(f32::NAN, f32::NAN, f32::NAN, f32::NAN),
-                    Status::from_error(&e),
-                ),
-            };
-            solved += s.is_solved() as usize;
-            out.base[i] = j.base;
-            out.shoulder[i] = j.shoulder;
-            out.elbow[i] = j.elbow;
-            out.wrist_pitch[i] = j.wrist_pitch;
-            out.status[i] = s;
+        let mut i = 0;
+        while i < n {
+            let m = LANES.min(n - i);
+            let mut x = [0.0f32; LANES];
+            let mut y = [0.0f32; LANES];
+            let mut z = [0.0f32; LANES];
+            x[..m].copy_from_slice(&xs[i..i + m]);
+            y[..m].copy_from_slice(&ys[i..i + m]);
+            z[..m].copy_from_slice(&zs[i..i + m]);
+            let mut lanes = [Lane {
+                joints: [0.0; 4],
+                settled: false,
+            }; LANES];
+            for l in 0..LANES {
+                lanes[l] = self.lane(&k, x[l], y[l], z[l]);
+            }
+            for l in 0..m {
+                let idx = i + l;
+                let (j, status) = if lanes[l].settled {
+                    (lanes[l].joints, Status::Solved)
+                } else {
+                    self.scalar_fallback(Target {
+                        x: x[l],
+                        y: y[l],
+                        z: z[l],
+                        pitch,
+                    })
+                };
+                solved += status.is_solved() as usize;
+                out.base[idx] = j[0];
+                out.shoulder[idx] = j[1];
+                out.elbow[idx] = j[2];
+                out.wrist_pitch[idx] = j[3];
+                out.status[idx] = status;
+            }
+            i += m;
         }
         Ok(solved)
+    }
+
+    fn scalar_fallback(&self, t: Target) -> ([f32; 4], Status) {
+        match self.solve_near(t, &self.arm().home) {
+            Ok(sol) => (sol.joints.to_array(), Status::Solved),
+            Err(e) => ([f32::NAN; 4], Status::from_error(&e)),
+        }
+    }
+}
+
+/// Per-batch constants of the lane kernel.
+#[derive(Clone, Copy)]
+struct KernelConstants {
+    fixed: bool,
+    pitch: f32,
+    sin_pitch: f32,
+    cos_pitch: f32,
+    reach_hi: f32,
+    reach_lo: f32,
+    reach_lo_hand: f32,
+    w_max_sq: f32,
+    w_min_sq: f32,
+    /// (min − slack, max + slack) for the four active joints.
+    lo: [f32; 4],
+    hi: [f32; 4],
+    home: [f32; 4],
+}
+
+/// Selects `a` where `c`, else `b` (kept as a function so every lane runs the same instructions).
+#[inline(always)]
+fn pick(c: bool, a: f32, b: f32) -> f32 {
+    if c { a } else { b }
+}
+
+impl Solver {
+    fn kernel_constants(&self, pitch: PitchPolicy) -> KernelConstants {
+        let arm = self.arm();
+        let (sin_pitch, cos_pitch) = sin_cos(pitch.angle());
+        // Normalised through its sine and cosine, as the scalar solver does.
+        let raw = pitch.angle();
+        let p = if raw.abs() <= PI {
+            raw
+        } else {
+            atan2(sin_pitch, cos_pitch)
+        };
+        let slack = REACH_SLACK * (self.w_max + self.l3);
+        let mut lo = [0.0; 4];
+        let mut hi = [0.0; 4];
+        for i in 0..4 {
+            lo[i] = arm.limits[i].min - LIMIT_SLACK;
+            hi[i] = arm.limits[i].max + LIMIT_SLACK;
+        }
+        KernelConstants {
+            fixed: matches!(pitch, PitchPolicy::Fixed(_)),
+            pitch: p,
+            sin_pitch,
+            cos_pitch,
+            reach_hi: self.w_max + self.l3 + slack,
+            reach_lo: self.w_min - slack,
+            reach_lo_hand: self.l3 - self.w_max - slack,
+            w_max_sq: self.w_max * self.w_max,
+            w_min_sq: self.w_min * self.w_min,
+            lo,
+            hi,
+            home: arm.home.to_array(),
+        }
+    }
+
+    /// The common case of `solve_near(target, home)` without branches: every lane runs the same
+    /// instructions, so the loop over lanes vectorises. A lane is `settled` only when the result is
+    /// certainly what the scalar solver returns; anything unusual (off-envelope, on the base axis,
+    /// a fixed pitch near the edge of its window, no branch within limits at the reaching pitch) is
+    /// left to the scalar path.
+    #[inline(always)]
+    fn lane(&self, k: &KernelConstants, x: f32, y: f32, z: f32) -> Lane {
+        let rho = sqrt(x * x + y * y);
+        let yaw = atan2(y, x);
+        let r = rho;
+        let h = z - self.arm().base_height;
+        let dist = sqrt(r * r + h * h);
+        let geometric = rho >= AXIS_EPS_CM
+            && dist <= k.reach_hi
+            && dist + self.l3 >= k.reach_lo
+            && dist >= k.reach_lo_hand
+            && dist > 1e-6
+            && z.is_finite();
+        let safe_dist = pick(dist > 1e-6, dist, 1.0);
+        let kk = 1.0 / (2.0 * self.l3 * safe_dist);
+        let base = safe_dist * safe_dist + self.l3 * self.l3;
+        let cos_hi = ((base - k.w_max_sq) * kk).clamp(-1.0, 1.0);
+        let cos_lo = ((base - k.w_min_sq) * kk).clamp(-1.0, 1.0);
+        let inv = 1.0 / safe_dist;
+        let (cos_psi, sin_psi) = (r * inv, h * inv);
+        let cos_u = k.cos_pitch * cos_psi + k.sin_pitch * sin_psi;
+        let below = cos_u < cos_hi;
+        let above = cos_u > cos_lo;
+        let interior = !below && !above;
+        // A fixed pitch must lie clearly inside its window; near the edge the scalar path decides.
+        let fixed_ok = cos_u >= cos_hi + 1e-6 && cos_u <= cos_lo - 1e-6;
+        let bound = pick(below, cos_hi, cos_lo);
+        let sin_u = k.sin_pitch * cos_psi - k.cos_pitch * sin_psi;
+        let side = pick(sin_u >= 0.0, 1.0, -1.0);
+        let sin_d = side * sqrt(((1.0 - bound) * (1.0 + bound)).max(0.0));
+        let cos_b = cos_psi * bound - sin_psi * sin_d;
+        let sin_b = sin_psi * bound + cos_psi * sin_d;
+        let use_pref = k.fixed || interior;
+        let cos_phi = pick(use_pref, k.cos_pitch, cos_b);
+        let sin_phi = pick(use_pref, k.sin_pitch, sin_b);
+        let phi = pick(use_pref, k.pitch, atan2(sin_b, cos_b));
+        // Planar two-link solution for the wrist centre (see `inverse`).
+        let wr = r - self.l3 * cos_phi;
+        let wh = h - self.l3 * sin_phi;
+        let c3 = ((wr * wr + wh * wh - self.l1l2_sq) * self.inv_2l1l2).clamp(-1.0, 1.0);
+        let s3 = sqrt(((1.0 - c3) * (1.0 + c3)).max(0.0));
+        let mag = atan2(s3, c3);
+        let line = atan2(wh, wr);
+        let kangle = atan2(self.l2 * s3, self.l1 + self.l2 * c3);
+        let up2 = line + kangle;
+        let down2 = line - kangle;
+        let yaw_over = yaw + PI;
+        let cands: [[f32; 4]; 4] = [
+            [yaw, up2, -mag, phi - up2 + mag],
+            [yaw, down2, mag, phi - down2 - mag],
+            [yaw_over, PI - up2, mag, -(phi - up2 + mag)],
+            [yaw_over, PI - down2, -mag, -(phi - down2 - mag)],
+        ];
+        let mut best = [f32::NAN; 4];
+        let mut best_d = f32::INFINITY;
+        for raw in &cands {
+            // As the scalar solver: each angle in the turn centred on its joint's range.
+            let mut c = [0.0f32; 4];
+            for q in 0..4 {
+                c[q] = self.centres[q] + wrap_angle(raw[q] - self.centres[q]);
+            }
+            let inside = c[0] >= k.lo[0]
+                && c[0] <= k.hi[0]
+                && c[1] >= k.lo[1]
+                && c[1] <= k.hi[1]
+                && c[2] >= k.lo[2]
+                && c[2] <= k.hi[2]
+                && c[3] >= k.lo[3]
+                && c[3] <= k.hi[3];
+            let d0 = wrap_angle(c[0] - k.home[0]);
+            let d1 = c[1] - k.home[1];
+            let d2 = c[2] - k.home[2];
+            let d3 = c[3] - k.home[3];
+            let d = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
+            let take = inside && d < best_d;
+            best_d = pick(take, d, best_d);
+            for q in 0..4 {
+                best[q] = pick(take, c[q], best[q]);
+            }
+        }
+        let pitch_ok = pick(k.fixed, fixed_ok as u8 as f32, 1.0) > 0.5;
+        Lane {
+            joints: best,
+            settled: geometric && pitch_ok && best_d.is_finite(),
+        }
     }
 }

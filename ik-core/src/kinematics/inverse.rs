@@ -16,43 +16,44 @@
 //! between the elbow's folded and stretched lengths; with P = |(r, h)| and ψ its direction,
 //! |w|² = P² + L3² − 2 L3 P cos(φ − ψ), so they form the closed intervals δ_lo ≤ |φ − ψ| ≤ δ_hi
 //! (computed by one `acos` each). Auto pitch takes the point of those intervals nearest the preferred
-//! pitch; when that pose breaks a joint limit, a bounded search (fixed sample count, fixed bisection
-//! steps) finds the in-limit pitch nearest the preferred one.
+//! pitch; when that pose breaks a joint limit, the in-limit pitch nearest the preference is found
+//! exactly among the closed-form pitches at which some limit is active ([`super::pitch`]).
 
-use crate::arm::{Arm, LIMIT_SLACK};
+use core::cell::OnceCell;
+
+use crate::arm::Arm;
 use crate::error::IkError;
 use crate::joints::{Joint, Joints};
+use crate::kinematics::pitch::{Candidates, Dir, LimitGeometry, MAX_CANDIDATES};
 use crate::kinematics::target::{
     Branch, Candidate, Elbow, PitchPolicy, Reach, Solution, Solutions, Target,
 };
-use crate::math::{PI, acos, atan2, hypot, sin_cos, sqrt, wrap_angle};
+use crate::math::{PI, acos, atan2, norm2, sin_cos, sqrt, wrap_angle};
 
 /// Below this horizontal distance (cm) from the base axis the base yaw is undefined and the
 /// previous yaw is kept.
-const AXIS_EPS_CM: f32 = 1e-4;
+pub(crate) const AXIS_EPS_CM: f32 = 1e-4;
 /// Relative slack on the reach bounds, so targets exactly on the envelope (the upright pose) solve.
-const REACH_SLACK: f32 = 1e-6;
-/// Samples per pitch interval in the bounded joint-limit search.
-const SEARCH_SAMPLES: usize = 64;
-/// Bisection steps refining the sample nearest the preferred pitch.
-const SEARCH_BISECTIONS: usize = 24;
-/// Pitches closer than this (rad) count as equally near the preference; the nearer pose then wins.
-const PITCH_TIE: f32 = 1e-3;
+pub(crate) const REACH_SLACK: f32 = 1e-6;
 
 /// Constants of one arm, precomputed for many solves. `Arm::solve` builds one per call; hot loops
 /// (batches, the workspace map) build it once.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Solver {
-    arm: Arm,
-    l1: f32,
-    l2: f32,
-    l3: f32,
+    pub(crate) arm: Arm,
+    pub(crate) l1: f32,
+    pub(crate) l2: f32,
+    pub(crate) l3: f32,
     /// Longest wrist distance from the shoulder the elbow range allows (cm).
-    w_max: f32,
+    pub(crate) w_max: f32,
     /// Shortest wrist distance from the shoulder the elbow range allows (cm).
-    w_min: f32,
-    l1l2_sq: f32,
-    inv_2l1l2: f32,
+    pub(crate) w_min: f32,
+    pub(crate) l1l2_sq: f32,
+    pub(crate) inv_2l1l2: f32,
+    /// Built on first need: only targets whose preferred pitch breaks a limit use it.
+    limit_geometry: OnceCell<LimitGeometry>,
+    /// Middle of each active joint's range (rad).
+    pub(crate) centres: [f32; 4],
 }
 
 /// Branch-independent geometry of one target.
@@ -100,6 +101,8 @@ impl Solver {
             w_min: law(mag_hi),
             l1l2_sq: l1 * l1 + l2 * l2,
             inv_2l1l2: 1.0 / (2.0 * l1 * l2),
+            limit_geometry: OnceCell::new(),
+            centres: core::array::from_fn(|i| 0.5 * (arm.limits[i].min + arm.limits[i].max)),
         }
     }
 
@@ -127,7 +130,7 @@ impl Solver {
         if !(x.is_finite() && y.is_finite() && z.is_finite()) {
             return Err(IkError::NotFinite);
         }
-        let rho = hypot(x, y);
+        let rho = norm2(x, y);
         let (yaw, r) = if rho >= AXIS_EPS_CM {
             (atan2(y, x), rho)
         } else {
@@ -135,7 +138,7 @@ impl Solver {
             (prev_yaw, x * c + y * s)
         };
         let h = z - self.arm.base_height;
-        let dist = hypot(r, h);
+        let dist = norm2(r, h);
         let l3 = self.l3;
         let slack = REACH_SLACK * (self.w_max + l3);
         if dist > self.w_max + l3 + slack {
@@ -171,6 +174,32 @@ impl Solver {
         })
     }
 
+    /// The pitch to try first: the fixed one (or why it cannot reach), or the reaching pitch nearest
+    /// the preference; with its sine and cosine. Normalised to [−π, π] through its sine and cosine.
+    #[inline(always)]
+    fn first_pitch(&self, p: &Plane, policy: PitchPolicy) -> Result<(f32, f32, f32), IkError> {
+        let raw = policy.angle();
+        let (s, c) = sin_cos(raw);
+        let pitch = if raw.abs() <= PI { raw } else { atan2(s, c) };
+        match policy {
+            PitchPolicy::Fixed(_) => {
+                self.check_fixed_pitch(p, pitch, s, c)?;
+                Ok((pitch, s, c))
+            }
+            PitchPolicy::Auto { .. } => Ok(self.nearest_reaching_pitch(p, pitch, s, c)),
+        }
+    }
+
+    /// The base angle of a branch, wrapped into the base's range.
+    #[inline(always)]
+    fn base_angle(&self, p: &Plane, branch: Branch) -> f32 {
+        let raw = match branch.reach {
+            Reach::Front => p.yaw,
+            Reach::Over => p.yaw + PI,
+        };
+        self.centres[0] + wrap_angle(raw - self.centres[0])
+    }
+
     /// Both elbows' front-frame (θ2, θ3, θ4) for pitch `phi` with `(sin φ, cos φ)` given.
     #[inline(always)]
     fn planar(&self, p: &Plane, phi: f32, sin_phi: f32, cos_phi: f32) -> PlanarPair {
@@ -181,26 +210,36 @@ impl Solver {
         let mag = atan2(s3, c3);
         let line = atan2(wh, wr);
         let k = atan2(self.l2 * s3, self.l1 + self.l2 * c3);
-        let up2 = wrap_angle(line + k);
-        let down2 = wrap_angle(line - k);
+        // Unwrapped here: `branch_joints` wraps each angle once, into its joint's range.
+        let up2 = line + k;
+        let down2 = line - k;
         PlanarPair {
-            up: [up2, -mag, wrap_angle(phi - up2 + mag)],
-            down: [down2, mag, wrap_angle(phi - down2 - mag)],
+            up: [up2, -mag, phi - up2 + mag],
+            down: [down2, mag, phi - down2 - mag],
         }
     }
 
     /// The joints of one branch from the planar pair.
     #[inline(always)]
-    fn branch_joints(p: &Plane, pair: &PlanarPair, branch: Branch) -> Joints {
+    fn branch_joints(&self, p: &Plane, pair: &PlanarPair, branch: Branch) -> Joints {
         let q = match branch.elbow {
             Elbow::Up => pair.up,
             Elbow::Down => pair.down,
         };
-        match branch.reach {
-            Reach::Front => Joints::new(p.yaw, q[0], q[1], q[2]),
+        let raw = match branch.reach {
+            Reach::Front => [p.yaw, q[0], q[1], q[2]],
             // The same physical pose seen from the other side: mirror the vertical plane.
-            Reach::Over => Joints::new(wrap_angle(p.yaw + PI), wrap_angle(PI - q[0]), -q[1], -q[2]),
-        }
+            Reach::Over => [p.yaw + PI, PI - q[0], -q[1], -q[2]],
+        };
+        // Each angle in the turn centred on its joint's range, so a range such as the shoulder's
+        // 0°–180° is never cut by the ±180° seam.
+        let c = self.centres;
+        Joints::new(
+            c[0] + wrap_angle(raw[0] - c[0]),
+            c[1] + wrap_angle(raw[1] - c[1]),
+            c[2] + wrap_angle(raw[2] - c[2]),
+            c[3] + wrap_angle(raw[3] - c[3]),
+        )
     }
 
     #[inline(always)]
@@ -270,21 +309,15 @@ impl Solver {
             return Err(IkError::NotFinite);
         }
         let p = self.plane(target.x, target.y, target.z, previous.base)?;
-        let (sin_pref, cos_pref) = sin_cos(pitch);
-        let (phi, sin_phi, cos_phi) = match target.pitch {
-            PitchPolicy::Fixed(f) => {
-                self.check_fixed_pitch(&p, f)?;
-                (f, sin_pref, cos_pref)
-            }
-            PitchPolicy::Auto { preferred } => {
-                self.nearest_reaching_pitch(&p, preferred, sin_pref, cos_pref)
-            }
-        };
+        let (phi, sin_phi, cos_phi) = self.first_pitch(&p, target.pitch)?;
         let pair = self.planar(&p, phi, sin_phi, cos_phi);
         let mut best: Option<(f32, Solution)> = None;
-        let mut least_bad: Option<(f32, Joints)> = None;
         for branch in Branch::ALL {
-            let joints = Self::branch_joints(&p, &pair, branch);
+            // The base angle alone rules out half the branches when its range is under 180°.
+            if !self.arm.limits[0].contains(self.base_angle(&p, branch)) {
+                continue;
+            }
+            let joints = self.branch_joints(&p, &pair, branch);
             if self.in_limits(&joints) {
                 let d = joints.distance_squared(*previous);
                 if best.is_none_or(|(bd, _)| d < bd) {
@@ -297,40 +330,23 @@ impl Solver {
                         },
                     ));
                 }
-            } else {
-                let e = self.excess(&joints);
-                if least_bad.is_none_or(|(be, _)| e < be) {
-                    least_bad = Some((e, joints));
-                }
             }
         }
         if let Some((_, s)) = best {
             return Ok(s);
         }
-        if let PitchPolicy::Auto { preferred } = target.pitch {
-            let mut found: Option<(f32, f32, Solution)> = None;
-            for branch in Branch::ALL {
-                if let Some(s) = self.search_branch(&p, preferred, branch) {
-                    let dp = wrap_angle(s.pitch - preferred).abs();
-                    let dj = s.joints.distance_squared(*previous);
-                    let better = match found {
-                        None => true,
-                        Some((fp, fj, _)) => {
-                            dp < fp - PITCH_TIE || (dp <= fp + PITCH_TIE && dj < fj)
-                        }
-                    };
-                    if better {
-                        found = Some((dp, dj, s));
-                    }
-                }
-            }
-            if let Some((_, _, s)) = found {
-                return Ok(s);
-            }
+        if let PitchPolicy::Auto { preferred } = target.pitch
+            && let Some(s) = self.constrained(&p, preferred, previous, None)
+        {
+            return Ok(s);
         }
         // Nothing fits: report the joint that the least-violating pose breaks the most.
-        let joints = least_bad.map(|(_, j)| j).unwrap_or(*previous);
-        Err(self.worst_violation(&joints))
+        let least_bad = Branch::ALL
+            .map(|b| self.branch_joints(&p, &pair, b))
+            .into_iter()
+            .min_by(|a, b| self.excess(a).total_cmp(&self.excess(b)))
+            .unwrap_or(*previous);
+        Err(self.worst_violation(&least_bad))
     }
 
     /// The joint of `joints` furthest outside its range.
@@ -357,79 +373,99 @@ impl Solver {
         }
     }
 
-    fn check_fixed_pitch(&self, p: &Plane, pitch: f32) -> Result<(), IkError> {
+    /// Whether a fixed pitch (with its sine and cosine) reaches; if not, the nearest that does.
+    fn check_fixed_pitch(
+        &self,
+        p: &Plane,
+        pitch: f32,
+        sin_p: f32,
+        cos_p: f32,
+    ) -> Result<(), IkError> {
         if p.dist <= 1e-6 {
             return Ok(());
         }
-        let (psi, d_lo, d_hi) = Self::pitch_window(p);
-        let u = wrap_angle(pitch - psi).abs();
-        if u > d_hi + LIMIT_SLACK || u < d_lo - LIMIT_SLACK {
-            return Err(IkError::PitchInfeasible {
-                pitch,
-                min: wrap_angle(psi - d_hi),
-                max: wrap_angle(psi + d_hi),
-            });
+        // cos(pitch − ψ) against cos δ_hi and cos δ_lo, as in `nearest_reaching_pitch`; the slack
+        // lets a pitch exactly on the window's edge (the upright pose) through.
+        let inv = 1.0 / p.dist;
+        let cos_u = cos_p * p.r * inv + sin_p * p.h * inv;
+        if cos_u >= p.cos_hi - 1e-6 && cos_u <= p.cos_lo + 1e-6 {
+            return Ok(());
         }
-        Ok(())
+        let (psi, d_lo, d_hi) = Self::pitch_window(p);
+        let u = wrap_angle(pitch - psi);
+        let side = if u >= 0.0 { 1.0 } else { -1.0 };
+        let nearest = wrap_angle(psi + side * u.abs().clamp(d_lo, d_hi));
+        Err(IkError::PitchInfeasible { pitch, nearest })
     }
 
-    /// Bounded search for the in-limit pitch of one branch nearest `preferred`.
-    fn search_branch(&self, p: &Plane, preferred: f32, branch: Branch) -> Option<Solution> {
-        let (psi, d_lo, d_hi) = if p.dist > 1e-6 {
-            Self::pitch_window(p)
-        } else {
-            (0.0, 0.0, PI)
-        };
-        let eval = |u: f32| -> Option<Joints> {
-            let phi = psi + u;
-            let (s, c) = sin_cos(phi);
-            let pair = self.planar(p, phi, s, c);
-            let j = Self::branch_joints(p, &pair, branch);
-            self.in_limits(&j).then_some(j)
-        };
-        let dist_to_pref = |u: f32| wrap_angle(psi + u - preferred).abs();
-        let mut best: Option<(f32, f32, f32)> = None; // (distance, u_ok, u_neighbour)
-        let n = SEARCH_SAMPLES;
-        for side in [1.0f32, -1.0] {
-            let step = (d_hi - d_lo) / (n - 1) as f32;
-            let mut prev_u: Option<(f32, bool)> = None;
-            for i in 0..n {
-                let u = side * (d_lo + step * i as f32);
-                let ok = eval(u).is_some();
-                if ok {
-                    let d = dist_to_pref(u);
-                    // The neighbour towards the preference: whichever adjacent sample is nearer it.
-                    let next = side * (d_lo + step * (i + 1).min(n - 1) as f32);
-                    let before = prev_u.map_or(u, |(pu, _)| pu);
-                    let neighbour = if dist_to_pref(next) < dist_to_pref(before) {
-                        next
-                    } else {
-                        before
-                    };
-                    if best.is_none_or(|(bd, _, _)| d < bd) {
-                        best = Some((d, u, neighbour));
+    /// The in-limit solution whose pitch is nearest `preferred`, exactly (see [`super::pitch`]);
+    /// among branches at that pitch, the one nearest `previous`. `only` restricts it to one branch.
+    fn constrained(
+        &self,
+        p: &Plane,
+        preferred: f32,
+        previous: &Joints,
+        only: Option<Branch>,
+    ) -> Option<Solution> {
+        let w_bounds = [self.w_max * self.w_max, self.w_min * self.w_min];
+        let geometry = self
+            .limit_geometry
+            .get_or_init(|| LimitGeometry::new(&self.arm));
+        let cands = Candidates::build(geometry, self.l3, p.r, p.h, p.dist);
+        let (s, c) = sin_cos(preferred);
+        let pref = Dir { c, s };
+        // Nearer the preference means a larger cos(φ − preferred): rank by minus the dot product.
+        let mut gap = [f32::INFINITY; MAX_CANDIDATES];
+        for (g, d) in gap.iter_mut().zip(&cands.dirs[..cands.len]) {
+            *g = -(d.c * pref.c + d.s * pref.s);
+        }
+        let (lo_sq, hi_sq) = (w_bounds[1] * (1.0 - 1e-5), w_bounds[0] * (1.0 + 1e-5));
+        for _ in 0..cands.len {
+            // Nearest untried candidate.
+            let mut i = 0;
+            for j in 1..cands.len {
+                if gap[j] < gap[i] {
+                    i = j;
+                }
+            }
+            if !gap[i].is_finite() {
+                break;
+            }
+            gap[i] = f32::INFINITY;
+            let d = cands.dirs[i];
+            let wr = p.r - self.l3 * d.c;
+            let wh = p.h - self.l3 * d.s;
+            let w_sq = wr * wr + wh * wh;
+            if !(lo_sq..=hi_sq).contains(&w_sq) {
+                continue;
+            }
+            let phi = d.angle();
+            let pair = self.planar(p, phi, d.s, d.c);
+            let mut best: Option<(f32, Solution)> = None;
+            for branch in Branch::ALL {
+                if only.is_some_and(|b| b != branch) {
+                    continue;
+                }
+                let joints = self.branch_joints(p, &pair, branch);
+                if self.in_limits(&joints) {
+                    let dj = joints.distance_squared(*previous);
+                    if best.is_none_or(|(bd, _)| dj < bd) {
+                        best = Some((
+                            dj,
+                            Solution {
+                                joints,
+                                pitch: phi,
+                                branch,
+                            },
+                        ));
                     }
                 }
-                prev_u = Some((u, ok));
+            }
+            if let Some((_, s)) = best {
+                return Some(s);
             }
         }
-        let (_, mut good, mut bad) = best?;
-        if eval(bad).is_none() {
-            for _ in 0..SEARCH_BISECTIONS {
-                let mid = 0.5 * (good + bad);
-                if eval(mid).is_some() {
-                    good = mid;
-                } else {
-                    bad = mid;
-                }
-            }
-        }
-        let joints = eval(good)?;
-        Some(Solution {
-            joints,
-            pitch: wrap_angle(psi + good),
-            branch,
-        })
+        None
     }
 
     /// Every branch's solution. With auto pitch each branch gets its own in-limit pitch nearest the
@@ -444,19 +480,10 @@ impl Solver {
             return Err(IkError::NotFinite);
         }
         let p = self.plane(target.x, target.y, target.z, previous.base)?;
-        let (sin_pref, cos_pref) = sin_cos(pitch);
-        let (phi, sin_phi, cos_phi) = match target.pitch {
-            PitchPolicy::Fixed(f) => {
-                self.check_fixed_pitch(&p, f)?;
-                (f, sin_pref, cos_pref)
-            }
-            PitchPolicy::Auto { preferred } => {
-                self.nearest_reaching_pitch(&p, preferred, sin_pref, cos_pref)
-            }
-        };
+        let (phi, sin_phi, cos_phi) = self.first_pitch(&p, target.pitch)?;
         let pair = self.planar(&p, phi, sin_phi, cos_phi);
         let candidates = Branch::ALL.map(|branch| {
-            let joints = Self::branch_joints(&p, &pair, branch);
+            let joints = self.branch_joints(&p, &pair, branch);
             let direct = Solution {
                 joints,
                 pitch: phi,
@@ -469,7 +496,7 @@ impl Solver {
                 };
             }
             if let PitchPolicy::Auto { preferred } = target.pitch
-                && let Some(s) = self.search_branch(&p, preferred, branch)
+                && let Some(s) = self.constrained(&p, preferred, previous, Some(branch))
             {
                 return Candidate {
                     solution: s,

@@ -1,1 +1,49 @@
-fn main() {}
+//! `reachlab`: the command-line front end of ik-core. This file only parses the arguments and
+//! hands each subcommand to its module; `--help` explains everything.
+
+mod args;
+mod arm;
+mod csv;
+mod fk;
+mod output;
+mod solve;
+mod solve_csv;
+mod stats;
+mod urdf;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+use crate::args::{Cli, Command};
+use crate::output::Failure;
+
+fn dispatch(cli: &Cli) -> Result<u8, Failure> {
+    // `stats` compares measurements with targets and needs no arm.
+    if let Command::Stats(a) = &cli.command {
+        return stats::run(a, cli.json);
+    }
+    let arm = arm::load(cli.arm.as_deref())?;
+    match &cli.command {
+        Command::Solve(a) => match &a.csv {
+            Some(path) => solve_csv::run(&arm, path, solve::policy(a.pitch, a.prefer)?, cli.json),
+            None => solve::run(&arm, a, cli.json),
+        },
+        Command::Fk(a) => fk::run(&arm, a, cli.json),
+        Command::Stats(a) => stats::run(a, cli.json),
+        Command::Urdf => urdf::run(&arm),
+        Command::Arm => arm::run(&arm),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(&cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(f) if f.is_broken_pipe() => ExitCode::SUCCESS,
+        Err(f) => {
+            output::report(&f, cli.json);
+            ExitCode::from(f.exit)
+        }
+    }
+}

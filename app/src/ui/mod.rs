@@ -1,0 +1,89 @@
+//! The page's Leptos components.
+//!
+//! [`App`] owns the signals: one per form control, a memo for the parsed [`Request`] and one for
+//! the [`Readout`]. Children get only what they need: the form gets write halves, the readouts get
+//! the readout memo as a read-only [`Signal`].
+
+mod readout;
+mod target;
+
+use ik_core::Arm;
+use leptos::prelude::*;
+
+use crate::defaults;
+use crate::state::{PitchMode, Readout, Request, parse_number};
+
+pub use readout::{JointTable, ServoTable, StatusLine, Summary};
+pub use target::{TargetForm, TargetSetters};
+
+/// What the readouts show before any pose exists.
+pub const DASH: &str = "—";
+
+/// The whole page.
+#[component]
+pub fn App() -> impl IntoView {
+    let arm = Arm::paper();
+    let (x, set_x) = signal(defaults::X_CM.to_string());
+    let (y, set_y) = signal(defaults::Y_CM.to_string());
+    let (z, set_z) = signal(defaults::Z_CM.to_string());
+    let (mode, set_mode) = signal(PitchMode::Auto);
+    let (pitch, set_pitch) = signal(defaults::PITCH_DEG.to_string());
+
+    let request = Memo::new(move |_| Request {
+        x: x.with(|s| parse_number(s)),
+        y: y.with(|s| parse_number(s)),
+        z: z.with(|s| parse_number(s)),
+        mode: mode.get(),
+        pitch_deg: pitch.with(|s| parse_number(s)),
+    });
+    // The memo sees its previous value, which is how an unreachable target keeps the last pose.
+    let readout = Memo::new(move |previous: Option<&Readout>| {
+        request.with(|r| Readout::next(previous, &arm, r))
+    });
+    let readout = Signal::from(readout);
+
+    let setters = TargetSetters {
+        x: set_x,
+        y: set_y,
+        z: set_z,
+        mode: set_mode,
+        pitch: set_pitch,
+    };
+
+    view! {
+        <header class="masthead">
+            <h1>"reachlab"</h1>
+            <p class="tagline">
+                "Inverse kinematics for a tabletop six-servo arm: type a target, read the joints."
+            </p>
+        </header>
+        <main class="layout">
+            <section class="card" aria-labelledby="target-title">
+                <h2 id="target-title">"Target"</h2>
+                <TargetForm setters=setters mode=mode readout=readout />
+                <StatusLine readout=readout />
+            </section>
+            <section
+                class="card solution"
+                class:stale=move || readout.with(|r| !r.is_reachable())
+                aria-labelledby="solution-title"
+            >
+                <h2 id="solution-title">"Solution"</h2>
+                <p
+                    class="stale-note"
+                    hidden=move || readout.with(|r| r.is_reachable() || r.pose.is_none())
+                >
+                    "Showing the last reachable pose."
+                </p>
+                <Summary readout=readout />
+                <JointTable readout=readout limits=arm.limits />
+                <ServoTable readout=readout />
+            </section>
+        </main>
+        <footer class="footer">
+            <p>
+                "Paper arm: d0 = 11 cm, L1 = 12 cm, L2 = 12 cm, L3 = 12.5 cm; 0–180° hobby servos at 500–2500 µs. Every number comes from ik-core, the library the firmware runs."
+            </p>
+        </footer>
+    }
+}

@@ -1,0 +1,180 @@
+//! Readouts: joint angles, servo pulses, branch and pitch, and the status line.
+
+use ik_core::math::to_deg;
+use ik_core::{Joint, JointLimit};
+use leptos::prelude::*;
+
+use super::DASH;
+use crate::state::{Pose, Readout, fixed};
+
+/// The four active joints: element id and label.
+const JOINT_ROWS: [(&str, &str); 4] = [
+    ("joint-base", "Base"),
+    ("joint-shoulder", "Shoulder"),
+    ("joint-elbow", "Elbow"),
+    ("joint-wrist-pitch", "Wrist pitch"),
+];
+
+/// Text for one field of the pose, or [`DASH`] before any pose exists.
+fn pose_text(readout: Signal<Readout>, f: impl Fn(&Pose) -> String) -> String {
+    readout.with(|r| r.pose.as_ref().map_or_else(|| DASH.to_owned(), f))
+}
+
+/// Joint angles (°, two decimals), each with a gauge of where it sits in its range.
+#[component]
+pub fn JointTable(
+    /// The readout.
+    #[prop(into)]
+    readout: Signal<Readout>,
+    /// The arm's joint limits, for the gauges.
+    limits: [JointLimit; 6],
+) -> impl IntoView {
+    let rows = JOINT_ROWS
+        .iter()
+        .enumerate()
+        .map(|(i, &(id, label))| {
+            let limit = limits[i];
+            let (lo, hi) = (to_deg(limit.min), to_deg(limit.max));
+            let at = move || {
+                readout.with(|r| {
+                    r.pose.map_or(50.0, |p| {
+                        (100.0 * (p.joints_deg[i] - lo) / (hi - lo)).clamp(0.0, 100.0)
+                    })
+                })
+            };
+            view! {
+                <tr>
+                    <th scope="row">{label}</th>
+                    <td class="num">
+                        <span id=id>{move || pose_text(readout, |p| fixed(p.joints_deg[i], 2))}</span>
+                        <span class="unit">"°"</span>
+                    </td>
+                    <td class="gauge-cell" aria-hidden="true">
+                        <span class="gauge" title=format!("{lo:.0}° … {hi:.0}°")>
+                            <span class="gauge-mark" style=move || format!("left: {:.1}%", at())></span>
+                        </span>
+                    </td>
+                </tr>
+            }
+        })
+        .collect::<Vec<_>>();
+    view! {
+        <table class="readout joints">
+            <caption>"Joint angles"</caption>
+            <thead>
+                <tr>
+                    <th scope="col">"Joint"</th>
+                    <th scope="col" class="num">"Angle"</th>
+                    <th scope="col">"Range"</th>
+                </tr>
+            </thead>
+            <tbody>{rows}</tbody>
+        </table>
+    }
+}
+
+/// The six servo pulse widths (µs), channel 1 (base) to 6 (gripper).
+#[component]
+pub fn ServoTable(
+    /// The readout.
+    #[prop(into)]
+    readout: Signal<Readout>,
+) -> impl IntoView {
+    let rows = Joint::ALL
+        .iter()
+        .enumerate()
+        .map(|(i, joint)| {
+            let name = joint.name();
+            let label = format!("{}{}", name[..1].to_uppercase(), &name[1..]);
+            view! {
+                <tr>
+                    <th scope="row">
+                        <span class="channel">{i + 1}</span>
+                        {label}
+                    </th>
+                    <td class="num">
+                        <span id=format!(
+                            "servo-{}",
+                            i + 1,
+                        )>{move || pose_text(readout, |p| fixed(p.pulses_us[i], 1))}</span>
+                        <span class="unit">"µs"</span>
+                    </td>
+                </tr>
+            }
+        })
+        .collect::<Vec<_>>();
+    view! {
+        <table class="readout servos">
+            <caption>"Servo pulses"</caption>
+            <tbody>{rows}</tbody>
+        </table>
+    }
+}
+
+/// Branch, tool pitch reached and the forward-kinematics tip.
+#[component]
+pub fn Summary(
+    /// The readout.
+    #[prop(into)]
+    readout: Signal<Readout>,
+) -> impl IntoView {
+    view! {
+        <dl class="summary">
+            <div>
+                <dt>"Branch"</dt>
+                <dd id="branch">{move || pose_text(readout, |p| p.branch.name().to_owned())}</dd>
+            </div>
+            <div>
+                <dt>"Tool pitch"</dt>
+                <dd>
+                    <span id="tool-pitch">{move || pose_text(readout, |p| fixed(p.pitch_deg, 2))}</span>
+                    <span class="unit">"°"</span>
+                </dd>
+            </div>
+            <div>
+                <dt>"Tip (forward kinematics)"</dt>
+                <dd>
+                    <span id="tip">
+                        {move || {
+                            pose_text(
+                                readout,
+                                |p| {
+                                    let [x, y, z] = p.tip_cm;
+                                    format!("{}, {}, {}", fixed(x, 2), fixed(y, 2), fixed(z, 2))
+                                },
+                            )
+                        }}
+                    </span>
+                    <span class="unit">"cm"</span>
+                </dd>
+            </div>
+        </dl>
+    }
+}
+
+/// The live status: "Reachable." or ik-core's reason, announced politely to screen readers.
+#[component]
+pub fn StatusLine(
+    /// The readout.
+    #[prop(into)]
+    readout: Signal<Readout>,
+) -> impl IntoView {
+    view! {
+        <p
+            id="status"
+            class="status"
+            class:error=move || readout.with(|r| !r.is_reachable())
+            role="status"
+            aria-live="polite"
+            data-code=move || readout.with(|r| r.problem.map_or("ok", |p| p.code()))
+        >
+            {move || {
+                readout
+                    .with(|r| match r.problem {
+                        Some(problem) => problem.to_string(),
+                        None => "Reachable.".to_owned(),
+                    })
+            }}
+        </p>
+    }
+}

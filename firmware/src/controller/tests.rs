@@ -1,0 +1,883 @@
+//! The controller on the host: every rule in the module docs, driven through bytes.
+
+use std::string::String;
+use std::vec::Vec;
+
+use proptest::prelude::*;
+
+use super::*;
+use crate::storage::MemoryStorage;
+use ik_core::proto::{DeviceMessage, JointConfig};
+
+/// A controller, a clock and a reader of what it says.
+struct Rig {
+    c: Controller<MemoryStorage>,
+    now: u32,
+    decoder: Decoder<DeviceMessage>,
+    seq: u16,
+    /// What was heard since the last `hear`, drained every tick as a serial port would.
+    heard: Heard,
+}
+
+#[derive(Debug, Default)]
+struct Heard {
+    messages: Vec<DeviceMessage>,
+    lines: Vec<String>,
+    errors: usize,
+}
+
+impl Heard {
+    fn acks(&self) -> Vec<u16> {
+        self.messages
+            .iter()
+            .filter_map(|m| match m {
+                DeviceMessage::Ack { seq } => Some(*seq),
+                _ => None,
+            })
+            .collect()
+    }
+
+    fn nacks(&self) -> Vec<Reason> {
+        self.messages
+            .iter()
+            .filter_map(|m| match m {
+                DeviceMessage::Nack { reason, .. } => Some(*reason),
+                _ => None,
+            })
+            .collect()
+    }
+
+    fn statuses(&self) -> Vec<Status> {
+        self.messages
+            .iter()
+            .filter_map(|m| match m {
+                DeviceMessage::Status(s) => Some(*s),
+                _ => None,
+            })
+            .collect()
+    }
+}
+
+fn frame(m: &HostMessage) -> Vec<u8> {
+    let mut buf = [0u8; proto::MAX_FRAME];
+    let n = proto::encode(m, &mut buf).unwrap();
+    buf[..n].to_vec()
+}
+
+impl Rig {
+    fn with_storage(storage: MemoryStorage) -> Self {
+        let mut options = Options::new(Chip::Simulator);
+        options.banner = false;
+        Self {
+            c: Controller::new(storage, options),
+            now: 1_000,
+            decoder: Decoder::new(),
+            seq: 0,
+            heard: Heard::default(),
+        }
+    }
+
+    fn new() -> Self {
+        Self::with_storage(MemoryStorage::new())
+    }
+
+    /// Powered up and through the soft start.
+    fn ready() -> Self {
+        let mut r = Self::new();
+        r.run_until_idle();
+        r.hear();
+        r
+    }
+
+    fn tick(&mut self) {
+        self.c.tick(self.now);
+        self.now = self.now.wrapping_add(TICK_MS);
+        self.drain();
+    }
+
+    /// Reads what the controller sent into `heard`.
+    fn drain(&mut self) {
+        let mut buf = [0u8; 64];
+        loop {
+            let n = self.c.read_output(&mut buf);
+            if n == 0 {
+                break;
+            }
+            let heard = &mut self.heard;
+            self.decoder.feed(&buf[..n], |r| match r {
+                Received::Message(m) => heard.messages.push(m),
+                Received::Line(l) => heard.lines.push(String::from(l)),
+                Received::Error(_) => heard.errors += 1,
+            });
+        }
+    }
+
+    fn run_ms(&mut self, ms: u32) {
+        for _ in 0..ms / TICK_MS {
+            self.tick();
+        }
+    }
+
+    fn run_until_idle(&mut self) {
+        for _ in 0..2_000 {
+            self.tick();
+            if self.c.state() == State::Idle {
+                return;
+            }
+        }
+        panic!("never idle: {:?}", self.c.state());
+    }
+
+    fn send(&mut self, m: HostMessage) {
+        self.c.receive(&frame(&m));
+    }
+
+    fn next_seq(&mut self) -> u16 {
+        self.seq = self.seq.wrapping_add(1);
+        self.seq
+    }
+
+    fn set_joints(&mut self, cdeg: [i16; 6], duration_ms: Option<u16>) -> u16 {
+        let seq = self.next_seq();
+        self.send(HostMessage::SetJoints {
+            seq,
+            joints: cdeg,
+            duration_ms,
+        });
+        seq
+    }
+
+    fn line(&mut self, line: &str) -> Vec<String> {
+        self.hear();
+        self.c.receive(line.as_bytes());
+        self.c.receive(b"\n");
+        self.hear().lines
+    }
+
+    fn hear(&mut self) -> Heard {
+        self.drain();
+        let heard = core::mem::take(&mut self.heard);
+        assert_eq!(heard.errors, 0, "the controller sent a bad frame or line");
+        heard
+    }
+
+    /// Runs for `ms`, feeding the watchdog every 100 ms as a streaming host would.
+    fn run_ms_fed(&mut self, ms: u32) {
+        for i in 0..ms / TICK_MS {
+            if i % 5 == 0 {
+                let seq = self.next_seq();
+                self.send(HostMessage::Heartbeat { seq });
+            }
+            self.tick();
+        }
+    }
+
+    fn pulses(&self) -> [f32; 6] {
+        self.c.pulses_us()
+    }
+}
+
+const HOME_CDEG: [i16; 6] = [0, 9000, 0, 0, 0, 9000];
+
+#[test]
+fn factory_config_is_valid() {
+    assert_eq!(DeviceConfig::paper().validate(), Ok(()));
+    let _ = factory_motion();
+    assert_eq!(FIRMWARE_VERSION, [0, 1, 0]);
+    assert_eq!(parse_version("12.3.45-rc1"), [12, 3, 45]);
+}
+
+#[test]
+fn soft_start_attaches_hand_first_then_idles_at_home() {
+    let mut r = Rig::new();
+    assert_eq!(r.c.state(), State::Starting);
+    assert_eq!(
+        r.pulses(),
+        [0.0; 6],
+        "nothing attached before the first tick"
+    );
+    let mut order = Vec::new();
+    let mut seen = [false; 6];
+    for _ in 0..(6 * ATTACH_STAGGER_MS / TICK_MS) {
+        r.tick();
+        for (i, on) in r.c.attached().iter().enumerate() {
+            if *on && !seen[i] {
+                seen[i] = true;
+                order.push((Joint::ALL[i], r.now));
+            }
+        }
+    }
+    let joints: Vec<Joint> = order.iter().map(|(j, _)| *j).collect();
+    assert_eq!(joints, ATTACH_ORDER);
+    // Each on the first tick at or after its due time, 250 ms apart.
+    let t0 = order[0].1;
+    for (k, (_, t)) in order.iter().enumerate() {
+        let due = t0 + k as u32 * ATTACH_STAGGER_MS;
+        assert!(*t >= due && *t < due + TICK_MS, "{k}: {t} vs {due}");
+    }
+    r.run_until_idle();
+    for p in r.pulses() {
+        // 500 µs + 90° × 11.111 µs/° = 1499.99 µs
+        assert!((p - 1500.0).abs() < 0.05, "{p}");
+    }
+}
+
+#[test]
+fn soft_start_moves_slowly_from_park_to_home() {
+    let mut config = DeviceConfig::paper();
+    config.joints[1].park_cdeg = 3000; // shoulder parked at 30°, home is 90°
+    let mut storage = MemoryStorage::new();
+    storage::store_config(&mut storage, &config).unwrap();
+    let mut r = Rig::with_storage(storage);
+    let mut last = None;
+    let mut ticks = 0;
+    while r.c.state() != State::Idle {
+        r.tick();
+        ticks += 1;
+        let s = to_deg(r.c.joints()[1]);
+        if let Some(prev) = last {
+            let step: f32 = s - prev;
+            assert!(step.abs() <= SOFT_START_SPEED_DPS / 50.0 + 1e-3, "{step}");
+        }
+        last = Some(s);
+        assert!(ticks < 1000);
+    }
+    // 60° at 30 °/s after 1.25 s of attaching.
+    assert!(ticks >= (2000 + 1250) / 20, "{ticks}");
+    assert!((to_deg(r.c.joints()[1]) - 90.0).abs() < 1e-3);
+}
+
+#[test]
+fn moves_wait_for_the_soft_start() {
+    let mut r = Rig::new();
+    r.tick();
+    r.set_joints(HOME_CDEG, None);
+    assert_eq!(r.hear().nacks(), [Reason::Busy]);
+}
+
+#[test]
+fn set_joints_is_acked_and_slew_limited() {
+    let mut r = Rig::ready();
+    let seq = r.set_joints([4500, 9000, 0, 0, 0, 9000], None);
+    let heard = r.hear();
+    assert_eq!(heard.acks(), [seq]);
+    assert_eq!(r.c.state(), State::Moving);
+    assert!(
+        (r.pulses()[0] - 1500.0).abs() < 0.05,
+        "pulses change on the tick"
+    );
+    r.tick();
+    assert_eq!(r.c.state(), State::Moving);
+    // 90 °/s → 1.8° per tick → 20 µs on an 11.111 µs/° servo.
+    assert!((r.pulses()[0] - 1520.0).abs() < 0.01, "{}", r.pulses()[0]);
+    r.run_ms_fed(500);
+    assert_eq!(r.c.state(), State::Idle);
+    assert!((r.pulses()[0] - 2000.0).abs() < 0.05);
+    let s = r.c.status();
+    assert_eq!(s.seq, seq, "heartbeats do not change the target's seq");
+    assert_eq!(s.joints[0], 4500);
+    assert_eq!(s.pulses_us[0], 2000);
+}
+
+#[test]
+fn out_of_limit_targets_are_refused_and_nothing_moves() {
+    let mut r = Rig::ready();
+    let before = (r.c.target(), r.pulses());
+    r.set_joints([9001, 9000, 0, 0, 0, 9000], None);
+    r.set_joints([0, -1, 0, 0, 0, 9000], None);
+    r.set_joints([0, 9000, 0, 0, 0, 18001], Some(100));
+    r.set_joints([i16::MAX; 6], None);
+    assert_eq!(
+        r.hear().nacks(),
+        [
+            Reason::JointLimit { joint: 0 },
+            Reason::JointLimit { joint: 1 },
+            Reason::JointLimit { joint: 5 },
+            Reason::JointLimit { joint: 0 },
+        ]
+    );
+    r.tick();
+    assert!(r.hear().statuses()[0].flags.contains(Flags::REJECTED));
+    r.run_ms(200);
+    assert_eq!((r.c.target(), r.pulses()), before);
+    assert!(
+        !r.hear().statuses()[0].flags.contains(Flags::REJECTED),
+        "reported once"
+    );
+    // Exactly on the limit is fine.
+    r.set_joints([9000, 0, -9000, 9000, -9000, 18000], None);
+    assert_eq!(r.hear().nacks(), []);
+}
+
+#[test]
+fn move_to_solves_on_the_device() {
+    let mut r = Rig::ready();
+    let seq = r.next_seq();
+    r.send(HostMessage::MoveTo {
+        seq,
+        x: 1000,
+        y: 0,
+        z: 3000,
+        pitch: Pitch::Auto,
+        duration_ms: None,
+    });
+    assert_eq!(r.hear().acks(), [seq]);
+    let expect =
+        r.c.arm()
+            .solve_near(Target::new(10.0, 0.0, 30.0), &r.c.arm().home)
+            .unwrap();
+    let t = r.c.target();
+    for (a, b) in t[..4].iter().zip(expect.joints.to_array()) {
+        assert!((a - b).abs() < 1e-5);
+    }
+    r.run_ms(3000);
+    let tip = r.c.arm().tip(&joints4(&r.c.joints()));
+    assert!(
+        (tip[0] - 10.0).abs() < 1e-3 && (tip[2] - 30.0).abs() < 1e-3,
+        "{tip:?}"
+    );
+
+    for (m, reason) in [
+        (
+            HostMessage::MoveTo {
+                seq: 50,
+                x: 6000,
+                y: 0,
+                z: 1100,
+                pitch: Pitch::Auto,
+                duration_ms: None,
+            },
+            Reason::OutOfReach,
+        ),
+        (
+            HostMessage::MoveTo {
+                seq: 51,
+                x: 3500,
+                y: 0,
+                z: 1100,
+                pitch: Pitch::Fixed(9000),
+                duration_ms: None,
+            },
+            Reason::PitchInfeasible,
+        ),
+    ] {
+        let before = r.c.target();
+        r.send(m);
+        let heard = r.hear();
+        assert_eq!(heard.nacks(), [reason], "{heard:?}");
+        assert_eq!(r.c.target(), before);
+    }
+}
+
+#[test]
+fn synchronised_moves_arrive_together_and_take_their_time() {
+    let mut r = Rig::ready();
+    r.set_joints([4500, 4500, 4500, -900, 0, 9000], Some(2000));
+    r.hear();
+    let mut ticks = 0;
+    r.tick();
+    while r.c.state() == State::Moving {
+        r.tick();
+        ticks += 1;
+    }
+    assert!((99..=101).contains(&ticks), "{ticks}");
+}
+
+#[test]
+fn stop_latches_until_home_or_attach() {
+    let mut r = Rig::ready();
+    r.set_joints([4500, 9000, 0, 0, 0, 9000], None);
+    r.run_ms(100);
+    r.send(HostMessage::Stop { seq: 9 });
+    assert_eq!(r.hear().acks().last(), Some(&9));
+    let held = r.c.joints();
+    r.run_ms(200);
+    assert_eq!(r.c.joints(), held);
+    assert_eq!(r.c.state(), State::Stopped);
+    r.set_joints(HOME_CDEG, None);
+    assert_eq!(r.hear().nacks(), [Reason::Stopped]);
+    r.send(HostMessage::Attach { seq: 10 });
+    r.hear();
+    assert_eq!(r.c.state(), State::Idle);
+    r.send(HostMessage::Stop { seq: 11 });
+    r.send(HostMessage::Home { seq: 12 });
+    assert_eq!(r.hear().acks(), [11, 12]);
+    r.run_until_idle();
+    assert!((r.pulses()[0] - 1500.0).abs() < 0.05);
+}
+
+#[test]
+fn detach_turns_outputs_off_and_attach_soft_starts() {
+    let mut r = Rig::ready();
+    r.set_joints([3000, 9000, 0, 0, 0, 9000], None);
+    r.run_ms(1000);
+    let pose = r.c.joints();
+    r.send(HostMessage::Detach { seq: 3 });
+    r.tick();
+    assert_eq!(r.pulses(), [0.0; 6]);
+    assert_eq!(r.c.status().pulses_us, [0; 6]);
+    r.set_joints(HOME_CDEG, None);
+    assert_eq!(r.hear().nacks(), [Reason::Detached]);
+    r.send(HostMessage::Attach { seq: 4 });
+    r.tick();
+    assert_eq!(r.c.state(), State::Starting);
+    assert_eq!(r.c.attached().iter().filter(|a| **a).count(), 1);
+    r.run_until_idle();
+    assert_eq!(r.c.joints(), pose, "attach resumes the last pose, no move");
+    assert!(r.pulses().iter().all(|p| *p > 0.0));
+    // Home from detached: soft start, then home.
+    r.send(HostMessage::Detach { seq: 5 });
+    r.send(HostMessage::Home { seq: 6 });
+    r.run_until_idle();
+    assert!((r.pulses()[0] - 1500.0).abs() < 0.05);
+}
+
+#[test]
+fn watchdog_holds_when_a_streaming_host_goes_silent() {
+    let mut r = Rig::ready();
+    // Stream a slow sweep, then go quiet mid-move.
+    for i in 0..10 {
+        r.set_joints([i * 100, 9000, 0, 0, 0, 9000], None);
+        r.tick();
+    }
+    r.set_joints([9000, 9000, 0, 0, 0, 9000], None);
+    r.tick();
+    r.run_ms(480);
+    assert_eq!(r.c.state(), State::Moving, "not yet");
+    r.run_ms(60);
+    assert_eq!(r.c.state(), State::Holding);
+    assert!(r.c.status().flags.contains(Flags::WATCHDOG));
+    let held = r.c.joints();
+    r.run_ms(1000);
+    assert_eq!(r.c.joints(), held);
+    assert!(r.pulses().iter().all(|p| *p > 0.0), "still powered");
+    // The host comes back: streaming resumes.
+    r.set_joints([9000, 9000, 0, 0, 0, 9000], None);
+    assert!(!r.c.status().flags.contains(Flags::WATCHDOG));
+    r.tick();
+    assert_eq!(r.c.state(), State::Moving);
+}
+
+#[test]
+fn a_discrete_move_is_not_streaming() {
+    let mut r = Rig::ready();
+    r.set_joints(HOME_CDEG, None);
+    r.set_joints([4500, 4500, 4500, -900, 0, 9000], Some(2000));
+    r.run_ms(2500);
+    assert_eq!(r.c.state(), State::Idle, "completes: no watchdog");
+    assert!(!r.c.status().flags.contains(Flags::WATCHDOG));
+}
+
+#[test]
+fn watchdog_can_detach_instead() {
+    let mut r = Rig::ready();
+    r.send(HostMessage::SetConfig {
+        seq: 1,
+        item: ConfigItem::Watchdog(WatchdogConfig {
+            timeout_ms: 300,
+            action: WatchdogAction::Detach,
+        }),
+    });
+    assert_eq!(r.hear().acks(), [1]);
+    r.set_joints(HOME_CDEG, None);
+    r.run_ms(280);
+    assert_eq!(r.c.state(), State::Idle);
+    r.run_ms(60);
+    assert_eq!(r.c.state(), State::Detached);
+    assert_eq!(r.pulses(), [0.0; 6]);
+}
+
+#[test]
+fn heartbeats_keep_the_watchdog_fed_and_text_users_have_none() {
+    let mut r = Rig::ready();
+    r.set_joints(HOME_CDEG, None);
+    for _ in 0..20 {
+        let seq = r.next_seq();
+        r.send(HostMessage::Heartbeat { seq });
+        r.run_ms(200);
+    }
+    assert_eq!(r.c.state(), State::Idle);
+    assert!(!r.c.status().flags.contains(Flags::WATCHDOG));
+
+    let mut r = Rig::ready();
+    assert_eq!(r.line("G1 B20"), ["ok"]);
+    r.run_ms(5000);
+    assert_eq!(r.c.state(), State::Idle);
+    assert!((to_deg(r.c.joints()[0]) - 20.0).abs() < 1e-3);
+}
+
+#[test]
+fn status_streams_only_in_a_binary_session() {
+    let mut r = Rig::ready();
+    r.run_ms(1000);
+    assert!(
+        r.hear().statuses().is_empty(),
+        "no binary noise for a terminal"
+    );
+    r.send(HostMessage::Hello { version: 1 });
+    let heard = r.hear();
+    assert!(
+        matches!(heard.messages[..], [DeviceMessage::Hello(info)] if info.chip == Chip::Simulator && info.protocol == 1 && info.tick_hz == 50)
+    );
+    r.run_ms(1000);
+    assert_eq!(r.hear().statuses().len(), 50, "every tick");
+    r.run_ms(1500);
+    let tail = r.hear().statuses().len();
+    assert!(
+        (45..=50).contains(&tail),
+        "ends {BINARY_SESSION_MS} ms after the last frame: {tail}"
+    );
+    r.run_ms(1000);
+    assert!(r.hear().statuses().is_empty());
+}
+
+#[test]
+fn status_every_n_ticks() {
+    let mut options = Options::new(Chip::Virtual);
+    options.status_every = 5;
+    options.banner = false;
+    let mut c = Controller::new(MemoryStorage::new(), options);
+    let f = frame(&HostMessage::Heartbeat { seq: 1 });
+    c.receive(&f);
+    let mut decoder = Decoder::<DeviceMessage>::new();
+    for t in 0..50 {
+        c.tick(t * 20);
+    }
+    let mut n = 0;
+    let out = c.output().to_vec();
+    c.consume_output(out.len());
+    decoder.feed(&out, |r| {
+        if let Received::Message(DeviceMessage::Status(_)) = r {
+            n += 1;
+        }
+    });
+    assert_eq!(n, 10);
+}
+
+#[test]
+fn text_commands() {
+    let mut r = Rig::ready();
+    let report = r.line("M114");
+    assert_eq!(report.len(), 3, "{report:?}");
+    assert!(
+        report[0].starts_with("X:0.00 Y:0.00 Z:47.50 P:90.00 B:0.00 S:90.00"),
+        "{report:?}"
+    );
+    assert!(report[0].ends_with("state:idle"));
+    assert!(report[1].starts_with("pulses_us:1500 1500 1500 1500 1500 1500"));
+    assert_eq!(report[2], "ok");
+    assert_eq!(r.line("G0 X10 Y0 Z30"), ["ok"]);
+    r.run_ms(3000);
+    let report = r.line("m114");
+    assert!(
+        report[0].starts_with("X:10.00 Y:0.00 Z:30.00"),
+        "{report:?}"
+    );
+    // Omitted coordinates keep the current ones.
+    assert_eq!(r.line("G0 X20 Z2 P-90"), ["ok"]);
+    r.run_ms(3000);
+    let report = r.line("M114");
+    assert!(
+        report[0].starts_with("X:20.00 Y:0.00 Z:2.00 P:-90.00"),
+        "{report:?}"
+    );
+    assert_eq!(r.line("  g1 b-10 t500 ; comment"), ["ok"]);
+    r.run_ms(1000);
+    assert!((to_deg(r.c.joints()[0]) + 10.0).abs() < 1e-3);
+
+    let e = r.line("G0 X60 Y0 Z11");
+    assert_eq!(e.len(), 1);
+    assert!(e[0].starts_with("error: out of reach: target is"), "{e:?}");
+    let e = r.line("G1 B120");
+    assert_eq!(
+        e,
+        ["error: base target is outside its limits (-90.00 to 90.00 deg)"]
+    );
+    assert_eq!(r.line("G7"), ["error: unknown command 'G7'; type help"]);
+    assert_eq!(
+        r.line("hello there"),
+        ["error: unknown command 'hello'; type help"]
+    );
+    assert_eq!(r.line("G0 X1 X2"), ["error: X given twice"]);
+    assert_eq!(r.line(""), Vec::<String>::new());
+    assert_eq!(r.line("?").len(), text::HELP.len() + 1);
+    assert!(r.line("M115")[0].starts_with("FIRMWARE_NAME:reachlab FIRMWARE_VERSION:0.1.0"));
+    let big = "G0 X1 ".repeat(40);
+    assert_eq!(r.line(&big), ["error: line longer than 96 characters"]);
+    r.hear();
+    r.c.receive(b"\xFF\xFE\n");
+    assert_eq!(
+        r.hear().lines,
+        ["error: line contains bytes that are not printable ASCII"]
+    );
+}
+
+#[test]
+fn text_stop_detach_attach() {
+    let mut r = Rig::ready();
+    assert_eq!(r.line("M0"), ["ok"]);
+    assert_eq!(
+        r.line("G1 B10"),
+        ["error: stopped; send home (G28) or attach (M17) first"]
+    );
+    assert_eq!(r.line("M17"), ["ok"]);
+    assert_eq!(r.line("G1 B10"), ["ok"]);
+    assert_eq!(r.line("M112"), ["ok"]);
+    r.tick();
+    assert_eq!(r.pulses(), [0.0; 6]);
+    assert_eq!(r.line("M18"), ["ok"]);
+    assert_eq!(r.line("G28"), ["ok"]);
+    r.run_until_idle();
+    assert!((r.pulses()[0] - 1500.0).abs() < 0.05);
+}
+
+#[test]
+fn text_config_round_trips_through_storage() {
+    let mut r = Rig::ready();
+    let before = r.line("M503");
+    assert_eq!(before.len(), 6 + 2 + 1);
+    assert_eq!(
+        before[1],
+        "M250 J1 L0.00 U180.00 H90.00 P90.00 Z500 K11.111 D0 A500 B2500 V90 ; shoulder"
+    );
+    assert_eq!(before[6], "M251 T500 D0 ; watchdog");
+    assert_eq!(r.line("M250 J0 L-45 U45 V60"), ["ok"]);
+    assert_eq!(r.line("M251 T800 D1"), ["ok"]);
+    assert_eq!(r.c.storage().writes(), 2);
+    // Reboot on the same storage: the change survives.
+    let storage = r.c.storage().clone();
+    let mut r2 = Rig::with_storage(storage);
+    r2.run_until_idle();
+    assert_eq!(r2.c.config().joints[0].max_cdeg, 4500);
+    assert_eq!(r2.c.config().joints[0].max_speed_dps, 60);
+    assert_eq!(r2.c.config().watchdog.timeout_ms, 800);
+    assert!(!r2.c.status().flags.contains(Flags::CONFIG_DEFAULTS));
+    assert_eq!(
+        r2.line("G1 B50"),
+        ["error: base target is outside its limits (-45.00 to 45.00 deg)"]
+    );
+    // Pasting M503's output back in restores the same configuration.
+    for line in &before[..7] {
+        assert_eq!(r2.line(line), ["ok"], "{line}");
+    }
+    assert_eq!(*r2.c.config(), DeviceConfig::paper());
+    // Refused changes say why and change nothing.
+    let e = r2.line("M250 J2 L10 U5");
+    assert_eq!(e, ["error: elbow lower limit lies above its upper limit"]);
+    let e = r2.line("M250 J0 Z1500 K20");
+    assert!(
+        e[0].contains("limits map outside its servo's pulse range"),
+        "{e:?}"
+    );
+    assert_eq!(*r2.c.config(), DeviceConfig::paper());
+    assert_eq!(r2.line("M502"), ["ok"]);
+}
+
+#[test]
+fn limits_tightened_under_the_arm_bring_it_inside() {
+    let mut r = Rig::ready();
+    r.set_joints([8000, 9000, 0, 0, 0, 9000], None);
+    r.run_ms(2000);
+    let mut j: JointConfig = r.c.config().joints[0];
+    j.max_cdeg = 4000;
+    r.send(HostMessage::SetConfig {
+        seq: 2,
+        item: ConfigItem::Joint {
+            joint: 0,
+            config: j,
+        },
+    });
+    assert_eq!(r.hear().acks().last(), Some(&2));
+    r.run_ms(2000);
+    assert!((to_deg(r.c.joints()[0]) - 40.0).abs() < 1e-3);
+}
+
+#[test]
+fn binary_config_get_set_reset_and_storage_failures() {
+    let mut r = Rig::ready();
+    r.send(HostMessage::GetConfig { seq: 1 });
+    let heard = r.hear();
+    let items: Vec<ConfigItem> = heard
+        .messages
+        .iter()
+        .filter_map(|m| match m {
+            DeviceMessage::Config(i) => Some(*i),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(items, DeviceConfig::paper().items());
+    assert_eq!(heard.acks(), [1]);
+
+    let mut bad = DeviceConfig::paper().joints[3];
+    bad.min_us = 3000;
+    r.send(HostMessage::SetConfig {
+        seq: 2,
+        item: ConfigItem::Joint {
+            joint: 3,
+            config: bad,
+        },
+    });
+    r.send(HostMessage::SetConfig {
+        seq: 3,
+        item: ConfigItem::Joint {
+            joint: 9,
+            config: bad,
+        },
+    });
+    assert_eq!(
+        r.hear().nacks(),
+        [Reason::InvalidConfig, Reason::InvalidConfig]
+    );
+
+    let mut storage = MemoryStorage::new();
+    storage.fail_writes = true;
+    let mut r = Rig::with_storage(storage);
+    r.run_until_idle();
+    r.send(HostMessage::SetConfig {
+        seq: 4,
+        item: ConfigItem::Watchdog(WatchdogConfig {
+            timeout_ms: 1000,
+            action: WatchdogAction::Hold,
+        }),
+    });
+    assert_eq!(r.hear().nacks(), [Reason::StorageFailed]);
+    assert_eq!(r.c.config().watchdog.timeout_ms, 500, "nothing changed");
+    assert!(r.c.status().flags.contains(Flags::STORAGE_ERROR));
+    assert!(r.c.status().flags.contains(Flags::CONFIG_DEFAULTS));
+}
+
+#[test]
+fn corrupt_storage_means_factory_defaults_flagged() {
+    let mut r = Rig::with_storage(MemoryStorage::with_bytes(&[0xFF; 64]));
+    assert!(r.c.status().flags.contains(Flags::CONFIG_DEFAULTS));
+    assert_eq!(*r.c.config(), DeviceConfig::paper());
+    r.run_until_idle();
+    r.send(HostMessage::FactoryReset { seq: 1 });
+    assert_eq!(r.hear().acks(), [1]);
+    assert!(!r.c.status().flags.contains(Flags::CONFIG_DEFAULTS));
+    assert_eq!(r.c.storage().writes(), 1);
+}
+
+#[test]
+fn a_frame_of_another_version_gets_a_hello() {
+    let mut r = Rig::ready();
+    let mut body = std::vec![2u8, 6, 7];
+    body.extend_from_slice(&proto::crc32(&[2, 6, 7]).to_le_bytes());
+    // No zero in this body, so COBS is one block.
+    assert!(body.iter().all(|&b| b != 0));
+    let mut f = std::vec![0u8, body.len() as u8 + 1];
+    f.extend_from_slice(&body);
+    f.push(0);
+    r.c.receive(&f);
+    let heard = r.hear();
+    assert!(
+        matches!(heard.messages[..], [DeviceMessage::Hello(_)]),
+        "{heard:?}"
+    );
+    assert_eq!(r.c.status().rx_errors, 1);
+}
+
+#[test]
+fn text_is_ignored_in_a_binary_session() {
+    let mut r = Rig::ready();
+    r.send(HostMessage::Heartbeat { seq: 1 });
+    r.hear();
+    r.c.receive(b"M18\n");
+    r.tick();
+    assert_ne!(r.c.state(), State::Detached);
+    assert!(r.hear().lines.is_empty());
+    assert_eq!(r.c.status().rx_errors, 1);
+    // Once the session is over, a person can type again.
+    r.run_ms(BINARY_SESSION_MS + 100);
+    assert_eq!(r.line("M18"), ["ok"]);
+    r.tick();
+    assert_eq!(r.c.state(), State::Detached);
+}
+
+#[test]
+fn a_full_output_queue_drops_whole_messages() {
+    let mut r = Rig::ready();
+    for seq in 0..400 {
+        r.send(HostMessage::GetConfig { seq });
+    }
+    assert!(r.c.output().len() <= OUTPUT_CAPACITY);
+    let heard = r.hear(); // asserts every frame decodes
+    assert!(heard.messages.len() > 10);
+    r.tick();
+    assert!(
+        r.c.status().flags.contains(Flags::TX_OVERFLOW)
+            || r.hear().statuses()[0].flags.contains(Flags::TX_OVERFLOW)
+    );
+}
+
+/// Bit flips in a set-joints frame: never acked, never moves anything.
+fn corrupt(frame: &[u8], flips: &[(usize, u8)]) -> Vec<u8> {
+    let mut f = frame.to_vec();
+    for &(at, bit) in flips {
+        let i = at % f.len();
+        f[i] ^= 1 << bit;
+    }
+    f
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn a_corrupted_frame_never_moves_the_arm(
+        flips in proptest::collection::vec((any::<usize>(), 0u8..8), 1..6),
+        chunk in 1usize..20,
+    ) {
+        let mut r = Rig::ready();
+        r.send(HostMessage::Heartbeat { seq: 1 });
+        r.hear();
+        let good = frame(&HostMessage::SetJoints {
+            seq: 77,
+            joints: [4500, 4500, 4500, 4500, 4500, 4500],
+            duration_ms: None,
+        });
+        let bad = corrupt(&good, &flips);
+        prop_assume!(bad != good);
+        let target = r.c.target();
+        for c in bad.chunks(chunk) {
+            r.c.receive(c);
+        }
+        r.tick();
+        let heard = r.hear();
+        prop_assert!(!heard.acks().contains(&77));
+        prop_assert_eq!(r.c.target(), target);
+        prop_assert_eq!(r.c.status().seq, 0);
+        // ...and the link still works afterwards (frame after next, at worst).
+        r.send(HostMessage::Heartbeat { seq: 2 });
+        r.send(HostMessage::Heartbeat { seq: 3 });
+        prop_assert!(r.hear().acks().contains(&3));
+    }
+
+    #[test]
+    fn any_bytes_any_time_keep_the_outputs_safe(
+        chunks in proptest::collection::vec(
+            (proptest::collection::vec(any::<u8>(), 0..64), 0u32..5), 0..40),
+        text in proptest::collection::vec("[ -~]{0,30}", 0..10),
+    ) {
+        let mut r = Rig::ready();
+        for line in &text {
+            r.c.receive(line.as_bytes());
+            r.c.receive(b"\n");
+        }
+        for (bytes, ticks) in chunks {
+            r.c.receive(&bytes);
+            for _ in 0..ticks {
+                r.tick();
+                let arm = *r.c.arm();
+                for (i, p) in r.pulses().iter().enumerate() {
+                    let ch = arm.calibration.channels[i];
+                    prop_assert!(*p == 0.0 || (*p >= ch.min_us && *p <= ch.max_us));
+                }
+                for (i, a) in r.c.joints().iter().enumerate() {
+                    prop_assert!(arm.limits[i].contains(*a));
+                }
+            }
+            let _ = r.hear();
+        }
+    }
+}

@@ -1,0 +1,387 @@
+//! Where the configuration lives across power cycles: a [`Storage`] holding one versioned,
+//! CRC-checked record.
+//!
+//! ```text
+//!  ┌──────────┬─────────┬────────────┬───────────────────────────┬──────────────┐
+//!  │ "RLCF"   │ version │ length     │ postcard(DeviceConfig)    │ CRC-32 (LE)  │
+//!  │ 4 B      │ 1 B     │ 2 B (LE)   │ length B                  │ 4 B          │
+//!  └──────────┴─────────┴────────────┴───────────────────────────┴──────────────┘
+//!  CRC-32/ISO-HDLC over everything before it.
+//! ```
+//!
+//! Erased flash (all `0xFF`) fails the magic, a half-written record the CRC, a record from
+//! other firmware the version, and a record whose values do not validate the config checks: in
+//! each case the controller starts on factory defaults and says so ([`Flags::CONFIG_DEFAULTS`]).
+//!
+//! [`MemoryStorage`] is the implementation for tests, the simulator and the page. On the chip,
+//! `main.rs` keeps the record at the start of the flash's `nvs` data partition.
+//!
+//! [`Flags::CONFIG_DEFAULTS`]: ik_core::proto::Flags::CONFIG_DEFAULTS
+
+use core::fmt;
+
+use ik_core::proto::{ConfigError, DeviceConfig, crc32};
+
+/// The record's first four bytes.
+pub const RECORD_MAGIC: [u8; 4] = *b"RLCF";
+
+/// The record layout's version; bump it when [`DeviceConfig`] changes shape.
+pub const RECORD_VERSION: u8 = 1;
+
+/// Largest record (bytes): header, the largest possible config, CRC.
+pub const MAX_RECORD: usize = 256;
+
+const HEADER: usize = 4 + 1 + 2;
+
+/// A failure of the medium itself.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StorageError {
+    /// Reading or writing failed.
+    Io,
+    /// The record does not fit the medium.
+    TooLarge,
+}
+
+impl fmt::Display for StorageError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Io => f.write_str("storage read or write failed"),
+            Self::TooLarge => f.write_str("record does not fit the storage"),
+        }
+    }
+}
+
+impl core::error::Error for StorageError {}
+
+/// Somewhere to keep one record.
+pub trait Storage {
+    /// Reads the stored bytes into `buf` (up to its length), returning how many were read; what
+    /// follows the record is ignored, so a medium may return a fixed-size block.
+    ///
+    /// # Errors
+    /// [`StorageError`] when the medium cannot be read.
+    fn load(&mut self, buf: &mut [u8]) -> Result<usize, StorageError>;
+
+    /// Replaces the stored record with `record`.
+    ///
+    /// # Errors
+    /// [`StorageError`] when the medium cannot be written.
+    fn store(&mut self, record: &[u8]) -> Result<(), StorageError>;
+}
+
+/// Why a stored record was not used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum RecordError {
+    /// Nothing stored (or not even a header's worth).
+    Empty,
+    /// The first bytes are not [`RECORD_MAGIC`] (erased or foreign data).
+    BadMagic,
+    /// A record of another layout version.
+    Version {
+        /// The version found.
+        found: u8,
+    },
+    /// The length field runs past the data or the limit.
+    Length,
+    /// The CRC does not match (a torn or decayed write).
+    Crc,
+    /// The body does not decode as a configuration.
+    Malformed,
+    /// The configuration decodes but breaks a rule.
+    Invalid(ConfigError),
+    /// Reading the medium failed.
+    Storage(StorageError),
+}
+
+impl fmt::Display for RecordError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::Empty => f.write_str("no stored configuration"),
+            Self::BadMagic => f.write_str("no stored configuration (erased or foreign data)"),
+            Self::Version { found } => write!(
+                f,
+                "stored configuration is layout version {found}, this firmware reads {RECORD_VERSION}"
+            ),
+            Self::Length => f.write_str("stored configuration has a bad length"),
+            Self::Crc => f.write_str("stored configuration is corrupt (CRC mismatch)"),
+            Self::Malformed => f.write_str("stored configuration does not decode"),
+            Self::Invalid(e) => write!(f, "stored configuration is not usable: {e}"),
+            Self::Storage(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl core::error::Error for RecordError {}
+
+/// Writes the record for `config` into `out`, returning its length.
+///
+/// # Errors
+/// [`RecordError::Length`] when `out` is too small.
+pub fn encode_record(config: &DeviceConfig, out: &mut [u8]) -> Result<usize, RecordError> {
+    if out.len() < HEADER + 4 {
+        return Err(RecordError::Length);
+    }
+    let body_space = out.len() - HEADER - 4;
+    let len = postcard::to_slice(config, &mut out[HEADER..HEADER + body_space])
+        .map_err(|_| RecordError::Length)?
+        .len();
+    out[..4].copy_from_slice(&RECORD_MAGIC);
+    out[4] = RECORD_VERSION;
+    out[5..7].copy_from_slice(&(len as u16).to_le_bytes());
+    let end = HEADER + len;
+    let crc = crc32(&out[..end]);
+    out[end..end + 4].copy_from_slice(&crc.to_le_bytes());
+    Ok(end + 4)
+}
+
+/// Reads and checks a record (trailing bytes after it are ignored).
+///
+/// # Errors
+/// The [`RecordError`] that disqualifies it.
+pub fn decode_record(bytes: &[u8]) -> Result<DeviceConfig, RecordError> {
+    if bytes.len() < HEADER {
+        return Err(RecordError::Empty);
+    }
+    if bytes[..4] != RECORD_MAGIC {
+        return Err(RecordError::BadMagic);
+    }
+    if bytes[4] != RECORD_VERSION {
+        return Err(RecordError::Version { found: bytes[4] });
+    }
+    let len = usize::from(u16::from_le_bytes([bytes[5], bytes[6]]));
+    let end = HEADER + len;
+    if end + 4 > bytes.len() || end + 4 > MAX_RECORD {
+        return Err(RecordError::Length);
+    }
+    let stored = u32::from_le_bytes([bytes[end], bytes[end + 1], bytes[end + 2], bytes[end + 3]]);
+    if crc32(&bytes[..end]) != stored {
+        return Err(RecordError::Crc);
+    }
+    let (config, rest) = postcard::take_from_bytes::<DeviceConfig>(&bytes[HEADER..end])
+        .map_err(|_| RecordError::Malformed)?;
+    if !rest.is_empty() {
+        return Err(RecordError::Malformed);
+    }
+    config.validate().map_err(RecordError::Invalid)?;
+    Ok(config)
+}
+
+/// Loads and checks the record from `storage`.
+///
+/// # Errors
+/// The [`RecordError`] that disqualifies it.
+pub fn load_config(storage: &mut impl Storage) -> Result<DeviceConfig, RecordError> {
+    let mut buf = [0u8; MAX_RECORD];
+    let n = storage.load(&mut buf).map_err(RecordError::Storage)?;
+    decode_record(&buf[..n.min(MAX_RECORD)])
+}
+
+/// Encodes and stores `config`.
+///
+/// # Errors
+/// [`StorageError`] from the medium.
+pub fn store_config(storage: &mut impl Storage, config: &DeviceConfig) -> Result<(), StorageError> {
+    let mut buf = [0u8; MAX_RECORD];
+    let n = encode_record(config, &mut buf).map_err(|_| StorageError::TooLarge)?;
+    storage.store(&buf[..n])
+}
+
+/// A record kept in RAM: for tests, the simulator and the page's virtual arm.
+#[derive(Clone, Debug)]
+pub struct MemoryStorage {
+    data: [u8; MAX_RECORD],
+    len: usize,
+    /// When set, every [`Storage::store`] fails (to test the error path).
+    pub fail_writes: bool,
+    writes: u32,
+}
+
+impl Default for MemoryStorage {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl MemoryStorage {
+    /// Empty.
+    #[must_use]
+    pub const fn new() -> Self {
+        Self {
+            data: [0; MAX_RECORD],
+            len: 0,
+            fail_writes: false,
+            writes: 0,
+        }
+    }
+
+    /// Holding `bytes` (cut to [`MAX_RECORD`]), as if written earlier.
+    #[must_use]
+    pub fn with_bytes(bytes: &[u8]) -> Self {
+        let mut s = Self::new();
+        let n = bytes.len().min(MAX_RECORD);
+        s.data[..n].copy_from_slice(&bytes[..n]);
+        s.len = n;
+        s
+    }
+
+    /// The stored bytes.
+    #[must_use]
+    pub fn bytes(&self) -> &[u8] {
+        &self.data[..self.len]
+    }
+
+    /// How many successful writes there have been.
+    #[must_use]
+    pub const fn writes(&self) -> u32 {
+        self.writes
+    }
+}
+
+impl Storage for MemoryStorage {
+    fn load(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
+        let n = self.len.min(buf.len());
+        buf[..n].copy_from_slice(&self.data[..n]);
+        Ok(n)
+    }
+
+    fn store(&mut self, record: &[u8]) -> Result<(), StorageError> {
+        if self.fail_writes {
+            return Err(StorageError::Io);
+        }
+        if record.len() > MAX_RECORD {
+            return Err(StorageError::TooLarge);
+        }
+        self.data[..record.len()].copy_from_slice(record);
+        self.len = record.len();
+        self.writes += 1;
+        Ok(())
+    }
+}
+
+impl<S: Storage + ?Sized> Storage for &mut S {
+    fn load(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
+        (**self).load(buf)
+    }
+
+    fn store(&mut self, record: &[u8]) -> Result<(), StorageError> {
+        (**self).store(record)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ik_core::proto::{ConfigItem, JointConfig};
+    use proptest::prelude::*;
+
+    fn worst() -> DeviceConfig {
+        let mut c = DeviceConfig::paper();
+        for j in &mut c.joints {
+            *j = JointConfig {
+                min_cdeg: i16::MIN,
+                max_cdeg: i16::MIN,
+                home_cdeg: i16::MIN,
+                park_cdeg: i16::MIN,
+                pulse_at_zero_us: i16::MIN,
+                us_per_deg_milli: u16::MAX,
+                reversed: true,
+                min_us: u16::MAX,
+                max_us: u16::MAX,
+                max_speed_dps: u16::MAX,
+            };
+        }
+        c.geometry.l1 = u16::MAX;
+        c
+    }
+
+    #[test]
+    fn round_trip() {
+        let c = DeviceConfig::paper();
+        let mut s = MemoryStorage::new();
+        store_config(&mut s, &c).unwrap();
+        assert_eq!(&s.bytes()[..5], b"RLCF\x01");
+        assert_eq!(load_config(&mut s), Ok(c));
+        assert_eq!(s.writes(), 1);
+    }
+
+    #[test]
+    fn the_largest_config_fits() {
+        let mut buf = [0u8; MAX_RECORD];
+        let n = encode_record(&worst(), &mut buf).unwrap();
+        assert!(n <= MAX_RECORD, "{n}");
+        // It encodes, but the rules reject it.
+        assert!(matches!(
+            decode_record(&buf[..n]),
+            Err(RecordError::Invalid(_))
+        ));
+    }
+
+    #[test]
+    fn every_kind_of_bad_record() {
+        let mut buf = [0u8; MAX_RECORD];
+        let n = encode_record(&DeviceConfig::paper(), &mut buf).unwrap();
+        let good = &buf[..n];
+        assert_eq!(decode_record(&[]), Err(RecordError::Empty));
+        assert_eq!(decode_record(&[0xFF; 64]), Err(RecordError::BadMagic));
+        let mut v = good.to_vec();
+        v[4] = 9;
+        assert_eq!(decode_record(&v), Err(RecordError::Version { found: 9 }));
+        assert_eq!(decode_record(&good[..n - 1]), Err(RecordError::Length));
+        let mut v = good.to_vec();
+        v[10] ^= 0x40;
+        assert_eq!(decode_record(&v), Err(RecordError::Crc));
+        // A valid CRC over a config that breaks a rule.
+        let bad = DeviceConfig::paper()
+            .with_item(&ConfigItem::Geometry(DeviceConfig::paper().geometry))
+            .unwrap();
+        let mut bad = bad;
+        bad.joints[0].min_cdeg = 10_000;
+        let n = encode_record(&bad, &mut buf).unwrap();
+        assert!(matches!(
+            decode_record(&buf[..n]),
+            Err(RecordError::Invalid(_))
+        ));
+        // Trailing bytes after a record (a fixed-size flash read) are fine.
+        let n = encode_record(&DeviceConfig::paper(), &mut buf).unwrap();
+        let mut v = buf[..n].to_vec();
+        v.extend_from_slice(&[0xFF; 40]);
+        assert!(decode_record(&v).is_ok());
+    }
+
+    #[test]
+    fn failing_medium() {
+        let mut s = MemoryStorage::new();
+        s.fail_writes = true;
+        assert_eq!(
+            store_config(&mut s, &DeviceConfig::paper()),
+            Err(StorageError::Io)
+        );
+        assert_eq!(load_config(&mut s), Err(RecordError::Empty));
+        assert!(!RecordError::Crc.to_string().is_empty());
+    }
+
+    use std::string::ToString;
+
+    proptest! {
+        #[test]
+        fn damaged_records_never_load_wrong(
+            flips in proptest::collection::vec((0usize..200, 0u8..8), 1..4),
+            cut in 0usize..300,
+        ) {
+            let mut buf = [0u8; MAX_RECORD];
+            let n = encode_record(&DeviceConfig::paper(), &mut buf).unwrap();
+            let mut v = buf[..n].to_vec();
+            for (at, bit) in flips {
+                let i = at % n;
+                v[i] ^= 1 << bit;
+            }
+            v.truncate(cut.min(v.len()));
+            // Either refused, or (if the damage missed the record) the same config.
+            if let Ok(c) = decode_record(&v) {
+                prop_assert_eq!(c, DeviceConfig::paper());
+            }
+        }
+    }
+}

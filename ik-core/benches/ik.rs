@@ -1,0 +1,401 @@
+//! `cargo bench -p ik-core`: the closed form against the `k` crate's Jacobian IK, side by side on the
+//! same targets, plus the batch kernel. Criterion times each; a closing table prints success rate,
+//! worst tip error and the speed ratio from medians measured in this same run.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use criterion::{Criterion, criterion_group};
+use ik_core::{Arm, Joints, PitchPolicy, Solver, Status, Target};
+use k::prelude::*;
+
+const TARGETS: usize = 100_000;
+/// Targets per iteration for `k` (it is far slower; the per-solve figure is what matters).
+const K_TARGETS: usize = 1_000;
+/// Targets over which `k`'s success rate and error are counted.
+const K_QUALITY: usize = 10_000;
+
+/// Reachable targets: the tips of random in-limit poses (xorshift, fixed seed: every run the same).
+fn targets(arm: &Arm, n: usize) -> Vec<[f32; 3]> {
+    let mut seed = 0x2545_f491u32;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed as f32 / u32::MAX as f32
+    };
+    let l = arm.limits;
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n {
+        let mut a = [0.0f32; 4];
+        for (i, v) in a.iter_mut().enumerate() {
+            *v = l[i].min + next() * (l[i].max - l[i].min);
+        }
+        let tip = arm.tip(&Joints::new(a[0], a[1], a[2], a[3]));
+        if tip[0].hypot(tip[1]) > 0.01 {
+            out.push(tip);
+        }
+    }
+    out
+}
+
+/// `k`'s chain for the arm, loaded from the URDF that `reachlab urdf` prints.
+fn k_chain(arm: &Arm) -> k::SerialChain<f64> {
+    let mut urdf = String::new();
+    ik_core::urdf::write_urdf(arm, &mut urdf).expect("URDF");
+    let path = std::env::temp_dir().join(format!("reachlab-bench-{}.urdf", std::process::id()));
+    std::fs::write(&path, urdf).expect("write URDF");
+    let chain = k::Chain::<f64>::from_urdf_file(&path).expect("k loads the URDF");
+    let _ = std::fs::remove_file(&path);
+    let tip = chain.find("tool").expect("tool joint");
+    k::SerialChain::from_end(tip)
+}
+
+struct KSetup {
+    chain: k::SerialChain<f64>,
+    solver: k::JacobianIkSolver<f64>,
+    constraints: k::Constraints,
+    seed: Vec<f64>,
+}
+
+impl KSetup {
+    fn new(arm: &Arm, solver: k::JacobianIkSolver<f64>) -> Self {
+        let chain = k_chain(arm);
+        let constraints = k::Constraints {
+            rotation_x: false,
+            rotation_y: false,
+            rotation_z: false,
+            ignored_joint_names: vec!["wrist_roll".into()],
+            ..Default::default()
+        };
+        let h = arm.home;
+        // Seeded from home (the pose a streaming arm starts in), wrist roll 0.
+        let seed = vec![
+            h.base as f64,
+            h.shoulder as f64,
+            h.elbow as f64,
+            h.wrist_pitch as f64,
+            0.0,
+        ];
+        Self {
+            chain,
+            solver,
+            constraints,
+            seed,
+        }
+    }
+
+    /// One solve; the tip error (cm) when `k` reports success.
+    fn solve(&self, t: [f32; 3]) -> Option<f32> {
+        self.chain.set_joint_positions_unchecked(&self.seed);
+        let goal = k::Isometry3::translation(
+            t[0] as f64 / 100.0,
+            t[1] as f64 / 100.0,
+            t[2] as f64 / 100.0,
+        );
+        self.solver
+            .solve_with_constraints(&self.chain, &goal, &self.constraints)
+            .ok()?;
+        let p = self.chain.end_transform().translation.vector;
+        let e = ((p.x * 100.0 - t[0] as f64).powi(2)
+            + (p.y * 100.0 - t[1] as f64).powi(2)
+            + (p.z * 100.0 - t[2] as f64).powi(2))
+        .sqrt();
+        Some(e as f32)
+    }
+}
+
+/// A grid over the arm's bounding box (the workspace map's use of the batch), reachable or not.
+fn grid(n_side: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let (mut xs, mut ys, mut zs) = (vec![], vec![], vec![]);
+    for i in 0..n_side {
+        for j in 0..n_side {
+            for k in 0..n_side {
+                let f = |v: usize| v as f32 / (n_side - 1) as f32;
+                xs.push(-40.0 + 80.0 * f(i));
+                ys.push(-40.0 + 80.0 * f(j));
+                zs.push(50.0 * f(k));
+            }
+        }
+    }
+    (xs, ys, zs)
+}
+
+fn columns(ts: &[[f32; 3]]) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    (
+        ts.iter().map(|t| t[0]).collect(),
+        ts.iter().map(|t| t[1]).collect(),
+        ts.iter().map(|t| t[2]).collect(),
+    )
+}
+
+fn bench(c: &mut Criterion) {
+    let arm = Arm::paper();
+    let solver = Solver::new(&arm);
+    let ts = targets(&arm, TARGETS);
+    let (xs, ys, zs) = columns(&ts);
+    let (gx, gy, gz) = grid(46); // 97 336 points
+    let kk = KSetup::new(&arm, k::JacobianIkSolver::default());
+    // k's defaults give up after 10 steps; give it 100 (and the same 1 mm tolerance) for fairness.
+    let kk100 = KSetup::new(&arm, k::JacobianIkSolver::new(0.001, 0.005, 0.5, 100));
+    let mut cols = Columns::new(TARGETS);
+    let mut gcols = Columns::new(gx.len());
+
+    let mut g = c.benchmark_group("random_poses");
+    g.sample_size(20);
+    g.throughput(criterion::Throughput::Elements(TARGETS as u64));
+    g.bench_function("arm_solve_auto", |b| {
+        b.iter(|| {
+            ts.iter()
+                .filter(|t| arm.solve(black_box(Target::new(t[0], t[1], t[2]))).is_ok())
+                .count()
+        })
+    });
+    g.bench_function("solver_reused_auto", |b| {
+        b.iter(|| {
+            ts.iter()
+                .filter(|t| {
+                    solver
+                        .solve_near(black_box(Target::new(t[0], t[1], t[2])), &arm.home)
+                        .is_ok()
+                })
+                .count()
+        })
+    });
+    g.bench_function("arm_solve_fixed_pitch", |b| {
+        let p = PitchPolicy::fixed_degrees(0.0);
+        b.iter(|| {
+            ts.iter()
+                .filter(|t| {
+                    arm.solve(black_box(Target::new(t[0], t[1], t[2]).with_pitch(p)))
+                        .is_ok()
+                })
+                .count()
+        })
+    });
+    g.bench_function("batch_auto", |b| {
+        b.iter(|| {
+            solver
+                .solve_columns(PitchPolicy::auto(), black_box(&xs), &ys, &zs, cols.view())
+                .unwrap()
+        })
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("grid");
+    g.sample_size(20);
+    g.throughput(criterion::Throughput::Elements(gx.len() as u64));
+    g.bench_function("batch_auto", |b| {
+        b.iter(|| {
+            solver
+                .solve_columns(PitchPolicy::auto(), black_box(&gx), &gy, &gz, gcols.view())
+                .unwrap()
+        })
+    });
+    g.bench_function("batch_fixed_pitch", |b| {
+        let p = PitchPolicy::fixed_degrees(0.0);
+        b.iter(|| {
+            solver
+                .solve_columns(p, black_box(&gx), &gy, &gz, gcols.view())
+                .unwrap()
+        })
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("peer");
+    g.throughput(criterion::Throughput::Elements(K_TARGETS as u64));
+    g.sample_size(10);
+    g.bench_function("k_jacobian", |b| {
+        b.iter(|| {
+            ts[..K_TARGETS]
+                .iter()
+                .filter(|t| kk.solve(**t).is_some())
+                .count()
+        })
+    });
+    g.finish();
+
+    summary(
+        &arm,
+        &solver,
+        &ts,
+        [&kk, &kk100],
+        &mut cols,
+        (&gx, &gy, &gz),
+        &mut gcols,
+    );
+}
+
+/// Owned output columns for the batch.
+struct Columns {
+    j: [Vec<f32>; 4],
+    status: Vec<Status>,
+}
+
+impl Columns {
+    fn new(n: usize) -> Self {
+        Self {
+            j: std::array::from_fn(|_| vec![0.0; n]),
+            status: vec![Status::Solved; n],
+        }
+    }
+    fn view(&mut self) -> ik_core::JointColumns<'_> {
+        let [a, b, c, d] = &mut self.j;
+        ik_core::JointColumns {
+            base: a,
+            shoulder: b,
+            elbow: c,
+            wrist_pitch: d,
+            status: &mut self.status,
+        }
+    }
+}
+
+/// Median of `runs` timings of `f`, in nanoseconds per item.
+fn median_ns(runs: usize, items: usize, mut f: impl FnMut()) -> f64 {
+    let mut v: Vec<f64> = (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_nanos() as f64 / items as f64
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v[runs / 2]
+}
+
+fn summary(
+    arm: &Arm,
+    solver: &Solver,
+    ts: &[[f32; 3]],
+    peers: [&KSetup; 2],
+    cols: &mut Columns,
+    grid: (&[f32], &[f32], &[f32]),
+    gcols: &mut Columns,
+) {
+    let n = ts.len() as f64;
+    // Quality over every target.
+    let (mut ok, mut worst) = (0usize, 0.0f32);
+    for t in ts {
+        if let Ok(s) = arm.solve(Target::new(t[0], t[1], t[2])) {
+            ok += 1;
+            worst = worst.max(ik_core::metrics::euclidean_error(arm.tip(&s.joints), *t));
+        }
+    }
+    // The peer's quality over the first K_QUALITY targets (it is slow).
+    let quality = |kk: &KSetup| {
+        let (mut ok, mut worst) = (0usize, 0.0f32);
+        for t in &ts[..K_QUALITY] {
+            if let Some(e) = kk.solve(*t) {
+                ok += 1;
+                worst = worst.max(e);
+            }
+        }
+        (ok, worst)
+    };
+    let [kk, kk100] = peers;
+    let (k_ok, k_worst) = quality(kk);
+    let (k100_ok, k100_worst) = quality(kk100);
+    let (xs, ys, zs) = columns(ts);
+    let batch_ok = solver
+        .solve_columns(PitchPolicy::auto(), &xs, &ys, &zs, cols.view())
+        .unwrap();
+    let grid_ok = solver
+        .solve_columns(PitchPolicy::auto(), grid.0, grid.1, grid.2, gcols.view())
+        .unwrap();
+    // Speed: medians of repeated runs, all in this process.
+    let solve_ns = median_ns(11, ts.len(), || {
+        for t in ts {
+            black_box(arm.solve(black_box(Target::new(t[0], t[1], t[2]))).ok());
+        }
+    });
+    let fixed = PitchPolicy::fixed_degrees(0.0);
+    let fixed_ns = median_ns(11, ts.len(), || {
+        for t in ts {
+            black_box(
+                arm.solve(black_box(Target::new(t[0], t[1], t[2]).with_pitch(fixed)))
+                    .ok(),
+            );
+        }
+    });
+    let batch_ns = median_ns(11, ts.len(), || {
+        black_box(
+            solver
+                .solve_columns(PitchPolicy::auto(), black_box(&xs), &ys, &zs, cols.view())
+                .ok(),
+        );
+    });
+    let grid_ns = median_ns(11, grid.0.len(), || {
+        black_box(
+            solver
+                .solve_columns(
+                    PitchPolicy::auto(),
+                    black_box(grid.0),
+                    grid.1,
+                    grid.2,
+                    gcols.view(),
+                )
+                .ok(),
+        );
+    });
+    let k_ns = median_ns(5, K_TARGETS, || {
+        for t in &ts[..K_TARGETS] {
+            black_box(kk.solve(*t));
+        }
+    });
+    let k100_ns = median_ns(3, K_TARGETS, || {
+        for t in &ts[..K_TARGETS] {
+            black_box(kk100.solve(*t));
+        }
+    });
+    println!();
+    println!(
+        "{} reachable targets (tips of random in-limit poses, fixed seed); medians of repeated runs",
+        ts.len()
+    );
+    println!("| solver | per target | success | max tip error | vs k |");
+    println!("|---|---|---|---|---|");
+    let pct = |k: usize, n: f64| 100.0 * k as f64 / n;
+    println!(
+        "| ik-core `Arm::solve`, auto pitch | {solve_ns:.0} ns | {:.2} % | {worst:.1e} cm | {:.0}× |",
+        pct(ok, n),
+        k_ns / solve_ns
+    );
+    println!(
+        "| ik-core `Arm::solve`, fixed pitch 0° | {fixed_ns:.0} ns | (fixed pitch: only some reach) | — | {:.0}× |",
+        k_ns / fixed_ns
+    );
+    println!(
+        "| ik-core `solve_columns`, auto pitch | {batch_ns:.0} ns | {:.2} % | same poses as `solve` | {:.0}× |",
+        pct(batch_ok, n),
+        k_ns / batch_ns
+    );
+    println!(
+        "| ik-core `solve_columns`, grid of {} points ({:.1} % reachable) | {grid_ns:.1} ns | — | — | {:.0}× |",
+        grid.0.len(),
+        pct(grid_ok, grid.0.len() as f64),
+        k_ns / grid_ns
+    );
+    let kq = K_QUALITY as f64;
+    println!(
+        "| k 0.32 `JacobianIkSolver::default()` (10 steps) from home | {:.1} µs | {:.2} % | {k_worst:.1e} cm (of successes) | 1× |",
+        k_ns / 1000.0,
+        pct(k_ok, kq)
+    );
+    println!(
+        "| k 0.32 `JacobianIkSolver::new(0.001, 0.005, 0.5, 100)` from home | {:.1} µs | {:.2} % | {k100_worst:.1e} cm (of successes) | {:.2}× |",
+        k100_ns / 1000.0,
+        pct(k100_ok, kq),
+        k_ns / k100_ns
+    );
+    println!(
+        "(k's success and error over the first {K_QUALITY} targets; its time over the first {K_TARGETS})"
+    );
+}
+
+criterion_group!(benches, bench);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -1,0 +1,270 @@
+//! The command line: what `reachlab` accepts, and the help text that explains it.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+const ABOUT: &str = "Inverse and forward kinematics, servo pulses, URDF and accuracy statistics \
+for the reachlab tabletop arm. Centimetres and degrees throughout.";
+
+const EXAMPLES: &str = "\
+Examples:
+  reachlab solve 10 0 30                 joints and servo pulses for a target (cm)
+  reachlab solve 5 -10 30 --pitch -45    the same with a fixed tool pitch (degrees)
+  reachlab solve --csv targets.csv       many targets at once (CSV in, CSV out)
+  reachlab fk 0 90 0 0 --json            where the tool tip is for four joint angles
+  reachlab stats table1.csv              positioning error table and summary (paper's Table II/IV)
+  reachlab arm > my-arm.json             the paper's arm as a file to edit; then
+  reachlab --arm my-arm.json solve 10 0 30
+  reachlab urdf > reachlab.urdf          the arm for RViz, MoveIt or Gazebo
+
+Exit codes: 0 success; 1 some CSV rows were malformed (the rest were processed);
+2 the command failed (unreachable target, bad file, bad arguments).";
+
+/// The `reachlab` command line.
+#[derive(Debug, Parser)]
+#[command(name = "reachlab", version, about = ABOUT, after_help = EXAMPLES)]
+pub struct Cli {
+    /// Arm description to use instead of the paper's arm: a JSON file as `reachlab arm` prints it.
+    #[arg(long, global = true, value_name = "FILE")]
+    pub arm: Option<PathBuf>,
+
+    /// Print machine-readable JSON on stdout instead of text (errors too, as {"error", "code"}).
+    #[arg(long, global = true)]
+    pub json: bool,
+
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Joint angles and servo pulses that put the tool tip at X Y Z (cm).
+    #[command(after_help = SOLVE_HELP)]
+    Solve(SolveArgs),
+    /// Tool-tip position, tool pitch and frame origins for four joint angles (degrees).
+    #[command(after_help = FK_HELP)]
+    Fk(FkArgs),
+    /// Positioning error of measured against target positions: per-row table and summary.
+    #[command(after_help = STATS_HELP)]
+    Stats(StatsArgs),
+    /// Write the arm as a URDF robot description (metres, radians) to stdout.
+    #[command(after_help = URDF_HELP)]
+    Urdf,
+    /// Print the arm description as JSON: a file to edit and pass back with --arm.
+    #[command(after_help = ARM_HELP)]
+    Arm,
+}
+
+const SOLVE_HELP: &str = "\
+The base frame has its origin on the table at the centre of the base: x forward, y left, z up.
+Tool pitch is the hand's elevation above the horizontal: -90 points straight down, 0 straight
+out, 90 straight up. With --pitch auto (the default) the pitch nearest --prefer (default -90,
+straight down) that reaches the target within every joint limit is used.
+
+Joints are printed base first: base yaw, shoulder, elbow, wrist pitch (degrees); servo pulses
+for all six servos (base, shoulder, elbow, wrist pitch, wrist roll, gripper), in microseconds.
+An unreachable target exits with code 2 and says why.
+
+CSV mode (--csv FILE, or --csv - for stdin): the first line is a header naming the columns
+x,y,z and optionally pitch (x_cm, y_cm, z_cm, pitch_deg are accepted too). An empty pitch
+takes --pitch; `auto` means auto pitch. One output row per input row, on stdout:
+  x,y,z,pitch_deg,j1_deg,j2_deg,j3_deg,j4_deg,s1_us,...,s6_us,branch,error
+Unreachable targets are data: their numbers are empty and `error` says why. Malformed rows are
+reported as `line N: ...` on stderr and in `error`, and make the exit code 1.
+
+Negative numbers are fine as arguments (solve 5 -10 30); write -0.5 rather than -.5.
+
+Examples:
+  reachlab solve 10 0 30
+  reachlab solve 10 0 30 --json
+  reachlab solve 20 0 5 --pitch -90
+  reachlab solve 10 5 30 --prefer 0
+  reachlab solve --csv targets.csv > joints.csv
+  printf 'x,y,z\\n10,0,30\\n' | reachlab solve --csv -";
+
+const FK_HELP: &str = "\
+Angles in degrees, base first. Base yaw 0 faces +x; shoulder is the upper arm's elevation
+(90 = upright); elbow and wrist pitch are relative to the previous link (0 = straight,
+positive bends upward). Poses outside the joint limits are computed anyway, with a note.
+
+Examples:
+  reachlab fk 0 90 0 0          the arm upright (tip at 0, 0, 47.5 for the paper's arm)
+  reachlab fk 30 45 -30 -60 --json";
+
+const STATS_HELP: &str = "\
+Input: the paper's Table I format, a CSV with the header
+  no,target_x_cm,target_y_cm,target_z_cm,actual_x_cm,actual_y_cm,actual_z_cm
+Output: per row the Euclidean error (the paper's eq. 10 and Table II), the target's horizontal
+reach sqrt(x^2 + y^2) and its reach class, then the mean, sample standard deviation (n - 1),
+maximum and success rate overall and by class (a Table IV-style summary).
+
+Success means an error at or under --tolerance (default 1.0 cm; the paper does not define it).
+Reach classes (the paper names them but gives no thresholds): vertical up to --vertical-max
+(default 0.5 cm), moderate up to --moderate-max (default 8 cm), extended beyond.
+Malformed rows are reported as `line N: ...` on stderr, skipped, and make the exit code 1.
+
+Examples:
+  reachlab stats tests/data/table1-target-vs-actual.csv
+  reachlab stats measured.csv --tolerance 2 --json";
+
+const URDF_HELP: &str = "\
+Joints base, shoulder, elbow, wrist_pitch, wrist_roll, gripper (revolute, limits from the arm)
+and the fixed joint `tool` to the link `tool_tip`. The four active joints take exactly the
+angles `reachlab solve` prints (converted to radians): at all-zero angles the arm points along
++x from the shoulder.
+
+Examples:
+  reachlab urdf > reachlab.urdf
+  reachlab --arm my-arm.json urdf > my-arm.urdf";
+
+const ARM_HELP: &str = "\
+Lengths in cm, angles in degrees. Each joint has min_deg, max_deg, home_deg (for wrist roll
+and gripper: the angle held during IK) and its servo calibration:
+pulse_us = pulse_at_zero_us + (reversed ? -1 : 1) * us_per_deg * angle_deg.
+
+Examples:
+  reachlab arm > my-arm.json
+  reachlab --arm my-arm.json arm      check a file: prints it back, or says what is wrong";
+
+/// `reachlab solve`.
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    /// Target x (cm), forward from the base.
+    #[arg(
+        value_name = "X",
+        allow_negative_numbers = true,
+        value_parser = finite_number,
+        required_unless_present = "csv",
+        conflicts_with = "csv"
+    )]
+    pub x: Option<f32>,
+
+    /// Target y (cm), to the left of the base.
+    #[arg(
+        value_name = "Y",
+        allow_negative_numbers = true,
+        value_parser = finite_number,
+        required_unless_present = "csv",
+        conflicts_with = "csv"
+    )]
+    pub y: Option<f32>,
+
+    /// Target z (cm), up from the table.
+    #[arg(
+        value_name = "Z",
+        allow_negative_numbers = true,
+        value_parser = finite_number,
+        required_unless_present = "csv",
+        conflicts_with = "csv"
+    )]
+    pub z: Option<f32>,
+
+    /// Tool pitch in degrees (-90 = straight down), or `auto` to choose the reaching pitch nearest --prefer.
+    #[arg(
+        long,
+        value_name = "DEG|auto",
+        default_value = "auto",
+        allow_negative_numbers = true,
+        value_parser = pitch_arg
+    )]
+    pub pitch: PitchArg,
+
+    /// With auto pitch: the pitch to get as close to as the arm allows (degrees) [default: -90].
+    #[arg(
+        long,
+        value_name = "DEG",
+        allow_negative_numbers = true,
+        value_parser = finite_number
+    )]
+    pub prefer: Option<f32>,
+
+    /// Solve every row of a CSV file (`-` reads stdin) instead of one target.
+    #[arg(long, value_name = "FILE|-")]
+    pub csv: Option<PathBuf>,
+}
+
+/// `reachlab fk`.
+#[derive(Debug, Args)]
+pub struct FkArgs {
+    /// Base yaw (degrees); 0 faces +x, positive turns toward +y.
+    #[arg(value_name = "J1", allow_negative_numbers = true, value_parser = finite_number)]
+    pub j1: f32,
+    /// Shoulder (degrees): the upper arm's elevation, 90 upright.
+    #[arg(value_name = "J2", allow_negative_numbers = true, value_parser = finite_number)]
+    pub j2: f32,
+    /// Elbow (degrees): relative to the upper arm, 0 straight, positive up.
+    #[arg(value_name = "J3", allow_negative_numbers = true, value_parser = finite_number)]
+    pub j3: f32,
+    /// Wrist pitch (degrees): relative to the forearm, 0 straight, positive up.
+    #[arg(value_name = "J4", allow_negative_numbers = true, value_parser = finite_number)]
+    pub j4: f32,
+}
+
+/// `reachlab stats`.
+#[derive(Debug, Args)]
+pub struct StatsArgs {
+    /// CSV file in the paper's Table I format (`-` reads stdin).
+    #[arg(value_name = "FILE.csv")]
+    pub file: PathBuf,
+
+    /// Largest error (cm) that counts as a success.
+    #[arg(long, value_name = "CM", default_value_t = 1.0, value_parser = non_negative)]
+    pub tolerance: f32,
+
+    /// Largest horizontal reach (cm) of a "vertical" target.
+    #[arg(long, value_name = "CM", default_value_t = 0.5, value_parser = non_negative)]
+    pub vertical_max: f32,
+
+    /// Largest horizontal reach (cm) of a "moderate" target; beyond it, "extended".
+    #[arg(long, value_name = "CM", default_value_t = 8.0, value_parser = non_negative)]
+    pub moderate_max: f32,
+}
+
+/// The `--pitch` value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PitchArg {
+    /// Choose the pitch.
+    Auto,
+    /// This pitch (degrees).
+    Fixed(f32),
+}
+
+/// A finite number (rejects `nan`, `inf` and values too large for f32).
+pub fn finite_number(s: &str) -> Result<f32, String> {
+    let v: f32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number; write it like 12.5 or -3"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!(
+            "`{s}` is not a finite number; give an ordinary number"
+        ))
+    }
+}
+
+fn non_negative(s: &str) -> Result<f32, String> {
+    let v = finite_number(s)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "`{s}` is negative; give a distance of 0 cm or more"
+        ))
+    }
+}
+
+/// `auto` or a finite number of degrees.
+pub fn pitch_arg(s: &str) -> Result<PitchArg, String> {
+    if s.trim().eq_ignore_ascii_case("auto") {
+        Ok(PitchArg::Auto)
+    } else {
+        finite_number(s)
+            .map(PitchArg::Fixed)
+            .map_err(|e| format!("{e}, or `auto`"))
+    }
+}

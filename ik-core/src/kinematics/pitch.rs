@@ -1,0 +1,238 @@
+//! The in-limit tool pitch nearest the preferred one, exactly, with bounded work.
+//!
+//! For one target the pitches that keep every joint within its limits form a finite union of
+//! closed intervals. The pitch nearest the preference is the preference itself (when it is in the
+//! set) or an end of one of those intervals, and every end is a pitch at which one constraint is
+//! exactly active. Each such pitch has a closed form:
+//!
+//! * reach / elbow limit, |θ3| = m: the wrist is at |w|² = L1² + L2² + 2 L1 L2 cos m from the
+//!   shoulder, so cos(φ − ψ) = (P² + L3² − |w|²) / (2 L3 P): two pitches, ψ ± δ.
+//! * shoulder limit, θ2 = α: the elbow is at E = L1·(cos α, sin α); the wrist is where the circle of
+//!   radius L2 about E meets the circle of radius L3 about the target: up to two pitches.
+//! * wrist limit, θ4 = β: target = E + R(φ)·v with v = (L3 + L2 cos β, −L2 sin β), so E is where
+//!   the circle of radius L1 about the shoulder meets the circle of radius |v| about the target,
+//!   and φ = dir(target − E) − dir(v): up to two pitches.
+//!
+//! (The reach-over branch mirrors the plane, θ2 ↦ π − θ2, θ3 ↦ −θ3, θ4 ↦ −θ4, so its limits add
+//! their mirrored values to the list.) At most [`MAX_CANDIDATES`] pitches are built — no iteration —
+//! then tried nearest-first until one leaves some branch within every limit.
+//!
+//! Pitches are carried as unit vectors (cos φ, sin φ), so building them needs only square roots.
+
+use crate::joints::Joint;
+use crate::math::{PI, atan2, sin_cos, sqrt};
+
+/// Upper bound on candidate pitches for one target.
+pub(crate) const MAX_CANDIDATES: usize = 24;
+
+/// A pitch as a unit vector (cos φ, sin φ).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Dir {
+    pub c: f32,
+    pub s: f32,
+}
+
+impl Dir {
+    /// Rotates by the angle whose cosine and sine are given.
+    #[inline]
+    fn rotated(self, c: f32, s: f32) -> Dir {
+        Dir {
+            c: self.c * c - self.s * s,
+            s: self.s * c + self.c * s,
+        }
+    }
+
+    /// The angle of this direction (rad).
+    #[inline]
+    pub fn angle(self) -> f32 {
+        atan2(self.s, self.c)
+    }
+}
+
+/// Constants of the limit geometry, derived once per arm.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LimitGeometry {
+    /// Upper arm and forearm lengths (cm).
+    pub l1: f32,
+    pub l2: f32,
+    /// Wrist distances squared at which some elbow limit or the reach is active, distinct.
+    pub w_sq: [f32; 4],
+    pub w_sq_len: usize,
+    /// Elbow positions L1·(cos α, sin α) at the shoulder limits, front and mirrored, distinct.
+    pub elbows: [[f32; 2]; 4],
+    pub elbows_len: usize,
+    /// The vector v (and its length) at the wrist limits, front and mirrored, distinct.
+    pub wrist_v: [[f32; 3]; 4],
+    pub wrist_v_len: usize,
+}
+
+/// Appends `v` to `list[..*len]` unless an equal entry (within 1e-6 relative) is there already: an
+/// arm with symmetric limits has mirrored constraints that coincide with the front ones.
+fn push_distinct<const N: usize, const M: usize>(
+    list: &mut [[f32; M]; N],
+    len: &mut usize,
+    v: [f32; M],
+) {
+    let same = |a: &[f32; M]| {
+        a.iter()
+            .zip(&v)
+            .all(|(x, y)| (x - y).abs() <= 1e-6 * (1.0 + y.abs()))
+    };
+    if !list[..*len].iter().any(same) && *len < N {
+        list[*len] = v;
+        *len += 1;
+    }
+}
+
+impl LimitGeometry {
+    pub fn new(arm: &crate::Arm) -> Self {
+        let (l1, l2, l3) = (arm.l1, arm.l2, arm.l3);
+        let e = arm.limit(Joint::Elbow);
+        let w_sq = |m: f32| l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * sin_cos(m).1;
+        let s = arm.limit(Joint::Shoulder);
+        let elbow_at = |a: f32| {
+            let (sa, ca) = sin_cos(a);
+            [l1 * ca, l1 * sa]
+        };
+        let w = arm.limit(Joint::WristPitch);
+        let v_at = |b: f32| {
+            let (sb, cb) = sin_cos(b);
+            let v = [l3 + l2 * cb, -l2 * sb];
+            [v[0], v[1], sqrt(v[0] * v[0] + v[1] * v[1])]
+        };
+        let mut g = Self {
+            l1,
+            l2,
+            w_sq: [[0.0; 1]; 4].map(|a| a[0]),
+            w_sq_len: 0,
+            elbows: [[0.0; 2]; 4],
+            elbows_len: 0,
+            wrist_v: [[0.0; 3]; 4],
+            wrist_v_len: 0,
+        };
+        let mut w_list = [[0.0f32; 1]; 4];
+        let w_max = if e.min <= 0.0 && e.max >= 0.0 {
+            (l1 + l2) * (l1 + l2)
+        } else {
+            w_sq(e.min.abs().min(e.max.abs()))
+        };
+        for v in [w_max, w_sq(e.min.abs()), w_sq(e.max.abs())] {
+            push_distinct(&mut w_list, &mut g.w_sq_len, [v]);
+        }
+        g.w_sq = w_list.map(|a| a[0]);
+        for a in [s.min, s.max, PI - s.min, PI - s.max] {
+            push_distinct(&mut g.elbows, &mut g.elbows_len, elbow_at(a));
+        }
+        for b in [w.min, w.max, -w.min, -w.max] {
+            push_distinct(&mut g.wrist_v, &mut g.wrist_v_len, v_at(b));
+        }
+        g
+    }
+}
+
+/// Intersections of the circle (centre `a`, radius `ra`) with the circle (centre `b`, radius `rb`).
+#[inline]
+fn circles(
+    a: [f32; 2],
+    ra: f32,
+    b: [f32; 2],
+    rb: f32,
+    out: &mut Candidates,
+    f: impl Fn([f32; 2]) -> Option<Dir>,
+) {
+    let dx = b[0] - a[0];
+    let dy = b[1] - a[1];
+    let d2 = dx * dx + dy * dy;
+    if d2 <= 1e-12 {
+        return;
+    }
+    let d = sqrt(d2);
+    let along = (ra * ra - rb * rb + d2) / (2.0 * d);
+    let h2 = ra * ra - along * along;
+    // Tangent circles (h2 slightly negative from rounding) still meet once.
+    if h2 < -1e-4 * ra * ra {
+        return;
+    }
+    let h = sqrt(h2.max(0.0));
+    let (ux, uy) = (dx / d, dy / d);
+    let mx = a[0] + along * ux;
+    let my = a[1] + along * uy;
+    for sgn in [1.0f32, -1.0] {
+        let p = [mx - sgn * h * uy, my + sgn * h * ux];
+        if let Some(dir) = f(p) {
+            out.push(dir);
+        }
+    }
+}
+
+/// A fixed-capacity list of candidate pitches.
+pub(crate) struct Candidates {
+    pub dirs: [Dir; MAX_CANDIDATES],
+    pub len: usize,
+}
+
+impl Candidates {
+    #[inline]
+    fn push(&mut self, d: Dir) {
+        // Only unit vectors (to rounding): a degenerate construction yields NaN and is dropped.
+        let n = d.c * d.c + d.s * d.s;
+        if self.len < MAX_CANDIDATES && (n - 1.0).abs() < 1e-3 {
+            self.dirs[self.len] = d;
+            self.len += 1;
+        }
+    }
+
+    /// Every pitch at which a limit of some branch is exactly active, for the target (r, h) at
+    /// distance `dist` from the shoulder.
+    pub fn build(g: &LimitGeometry, l3: f32, r: f32, h: f32, dist: f32) -> Self {
+        let mut out = Candidates {
+            dirs: [Dir { c: 1.0, s: 0.0 }; MAX_CANDIDATES],
+            len: 0,
+        };
+        if dist <= 1e-6 {
+            return out;
+        }
+        let psi = Dir {
+            c: r / dist,
+            s: h / dist,
+        };
+        // Reach and elbow limits: |w|² fixed ⇒ cos δ fixed.
+        let k = 1.0 / (2.0 * l3 * dist);
+        let base = dist * dist + l3 * l3;
+        for &w_sq in &g.w_sq[..g.w_sq_len] {
+            let c = (base - w_sq) * k;
+            if (-1.0..=1.0).contains(&c) {
+                let s = sqrt((1.0 - c) * (1.0 + c));
+                out.push(psi.rotated(c, s));
+                out.push(psi.rotated(c, -s));
+            }
+        }
+        let target = [r, h];
+        let inv_l3 = 1.0 / l3;
+        // Shoulder limits: the wrist on both circles; the hand points from wrist to target.
+        for &e in &g.elbows[..g.elbows_len] {
+            circles(e, g.l2, target, l3, &mut out, |w| {
+                Some(Dir {
+                    c: (target[0] - w[0]) * inv_l3,
+                    s: (target[1] - w[1]) * inv_l3,
+                })
+            });
+        }
+        // Wrist limits: the elbow on both circles; rotate (target − E) back by dir(v).
+        for &v in &g.wrist_v[..g.wrist_v_len] {
+            if v[2] <= 1e-6 {
+                continue;
+            }
+            let (vc, vs) = (v[0] / v[2], v[1] / v[2]);
+            circles([0.0, 0.0], g.l1, target, v[2], &mut out, |e| {
+                let tx = (target[0] - e[0]) / v[2];
+                let ty = (target[1] - e[1]) / v[2];
+                Some(Dir {
+                    c: tx * vc + ty * vs,
+                    s: ty * vc - tx * vs,
+                })
+            });
+        }
+        out
+    }
+}

@@ -1,0 +1,394 @@
+//! The device's whole configuration in wire units, and its conversion to and from an [`Arm`].
+//!
+//! The firmware keeps its configuration in this integer form (it is what arrives on the wire and
+//! what is stored in flash), and builds the `f32` [`Arm`] from it; the page can build the same
+//! `Arm` from the items a device reports, so both sides solve and map pulses identically.
+
+use core::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use super::message::{ConfigItem, Geometry, JointConfig, WatchdogAction, WatchdogConfig};
+use crate::arm::{Arm, JointLimit};
+use crate::joints::{Joint, Joints};
+use crate::math::PI;
+use crate::servo::{Calibration, ServoChannel};
+
+/// The speed limit a joint gets unless configured otherwise (°/s).
+///
+/// A typical hobby servo turns 60° in 0.1–0.2 s unloaded (300–600 °/s). 90 °/s — a full 180°
+/// sweep in 2 s — is slow enough that a loaded arm follows without overshoot and a student can
+/// react, fast enough to feel responsive when streaming from the page.
+pub const DEFAULT_MAX_SPEED_DPS: u16 = 90;
+
+/// Highest speed limit a configuration may set (°/s), about what an unloaded servo manages.
+pub const MAX_SPEED_LIMIT_DPS: u16 = 600;
+
+/// Default watchdog timeout (ms).
+pub const DEFAULT_WATCHDOG_MS: u16 = 500;
+
+/// Shortest non-zero watchdog timeout a configuration may set (ms): two 50 Hz ticks.
+pub const MIN_WATCHDOG_MS: u16 = 40;
+
+/// Longest pulse a servo channel may be configured for (µs): the 20 ms servo period.
+pub const MAX_PULSE_US: u16 = 20_000;
+
+/// Slack (µs) when checking that a joint's limits map inside its servo's pulse range, so that
+/// 90° on an 11.111 µs/° servo (2499.99 µs) does not fail against 2500 µs over rounding.
+const PULSE_CHECK_SLACK_US: f32 = 0.5;
+
+/// Centidegrees to radians.
+#[must_use]
+pub fn cdeg_to_rad(cdeg: i16) -> f32 {
+    f32::from(cdeg) * (PI / 18_000.0)
+}
+
+/// Radians to centidegrees, rounded to nearest and saturated to the `i16` range; NaN gives 0.
+#[must_use]
+pub fn rad_to_cdeg(rad: f32) -> i16 {
+    round_saturating_i16(rad * (18_000.0 / PI))
+}
+
+/// 0.1 mm (the wire's length and position unit) to centimetres.
+#[must_use]
+pub fn tenth_mm_to_cm(value: i16) -> f32 {
+    f32::from(value) / 100.0
+}
+
+/// Centimetres to 0.1 mm, rounded to nearest and saturated; NaN gives 0.
+#[must_use]
+pub fn cm_to_tenth_mm(cm: f32) -> i16 {
+    round_saturating_i16(cm * 100.0)
+}
+
+/// Rounds to nearest (halves away from zero) and saturates; NaN gives 0 (`as` casts saturate).
+fn round_saturating_i16(x: f32) -> i16 {
+    let r = if x >= 0.0 { x + 0.5 } else { x - 0.5 };
+    r as i16
+}
+
+fn round_saturating_u16(x: f32) -> u16 {
+    (x + 0.5) as u16
+}
+
+/// Why a configuration cannot be used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// A joint index beyond 5.
+    UnknownJoint {
+        /// The index given.
+        joint: u8,
+    },
+    /// A length is zero.
+    Geometry,
+    /// A joint's lower limit lies above its upper limit.
+    LimitOrder {
+        /// The joint.
+        joint: Joint,
+    },
+    /// A joint's home angle lies outside its limits.
+    HomeOutsideLimits {
+        /// The joint.
+        joint: Joint,
+    },
+    /// A joint's park angle lies outside its limits.
+    ParkOutsideLimits {
+        /// The joint.
+        joint: Joint,
+    },
+    /// A servo's numbers are not usable: zero µs per degree, or an empty or too-wide pulse range.
+    Servo {
+        /// The joint.
+        joint: Joint,
+    },
+    /// A joint limit maps to a pulse outside its servo's range.
+    LimitBeyondServo {
+        /// The joint.
+        joint: Joint,
+    },
+    /// A speed limit of 0 or above [`MAX_SPEED_LIMIT_DPS`].
+    Speed {
+        /// The joint.
+        joint: Joint,
+    },
+    /// A watchdog timeout between 1 and [`MIN_WATCHDOG_MS`] − 1 ms.
+    Watchdog,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::UnknownJoint { joint } => {
+                write!(
+                    f,
+                    "joint {joint} does not exist; joints are 0 (base) to 5 (gripper)"
+                )
+            }
+            Self::Geometry => f.write_str("arm lengths must be above zero"),
+            Self::LimitOrder { joint } => {
+                write!(f, "{joint} lower limit lies above its upper limit")
+            }
+            Self::HomeOutsideLimits { joint } => {
+                write!(f, "{joint} home angle lies outside its limits")
+            }
+            Self::ParkOutsideLimits { joint } => {
+                write!(f, "{joint} park angle lies outside its limits")
+            }
+            Self::Servo { joint } => write!(
+                f,
+                "{joint} servo needs us/deg above 0 and min pulse below max pulse, at most {MAX_PULSE_US} us"
+            ),
+            Self::LimitBeyondServo { joint } => write!(
+                f,
+                "{joint} limits map outside its servo's pulse range; narrow the limits or fix the calibration"
+            ),
+            Self::Speed { joint } => write!(
+                f,
+                "{joint} speed limit must be 1 to {MAX_SPEED_LIMIT_DPS} deg/s"
+            ),
+            Self::Watchdog => write!(
+                f,
+                "watchdog timeout must be 0 (off) or at least {MIN_WATCHDOG_MS} ms"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+/// Everything a device can be configured with, in wire units.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DeviceConfig {
+    /// Per joint, in [`Joint::ALL`] order.
+    pub joints: [JointConfig; 6],
+    /// The arm's lengths.
+    pub geometry: Geometry,
+    /// The watchdog.
+    pub watchdog: WatchdogConfig,
+}
+
+impl Default for DeviceConfig {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl JointConfig {
+    /// The joint's range (rad).
+    #[must_use]
+    pub fn limit(&self) -> JointLimit {
+        JointLimit::new(cdeg_to_rad(self.min_cdeg), cdeg_to_rad(self.max_cdeg))
+    }
+
+    /// The joint's servo mapping.
+    #[must_use]
+    pub fn servo(&self) -> ServoChannel {
+        ServoChannel {
+            pulse_at_zero_us: f32::from(self.pulse_at_zero_us),
+            us_per_deg: f32::from(self.us_per_deg_milli) / 1000.0,
+            reversed: self.reversed,
+            min_us: f32::from(self.min_us),
+            max_us: f32::from(self.max_us),
+        }
+    }
+
+    /// Speed limit (rad/s).
+    #[must_use]
+    pub fn max_speed(&self) -> f32 {
+        f32::from(self.max_speed_dps) * (PI / 180.0)
+    }
+
+    fn validate(&self, joint: Joint) -> Result<(), ConfigError> {
+        if self.min_cdeg > self.max_cdeg {
+            return Err(ConfigError::LimitOrder { joint });
+        }
+        let range = self.min_cdeg..=self.max_cdeg;
+        if !range.contains(&self.home_cdeg) {
+            return Err(ConfigError::HomeOutsideLimits { joint });
+        }
+        if !range.contains(&self.park_cdeg) {
+            return Err(ConfigError::ParkOutsideLimits { joint });
+        }
+        if self.us_per_deg_milli == 0 || self.min_us >= self.max_us || self.max_us > MAX_PULSE_US {
+            return Err(ConfigError::Servo { joint });
+        }
+        let servo = self.servo();
+        // The mapping is linear, so both ends inside the pulse range put every angle between
+        // them inside it too.
+        for end in [self.min_cdeg, self.max_cdeg] {
+            let sign = if servo.reversed { -1.0 } else { 1.0 };
+            let pulse = servo.pulse_at_zero_us + sign * servo.us_per_deg * f32::from(end) / 100.0;
+            if pulse < servo.min_us - PULSE_CHECK_SLACK_US
+                || pulse > servo.max_us + PULSE_CHECK_SLACK_US
+            {
+                return Err(ConfigError::LimitBeyondServo { joint });
+            }
+        }
+        if self.max_speed_dps == 0 || self.max_speed_dps > MAX_SPEED_LIMIT_DPS {
+            return Err(ConfigError::Speed { joint });
+        }
+        Ok(())
+    }
+}
+
+impl DeviceConfig {
+    /// The paper's arm ([`Arm::paper`]) at [`DEFAULT_MAX_SPEED_DPS`], parked at home, with a
+    /// 500 ms holding watchdog.
+    #[must_use]
+    pub fn paper() -> Self {
+        Self::from_arm(
+            &Arm::paper(),
+            DEFAULT_MAX_SPEED_DPS,
+            WatchdogConfig {
+                timeout_ms: DEFAULT_WATCHDOG_MS,
+                action: WatchdogAction::Hold,
+            },
+        )
+    }
+
+    /// An arm's settings in wire units (rounded), every joint at `max_speed_dps` and parked at
+    /// home.
+    #[must_use]
+    pub fn from_arm(arm: &Arm, max_speed_dps: u16, watchdog: WatchdogConfig) -> Self {
+        let home = home_angles(arm);
+        let joints = Joint::ALL.map(|joint| {
+            let i = joint.index();
+            let limit = arm.limits[i];
+            let servo = arm.calibration.channels[i];
+            let home_cdeg = rad_to_cdeg(home[i]);
+            JointConfig {
+                min_cdeg: rad_to_cdeg(limit.min),
+                max_cdeg: rad_to_cdeg(limit.max),
+                home_cdeg,
+                park_cdeg: home_cdeg,
+                pulse_at_zero_us: round_saturating_i16(servo.pulse_at_zero_us),
+                us_per_deg_milli: round_saturating_u16(servo.us_per_deg * 1000.0),
+                reversed: servo.reversed,
+                min_us: round_saturating_u16(servo.min_us),
+                max_us: round_saturating_u16(servo.max_us),
+                max_speed_dps,
+            }
+        });
+        let len = |cm: f32| round_saturating_u16(cm * 100.0);
+        Self {
+            joints,
+            geometry: Geometry {
+                base_height: len(arm.base_height),
+                l1: len(arm.l1),
+                l2: len(arm.l2),
+                l3: len(arm.l3),
+            },
+            watchdog,
+        }
+    }
+
+    /// The [`Arm`] this configuration describes (home from `home_cdeg`; wrist roll and gripper
+    /// held at their home angles during IK).
+    #[must_use]
+    pub fn to_arm(&self) -> Arm {
+        let j = &self.joints;
+        let home = j.map(|c| cdeg_to_rad(c.home_cdeg));
+        let len = |v: u16| f32::from(v) / 100.0;
+        Arm {
+            base_height: len(self.geometry.base_height),
+            l1: len(self.geometry.l1),
+            l2: len(self.geometry.l2),
+            l3: len(self.geometry.l3),
+            limits: j.map(|c| c.limit()),
+            calibration: Calibration {
+                channels: j.map(|c| c.servo()),
+            },
+            home: Joints::new(home[0], home[1], home[2], home[3]),
+            wrist_roll: home[4],
+            gripper: home[5],
+        }
+    }
+
+    /// Checks every rule in [`ConfigError`].
+    ///
+    /// # Errors
+    /// The first rule broken.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let g = &self.geometry;
+        if g.l1 == 0 || g.l2 == 0 || g.l3 == 0 {
+            return Err(ConfigError::Geometry);
+        }
+        for joint in Joint::ALL {
+            self.joints[joint.index()].validate(joint)?;
+        }
+        let t = self.watchdog.timeout_ms;
+        if t != 0 && t < MIN_WATCHDOG_MS {
+            return Err(ConfigError::Watchdog);
+        }
+        // The rules above imply the arm's own; check anyway, in case they drift apart.
+        if self.to_arm().validate().is_err() {
+            return Err(ConfigError::Geometry);
+        }
+        Ok(())
+    }
+
+    /// This configuration with one item changed, validated.
+    ///
+    /// # Errors
+    /// [`ConfigError`] when the result would not be usable.
+    pub fn with_item(&self, item: &ConfigItem) -> Result<Self, ConfigError> {
+        let mut next = *self;
+        match *item {
+            ConfigItem::Joint { joint, config } => {
+                let slot = next
+                    .joints
+                    .get_mut(usize::from(joint))
+                    .ok_or(ConfigError::UnknownJoint { joint })?;
+                *slot = config;
+            }
+            ConfigItem::Geometry(g) => next.geometry = g,
+            ConfigItem::Watchdog(w) => next.watchdog = w,
+        }
+        next.validate()?;
+        Ok(next)
+    }
+
+    /// Every item, joints first, as a device reports them for [`super::HostMessage::GetConfig`].
+    #[must_use]
+    pub fn items(&self) -> [ConfigItem; 8] {
+        let j = |i: usize| ConfigItem::Joint {
+            joint: i as u8,
+            config: self.joints[i],
+        };
+        [
+            j(0),
+            j(1),
+            j(2),
+            j(3),
+            j(4),
+            j(5),
+            ConfigItem::Geometry(self.geometry),
+            ConfigItem::Watchdog(self.watchdog),
+        ]
+    }
+
+    /// Home angles (rad), base first.
+    #[must_use]
+    pub fn home(&self) -> [f32; 6] {
+        self.joints.map(|c| cdeg_to_rad(c.home_cdeg))
+    }
+
+    /// Park angles (rad), base first.
+    #[must_use]
+    pub fn park(&self) -> [f32; 6] {
+        self.joints.map(|c| cdeg_to_rad(c.park_cdeg))
+    }
+
+    /// Speed limits (rad/s), base first.
+    #[must_use]
+    pub fn max_speeds(&self) -> [f32; 6] {
+        self.joints.map(|c| c.max_speed())
+    }
+}
+
+/// An arm's home pose as six angles: the four active joints, then the held roll and gripper.
+fn home_angles(arm: &Arm) -> [f32; 6] {
+    let h = arm.home.to_array();
+    [h[0], h[1], h[2], h[3], arm.wrist_roll, arm.gripper]
+}

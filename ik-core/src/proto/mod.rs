@@ -1,0 +1,82 @@
+//! The wire protocol between the page (or any host) and the arm's firmware: one schema, used by
+//! both ends. `no_std`, no allocation.
+//!
+//! # Binary frames
+//!
+//! ```text
+//!   ┌────┬──────────────────────────────────────────────────────────────┬────┐
+//!   │ 00 │ COBS-encoded body (no zero bytes)                            │ 00 │
+//!   └────┴──────────────────────────────────────────────────────────────┴────┘
+//!          body, before COBS:
+//!          ┌─────────┬────────────────────────────────┬──────────────────────┐
+//!          │ version │ postcard message               │ CRC-32, little-endian│
+//!          │  1 B    │ 1 … MAX_MESSAGE B              │ 4 B                  │
+//!          └─────────┴────────────────────────────────┴──────────────────────┘
+//!          CRC-32/ISO-HDLC (zlib's) over version + message.
+//! ```
+//!
+//! Messages are [`HostMessage`] (host → device) and [`DeviceMessage`] (device → host), encoded by
+//! [postcard](https://postcard.jamesmunns.com/wire-format): enum variants as a varint index,
+//! integers as varints (signed ones zigzagged), `Option` as a 0/1 byte, arrays without a length.
+//! All quantities are integers in fixed units ([`message`] has the table), so no NaN can cross
+//! the link. A `SetJoints` frame is 25–33 bytes on the wire (see the crate tests).
+//!
+//! [`VERSION`] opens every body. A receiver drops frames of another version with
+//! [`DecodeError::Version`]; the firmware answers one with its own hello, so a host can tell it
+//! is talking to older or newer firmware.
+//!
+//! # Text commands on the same port
+//!
+//! [`Decoder`] separates the two: text is printable ASCII ending in `\n` or `\r`; a zero byte
+//! starts a binary frame and the next zero ends it (details in [`frame`]). The commands are in
+//! [`text`].
+//!
+//! ```
+//! use ik_core::proto::{self, Decoder, HostMessage, Received};
+//!
+//! let mut wire = [0u8; proto::MAX_FRAME];
+//! let n = proto::encode(&HostMessage::Heartbeat { seq: 7 }, &mut wire).unwrap();
+//!
+//! let mut decoder = Decoder::<HostMessage>::new();
+//! let mut got = None;
+//! // Bytes may arrive in any chunks; text and frames may interleave.
+//! decoder.feed(b"M114\n", |r| assert_eq!(r, Received::Line("M114")));
+//! decoder.feed(&wire[..n], |r| got = Some(r.clone_message()));
+//! assert_eq!(got, Some(Some(HostMessage::Heartbeat { seq: 7 })));
+//! ```
+
+pub mod config;
+pub mod frame;
+pub mod message;
+pub mod text;
+
+#[cfg(test)]
+mod campaign;
+#[cfg(test)]
+mod tests;
+
+pub use config::{ConfigError, DeviceConfig};
+pub use frame::{
+    DecodeError, Decoder, EncodeError, MAX_BODY, MAX_ENCODED, MAX_FRAME, MAX_LINE, MAX_MESSAGE,
+    Received, crc32, decode, decode_body, encode,
+};
+pub use message::{
+    Chip, ConfigItem, DeviceInfo, DeviceMessage, Flags, Geometry, HostMessage, JointConfig, Pitch,
+    Reason, Seq, State, Status, WatchdogAction, WatchdogConfig, WireJoints,
+};
+pub use text::{Command, TextError};
+
+/// The protocol version, the first byte of every frame body. Bump it on any change to the
+/// messages' layout.
+pub const VERSION: u8 = 1;
+
+impl<M: Clone> Received<'_, M> {
+    /// The message, if this is one.
+    #[must_use]
+    pub fn clone_message(&self) -> Option<M> {
+        match self {
+            Received::Message(m) => Some(m.clone()),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,781 @@
+//! Pinned bytes, round trips, sizes and the decoder's stream handling.
+
+use std::vec;
+use std::vec::Vec;
+
+use proptest::prelude::*;
+use std::string::ToString;
+
+use super::*;
+
+fn frame<M: serde::Serialize>(m: &M) -> Vec<u8> {
+    let mut buf = [0u8; MAX_FRAME];
+    let n = encode(m, &mut buf).unwrap();
+    buf[..n].to_vec()
+}
+
+fn paper_joint() -> JointConfig {
+    DeviceConfig::paper().joints[1]
+}
+
+/// One of every message, with the frame each must encode to. Changing the wire format breaks
+/// this table; that is the point. (The first entry is worked by hand in `heartbeat_by_hand`.)
+fn pinned() -> Vec<(Vec<u8>, &'static [u8])> {
+    let paper = DeviceConfig::paper();
+    let host = |m: HostMessage| frame(&m);
+    let device = |m: DeviceMessage| frame(&m);
+    std::vec![
+        (
+            host(HostMessage::Hello { version: 1 }),
+            &[0x00, 0x02, 0x01, 0x06, 0x01, 0xB3, 0x83, 0x84, 0x89, 0x00],
+        ),
+        (
+            host(HostMessage::SetJoints {
+                seq: 1,
+                joints: [0, 9000, -4500, 0, 0, 9000],
+                duration_ms: None
+            }),
+            &[
+                0x00, 0x04, 0x01, 0x01, 0x01, 0x06, 0xD0, 0x8C, 0x01, 0xA7, 0x46, 0x01, 0x04, 0xD0,
+                0x8C, 0x01, 0x05, 0x61, 0x31, 0x9F, 0x9A, 0x00
+            ],
+        ),
+        (
+            host(HostMessage::SetJoints {
+                seq: 300,
+                joints: [-9000, 18000, 9000, -9000, 9000, 0],
+                duration_ms: Some(1500)
+            }),
+            &[
+                0x00, 0x14, 0x01, 0x01, 0xAC, 0x02, 0xCF, 0x8C, 0x01, 0xA0, 0x99, 0x02, 0xD0, 0x8C,
+                0x01, 0xCF, 0x8C, 0x01, 0xD0, 0x8C, 0x01, 0x08, 0x01, 0xDC, 0x0B, 0x7F, 0x3B, 0x5C,
+                0x5D, 0x00
+            ],
+        ),
+        (
+            host(HostMessage::MoveTo {
+                seq: 2,
+                x: 1000,
+                y: 0,
+                z: 3000,
+                pitch: Pitch::Auto,
+                duration_ms: None
+            }),
+            &[
+                0x00, 0x06, 0x01, 0x02, 0x02, 0xD0, 0x0F, 0x03, 0xF0, 0x2E, 0x01, 0x05, 0x6E, 0xE0,
+                0xBB, 0x8E, 0x00
+            ],
+        ),
+        (
+            host(HostMessage::MoveTo {
+                seq: 3,
+                x: 2000,
+                y: -500,
+                z: 500,
+                pitch: Pitch::Fixed(-9000),
+                duration_ms: Some(800)
+            }),
+            &[
+                0x00, 0x15, 0x01, 0x02, 0x03, 0xA0, 0x1F, 0xE7, 0x07, 0xE8, 0x07, 0x01, 0xCF, 0x8C,
+                0x01, 0x01, 0xA0, 0x06, 0x9E, 0x3B, 0x90, 0x50, 0x00
+            ],
+        ),
+        (
+            host(HostMessage::Home { seq: 4 }),
+            &[0x00, 0x08, 0x01, 0x03, 0x04, 0xFF, 0x24, 0xC3, 0xD2, 0x00],
+        ),
+        (
+            host(HostMessage::Stop { seq: 5 }),
+            &[0x00, 0x08, 0x01, 0x04, 0x05, 0xAE, 0x82, 0x85, 0xEA, 0x00],
+        ),
+        (
+            host(HostMessage::SetConfig {
+                seq: 6,
+                item: ConfigItem::Joint {
+                    joint: 1,
+                    config: paper_joint()
+                }
+            }),
+            &[
+                0x00, 0x04, 0x01, 0x05, 0x06, 0x02, 0x01, 0x0E, 0xA0, 0x99, 0x02, 0xD0, 0x8C, 0x01,
+                0xD0, 0x8C, 0x01, 0xE8, 0x07, 0xE7, 0x56, 0x0A, 0xF4, 0x03, 0xC4, 0x13, 0x5A, 0xBA,
+                0x34, 0xDD, 0x93, 0x00
+            ],
+        ),
+        (
+            host(HostMessage::SetConfig {
+                seq: 7,
+                item: ConfigItem::Geometry(paper.geometry)
+            }),
+            &[
+                0x00, 0x11, 0x01, 0x05, 0x07, 0x01, 0xCC, 0x08, 0xB0, 0x09, 0xB0, 0x09, 0xE2, 0x09,
+                0xBC, 0x18, 0x8B, 0x6A, 0x00
+            ],
+        ),
+        (
+            host(HostMessage::SetConfig {
+                seq: 8,
+                item: ConfigItem::Watchdog(WatchdogConfig {
+                    timeout_ms: 500,
+                    action: WatchdogAction::Detach
+                })
+            }),
+            &[
+                0x00, 0x0C, 0x01, 0x05, 0x08, 0x02, 0xF4, 0x03, 0x01, 0x6A, 0x7E, 0x48, 0x1F, 0x00
+            ],
+        ),
+        (
+            host(HostMessage::Heartbeat { seq: 7 }),
+            &[0x00, 0x04, 0x01, 0x06, 0x07, 0x04, 0x81, 0xBD, 0x36, 0x00],
+        ),
+        (
+            host(HostMessage::GetConfig { seq: 9 }),
+            &[0x00, 0x08, 0x01, 0x07, 0x09, 0x46, 0x9D, 0x1E, 0xC8, 0x00],
+        ),
+        (
+            host(HostMessage::Attach { seq: 10 }),
+            &[0x00, 0x08, 0x01, 0x08, 0x0A, 0x33, 0xD0, 0x8F, 0xD6, 0x00],
+        ),
+        (
+            host(HostMessage::Detach { seq: 11 }),
+            &[0x00, 0x08, 0x01, 0x09, 0x0B, 0xE4, 0xD1, 0x93, 0xB8, 0x00],
+        ),
+        (
+            host(HostMessage::FactoryReset { seq: 12 }),
+            &[0x00, 0x08, 0x01, 0x0A, 0x0C, 0x84, 0x17, 0xDA, 0x0D, 0x00],
+        ),
+        (
+            device(DeviceMessage::Hello(DeviceInfo {
+                protocol: 1,
+                firmware: [0, 1, 0],
+                chip: Chip::Esp32c3,
+                geometry: paper.geometry,
+                tick_hz: 50
+            })),
+            &[
+                0x00, 0x02, 0x01, 0x02, 0x01, 0x02, 0x01, 0x01, 0x0E, 0xCC, 0x08, 0xB0, 0x09, 0xB0,
+                0x09, 0xE2, 0x09, 0x32, 0xC5, 0x2B, 0xA9, 0x10, 0x00
+            ],
+        ),
+        (
+            device(DeviceMessage::Ack { seq: 1 }),
+            &[0x00, 0x08, 0x01, 0x01, 0x01, 0xF2, 0xB2, 0x9F, 0x90, 0x00],
+        ),
+        (
+            device(DeviceMessage::Nack {
+                seq: 2,
+                reason: Reason::JointLimit { joint: 1 }
+            }),
+            &[
+                0x00, 0x04, 0x01, 0x02, 0x02, 0x06, 0x01, 0xDE, 0xF2, 0xC8, 0x25, 0x00
+            ],
+        ),
+        (
+            device(DeviceMessage::Nack {
+                seq: 3,
+                reason: Reason::OutOfReach
+            }),
+            &[
+                0x00, 0x09, 0x01, 0x02, 0x03, 0x01, 0x42, 0x0F, 0x56, 0xC6, 0x00
+            ],
+        ),
+        (
+            device(DeviceMessage::Status(Status {
+                seq: 1,
+                state: State::Moving,
+                flags: Flags(Flags::RX_ERROR),
+                joints: [0, 9000, -4500, 0, 0, 9000],
+                pulses_us: [1500, 1500, 1000, 1500, 1500, 1500],
+                rx_errors: 2
+            })),
+            &[
+                0x00, 0x06, 0x01, 0x03, 0x01, 0x02, 0x08, 0x06, 0xD0, 0x8C, 0x01, 0xA7, 0x46, 0x01,
+                0x15, 0xD0, 0x8C, 0x01, 0xDC, 0x0B, 0xDC, 0x0B, 0xE8, 0x07, 0xDC, 0x0B, 0xDC, 0x0B,
+                0xDC, 0x0B, 0x02, 0x2D, 0x92, 0x72, 0x65, 0x00
+            ],
+        ),
+        (
+            device(DeviceMessage::Config(ConfigItem::Watchdog(
+                WatchdogConfig {
+                    timeout_ms: 500,
+                    action: WatchdogAction::Hold
+                }
+            ))),
+            &[
+                0x00, 0x06, 0x01, 0x04, 0x02, 0xF4, 0x03, 0x05, 0x82, 0x94, 0xF7, 0xBC, 0x00
+            ],
+        ),
+    ]
+}
+
+#[test]
+fn heartbeat_by_hand() {
+    // body = version 1, variant 6 (Heartbeat), seq 7 (a one-byte varint), CRC-32 little-endian.
+    let crc = crc32(&[0x01, 0x06, 0x07]);
+    assert_eq!(crc, 0x36BD_8100, "zlib.crc32(bytes([1, 6, 7]))");
+    // body: 01 06 07 | 00 81 BD 36. COBS: each block is "distance to the next zero" then its
+    // non-zero bytes: [04] 01 06 07 (zero) [04] 81 BD 36 (end). Zeros around the frame.
+    let expect = [0x00, 0x04, 0x01, 0x06, 0x07, 0x04, 0x81, 0xBD, 0x36, 0x00];
+    assert_eq!(frame(&HostMessage::Heartbeat { seq: 7 }), expect);
+}
+
+#[test]
+fn every_message_pinned() {
+    for (got, want) in pinned() {
+        assert_eq!(got, want, "\n got {got:02X?}\nwant {want:02X?}");
+    }
+}
+
+/// Named examples of every message, host's then device's.
+type Examples = (
+    Vec<(&'static str, HostMessage)>,
+    Vec<(&'static str, DeviceMessage)>,
+);
+
+fn all_messages() -> Examples {
+    let paper = DeviceConfig::paper();
+    let host = std::vec![
+        (
+            "HostMessage::Hello { version: 1 }",
+            HostMessage::Hello { version: 1 }
+        ),
+        (
+            "HostMessage::SetJoints { seq: 1, joints: [0, 9000, -4500, 0, 0, 9000], duration_ms: None }",
+            HostMessage::SetJoints {
+                seq: 1,
+                joints: [0, 9000, -4500, 0, 0, 9000],
+                duration_ms: None
+            },
+        ),
+        (
+            "HostMessage::SetJoints { seq: 300, joints: [-9000, 18000, 9000, -9000, 9000, 0], duration_ms: Some(1500) }",
+            HostMessage::SetJoints {
+                seq: 300,
+                joints: [-9000, 18000, 9000, -9000, 9000, 0],
+                duration_ms: Some(1500),
+            },
+        ),
+        (
+            "HostMessage::MoveTo { seq: 2, x: 1000, y: 0, z: 3000, pitch: Pitch::Auto, duration_ms: None }",
+            HostMessage::MoveTo {
+                seq: 2,
+                x: 1000,
+                y: 0,
+                z: 3000,
+                pitch: Pitch::Auto,
+                duration_ms: None
+            },
+        ),
+        (
+            "HostMessage::MoveTo { seq: 3, x: 2000, y: -500, z: 500, pitch: Pitch::Fixed(-9000), duration_ms: Some(800) }",
+            HostMessage::MoveTo {
+                seq: 3,
+                x: 2000,
+                y: -500,
+                z: 500,
+                pitch: Pitch::Fixed(-9000),
+                duration_ms: Some(800),
+            },
+        ),
+        ("HostMessage::Home { seq: 4 }", HostMessage::Home { seq: 4 }),
+        ("HostMessage::Stop { seq: 5 }", HostMessage::Stop { seq: 5 }),
+        (
+            "HostMessage::SetConfig { seq: 6, item: ConfigItem::Joint { joint: 1, config: paper_joint() } }",
+            HostMessage::SetConfig {
+                seq: 6,
+                item: ConfigItem::Joint {
+                    joint: 1,
+                    config: paper.joints[1]
+                }
+            },
+        ),
+        (
+            "HostMessage::SetConfig { seq: 7, item: ConfigItem::Geometry(paper.geometry) }",
+            HostMessage::SetConfig {
+                seq: 7,
+                item: ConfigItem::Geometry(paper.geometry)
+            },
+        ),
+        (
+            "HostMessage::SetConfig { seq: 8, item: ConfigItem::Watchdog(WatchdogConfig { timeout_ms: 500, action: WatchdogAction::Detach }) }",
+            HostMessage::SetConfig {
+                seq: 8,
+                item: ConfigItem::Watchdog(WatchdogConfig {
+                    timeout_ms: 500,
+                    action: WatchdogAction::Detach
+                }),
+            },
+        ),
+        (
+            "HostMessage::Heartbeat { seq: 7 }",
+            HostMessage::Heartbeat { seq: 7 }
+        ),
+        (
+            "HostMessage::GetConfig { seq: 9 }",
+            HostMessage::GetConfig { seq: 9 }
+        ),
+        (
+            "HostMessage::Attach { seq: 10 }",
+            HostMessage::Attach { seq: 10 }
+        ),
+        (
+            "HostMessage::Detach { seq: 11 }",
+            HostMessage::Detach { seq: 11 }
+        ),
+        (
+            "HostMessage::FactoryReset { seq: 12 }",
+            HostMessage::FactoryReset { seq: 12 }
+        ),
+    ];
+    let device = std::vec![
+        (
+            "DeviceMessage::Hello(DeviceInfo { protocol: 1, firmware: [0, 1, 0], chip: Chip::Esp32c3, geometry: paper.geometry, tick_hz: 50 })",
+            DeviceMessage::Hello(DeviceInfo {
+                protocol: 1,
+                firmware: [0, 1, 0],
+                chip: Chip::Esp32c3,
+                geometry: paper.geometry,
+                tick_hz: 50,
+            }),
+        ),
+        (
+            "DeviceMessage::Ack { seq: 1 }",
+            DeviceMessage::Ack { seq: 1 }
+        ),
+        (
+            "DeviceMessage::Nack { seq: 2, reason: Reason::JointLimit { joint: 1 } }",
+            DeviceMessage::Nack {
+                seq: 2,
+                reason: Reason::JointLimit { joint: 1 }
+            },
+        ),
+        (
+            "DeviceMessage::Nack { seq: 3, reason: Reason::OutOfReach }",
+            DeviceMessage::Nack {
+                seq: 3,
+                reason: Reason::OutOfReach
+            },
+        ),
+        (
+            "DeviceMessage::Status(Status { seq: 1, state: State::Moving, flags: Flags(Flags::RX_ERROR), joints: [0, 9000, -4500, 0, 0, 9000], pulses_us: [1500, 1500, 1000, 1500, 1500, 1500], rx_errors: 2 })",
+            DeviceMessage::Status(Status {
+                seq: 1,
+                state: State::Moving,
+                flags: Flags(Flags::RX_ERROR),
+                joints: [0, 9000, -4500, 0, 0, 9000],
+                pulses_us: [1500, 1500, 1000, 1500, 1500, 1500],
+                rx_errors: 2,
+            }),
+        ),
+        (
+            "DeviceMessage::Config(ConfigItem::Watchdog(WatchdogConfig { timeout_ms: 500, action: WatchdogAction::Hold }))",
+            DeviceMessage::Config(ConfigItem::Watchdog(WatchdogConfig {
+                timeout_ms: 500,
+                action: WatchdogAction::Hold,
+            })),
+        ),
+    ];
+    (host, device)
+}
+
+pub(super) fn arb_joint_config() -> impl Strategy<Value = JointConfig> {
+    (
+        (
+            any::<i16>(),
+            any::<i16>(),
+            any::<i16>(),
+            any::<i16>(),
+            any::<i16>(),
+        ),
+        (
+            any::<u16>(),
+            any::<bool>(),
+            any::<u16>(),
+            any::<u16>(),
+            any::<u16>(),
+        ),
+    )
+        .prop_map(|((a, b, c, d, e), (f, g, h, i, j))| JointConfig {
+            min_cdeg: a,
+            max_cdeg: b,
+            home_cdeg: c,
+            park_cdeg: d,
+            pulse_at_zero_us: e,
+            us_per_deg_milli: f,
+            reversed: g,
+            min_us: h,
+            max_us: i,
+            max_speed_dps: j,
+        })
+}
+
+pub(super) fn arb_item() -> impl Strategy<Value = ConfigItem> {
+    prop_oneof![
+        (any::<u8>(), arb_joint_config())
+            .prop_map(|(joint, config)| ConfigItem::Joint { joint, config }),
+        any::<[u16; 4]>().prop_map(|g| ConfigItem::Geometry(Geometry {
+            base_height: g[0],
+            l1: g[1],
+            l2: g[2],
+            l3: g[3]
+        })),
+        (any::<u16>(), any::<bool>()).prop_map(|(t, d)| ConfigItem::Watchdog(WatchdogConfig {
+            timeout_ms: t,
+            action: if d {
+                WatchdogAction::Detach
+            } else {
+                WatchdogAction::Hold
+            }
+        })),
+    ]
+}
+
+pub(super) fn arb_host() -> impl Strategy<Value = HostMessage> {
+    let pitch = prop_oneof![Just(Pitch::Auto), any::<i16>().prop_map(Pitch::Fixed)];
+    prop_oneof![
+        any::<u8>().prop_map(|version| HostMessage::Hello { version }),
+        (any::<u16>(), any::<[i16; 6]>(), any::<Option<u16>>()).prop_map(
+            |(seq, joints, duration_ms)| HostMessage::SetJoints {
+                seq,
+                joints,
+                duration_ms
+            }
+        ),
+        (any::<u16>(), any::<[i16; 3]>(), pitch, any::<Option<u16>>()).prop_map(
+            |(seq, p, pitch, duration_ms)| HostMessage::MoveTo {
+                seq,
+                x: p[0],
+                y: p[1],
+                z: p[2],
+                pitch,
+                duration_ms
+            }
+        ),
+        any::<u16>().prop_map(|seq| HostMessage::Home { seq }),
+        any::<u16>().prop_map(|seq| HostMessage::Stop { seq }),
+        (any::<u16>(), arb_item()).prop_map(|(seq, item)| HostMessage::SetConfig { seq, item }),
+        any::<u16>().prop_map(|seq| HostMessage::Heartbeat { seq }),
+        any::<u16>().prop_map(|seq| HostMessage::GetConfig { seq }),
+        any::<u16>().prop_map(|seq| HostMessage::Attach { seq }),
+        any::<u16>().prop_map(|seq| HostMessage::Detach { seq }),
+        any::<u16>().prop_map(|seq| HostMessage::FactoryReset { seq }),
+    ]
+}
+
+fn arb_state() -> impl Strategy<Value = State> {
+    prop_oneof![
+        Just(State::Starting),
+        Just(State::Idle),
+        Just(State::Moving),
+        Just(State::Stopped),
+        Just(State::Holding),
+        Just(State::Detached),
+    ]
+}
+
+fn arb_reason() -> impl Strategy<Value = Reason> {
+    prop_oneof![
+        any::<u8>().prop_map(|joint| Reason::JointLimit { joint }),
+        Just(Reason::OutOfReach),
+        Just(Reason::TooClose),
+        Just(Reason::PitchInfeasible),
+        any::<u8>().prop_map(|joint| Reason::Unsolvable { joint }),
+        Just(Reason::Busy),
+        Just(Reason::Stopped),
+        Just(Reason::Detached),
+        Just(Reason::InvalidConfig),
+        Just(Reason::StorageFailed),
+    ]
+}
+
+pub(super) fn arb_device() -> impl Strategy<Value = DeviceMessage> {
+    let chip = prop_oneof![
+        Just(Chip::Esp32c3),
+        Just(Chip::Esp32),
+        Just(Chip::Simulator),
+        Just(Chip::Virtual)
+    ];
+    prop_oneof![
+        (
+            any::<u8>(),
+            any::<[u8; 3]>(),
+            chip,
+            any::<[u16; 4]>(),
+            any::<u8>()
+        )
+            .prop_map(
+                |(protocol, firmware, chip, g, tick_hz)| DeviceMessage::Hello(DeviceInfo {
+                    protocol,
+                    firmware,
+                    chip,
+                    geometry: Geometry {
+                        base_height: g[0],
+                        l1: g[1],
+                        l2: g[2],
+                        l3: g[3]
+                    },
+                    tick_hz
+                })
+            ),
+        any::<u16>().prop_map(|seq| DeviceMessage::Ack { seq }),
+        (any::<u16>(), arb_reason()).prop_map(|(seq, reason)| DeviceMessage::Nack { seq, reason }),
+        (
+            any::<u16>(),
+            arb_state(),
+            any::<u8>(),
+            any::<[i16; 6]>(),
+            any::<[u16; 6]>(),
+            any::<u16>()
+        )
+            .prop_map(|(seq, state, flags, joints, pulses_us, rx_errors)| {
+                DeviceMessage::Status(Status {
+                    seq,
+                    state,
+                    flags: Flags(flags),
+                    joints,
+                    pulses_us,
+                    rx_errors,
+                })
+            }),
+        arb_item().prop_map(DeviceMessage::Config),
+    ]
+}
+
+#[test]
+fn every_message_round_trips() {
+    let (host, device) = all_messages();
+    for (name, m) in host {
+        assert_eq!(decode::<HostMessage>(&frame(&m)), Ok(m), "{name}");
+    }
+    for (name, m) in device {
+        assert_eq!(decode::<DeviceMessage>(&frame(&m)), Ok(m), "{name}");
+    }
+}
+
+#[test]
+fn the_largest_messages_fit() {
+    // Every integer at the value whose varint is longest.
+    let worst_joint = JointConfig {
+        min_cdeg: i16::MIN,
+        max_cdeg: i16::MIN,
+        home_cdeg: i16::MIN,
+        park_cdeg: i16::MIN,
+        pulse_at_zero_us: i16::MIN,
+        us_per_deg_milli: u16::MAX,
+        reversed: true,
+        min_us: u16::MAX,
+        max_us: u16::MAX,
+        max_speed_dps: u16::MAX,
+    };
+    let status = DeviceMessage::Status(Status {
+        seq: u16::MAX,
+        state: State::Detached,
+        flags: Flags(u8::MAX),
+        joints: [i16::MIN; 6],
+        pulses_us: [u16::MAX; 6],
+        rx_errors: u16::MAX,
+    });
+    let config = HostMessage::SetConfig {
+        seq: u16::MAX,
+        item: ConfigItem::Joint {
+            joint: u8::MAX,
+            config: worst_joint,
+        },
+    };
+    let set_joints = HostMessage::SetJoints {
+        seq: u16::MAX,
+        joints: [i16::MIN; 6],
+        duration_ms: Some(u16::MAX),
+    };
+    let mut buf = [0u8; 256];
+    let sizes = [
+        postcard::to_slice(&status, &mut buf).unwrap().len(),
+        postcard::to_slice(&config, &mut buf).unwrap().len(),
+        postcard::to_slice(&set_joints, &mut buf).unwrap().len(),
+    ];
+    assert_eq!(sizes, [45, 34, 26]);
+    assert!(sizes.iter().all(|&n| n <= MAX_MESSAGE));
+    // On the wire: + version, CRC, COBS byte, two zeros.
+    assert_eq!(frame(&set_joints).len(), 26 + 1 + 4 + 1 + 2);
+}
+
+#[test]
+fn decoder_takes_any_chunking() {
+    let (host, _) = all_messages();
+    let mut stream = Vec::new();
+    stream.extend_from_slice(b"M114\r\n");
+    for (_, m) in &host {
+        stream.extend_from_slice(&frame(m));
+    }
+    stream.extend_from_slice(b"g28\n");
+    let expect = host.len() + 2;
+    // All at once, byte by byte, and every two-piece split.
+    for split in 0..=stream.len() {
+        let mut decoder = Decoder::<HostMessage>::new();
+        let mut got = Vec::new();
+        let mut lines = Vec::new();
+        let (a, b) = stream.split_at(split);
+        for chunk in [a, b] {
+            decoder.feed(chunk, |r| match r {
+                Received::Message(m) => got.push(m),
+                Received::Line(l) => lines.push(std::string::String::from(l)),
+                Received::Error(e) => panic!("{e}"),
+            });
+        }
+        assert_eq!(got.len() + lines.len(), expect, "split at {split}");
+        assert_eq!(lines, ["M114", "g28"]);
+        assert!(got.iter().zip(&host).all(|(g, (_, h))| g == h));
+    }
+}
+
+fn events(bytes: &[u8]) -> Vec<std::string::String> {
+    let mut decoder = Decoder::<HostMessage>::new();
+    let mut out = Vec::new();
+    decoder.feed(bytes, |r| {
+        out.push(match r {
+            Received::Message(m) => std::format!("msg {m:?}"),
+            Received::Line(l) => std::format!("line {l}"),
+            Received::Error(e) => std::format!("error {e:?}"),
+        });
+    });
+    out
+}
+
+#[test]
+fn decoder_errors_and_resync() {
+    let hb = frame(&HostMessage::Heartbeat { seq: 7 });
+    // Flipped CRC byte.
+    let mut bad = hb.clone();
+    bad[6] ^= 0x01;
+    assert_eq!(events(&bad), ["error Crc"]);
+    // Garbage (no zeros) then a good frame: the garbage is a text line that never ends, dropped
+    // by the frame's leading zero.
+    let mut s = std::vec![0x55u8; 200];
+    s.extend_from_slice(&hb);
+    assert_eq!(events(&s), ["msg Heartbeat { seq: 7 }"]);
+    // A frame that lost its leading zero costs itself only.
+    let mut s = hb[1..].to_vec();
+    s.extend_from_slice(&hb);
+    assert_eq!(events(&s), ["msg Heartbeat { seq: 7 }"]);
+    // A frame that lost its trailing zero is ended by the next one's leading zero; that next
+    // frame is lost (read as noise), the one after is fine.
+    let mut s = hb[..hb.len() - 1].to_vec();
+    s.extend_from_slice(&frame(&HostMessage::Heartbeat { seq: 8 }));
+    s.extend_from_slice(&frame(&HostMessage::Heartbeat { seq: 9 }));
+    assert_eq!(
+        events(&s),
+        ["msg Heartbeat { seq: 7 }", "msg Heartbeat { seq: 9 }"]
+    );
+    // Two frames run together with one zero lost between them: one CRC error.
+    let mut s = hb[..hb.len() - 1].to_vec();
+    s.extend_from_slice(&hb[1..]);
+    s.extend_from_slice(&hb);
+    assert_eq!(events(&s), ["error Crc", "msg Heartbeat { seq: 7 }"]);
+    // Too long, then fine again.
+    let mut s = std::vec![0u8];
+    s.extend(std::iter::repeat_n(0x11u8, MAX_ENCODED + 10));
+    s.push(0);
+    s.extend_from_slice(&hb);
+    assert_eq!(
+        events(&s),
+        ["error FrameTooLong", "msg Heartbeat { seq: 7 }"]
+    );
+    // COBS block running past the end.
+    assert_eq!(events(&[0, 0x09, 0x01, 0x02, 0]), ["error Cobs"]);
+    // Too short for a CRC.
+    assert_eq!(events(&[0, 0x03, 0x01, 0x06, 0]), ["error TooShort"]);
+}
+
+/// A frame around `body` with a correct CRC, for version and postcard errors.
+fn raw_frame(body_without_crc: &[u8]) -> Vec<u8> {
+    let mut body = body_without_crc.to_vec();
+    body.extend_from_slice(&crc32(body_without_crc).to_le_bytes());
+    let mut out = std::vec![0u8; body.len() + 8];
+    out[0] = 0;
+    let n = super::frame::tests_support::cobs(&body, &mut out[1..]);
+    out.truncate(n + 1);
+    out.push(0);
+    out
+}
+
+#[test]
+fn version_and_body_errors() {
+    assert_eq!(
+        events(&raw_frame(&[0x02, 0x06, 0x07])),
+        ["error Version { found: 2 }"]
+    );
+    // Variant 200 does not exist.
+    assert_eq!(
+        events(&raw_frame(&[0x01, 0xC8, 0x01, 0x07])),
+        ["error Malformed"]
+    );
+    // A bool that is 2.
+    assert_eq!(
+        events(&raw_frame(&[0x01, 0x05, 0x01, 0x02, 0xF4, 0x03, 0x02])),
+        ["error Malformed"]
+    );
+    // Heartbeat truncated (no seq), and one with a byte too many.
+    assert_eq!(events(&raw_frame(&[0x01, 0x06])), ["error Malformed"]);
+    assert_eq!(
+        events(&raw_frame(&[0x01, 0x06, 0x07, 0x07])),
+        ["error TrailingBytes"]
+    );
+    // The same body with the right version decodes: the helper is sound.
+    assert_eq!(
+        events(&raw_frame(&[0x01, 0x06, 0x07])),
+        ["msg Heartbeat { seq: 7 }"]
+    );
+}
+
+#[test]
+fn text_lines() {
+    assert_eq!(events(b"M114\r\n\r\n\nG28\r"), ["line M114", "line G28"]);
+    assert_eq!(events(b"caf\xC3\xA9\n"), ["error LineNotText"]);
+    assert_eq!(events(b"a\x07b\n"), ["error LineNotText"]);
+    let long = std::vec![b'x'; MAX_LINE + 1];
+    let mut s = long.clone();
+    s.extend_from_slice(b"\nM0\n");
+    assert_eq!(events(&s), ["error LineTooLong", "line M0"]);
+    let mut s = long[..MAX_LINE].to_vec();
+    s.push(b'\n');
+    assert_eq!(events(&s).len(), 1);
+    assert!(events(&s)[0].starts_with("line xxx"));
+    // A partial line before a frame is dropped silently.
+    let mut s = b"G0 X1".to_vec();
+    s.extend_from_slice(&frame(&HostMessage::Home { seq: 1 }));
+    assert_eq!(events(&s), ["msg Home { seq: 1 }"]);
+    assert!(DecodeError::LineNotText.is_text() && !DecodeError::Crc.is_text());
+}
+
+#[test]
+fn encode_errors() {
+    let mut small = [0u8; 8];
+    assert_eq!(
+        encode(&HostMessage::Heartbeat { seq: 7 }, &mut small),
+        Err(EncodeError::BufferTooSmall)
+    );
+    let mut exact = [0u8; 10];
+    assert_eq!(
+        encode(&HostMessage::Heartbeat { seq: 7 }, &mut exact),
+        Ok(10)
+    );
+    assert!(!EncodeError::MessageTooLarge.to_string().is_empty());
+    assert!(!DecodeError::Version { found: 3 }.to_string().is_empty());
+}
+
+proptest! {
+    #[test]
+    fn any_host_message_round_trips(m in arb_host()) {
+        let f = frame(&m);
+        prop_assert!(f.len() <= MAX_FRAME);
+        prop_assert_eq!(f.iter().filter(|&&b| b == 0).count(), 2);
+        prop_assert_eq!(decode::<HostMessage>(&f), Ok(m));
+    }
+
+    #[test]
+    fn any_device_message_round_trips(m in arb_device()) {
+        let f = frame(&m);
+        prop_assert!(f.len() <= MAX_FRAME);
+        prop_assert_eq!(decode::<DeviceMessage>(&f), Ok(m));
+    }
+}

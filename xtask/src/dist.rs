@@ -1,0 +1,292 @@
+//! `cargo xtask dist`: the page, built into `dist/`.
+//!
+//! 1. `app` for wasm32-unknown-unknown with the `wasm-release` profile (fat LTO, one codegen unit,
+//!    opt-level "s", panic = abort). `app` is a `cdylib` and nothing else: a crate that is also an
+//!    `rlib` is built without LTO, which this module checks before building.
+//! 2. JS bindings for the browser's ES-module loader (`--target web`), by wasm-bindgen's own library,
+//!    with the name and producers sections removed. No wasm-opt: Debian's (binaryen 108) emits a
+//!    broken module, and the page is small enough without it.
+//! 3. `dist/` = `index.html` + `assets/` + `pkg/`, every URL relative, so the folder works from any
+//!    sub-path (GitHub Pages serves a project under `/<repo>/`).
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context, Result, bail};
+use flate2::Compression;
+use flate2::write::GzEncoder;
+use wasm_bindgen_cli_support::Bindgen;
+
+use crate::{Workspace, cmd};
+
+/// The browser target.
+pub const WASM_TARGET: &str = "wasm32-unknown-unknown";
+/// The ESP32-C3's target.
+pub const RISCV_TARGET: &str = "riscv32imc-unknown-none-elf";
+/// Cargo profile for the page (root Cargo.toml).
+const PROFILE: &str = "wasm-release";
+/// Name of the generated JS module and wasm file (`pkg/app.js`, `pkg/app_bg.wasm`).
+const OUT_NAME: &str = "app";
+
+/// What `dist` built.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// `dist/`.
+    pub dir: PathBuf,
+    /// The wasm file in `dist/pkg/`.
+    pub wasm: PathBuf,
+    /// Its size (bytes).
+    pub wasm_bytes: u64,
+    /// Its size gzipped at the best level (bytes), about what a server sends.
+    pub wasm_gzip_bytes: u64,
+}
+
+/// `rustup target add` for both cross targets. rustup installs `rust-toolchain.toml`'s targets only
+/// when it installs the toolchain itself, not when the toolchain is already there.
+///
+/// # Errors
+/// When rustup is missing or fails.
+pub fn add_targets(ws: &Workspace) -> Result<()> {
+    cmd::run(Command::new("rustup").current_dir(&ws.root).args([
+        "target",
+        "add",
+        WASM_TARGET,
+        RISCV_TARGET,
+    ]))
+}
+
+/// `cargo xtask dist`: targets, then [`build`].
+///
+/// # Errors
+/// As [`add_targets`] and [`build`].
+pub fn dist(ws: &Workspace) -> Result<Report> {
+    add_targets(ws)?;
+    build(ws)
+}
+
+/// Builds the wasm, generates the bindings and assembles `dist/`.
+///
+/// # Errors
+/// When the build, the bindings or a file copy fails, or `dist/` would use an absolute URL.
+pub fn build(ws: &Workspace) -> Result<Report> {
+    check_app_is_cdylib_only(ws)?;
+    cmd::run(cmd::cargo().current_dir(&ws.root).args([
+        "build",
+        "--package",
+        "app",
+        "--target",
+        WASM_TARGET,
+        "--profile",
+        PROFILE,
+    ]))?;
+    let input = ws
+        .target_dir
+        .join(WASM_TARGET)
+        .join(PROFILE)
+        .join("app.wasm");
+    let pkg = ws.target_dir.join("xtask").join("pkg");
+    remove_dir_if_present(&pkg)?;
+    println!(
+        "$ wasm-bindgen --target web --out-name {OUT_NAME} --remove-name-section --remove-producers-section (library) {}",
+        input.display()
+    );
+    Bindgen::new()
+        .input_path(&input)
+        .out_name(OUT_NAME)
+        .web(true)
+        .context("wasm-bindgen rejected --target web")?
+        // Without this the generated init() has no default URL for the wasm and the page would
+        // have to pass one; with it, init() finds `app_bg.wasm` next to `app.js` (import.meta.url).
+        .omit_default_module_path(false)
+        .typescript(false)
+        .debug(false)
+        .keep_debug(false)
+        .remove_name_section(true)
+        .remove_producers_section(true)
+        .generate(&pkg)
+        .with_context(|| format!("wasm-bindgen failed on {}", input.display()))?;
+
+    let dir = ws.dist_dir();
+    remove_dir_if_present(&dir)?;
+    fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    copy_file(&ws.root.join("index.html"), &dir.join("index.html"))?;
+    copy_tree(&ws.root.join("assets"), &dir.join("assets"))?;
+    copy_tree(&pkg, &dir.join("pkg"))?;
+    check_relative_urls(&dir)?;
+
+    let wasm = dir.join("pkg").join(format!("{OUT_NAME}_bg.wasm"));
+    let bytes = fs::read(&wasm).with_context(|| format!("reading {}", wasm.display()))?;
+    let report = Report {
+        wasm_bytes: bytes.len() as u64,
+        wasm_gzip_bytes: gzip_len(&bytes)?,
+        wasm,
+        dir,
+    };
+    for file in list_files(&report.dir)? {
+        let len = fs::metadata(&file)?.len();
+        let shown = file.strip_prefix(&ws.root).unwrap_or(&file);
+        println!("  {:>10}  {}", group_digits(len), shown.display());
+    }
+    println!(
+        "wasm: {} bytes raw, {} bytes gzipped ({})",
+        group_digits(report.wasm_bytes),
+        group_digits(report.wasm_gzip_bytes),
+        report
+            .wasm
+            .strip_prefix(&ws.root)
+            .unwrap_or(&report.wasm)
+            .display()
+    );
+    Ok(report)
+}
+
+/// Fails when `app` builds any crate type besides `cdylib` (see the module docs).
+fn check_app_is_cdylib_only(ws: &Workspace) -> Result<()> {
+    let manifest = ws.root.join("app").join("Cargo.toml");
+    let text =
+        fs::read_to_string(&manifest).with_context(|| format!("reading {}", manifest.display()))?;
+    let crate_type = text
+        .lines()
+        .map(str::trim)
+        .find(|l| l.starts_with("crate-type"))
+        .unwrap_or("");
+    let types: Vec<&str> = crate_type
+        .split(['[', ']', ',', '"', '='])
+        .map(str::trim)
+        .filter(|t| !t.is_empty() && *t != "crate-type")
+        .collect();
+    if types != ["cdylib"] {
+        bail!(
+            "{} must say `crate-type = [\"cdylib\"]` and nothing more (found {types:?}): \
+             a crate that is also an rlib is built without LTO",
+            manifest.display()
+        );
+    }
+    Ok(())
+}
+
+/// Fails when an HTML or CSS file in `dir` refers to a root-absolute URL (`href="/…"`, `url(/…)`),
+/// which would break when `dist/` is served from a sub-path.
+fn check_relative_urls(dir: &Path) -> Result<()> {
+    const ABSOLUTE: [&str; 6] = [
+        "href=\"/", "src=\"/", "href='/", "src='/", "url(/", "url(\"/",
+    ];
+    for file in list_files(dir)? {
+        let is_page = matches!(
+            file.extension().and_then(|e| e.to_str()),
+            Some("html" | "css")
+        );
+        if !is_page {
+            continue;
+        }
+        let text = fs::read_to_string(&file)?;
+        if let Some(bad) = ABSOLUTE.iter().find(|p| text.contains(*p)) {
+            bail!(
+                "{} uses a root-absolute URL (`{bad}…`); dist/ must use relative URLs only",
+                file.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+fn gzip_len(bytes: &[u8]) -> Result<u64> {
+    let mut encoder = GzEncoder::new(Vec::new(), Compression::best());
+    encoder.write_all(bytes)?;
+    Ok(encoder.finish()?.len() as u64)
+}
+
+/// 1234567 → "1 234 567".
+fn group_digits(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    out
+}
+
+fn remove_dir_if_present(dir: &Path) -> Result<()> {
+    match fs::remove_dir_all(dir) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e).with_context(|| format!("removing {}", dir.display())),
+    }
+}
+
+fn copy_file(from: &Path, to: &Path) -> Result<()> {
+    fs::copy(from, to)
+        .with_context(|| format!("copying {} to {}", from.display(), to.display()))?;
+    Ok(())
+}
+
+fn copy_tree(from: &Path, to: &Path) -> Result<()> {
+    fs::create_dir_all(to).with_context(|| format!("creating {}", to.display()))?;
+    for entry in fs::read_dir(from).with_context(|| format!("reading {}", from.display()))? {
+        let entry = entry?;
+        let target = to.join(entry.file_name());
+        if entry.file_type()?.is_dir() {
+            copy_tree(&entry.path(), &target)?;
+        } else {
+            copy_file(&entry.path(), &target)?;
+        }
+    }
+    Ok(())
+}
+
+/// Every file under `dir`, sorted.
+fn list_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    let mut pending = vec![dir.to_path_buf()];
+    while let Some(d) = pending.pop() {
+        for entry in fs::read_dir(&d).with_context(|| format!("reading {}", d.display()))? {
+            let entry = entry?;
+            if entry.file_type()?.is_dir() {
+                pending.push(entry.path());
+            } else {
+                out.push(entry.path());
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn digit_groups() {
+        assert_eq!(group_digits(0), "0");
+        assert_eq!(group_digits(999), "999");
+        assert_eq!(group_digits(1000), "1 000");
+        assert_eq!(group_digits(1_234_567), "1 234 567");
+    }
+
+    #[test]
+    fn absolute_urls_are_refused() {
+        let dir = std::env::temp_dir().join(format!("xtask-urls-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join("index.html"), "<link href=\"assets/style.css\">").unwrap();
+        assert!(check_relative_urls(&dir).is_ok());
+        fs::write(
+            dir.join("index.html"),
+            "<script src=\"/pkg/app.js\"></script>",
+        )
+        .unwrap();
+        assert!(check_relative_urls(&dir).is_err());
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn gzip_shrinks_repetition() {
+        let data = vec![7u8; 10_000];
+        assert!(gzip_len(&data).unwrap() < 200);
+    }
+}

@@ -1,0 +1,172 @@
+//! The browser tests' expected values, computed by ik-core on the host.
+//!
+//! Nothing in `tests/e2e/` hard-codes an angle: each case here is a form input (as the text to
+//! type) and what ik-core says about it, written to a JSON file whose path the specs get in
+//! `REACHLAB_FIXTURE`. The page runs the same ik-core compiled to wasm, so numbers agree to
+//! rounding (the specs allow half a unit in the last digit shown).
+
+use std::fs;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use ik_core::math::to_deg;
+use ik_core::{Arm, PitchPolicy, Target};
+use serde_json::{Value, json};
+
+use crate::page_defaults as defaults;
+
+/// One form input.
+struct Case {
+    name: &'static str,
+    x: f32,
+    y: f32,
+    z: f32,
+    /// `None` for auto pitch, else the fixed pitch (°).
+    fixed_pitch_deg: Option<f32>,
+    /// Whether ik-core must reach it; a case that changes sides would test something else.
+    reachable: bool,
+}
+
+fn cases() -> [Case; 6] {
+    let (x, y, z) = (defaults::X_CM, defaults::Y_CM, defaults::Z_CM);
+    [
+        Case {
+            name: "default",
+            x,
+            y,
+            z,
+            fixed_pitch_deg: None,
+            reachable: true,
+        },
+        Case {
+            name: "x-moved",
+            x: x + 2.0,
+            y,
+            z,
+            fixed_pitch_deg: None,
+            reachable: true,
+        },
+        // The paper's Table I, target 1: the arm upright.
+        Case {
+            name: "table1-1",
+            x: 0.0,
+            y: 0.0,
+            z: 47.5,
+            fixed_pitch_deg: None,
+            reachable: true,
+        },
+        Case {
+            name: "fixed-pitch",
+            x: 20.0,
+            y: 10.0,
+            z: 10.0,
+            fixed_pitch_deg: Some(-70.0),
+            reachable: true,
+        },
+        Case {
+            name: "out-of-reach",
+            x: 60.0,
+            y,
+            z,
+            fixed_pitch_deg: None,
+            reachable: false,
+        },
+        Case {
+            name: "pitch-infeasible",
+            x,
+            y,
+            z,
+            fixed_pitch_deg: Some(90.0),
+            reachable: false,
+        },
+    ]
+}
+
+/// The fixture as JSON.
+///
+/// # Errors
+/// When a case's reachability is not what it was chosen for.
+pub fn fixture() -> Result<Value> {
+    let arm = Arm::paper();
+    let mut out = Vec::new();
+    for case in cases() {
+        let pitch = case
+            .fixed_pitch_deg
+            .map_or(PitchPolicy::auto(), PitchPolicy::fixed_degrees);
+        let result = arm.solve(Target::new(case.x, case.y, case.z).with_pitch(pitch));
+        if result.is_ok() != case.reachable {
+            bail!(
+                "fixture case `{}` was chosen to be {} but ik-core says {:?}; pick another target",
+                case.name,
+                if case.reachable {
+                    "reachable"
+                } else {
+                    "unreachable"
+                },
+                result
+            );
+        }
+        let input = json!({
+            "x": case.x.to_string(),
+            "y": case.y.to_string(),
+            "z": case.z.to_string(),
+            "mode": if case.fixed_pitch_deg.is_some() { "fixed" } else { "auto" },
+            "pitch": case.fixed_pitch_deg.unwrap_or(defaults::PITCH_DEG).to_string(),
+        });
+        let expected = match result {
+            Ok(solution) => {
+                let pulses = arm
+                    .pulses_us(&solution.joints)
+                    .with_context(|| format!("servo pulses for fixture case `{}`", case.name))?;
+                let [base, shoulder, elbow, wrist_pitch] = solution.joints.to_degrees();
+                json!({
+                    "joints_deg": {
+                        "base": base,
+                        "shoulder": shoulder,
+                        "elbow": elbow,
+                        "wrist_pitch": wrist_pitch,
+                    },
+                    "pulses_us": pulses,
+                    "branch": solution.branch.name(),
+                    "pitch_deg": to_deg(solution.pitch),
+                    "tip_cm": arm.tip(&solution.joints),
+                })
+            }
+            Err(error) => json!({
+                "error": { "code": error.code(), "message": error.to_string() },
+            }),
+        };
+        out.push(json!({ "name": case.name, "input": input, "expected": expected }));
+    }
+    Ok(json!({ "arm": "paper", "cases": out }))
+}
+
+/// Writes the fixture to `path`.
+///
+/// # Errors
+/// As [`fixture`], or when the file cannot be written.
+pub fn write(path: &Path) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        fs::create_dir_all(dir)?;
+    }
+    let text = serde_json::to_string_pretty(&fixture()?)?;
+    fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixture_has_both_kinds_of_case() {
+        let f = fixture().unwrap();
+        let cases = f["cases"].as_array().unwrap();
+        assert_eq!(cases[0]["name"], "default");
+        assert!(
+            cases
+                .iter()
+                .any(|c| c["expected"]["error"]["code"] == "out_of_reach")
+        );
+        assert!(cases.iter().any(|c| c["expected"]["branch"].is_string()));
+    }
+}

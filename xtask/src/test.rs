@@ -1,0 +1,265 @@
+//! `cargo xtask test`: every check CI runs, in order, stopping at the first failure.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+
+use crate::dist::{self, RISCV_TARGET};
+use crate::serve::Server;
+use crate::{Workspace, cmd, fixture};
+
+/// Where Debian's chromium package puts the browser; the specs launch exactly this one.
+const CHROMIUM: &str = "/usr/bin/chromium";
+/// Where the browser tests mount `dist/`: a sub-path, as GitHub Pages serves a project.
+const E2E_MOUNT: &str = "/reachlab/";
+
+/// One step of the run.
+struct Step {
+    name: &'static str,
+    about: &'static str,
+    run: fn(&Workspace) -> Result<()>,
+}
+
+const STEPS: &[Step] = &[
+    Step {
+        name: "targets",
+        about: "rustup target add wasm32-unknown-unknown riscv32imc-unknown-none-elf",
+        run: dist::add_targets,
+    },
+    Step {
+        name: "fmt",
+        about: "cargo fmt --all --check",
+        run: |ws| cargo(ws, &["fmt", "--all", "--check"]),
+    },
+    Step {
+        name: "clippy",
+        about: "cargo clippy --workspace --all-targets -- -D warnings",
+        run: |ws| {
+            cargo(
+                ws,
+                &[
+                    "clippy",
+                    "--workspace",
+                    "--all-targets",
+                    "--",
+                    "-D",
+                    "warnings",
+                ],
+            )
+        },
+    },
+    Step {
+        name: "test",
+        about: "cargo test --workspace (host)",
+        run: |ws| cargo(ws, &["test", "--workspace"]),
+    },
+    Step {
+        name: "no-std",
+        about: "ik-core without std (libm) for the ESP32-C3 target",
+        run: |ws| {
+            cargo(
+                ws,
+                &[
+                    "build",
+                    "--package",
+                    "ik-core",
+                    "--no-default-features",
+                    "--features",
+                    "libm",
+                    "--target",
+                    RISCV_TARGET,
+                ],
+            )
+        },
+    },
+    Step {
+        name: "firmware",
+        about: "the firmware image alone (-p firmware, so no features unify with the host crates)",
+        run: |ws| {
+            cargo(
+                ws,
+                &[
+                    "build",
+                    "--package",
+                    "firmware",
+                    "--release",
+                    "--target",
+                    RISCV_TARGET,
+                ],
+            )
+        },
+    },
+    Step {
+        name: "dist",
+        about: "the page: wasm with LTO, bindings, dist/",
+        run: |ws| dist::build(ws).map(|_| ()),
+    },
+    Step {
+        name: "chromium",
+        about: "Debian's chromium at /usr/bin/chromium, installed with apt-get when missing",
+        run: ensure_chromium,
+    },
+    Step {
+        name: "npm",
+        about: "npm ci in tests/e2e (playwright-core only, no browser download)",
+        run: npm_ci,
+    },
+    Step {
+        name: "e2e",
+        about: "the browser specs (node --test) against dist/ served on a free port",
+        run: e2e,
+    },
+];
+
+/// `cargo xtask test [--list] [STEP…]`.
+///
+/// # Errors
+/// The first failing step, by name.
+pub fn test_command(ws: &Workspace, args: &[String]) -> Result<()> {
+    if args.iter().any(|a| a == "--list") {
+        for step in STEPS {
+            println!("{:<10} {}", step.name, step.about);
+        }
+        return Ok(());
+    }
+    for arg in args {
+        if !STEPS.iter().any(|s| s.name == arg) {
+            bail!("no step `{arg}` (`cargo xtask test --list` lists them)");
+        }
+    }
+    let chosen: Vec<&Step> = STEPS
+        .iter()
+        .filter(|s| args.is_empty() || args.iter().any(|a| a == s.name))
+        .collect();
+
+    let started = Instant::now();
+    let mut times: Vec<(&str, Duration, bool)> = Vec::new();
+    for (i, step) in chosen.iter().enumerate() {
+        println!(
+            "\n==> [{}/{}] {}: {}",
+            i + 1,
+            chosen.len(),
+            step.name,
+            step.about
+        );
+        let t = Instant::now();
+        let result = (step.run)(ws);
+        let ok = result.is_ok();
+        times.push((step.name, t.elapsed(), ok));
+        if let Err(error) = result {
+            print!("{}", summary(&times));
+            println!(
+                "xtask test: FAILED at step `{}` after {} ({} of {} steps passed); rerun it alone with `cargo xtask test {}`",
+                step.name,
+                seconds(started.elapsed()),
+                i,
+                chosen.len(),
+                step.name
+            );
+            return Err(error.context(format!("step `{}` failed", step.name)));
+        }
+    }
+    print!("{}", summary(&times));
+    println!(
+        "xtask test: all {} steps passed in {}",
+        chosen.len(),
+        seconds(started.elapsed())
+    );
+    Ok(())
+}
+
+fn summary(times: &[(&str, Duration, bool)]) -> String {
+    let mut out = String::from("\nstep        time      result\n");
+    for (name, time, ok) in times {
+        let _ = writeln!(
+            out,
+            "{name:<10} {:>8}   {}",
+            seconds(*time),
+            if *ok { "ok" } else { "FAILED" }
+        );
+    }
+    out
+}
+
+fn seconds(d: Duration) -> String {
+    format!("{:.1} s", d.as_secs_f64())
+}
+
+fn cargo(ws: &Workspace, args: &[&str]) -> Result<()> {
+    cmd::run(cmd::cargo().current_dir(&ws.root).args(args))
+}
+
+/// Installs Debian's chromium when `/usr/bin/chromium` is missing. Needs root (CI and these
+/// machines run as root); the browser specs fail, never skip, without it.
+fn ensure_chromium(_: &Workspace) -> Result<()> {
+    if Path::new(CHROMIUM).exists() {
+        println!("{CHROMIUM} is there");
+        return Ok(());
+    }
+    println!("{CHROMIUM} is missing; installing Debian's chromium");
+    let apt = |args: &[&str]| {
+        cmd::run(
+            Command::new("apt-get")
+                .args(args)
+                .env("DEBIAN_FRONTEND", "noninteractive"),
+        )
+    };
+    apt(&["update", "-q"])?;
+    apt(&["install", "-y", "-q", "chromium"])?;
+    if !Path::new(CHROMIUM).exists() {
+        bail!("apt-get installed chromium but {CHROMIUM} is still missing");
+    }
+    Ok(())
+}
+
+fn e2e_dir(ws: &Workspace) -> std::path::PathBuf {
+    ws.root.join("tests").join("e2e")
+}
+
+fn npm_ci(ws: &Workspace) -> Result<()> {
+    cmd::run(
+        Command::new("npm")
+            .current_dir(e2e_dir(ws))
+            .args(["ci", "--no-audit", "--no-fund"])
+            .env("PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD", "1"),
+    )
+}
+
+/// Writes the fixture, serves `dist/` under [`E2E_MOUNT`] on a free port in this process, and runs
+/// every `tests/e2e/*.test.mjs` with node's test runner.
+fn e2e(ws: &Workspace) -> Result<()> {
+    let dir = e2e_dir(ws);
+    let fixture_path = ws.target_dir.join("e2e").join("expected.json");
+    fixture::write(&fixture_path)?;
+    let screenshots = ws.target_dir.join("screenshots");
+    fs::create_dir_all(&screenshots)
+        .with_context(|| format!("creating {}", screenshots.display()))?;
+
+    let mut specs: Vec<String> = fs::read_dir(&dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|name| name.ends_with(".test.mjs"))
+        .collect();
+    specs.sort();
+    if specs.is_empty() {
+        bail!("no *.test.mjs specs in {}", dir.display());
+    }
+
+    let server = Server::bind("127.0.0.1:0", &ws.dist_dir(), E2E_MOUNT)?;
+    let url = server.url()?;
+    server.spawn();
+    println!("serving dist/ at {url}");
+    cmd::run(
+        Command::new("node")
+            .current_dir(&dir)
+            .arg("--test")
+            .args(&specs)
+            .env("REACHLAB_URL", &url)
+            .env("REACHLAB_FIXTURE", &fixture_path)
+            .env("REACHLAB_SCREENSHOTS", &screenshots),
+    )
+}
