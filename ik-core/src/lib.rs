@@ -21,6 +21,7 @@ pub mod motion;
 pub mod proto;
 pub mod servo;
 pub mod urdf;
+pub mod workspace;
 
 pub use arm::{Arm, ArmError, JointLimit};
 pub use error::IkError;
@@ -32,3 +33,4 @@ pub use kinematics::target::{
     Branch, Candidate, Elbow, PitchPolicy, Reach, Solution, Solutions, Target,
 };
 pub use servo::{Calibration, ServoChannel, ServoError};
+pub use workspace::{MapSizeMismatch, PlaneGrid, PlaneMap, Sensitivity};

@@ -139,7 +139,7 @@ pub fn sin_cos(x: f32) -> (f32, f32) {
     }
     // π/2 split so that k·PIO2_HI is exact for |k| < 2¹² (its last 12 mantissa bits are zero).
     const PIO2_HI: f32 = 1.570_312_5;
-    const PIO2_LO: f32 = 4.838_267_9e-4;
+    const PIO2_LO: f32 = 4.838_268e-4;
     // The magic sum's low mantissa bits hold k itself, so the quadrant needs no conversion.
     let m = x * core::f32::consts::FRAC_2_PI + ROUNDING_MAGIC;
     let quadrant = m.to_bits();
@@ -258,7 +258,7 @@ mod tests {
         for i in -3000..=3000 {
             let a = i as f32 * 0.031;
             let w = wrap_angle(a);
-            assert!(w >= -PI - 1e-6 && w <= PI + 1e-6, "{a} -> {w}");
+            assert!((-PI - 1e-6..=PI + 1e-6).contains(&w), "{a} -> {w}");
             let d = (w - a) / (2.0 * PI);
             assert!((d - d.round()).abs() < 1e-4);
         }

@@ -101,6 +101,36 @@ proptest! {
     }
 }
 
+proptest! {
+    // Each case sweeps 720 fixed pitches, so fewer cases.
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    /// Auto pitch is complete and optimal: whenever a sweep of fixed pitches (every 0.5°) finds one
+    /// that reaches within the limits, auto solves, and its pitch is at least as near the preference.
+    #[test]
+    fn auto_pitch_is_the_nearest_in_limits(
+        x in -40.0f32..40.0, y in -40.0f32..40.0, z in -5.0f32..50.0, pref in -180.0f32..180.0,
+    ) {
+        let arm = Arm::paper();
+        let policy = PitchPolicy::auto_preferring_degrees(pref);
+        let auto = arm.solve(Target::new(x, y, z).with_pitch(policy));
+        let mut best_sweep: Option<f32> = None;
+        for i in 0..720 {
+            let p = -180.0 + 0.5 * i as f32;
+            if arm.solve(Target::new(x, y, z).with_pitch(PitchPolicy::fixed_degrees(p))).is_ok() {
+                let gap = ((p - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
+                best_sweep = Some(best_sweep.map_or(gap, |b: f32| b.min(gap)));
+            }
+        }
+        if let Some(sweep_gap) = best_sweep {
+            let s = auto.unwrap_or_else(|e| panic!("({x}, {y}, {z}) pref {pref}: sweep reaches, auto says {e}"));
+            let gap = ((s.pitch.to_degrees() - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
+            prop_assert!(gap <= sweep_gap + 1e-2, "auto gap {gap}° > sweep gap {sweep_gap}°");
+            assert_close3(arm.tip(&s.joints), [x, y, z], 1e-4);
+        }
+    }
+}
+
 #[test]
 fn upright_pose() {
     let arm = Arm::paper();

@@ -315,7 +315,7 @@ class BinaryFrames(unittest.TestCase):
         sim.wait_for(lambda m: m["type"] == "Ack" and m["seq"] == 33)
 
     def test_latency_and_link_budget(self):
-        """Streams set-joints at 50 Hz; measures write → status showing that target's pulses."""
+        """Streams set-joints at ~50 Hz; measures write -> status showing the target's pulse."""
         sim = self.sim
         sim.messages.clear()
         sent = {}
@@ -323,13 +323,13 @@ class BinaryFrames(unittest.TestCase):
         t_end = time.monotonic() + 3.0
         next_send = time.monotonic()
         angle = 0
-        seq = 89  # so the first frame (seq 90) starts the rising half
+        seq = 59  # the first frame, 60, starts a rising half (60 // 30 is even)
         while time.monotonic() < t_end:
             now = time.monotonic()
             if now >= next_send:
                 seq += 1
-                # A triangle wave, 0.5° a frame: even three frames in one tick stay within its slew (1.8°), so each target's
-                # pulse should be out on the next tick.
+                # A triangle wave, 0.5° a frame: even three frames in one tick stay within
+                # one tick's slew (1.8°), so each target's pulse is out on the next tick.
                 phase = (seq // 30) % 2
                 angle += 50 if phase == 0 else -50
                 f = link.set_joints(seq, [angle, 9000, 0, 0, 0, 9000])

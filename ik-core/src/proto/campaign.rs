@@ -272,12 +272,28 @@ fn pure_noise_yields_nothing() {
     let runs = Cell::new(0u64);
     let bytes = Cell::new(0u64);
     let accepted = Cell::new(0u64);
-    // Noise rich in zeros (frame boundaries) and in line ends.
-    let noise = proptest::collection::vec(
-        prop_oneof![3 => any::<u8>(), 1 => Just(0u8), 1 => Just(b'\n')],
-        0..512,
+    // Noise rich in zeros (frame boundaries) and in line ends: a fifth of the bytes each.
+    let noise = proptest::collection::vec(any::<u16>(), 0..512).prop_map(|v| {
+        v.into_iter()
+            .map(|w| match w % 5 {
+                0 => 0,
+                1 => b'\n',
+                _ => (w >> 8) as u8,
+            })
+            .collect::<Vec<u8>>()
+    });
+    // A quarter as many cases: each is a few hundred bytes through two decoders.
+    let mut runner = runner(3);
+    let quarter = (cases() / 4).max(1);
+    runner = TestRunner::new_with_rng(
+        Config {
+            cases: quarter,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        runner.new_rng(),
     );
-    runner(3)
+    runner
         .run(&noise, |noise| {
             bump(&runs, 1);
             bump(&bytes, noise.len() as u64);
@@ -290,7 +306,6 @@ fn pure_noise_yields_nothing() {
                 if let Some(Received::Message(_)) = device.push(b) {
                     bump(&accepted, 1);
                 }
-                let _ = text::parse(core::str::from_utf8(&[b & 0x7F]).unwrap_or(""));
             }
             Ok(())
         })

@@ -779,3 +779,128 @@ proptest! {
         prop_assert_eq!(decode::<DeviceMessage>(&f), Ok(m));
     }
 }
+
+#[test]
+fn paper_config_matches_the_paper_arm() {
+    let c = DeviceConfig::paper();
+    assert_eq!(c.validate(), Ok(()));
+    let arm = c.to_arm();
+    let paper = crate::Arm::paper();
+    assert_eq!(
+        (arm.base_height, arm.l1, arm.l2, arm.l3),
+        (11.0, 12.0, 12.0, 12.5)
+    );
+    for i in 0..6 {
+        assert!((arm.limits[i].min - paper.limits[i].min).abs() < 1e-4);
+        assert!((arm.limits[i].max - paper.limits[i].max).abs() < 1e-4);
+    }
+    // Pulses agree to well under one LEDC step (1.22 µs) over the whole range.
+    for k in 0..=180 {
+        let a = (k as f32 - 90.0).to_radians();
+        let j = crate::Joints::new(a, (k as f32).to_radians(), a, a);
+        let ours = arm.pulses_us_with(&j, a, (k as f32).to_radians()).unwrap();
+        let theirs = paper
+            .pulses_us_with(&j, a, (k as f32).to_radians())
+            .unwrap();
+        for (x, y) in ours.iter().zip(theirs) {
+            assert!((x - y).abs() < 0.05, "{x} vs {y}");
+        }
+    }
+    assert_eq!(DeviceConfig::from_arm(&arm, 90, c.watchdog), c);
+}
+
+#[test]
+fn config_rules() {
+    use config::ConfigError as E;
+    let c = DeviceConfig::paper();
+    let joint = |f: fn(&mut JointConfig)| {
+        let mut j = c.joints[2];
+        f(&mut j);
+        c.with_item(&ConfigItem::Joint {
+            joint: 2,
+            config: j,
+        })
+    };
+    let elbow = crate::Joint::Elbow;
+    assert_eq!(
+        joint(|j| j.min_cdeg = 9100),
+        Err(E::LimitOrder { joint: elbow })
+    );
+    assert_eq!(
+        joint(|j| j.home_cdeg = 9100),
+        Err(E::HomeOutsideLimits { joint: elbow })
+    );
+    assert_eq!(
+        joint(|j| j.park_cdeg = -9100),
+        Err(E::ParkOutsideLimits { joint: elbow })
+    );
+    assert_eq!(
+        joint(|j| j.us_per_deg_milli = 0),
+        Err(E::Servo { joint: elbow })
+    );
+    assert_eq!(joint(|j| j.max_us = 30_000), Err(E::Servo { joint: elbow }));
+    assert_eq!(
+        joint(|j| j.pulse_at_zero_us = 1600),
+        Err(E::LimitBeyondServo { joint: elbow })
+    );
+    assert_eq!(
+        joint(|j| j.max_speed_dps = 0),
+        Err(E::Speed { joint: elbow })
+    );
+    assert_eq!(
+        joint(|j| j.max_speed_dps = 601),
+        Err(E::Speed { joint: elbow })
+    );
+    assert!(
+        joint(|j| j.reversed = true).is_ok(),
+        "symmetric range: still fits"
+    );
+    assert_eq!(
+        c.with_item(&ConfigItem::Joint {
+            joint: 6,
+            config: c.joints[0]
+        }),
+        Err(E::UnknownJoint { joint: 6 })
+    );
+    let mut g = c.geometry;
+    g.l2 = 0;
+    assert_eq!(c.with_item(&ConfigItem::Geometry(g)), Err(E::Geometry));
+    let w = |timeout_ms| {
+        c.with_item(&ConfigItem::Watchdog(WatchdogConfig {
+            timeout_ms,
+            action: WatchdogAction::Hold,
+        }))
+    };
+    assert_eq!(w(10), Err(E::Watchdog));
+    assert!(w(0).is_ok() && w(40).is_ok());
+    for e in [E::Geometry, E::Watchdog, E::UnknownJoint { joint: 9 }] {
+        assert!(!e.to_string().is_empty());
+    }
+    assert_eq!(c.items().len(), 8);
+}
+
+#[test]
+fn unit_conversions_round_and_saturate() {
+    use config::{cdeg_to_rad, cm_to_tenth_mm, rad_to_cdeg, tenth_mm_to_cm};
+    assert_eq!(rad_to_cdeg(cdeg_to_rad(-9000)), -9000);
+    assert_eq!(rad_to_cdeg(90.004f32.to_radians()), 9000);
+    assert_eq!(rad_to_cdeg(90.006f32.to_radians()), 9001);
+    assert_eq!(rad_to_cdeg(1e9), i16::MAX);
+    assert_eq!(rad_to_cdeg(-1e9), i16::MIN);
+    assert_eq!(rad_to_cdeg(f32::NAN), 0);
+    assert_eq!(cm_to_tenth_mm(12.345), 1235);
+    assert_eq!(tenth_mm_to_cm(1250), 12.5);
+    for r in [
+        Reason::JointLimit { joint: 9 },
+        Reason::Unsolvable { joint: 1 },
+        Reason::Busy,
+    ] {
+        assert!(r.to_string().is_ascii(), "text replies stay ASCII");
+        assert!(!r.code().is_empty());
+    }
+    assert_eq!(State::Holding.name(), "holding");
+    assert_eq!(Chip::Virtual.name(), "virtual");
+    assert!(Flags(Flags::WATCHDOG | Flags::RX_ERROR).contains(Flags::WATCHDOG));
+    assert_eq!(HostMessage::Hello { version: 1 }.seq(), None);
+    assert_eq!(HostMessage::Stop { seq: 4 }.seq(), Some(4));
+}
