@@ -30,7 +30,11 @@ impl Arm {
         let tip = ch.tip();
         let cross = |a: [f32; 3], p: [f32; 3]| {
             let d = [tip[0] - p[0], tip[1] - p[1], tip[2] - p[2]];
-            [a[1] * d[2] - a[2] * d[1], a[2] * d[0] - a[0] * d[2], a[0] * d[1] - a[1] * d[0]]
+            [
+                a[1] * d[2] - a[2] * d[1],
+                a[2] * d[0] - a[0] * d[2],
+                a[0] * d[1] - a[1] * d[0],
+            ]
         };
         // The pitch joints turn about −y of the yawed frame: positive angles lift the arm.
         let y = ch.base.y_axis;
@@ -50,7 +54,10 @@ impl Arm {
         let per_rad = j.map(|c| sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]));
         let per_joint = per_rad.map(|v| v * (PI / 180.0));
         let combined = sqrt(per_joint.iter().map(|v| v * v).sum());
-        Sensitivity { per_joint, combined }
+        Sensitivity {
+            per_joint,
+            combined,
+        }
     }
 }
 
@@ -89,7 +96,13 @@ impl PlaneGrid {
     /// A horizontal square at height `z` (cm), `-half` to `half` in x and y.
     #[must_use]
     pub fn horizontal(z: f32, half: f32, size: [usize; 2]) -> Self {
-        let span = |n: usize| if n > 1 { 2.0 * half / (n - 1) as f32 } else { 0.0 };
+        let span = |n: usize| {
+            if n > 1 {
+                2.0 * half / (n - 1) as f32
+            } else {
+                0.0
+            }
+        };
         Self {
             origin: [-half, -half, z],
             u: [1.0, 0.0, 0.0],
@@ -174,7 +187,15 @@ impl Solver {
             for i in 0..grid.size[0] {
                 let idx = j * grid.size[0] + i;
                 let p = grid.point(i, j);
-                match self.solve_near(Target { x: p[0], y: p[1], z: p[2], pitch }, &home) {
+                match self.solve_near(
+                    Target {
+                        x: p[0],
+                        y: p[1],
+                        z: p[2],
+                        pitch,
+                    },
+                    &home,
+                ) {
                     Ok(s) => {
                         reachable += 1;
                         out.status[idx] = Status::Solved;
@@ -200,7 +221,11 @@ mod tests {
     #[test]
     fn jacobian_matches_finite_differences() {
         let arm = Arm::paper();
-        for q in [[0.0, 90.0, 0.0, 0.0], [30.0, 60.0, -40.0, -50.0], [-70.0, 120.0, 35.0, 80.0]] {
+        for q in [
+            [0.0, 90.0, 0.0, 0.0],
+            [30.0, 60.0, -40.0, -50.0],
+            [-70.0, 120.0, 35.0, 80.0],
+        ] {
             let joints = Joints::from_degrees(q);
             let jac = arm.position_jacobian(&joints);
             let h = 1e-3f32;
@@ -213,7 +238,11 @@ mod tests {
                 let tb = arm.tip(&Joints::new(b[0], b[1], b[2], b[3]));
                 for k in 0..3 {
                     let numeric = (ta[k] - tb[k]) / (2.0 * h);
-                    assert!((numeric - analytic[k]).abs() < 2e-2, "{q:?} col {col}: {numeric} vs {}", analytic[k]);
+                    assert!(
+                        (numeric - analytic[k]).abs() < 2e-2,
+                        "{q:?} col {col}: {numeric} vs {}",
+                        analytic[k]
+                    );
                 }
             }
         }
@@ -249,7 +278,14 @@ mod tests {
         let mut status = [Status::Solved; 231];
         let mut sens = [0.0f32; 231];
         let n = solver
-            .map_plane(&grid, PitchPolicy::auto(), PlaneMap { status: &mut status, sensitivity: &mut sens })
+            .map_plane(
+                &grid,
+                PitchPolicy::auto(),
+                PlaneMap {
+                    status: &mut status,
+                    sensitivity: &mut sens,
+                },
+            )
             .unwrap();
         assert!(n > 20 && n < 231, "{n}");
         for j in 0..11 {
@@ -262,8 +298,21 @@ mod tests {
             }
         }
         let mut short = [Status::Solved; 3];
-        let err = solver.map_plane(&grid, PitchPolicy::auto(), PlaneMap { status: &mut short, sensitivity: &mut sens });
-        assert_eq!(err, Err(MapSizeMismatch { points: 231, buffer: 3 }));
+        let err = solver.map_plane(
+            &grid,
+            PitchPolicy::auto(),
+            PlaneMap {
+                status: &mut short,
+                sensitivity: &mut sens,
+            },
+        );
+        assert_eq!(
+            err,
+            Err(MapSizeMismatch {
+                points: 231,
+                buffer: 3
+            })
+        );
     }
 
     #[test]
