@@ -94,6 +94,35 @@ const STEPS: &[Step] = &[
         },
     },
     Step {
+        name: "firmware-uart0",
+        about: "the firmware image talking over UART0 instead of USB-Serial-JTAG",
+        run: |ws| {
+            cargo(
+                ws,
+                &[
+                    "build",
+                    "--package",
+                    "firmware",
+                    "--release",
+                    "--features",
+                    "uart0",
+                    "--target",
+                    RISCV_TARGET,
+                ],
+            )
+        },
+    },
+    Step {
+        name: "sim",
+        about: "firmware tests with the pty simulator (cargo test -p firmware --features sim)",
+        run: |ws| cargo(ws, &["test", "--package", "firmware", "--features", "sim"]),
+    },
+    Step {
+        name: "serial",
+        about: "pyserial against firmware-sim (tests/serial, python3 -m unittest)",
+        run: serial,
+    },
+    Step {
         name: "dist",
         about: "the page: wasm with LTO, bindings, dist/",
         run: |ws| dist::build(ws).map(|_| ()),
@@ -214,6 +243,43 @@ fn ensure_chromium(_: &Workspace) -> Result<()> {
         bail!("apt-get installed chromium but {CHROMIUM} is still missing");
     }
     Ok(())
+}
+
+/// Builds `firmware-sim`, installs pyserial from `tests/serial/requirements.txt` and runs the
+/// Python tests, which talk to the simulator through its pseudo-terminal like any serial client.
+fn serial(ws: &Workspace) -> Result<()> {
+    cargo(
+        ws,
+        &[
+            "build",
+            "--package",
+            "firmware",
+            "--features",
+            "sim",
+            "--bin",
+            "firmware-sim",
+        ],
+    )?;
+    let sim = ws.target_dir.join("debug").join("firmware-sim");
+    let dir = ws.root.join("tests").join("serial");
+    cmd::run(
+        Command::new("python3")
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+                "-r",
+            ])
+            .arg(dir.join("requirements.txt")),
+    )?;
+    cmd::run(
+        Command::new("python3")
+            .current_dir(&ws.root)
+            .args(["-m", "unittest", "discover", "-s", "tests/serial", "-v"])
+            .env("FIRMWARE_SIM", &sim),
+    )
 }
 
 fn e2e_dir(ws: &Workspace) -> std::path::PathBuf {
