@@ -53,9 +53,46 @@ const STEPS: &[Step] = &[
         },
     },
     Step {
+        name: "clippy-cli",
+        about: "clippy on ik-core with every feature (the reachlab CLI and its tests)",
+        run: |ws| {
+            cargo(
+                ws,
+                &[
+                    "clippy",
+                    "--package",
+                    "ik-core",
+                    "--all-targets",
+                    "--all-features",
+                    "--",
+                    "-D",
+                    "warnings",
+                ],
+            )
+        },
+    },
+    Step {
         name: "test",
         about: "cargo test --workspace (host)",
         run: |ws| cargo(ws, &["test", "--workspace"]),
+    },
+    Step {
+        name: "cli",
+        about: "the reachlab CLI's tests, Table II among them (cargo test -p ik-core --features cli)",
+        run: |ws| {
+            cargo(
+                ws,
+                &[
+                    "test",
+                    "--package",
+                    "ik-core",
+                    "--features",
+                    "cli",
+                    "--test",
+                    "cli",
+                ],
+            )
+        },
     },
     Step {
         name: "no-std",
