@@ -353,40 +353,42 @@ fn summary(
         "{} reachable targets (tips of random in-limit poses, fixed seed); medians of repeated runs",
         ts.len()
     );
-    println!("| solver | per target | success | max tip error | vs k |");
-    println!("|---|---|---|---|---|");
+    println!(
+        "| solver | per target | success | max tip error | faster than k (10 steps) | faster than k (100 steps) |"
+    );
+    println!("|---|---|---|---|---|---|");
     let pct = |k: usize, n: f64| 100.0 * k as f64 / n;
+    let ratios = |ns: f64| format!("{:.0}× | {:.0}×", k_ns / ns, k100_ns / ns);
     println!(
-        "| ik-core `Arm::solve`, auto pitch | {solve_ns:.0} ns | {:.2} % | {worst:.1e} cm | {:.0}× |",
+        "| ik-core `Arm::solve`, auto pitch | {solve_ns:.0} ns | {:.2} % | {worst:.1e} cm | {} |",
         pct(ok, n),
-        k_ns / solve_ns
+        ratios(solve_ns)
     );
     println!(
-        "| ik-core `Arm::solve`, fixed pitch 0° | {fixed_ns:.0} ns | (fixed pitch: only some reach) | — | {:.0}× |",
-        k_ns / fixed_ns
+        "| ik-core `Arm::solve`, fixed pitch 0° | {fixed_ns:.0} ns | (only some reach at 0°) | — | {} |",
+        ratios(fixed_ns)
     );
     println!(
-        "| ik-core `solve_columns`, auto pitch | {batch_ns:.0} ns | {:.2} % | same poses as `solve` | {:.0}× |",
+        "| ik-core `solve_columns`, auto pitch | {batch_ns:.0} ns | {:.2} % | same poses as `solve` | {} |",
         pct(batch_ok, n),
-        k_ns / batch_ns
+        ratios(batch_ns)
     );
     println!(
-        "| ik-core `solve_columns`, grid of {} points ({:.1} % reachable) | {grid_ns:.1} ns | — | — | {:.0}× |",
+        "| ik-core `solve_columns`, grid of {} points ({:.1} % reachable) | {grid_ns:.0} ns | — | — | {} |",
         grid.0.len(),
         pct(grid_ok, grid.0.len() as f64),
-        k_ns / grid_ns
+        ratios(grid_ns)
     );
     let kq = K_QUALITY as f64;
     println!(
-        "| k 0.32 `JacobianIkSolver::default()` (10 steps) from home | {:.1} µs | {:.2} % | {k_worst:.1e} cm (of successes) | 1× |",
+        "| k 0.32 `JacobianIkSolver::default()` (10 steps) from home | {:.1} µs | {:.2} % | {k_worst:.1e} cm (of successes) | 1× | — |",
         k_ns / 1000.0,
         pct(k_ok, kq)
     );
     println!(
-        "| k 0.32 `JacobianIkSolver::new(0.001, 0.005, 0.5, 100)` from home | {:.1} µs | {:.2} % | {k100_worst:.1e} cm (of successes) | {:.2}× |",
+        "| k 0.32 `JacobianIkSolver::new(0.001, 0.005, 0.5, 100)` from home | {:.1} µs | {:.2} % | {k100_worst:.1e} cm (of successes) | — | 1× |",
         k100_ns / 1000.0,
-        pct(k100_ok, kq),
-        k_ns / k100_ns
+        pct(k100_ok, kq)
     );
     println!(
         "(k's success and error over the first {K_QUALITY} targets; its time over the first {K_TARGETS})"
