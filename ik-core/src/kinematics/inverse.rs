@@ -36,6 +36,18 @@ pub(crate) const AXIS_EPS_CM: f32 = 1e-4;
 /// Relative slack on the reach bounds, so targets exactly on the envelope (the upright pose) solve.
 pub(crate) const REACH_SLACK: f32 = 1e-6;
 
+/// A limit-boundary pitch that misses its limit by at most this much (rad) is retried nudged.
+const NUDGE_EXCESS: f32 = 2e-3;
+/// (cos, sin) of the nudges tried after the exact boundary pitch: ±1e-4 rad, then ±1e-3 rad
+/// (cos 1e-4 rounds to 1 in f32).
+const NUDGES: [(f32, f32); 5] = [
+    (1.0, 0.0),
+    (1.0, 1e-4),
+    (1.0, -1e-4),
+    (0.999_999_5, 1e-3),
+    (0.999_999_5, -1e-3),
+];
+
 /// Constants of one arm, precomputed for many solves. `Arm::solve` builds one per call; hot loops
 /// (batches, the workspace map) build it once.
 #[derive(Clone, Debug)]
@@ -420,6 +432,13 @@ impl Solver {
             *g = -(d.c * pref.c + d.s * pref.s);
         }
         let (lo_sq, hi_sq) = (w_bounds[1] * (1.0 - 1e-5), w_bounds[0] * (1.0 + 1e-5));
+        // The base angle does not depend on the pitch: rule branches out once.
+        let open = Branch::ALL.map(|b| {
+            only.is_none_or(|o| o == b) && self.arm.limits[0].contains(self.base_angle(p, b))
+        });
+        if !open.iter().any(|&o| o) {
+            return None;
+        }
         for _ in 0..cands.len {
             // Nearest untried candidate.
             let mut i = 0;
@@ -432,37 +451,56 @@ impl Solver {
                 break;
             }
             gap[i] = f32::INFINITY;
-            let d = cands.dirs[i];
-            let wr = p.r - self.l3 * d.c;
-            let wh = p.h - self.l3 * d.s;
-            let w_sq = wr * wr + wh * wh;
-            if !(lo_sq..=hi_sq).contains(&w_sq) {
-                continue;
-            }
-            let phi = d.angle();
-            let pair = self.planar(p, phi, d.s, d.c);
-            let mut best: Option<(f32, Solution)> = None;
-            for branch in Branch::ALL {
-                if only.is_some_and(|b| b != branch) {
+            // A limit boundary is computed to f32 precision; where the elbow is nearly straight the
+            // law of cosines amplifies that to ~1e-4 rad, which can put the boundary pose just past
+            // the limit. Then try pitches a hair to either side (bounded: four more at most).
+            let exact = cands.dirs[i];
+            for (k, (nc, ns)) in NUDGES.iter().enumerate() {
+                let d = if k == 0 {
+                    exact
+                } else {
+                    Dir {
+                        c: exact.c * nc - exact.s * ns,
+                        s: exact.s * nc + exact.c * ns,
+                    }
+                };
+                let wr = p.r - self.l3 * d.c;
+                let wh = p.h - self.l3 * d.s;
+                let w_sq = wr * wr + wh * wh;
+                if !(lo_sq..=hi_sq).contains(&w_sq) {
                     continue;
                 }
-                let joints = self.branch_joints(p, &pair, branch);
-                if self.in_limits(&joints) {
-                    let dj = joints.distance_squared(*previous);
-                    if best.is_none_or(|(bd, _)| dj < bd) {
-                        best = Some((
-                            dj,
-                            Solution {
-                                joints,
-                                pitch: phi,
-                                branch,
-                            },
-                        ));
+                let phi = d.angle();
+                let pair = self.planar(p, phi, d.s, d.c);
+                let mut best: Option<(f32, Solution)> = None;
+                let mut least_excess = f32::INFINITY;
+                for branch in Branch::ALL {
+                    if !open[branch.index()] {
+                        continue;
+                    }
+                    let joints = self.branch_joints(p, &pair, branch);
+                    if self.in_limits(&joints) {
+                        let dj = joints.distance_squared(*previous);
+                        if best.is_none_or(|(bd, _)| dj < bd) {
+                            best = Some((
+                                dj,
+                                Solution {
+                                    joints,
+                                    pitch: phi,
+                                    branch,
+                                },
+                            ));
+                        }
+                    } else {
+                        least_excess = least_excess.min(self.excess(&joints));
                     }
                 }
-            }
-            if let Some((_, s)) = best {
-                return Some(s);
+                if let Some((_, s)) = best {
+                    return Some(s);
+                }
+                if k == 0 && least_excess > NUDGE_EXCESS {
+                    break;
+                }
             }
         }
         None
