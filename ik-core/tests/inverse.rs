@@ -346,35 +346,53 @@ fn batch_matches_scalar() {
         ys.push(next() * 80.0 - 40.0);
         zs.push(next() * 60.0 - 5.0);
     }
-    xs[7] = f32::NAN;
-    let (mut b, mut s, mut e, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut st = vec![ik_core::Status::Solved; n];
-    let out = ik_core::JointColumns {
-        base: &mut b,
-        shoulder: &mut s,
-        elbow: &mut e,
-        wrist_pitch: &mut w,
-        status: &mut st,
-    };
-    let solved = solver
-        .solve_columns(PitchPolicy::auto(), &xs, &ys, &zs, out)
-        .unwrap();
-    assert!(solved > n / 10 && solved < n, "{solved}");
-    for i in 0..n {
-        let r = arm.solve(Target::new(xs[i], ys[i], zs[i]));
-        match r {
-            Ok(sol) => {
-                assert_eq!(st[i], ik_core::Status::Solved, "target {i}");
-                let got = Joints::new(b[i], s[i], e[i], w[i]);
-                assert!(
-                    got.distance_squared(sol.joints) < 1e-8,
-                    "{i}: {got:?} vs {:?}",
-                    sol.joints
-                );
-            }
-            Err(err) => {
-                assert_eq!(st[i], ik_core::Status::from_error(&err), "target {i}");
-                assert!(b[i].is_nan());
+    // The odd ones: NaN, infinities, huge, on the base axis, a hair off it.
+    let odd = [
+        (f32::NAN, 0.0, 20.0),
+        (f32::INFINITY, 0.0, 20.0),
+        (0.0, f32::NEG_INFINITY, 20.0),
+        (1e30, 0.0, 0.0),
+        (0.0, 0.0, 30.0),
+        (0.0, 0.0, 47.5),
+        (1e-6, 0.0, 30.0),
+        (0.0, 0.0, 11.0),
+    ];
+    for (i, (x, y, z)) in odd.into_iter().enumerate() {
+        (xs[7 + 13 * i], ys[7 + 13 * i], zs[7 + 13 * i]) = (x, y, z);
+    }
+    for policy in [
+        PitchPolicy::auto(),
+        PitchPolicy::auto_preferring_degrees(30.0),
+        PitchPolicy::fixed_degrees(-45.0),
+        PitchPolicy::fixed_degrees(0.0),
+    ] {
+        let (mut b, mut s, mut e, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut st = vec![ik_core::Status::Solved; n];
+        let out = ik_core::JointColumns {
+            base: &mut b,
+            shoulder: &mut s,
+            elbow: &mut e,
+            wrist_pitch: &mut w,
+            status: &mut st,
+        };
+        let solved = solver.solve_columns(policy, &xs, &ys, &zs, out).unwrap();
+        assert!(solved > n / 20 && solved < n, "{policy:?}: {solved}");
+        for i in 0..n {
+            match arm.solve(Target::new(xs[i], ys[i], zs[i]).with_pitch(policy)) {
+                Ok(sol) => {
+                    assert_eq!(st[i], ik_core::Status::Solved, "{policy:?} target {i}");
+                    let got = Joints::new(b[i], s[i], e[i], w[i]);
+                    // The kernel runs the scalar solver's arithmetic in the same order: bit for bit.
+                    assert_eq!(got, sol.joints, "{policy:?} target {i}");
+                }
+                Err(err) => {
+                    assert_eq!(
+                        st[i],
+                        ik_core::Status::from_error(&err),
+                        "{policy:?} target {i}"
+                    );
+                    assert!(b[i].is_nan());
+                }
             }
         }
     }

@@ -96,8 +96,20 @@ impl core::error::Error for LengthMismatch {}
 #[derive(Clone, Copy)]
 struct Lane {
     joints: [f32; 4],
-    settled: bool,
+    /// What the kernel decided: one of the `LANE_*` codes.
+    verdict: u32,
 }
+
+/// Solved by the kernel; `joints` hold the answer.
+const LANE_SOLVED: u32 = 0;
+/// Left to the scalar solver.
+const LANE_SCALAR: u32 = 1;
+/// Not finite, as the scalar solver would report.
+const LANE_NOT_FINITE: u32 = 2;
+/// Out of reach, as the scalar solver would report.
+const LANE_OUT_OF_REACH: u32 = 3;
+/// Too close to the shoulder, as the scalar solver would report.
+const LANE_TOO_CLOSE: u32 = 4;
 
 impl Solver {
     /// Solves every target `(xs[i], ys[i], zs[i])` with one pitch policy, from the home pose.
@@ -141,24 +153,33 @@ impl Solver {
             x[..m].copy_from_slice(&xs[i..i + m]);
             y[..m].copy_from_slice(&ys[i..i + m]);
             z[..m].copy_from_slice(&zs[i..i + m]);
-            let mut lanes = [Lane {
-                joints: [0.0; 4],
-                settled: false,
-            }; LANES];
+            // Structure of arrays in and out, one loop over the lanes: the shape LLVM vectorises.
+            let mut joints = [[0.0f32; LANES]; 4];
+            let mut verdict = [LANE_SCALAR; LANES];
             for l in 0..LANES {
-                lanes[l] = self.lane(&k, x[l], y[l], z[l]);
+                let lane = self.lane(&k, x[l], y[l], z[l]);
+                joints[0][l] = lane.joints[0];
+                joints[1][l] = lane.joints[1];
+                joints[2][l] = lane.joints[2];
+                joints[3][l] = lane.joints[3];
+                verdict[l] = lane.verdict;
             }
             for l in 0..m {
                 let idx = i + l;
-                let (j, status) = if lanes[l].settled {
-                    (lanes[l].joints, Status::Solved)
-                } else {
-                    self.scalar_fallback(Target {
+                let (j, status) = match verdict[l] {
+                    LANE_SOLVED => (
+                        [joints[0][l], joints[1][l], joints[2][l], joints[3][l]],
+                        Status::Solved,
+                    ),
+                    LANE_NOT_FINITE => ([f32::NAN; 4], Status::NotFinite),
+                    LANE_OUT_OF_REACH => ([f32::NAN; 4], Status::OutOfReach),
+                    LANE_TOO_CLOSE => ([f32::NAN; 4], Status::TooClose),
+                    _ => self.scalar_fallback(Target {
                         x: x[l],
                         y: y[l],
                         z: z[l],
                         pitch,
-                    })
+                    }),
                 };
                 solved += status.is_solved() as usize;
                 out.base[idx] = j[0];
@@ -250,12 +271,14 @@ impl Solver {
         let r = rho;
         let h = z - self.arm().base_height;
         let dist = sqrt(r * r + h * h);
-        let geometric = rho >= AXIS_EPS_CM
-            && dist <= k.reach_hi
-            && dist + self.l3 >= k.reach_lo
-            && dist >= k.reach_lo_hand
-            && dist > 1e-6
-            && z.is_finite();
+        // `&`, not `&&`: no short-circuit branches, so the lanes stay in step.
+        let finite = x.is_finite() & y.is_finite() & z.is_finite();
+        // The scalar solver's checks, in its order, on the same arithmetic (its `norm2` is this
+        // formula below 1e18; beyond, or on the base axis, the lane goes to the scalar path).
+        let plain = (x.abs() < 1e18) & (y.abs() < 1e18) & (h.abs() < 1e18);
+        let out_of_reach = dist > k.reach_hi;
+        let too_close = (dist + self.l3 < k.reach_lo) | (dist < k.reach_lo_hand);
+        let geometric = (rho >= AXIS_EPS_CM) & !out_of_reach & !too_close & (dist > 1e-6) & finite;
         let safe_dist = pick(dist > 1e-6, dist, 1.0);
         let kk = 1.0 / (2.0 * self.l3 * safe_dist);
         let base = safe_dist * safe_dist + self.l3 * self.l3;
@@ -266,9 +289,9 @@ impl Solver {
         let cos_u = k.cos_pitch * cos_psi + k.sin_pitch * sin_psi;
         let below = cos_u < cos_hi;
         let above = cos_u > cos_lo;
-        let interior = !below && !above;
+        let interior = !below & !above;
         // A fixed pitch must lie clearly inside its window; near the edge the scalar path decides.
-        let fixed_ok = cos_u >= cos_hi + 1e-6 && cos_u <= cos_lo - 1e-6;
+        let fixed_ok = (cos_u >= cos_hi + 1e-6) & (cos_u <= cos_lo - 1e-6);
         let bound = pick(below, cos_hi, cos_lo);
         let sin_u = k.sin_pitch * cos_psi - k.cos_pitch * sin_psi;
         let side = pick(sin_u >= 0.0, 1.0, -1.0);
@@ -304,20 +327,20 @@ impl Solver {
             for q in 0..4 {
                 c[q] = self.centres[q] + wrap_angle(raw[q] - self.centres[q]);
             }
-            let inside = c[0] >= k.lo[0]
-                && c[0] <= k.hi[0]
-                && c[1] >= k.lo[1]
-                && c[1] <= k.hi[1]
-                && c[2] >= k.lo[2]
-                && c[2] <= k.hi[2]
-                && c[3] >= k.lo[3]
-                && c[3] <= k.hi[3];
+            let inside = (c[0] >= k.lo[0])
+                & (c[0] <= k.hi[0])
+                & (c[1] >= k.lo[1])
+                & (c[1] <= k.hi[1])
+                & (c[2] >= k.lo[2])
+                & (c[2] <= k.hi[2])
+                & (c[3] >= k.lo[3])
+                & (c[3] <= k.hi[3]);
             let d0 = wrap_angle(c[0] - k.home[0]);
             let d1 = c[1] - k.home[1];
             let d2 = c[2] - k.home[2];
             let d3 = c[3] - k.home[3];
             let d = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
-            let take = inside && d < best_d;
+            let take = inside & (d < best_d);
             best_d = pick(take, d, best_d);
             for q in 0..4 {
                 best[q] = pick(take, c[q], best[q]);
@@ -326,7 +349,19 @@ impl Solver {
         let pitch_ok = pick(k.fixed, fixed_ok as u8 as f32, 1.0) > 0.5;
         Lane {
             joints: best,
-            settled: geometric && pitch_ok && best_d.is_finite(),
+            verdict: if !finite {
+                LANE_NOT_FINITE
+            } else if !plain | (rho < AXIS_EPS_CM) {
+                LANE_SCALAR
+            } else if out_of_reach {
+                LANE_OUT_OF_REACH
+            } else if too_close {
+                LANE_TOO_CLOSE
+            } else if geometric & pitch_ok & best_d.is_finite() {
+                LANE_SOLVED
+            } else {
+                LANE_SCALAR
+            },
         }
     }
 }
