@@ -7,6 +7,8 @@
 #![warn(missing_docs)]
 
 pub mod defaults;
+pub mod maps;
+pub mod render;
 pub mod state;
 pub mod ui;
 

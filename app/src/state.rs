@@ -5,8 +5,9 @@
 
 use core::fmt;
 
-use ik_core::math::to_deg;
-use ik_core::{Arm, Branch, IkError, PitchPolicy, ServoError, Target};
+use ik_core::math::{deg, to_deg};
+use ik_core::motion::{Limits, Motion, Plan, TICK_HZ};
+use ik_core::{Arm, Branch, IkError, Joints, PitchPolicy, ServoError, Target};
 
 /// How the tool pitch is chosen, as the form's select offers it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,6 +76,8 @@ impl Request {
 /// A solved pose, in the units the page shows.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
+    /// The joints (rad), for solving the next target near this one and for drawing.
+    pub joints: Joints,
     /// Base, shoulder, elbow, wrist pitch (°).
     pub joints_deg: [f32; 4],
     /// The six servo pulse widths (µs), base first.
@@ -131,12 +134,14 @@ pub struct Readout {
 impl Readout {
     /// The readout after solving `request`, starting from `previous` (the readout before it).
     ///
-    /// Solves from the arm's home pose ([`Arm::solve`]), so a target always shows the same joints
-    /// whatever was typed before: what `reachlab solve` prints for it.
+    /// Solves near the last pose ([`Arm::solve_near`], from home before there is one), so that
+    /// moving the target never flips the arm to another branch it does not need: the arm on
+    /// screen moves the way the real one would be streamed.
     #[must_use]
     pub fn next(previous: Option<&Readout>, arm: &Arm, request: &Request) -> Self {
         let last = previous.and_then(|r| r.pose);
-        match solve(arm, request) {
+        let near = last.map_or(arm.home, |p| p.joints);
+        match solve_near(arm, request, &near) {
             Ok(pose) => Self {
                 pose: Some(pose),
                 problem: None,
@@ -160,15 +165,137 @@ impl Readout {
 /// # Errors
 /// The [`Problem`] when ik-core finds no pose or a servo cannot take it.
 pub fn solve(arm: &Arm, request: &Request) -> Result<Pose, Problem> {
-    let solution = arm.solve(request.target()).map_err(Problem::Ik)?;
+    solve_near(arm, request, &arm.home)
+}
+
+/// Solves one request on `arm` for the pose nearest `near`, in display units.
+///
+/// # Errors
+/// The [`Problem`] when ik-core finds no pose or a servo cannot take it.
+pub fn solve_near(arm: &Arm, request: &Request, near: &Joints) -> Result<Pose, Problem> {
+    let solution = arm
+        .solve_near(request.target(), near)
+        .map_err(Problem::Ik)?;
     let pulses_us = arm.pulses_us(&solution.joints).map_err(Problem::Servo)?;
     Ok(Pose {
+        joints: solution.joints,
         joints_deg: solution.joints.to_degrees(),
         pulses_us,
         branch: solution.branch,
         pitch_deg: to_deg(solution.pitch),
         tip_cm: arm.tip(&solution.joints),
     })
+}
+
+/// The firmware's default top speed for every joint (°/s): `ik_core::proto::config::
+/// DEFAULT_MAX_SPEED_DPS`, repeated here so that the page does not link the wire protocol (a
+/// test checks the two agree).
+pub const SPEED_DPS: f32 = 90.0;
+
+/// The arm on screen: ik-core's [`Motion`] at the firmware's speeds, ticked at the servo frame
+/// rate however often the browser draws.
+#[derive(Clone, Debug)]
+pub struct Animator {
+    motion: Motion,
+    /// Time not yet spent on whole ticks (s).
+    pending: f32,
+}
+
+impl Animator {
+    /// An arm standing still at `joints` with the wrist roll and gripper at `rest`.
+    #[must_use]
+    pub fn new(joints: &Joints, rest: [f32; 2]) -> Self {
+        let motion = Motion::new(
+            six(joints, rest),
+            Limits::uniform_degrees(SPEED_DPS),
+            TICK_HZ,
+        )
+        .unwrap_or_else(|_| {
+            Motion::new([0.0; 6], Limits::uniform_degrees(SPEED_DPS), TICK_HZ)
+                .expect("constant limits are valid")
+        });
+        Self {
+            motion,
+            pending: 0.0,
+        }
+    }
+
+    /// Heads for `joints`, all joints arriving together (as the firmware moves to a pose).
+    pub fn aim(&mut self, joints: &Joints) {
+        let rest = self.rest();
+        // Refused only for non-finite joints, which ik-core never returns; the arm then stays.
+        let _ = self.motion.set_target(six(joints, rest), Plan::together());
+    }
+
+    /// Puts the arm at `joints` at once (joint mode drives the pose directly).
+    pub fn jump(&mut self, joints: &Joints) {
+        let rest = self.rest();
+        let _ = self.motion.reset(six(joints, rest));
+        self.pending = 0.0;
+    }
+
+    /// Advances by `seconds` of wall time; returns whether the arm moved.
+    pub fn advance(&mut self, seconds: f32) -> bool {
+        if self.motion.is_settled() {
+            self.pending = 0.0;
+            return false;
+        }
+        // A background tab returns with a long gap; never spend more than half a second at once.
+        self.pending += seconds.clamp(0.0, 0.5);
+        let dt = self.motion.dt();
+        let mut moved = false;
+        while self.pending >= dt {
+            self.pending -= dt;
+            self.motion.tick();
+            moved = true;
+        }
+        moved
+    }
+
+    /// Whether the arm has arrived.
+    #[must_use]
+    pub fn is_settled(&self) -> bool {
+        self.motion.is_settled()
+    }
+
+    /// Where the arm is now.
+    #[must_use]
+    pub fn joints(&self) -> Joints {
+        let p = self.motion.position();
+        Joints::new(p[0], p[1], p[2], p[3])
+    }
+
+    /// Where the arm is heading.
+    #[must_use]
+    pub fn goal(&self) -> Joints {
+        let p = self.motion.target();
+        Joints::new(p[0], p[1], p[2], p[3])
+    }
+
+    fn rest(&self) -> [f32; 2] {
+        let p = self.motion.position();
+        [p[4], p[5]]
+    }
+}
+
+fn six(joints: &Joints, rest: [f32; 2]) -> [f32; 6] {
+    let a = joints.to_array();
+    [a[0], a[1], a[2], a[3], rest[0], rest[1]]
+}
+
+/// Joint-mode sliders (°) as joints, each clamped into its limit.
+#[must_use]
+pub fn joints_from_sliders(arm: &Arm, degrees: [f32; 4]) -> Joints {
+    let a: [f32; 4] = core::array::from_fn(|i| {
+        let limit = arm.limits[i];
+        let d = if degrees[i].is_finite() {
+            degrees[i]
+        } else {
+            0.0
+        };
+        deg(d).clamp(limit.min, limit.max)
+    });
+    Joints::new(a[0], a[1], a[2], a[3])
 }
 
 /// A value with `decimals` places, without the "-0.00" that rounding a tiny negative gives.
@@ -265,6 +392,75 @@ mod tests {
             assert_eq!(PitchMode::from_key(mode.key()), mode);
         }
         assert_eq!(PitchMode::from_key("bogus"), PitchMode::Auto);
+    }
+
+    #[test]
+    fn speed_is_the_firmwares_default() {
+        assert_eq!(
+            SPEED_DPS,
+            f32::from(ik_core::proto::config::DEFAULT_MAX_SPEED_DPS)
+        );
+    }
+
+    #[test]
+    fn animator_arrives_at_the_speed_limit() {
+        let arm = Arm::paper();
+        let mut a = Animator::new(&arm.home, [0.0, 0.0]);
+        let goal = Joints::from_degrees([45.0, 60.0, -30.0, -60.0]);
+        a.aim(&goal);
+        assert!(!a.is_settled());
+        // The largest move sets the time: at 90 °/s it takes its degrees / 90 seconds.
+        let longest = goal
+            .to_degrees()
+            .iter()
+            .zip(arm.home.to_degrees())
+            .map(|(g, h)| (g - h).abs())
+            .fold(0.0f32, f32::max);
+        let seconds = longest / SPEED_DPS;
+        let mut t = 0.0;
+        let mut moved = false;
+        while t < seconds - 0.05 {
+            moved |= a.advance(1.0 / 60.0);
+            t += 1.0 / 60.0;
+        }
+        assert!(moved);
+        assert!(!a.is_settled(), "not before {seconds} s");
+        for _ in 0..20 {
+            a.advance(1.0 / 60.0);
+        }
+        assert!(a.is_settled());
+        assert_eq!(a.joints(), goal);
+        assert!(!a.advance(1.0));
+        a.jump(&arm.home);
+        assert_eq!(a.joints(), arm.home);
+    }
+
+    #[test]
+    fn nearby_targets_keep_the_branch() {
+        // The e2e tests type a target one box at a time; solving near the last pose gives the
+        // same answer as solving each target from home for those paths (the fixture's values).
+        let arm = Arm::paper();
+        let open = request(defaults::X_CM, defaults::Y_CM, defaults::Z_CM);
+        let mut r = Readout::next(None, &arm, &open);
+        for (x, y, z) in [
+            (22.0, 0.0, 5.0),
+            (25.0, 0.0, 5.0),
+            (25.0, 10.0, 5.0),
+            (25.0, 10.0, 12.0),
+        ] {
+            r = Readout::next(Some(&r), &arm, &request(x, y, z));
+            let home = solve(&arm, &request(x, y, z)).unwrap();
+            assert_eq!(r.pose.unwrap().branch, home.branch);
+        }
+    }
+
+    #[test]
+    fn sliders_clamp_into_the_limits() {
+        let arm = Arm::paper();
+        let j = joints_from_sliders(&arm, [500.0, -500.0, f32::NAN, 10.0]);
+        assert_eq!(j.base, arm.limits[0].max);
+        assert_eq!(j.shoulder, arm.limits[1].min);
+        assert!(arm.limits[2].contains(j.elbow));
     }
 
     #[test]

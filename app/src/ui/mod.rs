@@ -4,8 +4,11 @@
 //! the [`Readout`]. Children get only what they need: the form gets write halves, the readouts get
 //! the readout memo as a read-only [`Signal`].
 
+mod joints;
 mod readout;
 mod target;
+mod viewport;
+mod workspace;
 
 use ik_core::Arm;
 use leptos::prelude::*;
@@ -13,8 +16,11 @@ use leptos::prelude::*;
 use crate::defaults;
 use crate::state::{PitchMode, Readout, Request, parse_number};
 
+pub use joints::JointSliders;
 pub use readout::{JointTable, ServoTable, StatusLine, Summary};
-pub use target::{TargetForm, TargetSetters};
+pub use target::{TargetForm, TargetSetters, TargetValues};
+pub use viewport::{Drive, PickSetters, Viewport};
+pub use workspace::WorkspacePanel;
 
 /// What the readouts show before any pose exists.
 pub const DASH: &str = "—";
@@ -40,7 +46,37 @@ pub fn App() -> impl IntoView {
     let readout = Memo::new(move |previous: Option<&Readout>| {
         request.with(|r| Readout::next(previous, &arm, r))
     });
-    let readout = Signal::from(readout);
+    let readout: Signal<Readout> = Signal::from(readout);
+    let request: Signal<Request> = Signal::from(request);
+    let (drive, set_drive) = signal(Drive::Target);
+    let (joint_deg, set_joint_deg) = signal(arm.home.to_degrees());
+    let values = TargetValues {
+        x: x.into(),
+        y: y.into(),
+        z: z.into(),
+        pitch: pitch.into(),
+    };
+    let drive_button = move |which: Drive, label: &'static str, id: &'static str| {
+        view! {
+            <button
+                type="button"
+                id=id
+                class="drive-button"
+                aria-pressed=move || if drive.get() == which { "true" } else { "false" }
+                on:click=move |_| {
+                    if which == Drive::Joints {
+                        // Start the sliders where the arm is, so switching modes does not jump.
+                        if let Some(p) = readout.get_untracked().pose {
+                            set_joint_deg.set(p.joints_deg);
+                        }
+                    }
+                    set_drive.set(which);
+                }
+            >
+                {label}
+            </button>
+        }
+    };
 
     let setters = TargetSetters {
         x: set_x,
@@ -54,13 +90,37 @@ pub fn App() -> impl IntoView {
         <header class="masthead">
             <h1>"reachlab"</h1>
             <p class="tagline">
-                "Inverse kinematics for a tabletop six-servo arm: type a target, read the joints."
+                "Inverse kinematics for a tabletop six-servo arm: move the target, watch the arm reach for it, and see where it can reach."
             </p>
         </header>
         <main class="layout">
+            <section class="card stage" aria-labelledby="stage-title">
+                <h2 id="stage-title" class="visually-hidden">"The arm in 3D"</h2>
+                <Viewport
+                    arm=arm
+                    request=request
+                    readout=readout
+                    drive=drive
+                    joint_deg=joint_deg
+                    pick=PickSetters { x: set_x, y: set_y }
+                />
+            </section>
             <section class="card" aria-labelledby="target-title">
                 <h2 id="target-title">"Target"</h2>
-                <TargetForm setters=setters mode=mode readout=readout />
+                <div class="drive" role="group" aria-label="What moves the arm">
+                    {drive_button(Drive::Target, "Target (inverse kinematics)", "drive-target")}
+                    {drive_button(Drive::Joints, "Joints (forward kinematics)", "drive-joints")}
+                </div>
+                <div hidden=move || drive.get() != Drive::Joints>
+                    <JointSliders arm=arm degrees=joint_deg set_degrees=set_joint_deg />
+                </div>
+                <TargetForm
+                    setters=setters
+                    values=values
+                    off=Signal::derive(move || drive.get() == Drive::Joints)
+                    mode=mode
+                    readout=readout
+                />
                 <StatusLine readout=readout />
             </section>
             <section
@@ -79,6 +139,7 @@ pub fn App() -> impl IntoView {
                 <JointTable readout=readout limits=arm.limits />
                 <ServoTable readout=readout />
             </section>
+            <WorkspacePanel arm=arm request=request />
         </main>
         <footer class="footer">
             <p>

@@ -2,7 +2,6 @@
 
 use leptos::prelude::*;
 
-use crate::defaults;
 use crate::state::{PitchMode, Readout};
 
 /// The write halves of the form's signals; each box writes its raw text.
@@ -20,17 +19,22 @@ pub struct TargetSetters {
     pub pitch: WriteSignal<String>,
 }
 
-/// One labelled number box that writes its text into `write` on every input event.
+/// One labelled number box, with a range slider under it when `range` is given; both show
+/// `value` and write their text into `write` on every input event, so either moves the other.
 #[component]
 fn NumberField(
-    /// The input's id (and the label's `for`).
+    /// The input's id (and the label's `for`); the slider's id is this plus `-range`.
     id: &'static str,
     /// Visible label text.
     label: &'static str,
-    /// Opening value.
-    initial: f32,
+    /// The current text.
+    #[prop(into)]
+    value: Signal<String>,
     /// Where the text goes.
     write: WriteSignal<String>,
+    /// The slider's ends, if it has one.
+    #[prop(optional)]
+    range: Option<(f32, f32)>,
     /// Whether to mark the box invalid.
     #[prop(into)]
     invalid: Signal<bool>,
@@ -41,21 +45,52 @@ fn NumberField(
     #[prop(default = 0.5)]
     step: f32,
 ) -> impl IntoView {
+    let slider = range.map(|(min, max)| {
+        view! {
+            <input
+                id=format!("{id}-range")
+                class="slider"
+                type="range"
+                min=min.to_string()
+                max=max.to_string()
+                step=step.to_string()
+                aria-label=format!("{label} slider")
+                prop:value=move || value.get()
+                disabled=move || disabled.get()
+                on:input=move |ev| write.set(event_target_value(&ev))
+            />
+        }
+    });
     view! {
-        <div class="field">
+        <div class="field" class:has-slider=range.is_some()>
             <label for=id>{label}</label>
             <input
                 id=id
                 type="number"
                 inputmode="decimal"
                 step=step.to_string()
-                value=initial.to_string()
+                value=value.get_untracked()
+                prop:value=move || value.get()
                 aria-invalid=move || if invalid.get() { "true" } else { "false" }
                 disabled=move || disabled.get()
                 on:input=move |ev| write.set(event_target_value(&ev))
             />
+            {slider}
         </div>
     }
+}
+
+/// The read halves of the form's text signals.
+#[derive(Clone, Copy)]
+pub struct TargetValues {
+    /// Target x text (cm).
+    pub x: Signal<String>,
+    /// Target y text (cm).
+    pub y: Signal<String>,
+    /// Target z text (cm).
+    pub z: Signal<String>,
+    /// Pitch box text (°).
+    pub pitch: Signal<String>,
 }
 
 /// The target form. Marks x, y, z invalid (red) while the target cannot be reached.
@@ -63,6 +98,11 @@ fn NumberField(
 pub fn TargetForm(
     /// Write halves of the form's signals.
     setters: TargetSetters,
+    /// What the boxes show.
+    values: TargetValues,
+    /// Whether the joint sliders drive the arm instead (the form is then off).
+    #[prop(into)]
+    off: Signal<bool>,
     /// The pitch policy, to enable the pitch box only for a fixed angle.
     #[prop(into)]
     mode: Signal<PitchMode>,
@@ -79,23 +119,29 @@ pub fn TargetForm(
                 <NumberField
                     id="target-x"
                     label="Target X (cm)"
-                    initial=defaults::X_CM
+                    value=values.x
                     write=setters.x
+                    range=(-45.0, 45.0)
                     invalid=unreachable
+                    disabled=off
                 />
                 <NumberField
                     id="target-y"
                     label="Target Y (cm)"
-                    initial=defaults::Y_CM
+                    value=values.y
                     write=setters.y
+                    range=(-45.0, 45.0)
                     invalid=unreachable
+                    disabled=off
                 />
                 <NumberField
                     id="target-z"
                     label="Target Z (cm)"
-                    initial=defaults::Z_CM
+                    value=values.z
                     write=setters.z
+                    range=(-5.0, 50.0)
                     invalid=unreachable
+                    disabled=off
                 />
             </fieldset>
             <fieldset class="pitch">
@@ -104,6 +150,7 @@ pub fn TargetForm(
                     <label for="pitch-mode">"Pitch policy"</label>
                     <select
                         id="pitch-mode"
+                        disabled=move || off.get()
                         on:change=move |ev| {
                             setters.mode.set(PitchMode::from_key(&event_target_value(&ev)))
                         }
@@ -117,12 +164,13 @@ pub fn TargetForm(
                 <NumberField
                     id="pitch-deg"
                     label="Tool pitch (°)"
-                    initial=defaults::PITCH_DEG
+                    value=values.pitch
+                    range=(-90.0, 90.0)
                     write=setters.pitch
                     invalid=Signal::derive(move || {
                         !auto.get() && readout.with(|r| !r.is_reachable())
                     })
-                    disabled=auto
+                    disabled=Signal::derive(move || auto.get() || off.get())
                     step=5.0
                 />
                 <p class="hint">

@@ -1,0 +1,166 @@
+//! The workspace cross-sections the page shows: reachability and sensitivity over two planes
+//! through the target, from ik-core's [`Solver::map_plane`], and the heatmap's colour scale.
+//!
+//! Plain data, tested on the host; `ui::workspace` only paints it.
+
+use ik_core::math::{PI, atan2};
+use ik_core::{Arm, PitchPolicy, PlaneGrid, PlaneMap, Solver, Status};
+
+/// Cells across and up the vertical section: small enough to recompute on every slider step.
+pub const VERTICAL_SIZE: [usize; 2] = [96, 60];
+/// Cells along each side of the horizontal section.
+pub const HORIZONTAL_SIZE: [usize; 2] = [72, 72];
+/// Lowest and highest height the vertical section shows (cm).
+pub const Z_RANGE: [f32; 2] = [-5.0, 50.0];
+
+/// One computed section.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Section {
+    /// The grid the values lie on.
+    pub grid: PlaneGrid,
+    /// Combined sensitivity (cm/°) per cell, row-major (`i` fastest); NaN where unreachable.
+    pub values: Vec<f32>,
+    /// Reachable cells.
+    pub reachable: usize,
+}
+
+impl Section {
+    /// Maps `grid` with `pitch`.
+    #[must_use]
+    pub fn compute(solver: &Solver, grid: PlaneGrid, pitch: PitchPolicy) -> Self {
+        let mut status = vec![Status::default(); grid.len()];
+        let mut values = vec![0.0; grid.len()];
+        let reachable = solver
+            .map_plane(
+                &grid,
+                pitch,
+                PlaneMap {
+                    status: &mut status,
+                    sensitivity: &mut values,
+                },
+            )
+            .unwrap_or(0);
+        Self {
+            grid,
+            values,
+            reachable,
+        }
+    }
+
+    /// The value at column `i`, row `j`.
+    #[must_use]
+    pub fn at(&self, i: usize, j: usize) -> f32 {
+        self.values[j * self.grid.size[0] + i]
+    }
+}
+
+/// The vertical plane through the base axis and the target, `u` pointing out towards the target.
+#[must_use]
+pub fn vertical_grid(arm: &Arm, target: [f32; 3]) -> PlaneGrid {
+    let yaw = if target[0] == 0.0 && target[1] == 0.0 {
+        0.0
+    } else {
+        atan2(target[1], target[0])
+    };
+    let reach = arm.max_reach() + 2.0;
+    PlaneGrid::vertical(yaw, reach, Z_RANGE[0], Z_RANGE[1], VERTICAL_SIZE)
+}
+
+/// The horizontal plane at the target's height.
+#[must_use]
+pub fn horizontal_grid(arm: &Arm, target: [f32; 3]) -> PlaneGrid {
+    PlaneGrid::horizontal(target[2], arm.max_reach() + 2.0, HORIZONTAL_SIZE)
+}
+
+/// The top of the colour scale (cm/°): the most any pose of `arm` can have, with every joint's
+/// lever arm at its longest (base: the full reach; shoulder, elbow, wrist: the links beyond them).
+/// Fixed per arm, so colours compare between the sections and between targets.
+#[must_use]
+pub fn scale_max(arm: &Arm) -> f32 {
+    let levers = [
+        arm.max_reach(),
+        arm.l1 + arm.l2 + arm.l3,
+        arm.l2 + arm.l3,
+        arm.l3,
+    ];
+    let per_degree = PI / 180.0;
+    levers
+        .iter()
+        .map(|l| (l * per_degree).powi(2))
+        .sum::<f32>()
+        .sqrt()
+}
+
+/// Stops of the heatmap's ramp (sRGB), low to high: viridis, readable in colour-blind vision
+/// and in greyscale on a projector.
+pub const RAMP: [[u8; 3]; 5] = [
+    [0x44, 0x01, 0x54],
+    [0x3b, 0x52, 0x8b],
+    [0x21, 0x91, 0x8c],
+    [0x5e, 0xc9, 0x62],
+    [0xfd, 0xe7, 0x25],
+];
+
+/// The colour for `value` on a scale 0..`max`.
+#[must_use]
+pub fn colour(value: f32, max: f32) -> [u8; 3] {
+    let t = (value / max).clamp(0.0, 1.0) * (RAMP.len() - 1) as f32;
+    let k = (t.floor() as usize).min(RAMP.len() - 2);
+    let f = t - k as f32;
+    core::array::from_fn(|c| {
+        let (a, b) = (f32::from(RAMP[k][c]), f32::from(RAMP[k + 1][c]));
+        (a + (b - a) * f).round() as u8
+    })
+}
+
+/// The ramp as a CSS gradient, for the legend.
+#[must_use]
+pub fn css_gradient() -> String {
+    let stops: Vec<String> = RAMP
+        .iter()
+        .map(|[r, g, b]| format!("#{r:02x}{g:02x}{b:02x}"))
+        .collect();
+    format!("linear-gradient(to right, {})", stops.join(", "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vertical_section_through_the_target_reaches_it() {
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let target = [20.0, 10.0, 5.0];
+        let s = Section::compute(&solver, vertical_grid(&arm, target), PitchPolicy::auto());
+        assert!(s.reachable > 0 && s.reachable < s.values.len());
+        // The cell nearest the target (outward distance, height) is reachable.
+        let outward = (target[0] * target[0] + target[1] * target[1]).sqrt();
+        let g = s.grid;
+        let i = ((outward + arm.max_reach() + 2.0) / g.step[0]).round() as usize;
+        let j = ((target[2] - Z_RANGE[0]) / g.step[1]).round() as usize;
+        assert!(s.at(i, j).is_finite());
+        for v in s.values.iter().filter(|v| v.is_finite()) {
+            assert!(*v > 0.0 && *v <= scale_max(&arm) + 1e-4);
+        }
+    }
+
+    #[test]
+    fn a_fixed_pitch_reaches_less_than_auto() {
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let grid = horizontal_grid(&arm, [20.0, 0.0, 5.0]);
+        let auto = Section::compute(&solver, grid, PitchPolicy::auto());
+        let fixed = Section::compute(&solver, grid, PitchPolicy::fixed_degrees(-90.0));
+        assert!(fixed.reachable < auto.reachable);
+    }
+
+    #[test]
+    fn ramp_ends() {
+        assert_eq!(colour(0.0, 1.0), RAMP[0]);
+        assert_eq!(colour(1.0, 1.0), RAMP[4]);
+        assert_eq!(colour(9.0, 1.0), RAMP[4]);
+        assert_eq!(colour(-1.0, 1.0), RAMP[0]);
+        assert!(css_gradient().starts_with("linear-gradient(to right, #440154"));
+    }
+}

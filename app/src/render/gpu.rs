@@ -1,0 +1,455 @@
+//! The wgpu side: device, surface, pipelines, and drawing a [`Scene`] into the canvas.
+
+use std::fmt;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use web_sys::HtmlCanvasElement;
+use wgpu::util::DeviceExt;
+
+use super::scene::{Globals, Mesh, Scene, Vertex};
+
+/// Which browser graphics API the renderer got.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// WebGPU (`navigator.gpu`).
+    WebGpu,
+    /// WebGL2, through wgpu's GL backend.
+    WebGl2,
+}
+
+impl Backend {
+    /// The name the page shows.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::WebGpu => "WebGPU",
+            Self::WebGl2 => "WebGL2",
+        }
+    }
+}
+
+/// Why the renderer could not start.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum RenderError {
+    /// The canvas could not become a surface (no WebGPU or WebGL2 context).
+    Surface(String),
+    /// No adapter: the browser has neither WebGPU nor WebGL2 (or both are switched off).
+    NoAdapter(String),
+    /// The adapter refused to give a device.
+    Device(String),
+    /// The surface offers no format or mode this adapter can use.
+    Unsupported,
+}
+
+impl fmt::Display for RenderError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Surface(e) => write!(f, "the canvas cannot be drawn on: {e}"),
+            Self::NoAdapter(e) => write!(f, "this browser offers neither WebGPU nor WebGL2 ({e})"),
+            Self::Device(e) => write!(f, "the graphics device could not start: {e}"),
+            Self::Unsupported => f.write_str("the canvas offers no usable pixel format"),
+        }
+    }
+}
+
+impl std::error::Error for RenderError {}
+
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
+/// The key light's direction (towards the light): high, front left.
+const LIGHT: [f32; 4] = [0.45, -0.55, 0.8, 0.0];
+/// The clear colour: the page's background (linear).
+const CLEAR: wgpu::Color = wgpu::Color {
+    r: 0.871,
+    g: 0.906,
+    b: 0.937,
+    a: 1.0,
+};
+
+/// Owns everything wgpu: the UI hands it a [`Scene`] per frame and never sees a GPU type.
+pub struct Renderer {
+    instance: wgpu::Instance,
+    canvas: HtmlCanvasElement,
+    surface: wgpu::Surface<'static>,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    config: wgpu::SurfaceConfiguration,
+    view_format: wgpu::TextureFormat,
+    samples: u32,
+    max_size: u32,
+    triangles: wgpu::RenderPipeline,
+    lines: wgpu::RenderPipeline,
+    globals: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    targets: Targets,
+    vertices: wgpu::Buffer,
+    backend: Backend,
+    lost: Arc<AtomicBool>,
+}
+
+/// The size-dependent attachments.
+struct Targets {
+    depth: wgpu::TextureView,
+    msaa: Option<wgpu::TextureView>,
+}
+
+impl Renderer {
+    /// Starts wgpu on `canvas`: WebGPU when the browser has a working adapter, else WebGL2.
+    ///
+    /// # Errors
+    /// A [`RenderError`] when neither API works here; the page then shows why and carries on
+    /// without the 3D view.
+    pub async fn new(canvas: HtmlCanvasElement) -> Result<Self, RenderError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL;
+        // Asks navigator.gpu for an adapter first, so that a browser that has the object but no
+        // adapter (WebGPU switched off, no driver) falls back to WebGL2 before the canvas is
+        // claimed by a "webgpu" context.
+        let instance = wgpu::util::new_instance_with_webgpu_detection(desc).await;
+        let surface = instance
+            .create_surface(wgpu::SurfaceTarget::Canvas(canvas.clone()))
+            .map_err(|e| RenderError::Surface(e.to_string()))?;
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::default(),
+                force_fallback_adapter: false,
+                compatible_surface: Some(&surface),
+                apply_limit_buckets: false,
+            })
+            .await
+            .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        let backend = if adapter.get_info().backend == wgpu::Backend::BrowserWebGpu {
+            Backend::WebGpu
+        } else {
+            Backend::WebGl2
+        };
+        // WebGL2's downlevel limits are all this needs, so the same request works on both.
+        let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
+        let max_size = limits.max_texture_dimension_2d;
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("reachlab"),
+                required_features: wgpu::Features::empty(),
+                required_limits: limits,
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| RenderError::Device(e.to_string()))?;
+        let lost = Arc::new(AtomicBool::new(false));
+        let flag = Arc::clone(&lost);
+        device.set_device_lost_callback(move |_, _| flag.store(true, Ordering::Relaxed));
+
+        let (width, height) = (canvas.width().max(1), canvas.height().max(1));
+        let mut config = surface
+            .get_default_config(&adapter, width, height)
+            .ok_or(RenderError::Unsupported)?;
+        config.alpha_mode = wgpu::CompositeAlphaMode::Opaque;
+        // Colours are linear and the target encodes sRGB, whatever format the canvas prefers
+        // (WebGPU offers bgra8unorm; a view of it can be its sRGB twin).
+        let view_format = config.format.add_srgb_suffix();
+        if view_format != config.format {
+            config.view_formats = vec![view_format];
+        }
+        surface.configure(&device, &config);
+        let supports = |format| {
+            adapter
+                .get_texture_format_features(format)
+                .flags
+                .sample_count_supported(4)
+        };
+        let samples = if supports(view_format) && supports(DEPTH_FORMAT) {
+            4
+        } else {
+            1
+        };
+
+        let shader = device.create_shader_module(wgpu::include_wgsl!("shader.wgsl"));
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("globals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(size_of::<Globals>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let globals = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("globals"),
+            contents: bytemuck::bytes_of(&Globals {
+                view_proj: [[0.0; 4]; 4],
+                eye: [0.0; 4],
+                light: LIGHT,
+            }),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("globals"),
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = |topology, cull_mode, label| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &wgpu::vertex_attr_array![
+                            0 => Float32x3, 1 => Float32x3, 2 => Float32x4
+                        ],
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology,
+                    cull_mode,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: view_format,
+                        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let triangles = pipeline(
+            wgpu::PrimitiveTopology::TriangleList,
+            Some(wgpu::Face::Back),
+            "triangles",
+        );
+        let lines = pipeline(wgpu::PrimitiveTopology::LineList, None, "lines");
+        let vertices = vertex_buffer(&device, 64 * 1024);
+        let targets = Targets::new(&device, &config, view_format, samples);
+        Ok(Self {
+            instance,
+            canvas,
+            surface,
+            device,
+            queue,
+            config,
+            view_format,
+            samples,
+            max_size,
+            triangles,
+            lines,
+            globals,
+            bind_group,
+            targets,
+            vertices,
+            backend,
+            lost,
+        })
+    }
+
+    /// Which API this renderer runs on.
+    #[must_use]
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// Whether the device was lost (driver reset, tab in the background too long): the UI then
+    /// drops this renderer and makes a new one.
+    #[must_use]
+    pub fn is_lost(&self) -> bool {
+        self.lost.load(Ordering::Relaxed)
+    }
+
+    /// Matches the drawing buffer to the canvas's CSS size × `scale` (the device pixel ratio),
+    /// within the device's texture limit. Cheap when nothing changed.
+    pub fn resize(&mut self, css_width: f64, css_height: f64, scale: f64) {
+        let fit = |v: f64| ((v * scale).round() as u32).clamp(1, self.max_size);
+        let (width, height) = (fit(css_width), fit(css_height));
+        if width == self.config.width && height == self.config.height {
+            return;
+        }
+        self.canvas.set_width(width);
+        self.canvas.set_height(height);
+        self.config.width = width;
+        self.config.height = height;
+        self.surface.configure(&self.device, &self.config);
+        self.targets = Targets::new(&self.device, &self.config, self.view_format, self.samples);
+    }
+
+    /// The drawing buffer's width / height.
+    #[must_use]
+    pub fn aspect(&self) -> f32 {
+        self.config.width as f32 / self.config.height as f32
+    }
+
+    /// Draws one frame. A lost or outdated surface is recreated or reconfigured and the frame is
+    /// skipped; the next call draws again.
+    pub fn render(&mut self, scene: &Scene) {
+        let frame = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(frame)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(frame) => frame,
+            wgpu::CurrentSurfaceTexture::Outdated => {
+                self.surface.configure(&self.device, &self.config);
+                return;
+            }
+            wgpu::CurrentSurfaceTexture::Lost => {
+                self.recreate_surface();
+                return;
+            }
+            wgpu::CurrentSurfaceTexture::Timeout
+            | wgpu::CurrentSurfaceTexture::Occluded
+            | wgpu::CurrentSurfaceTexture::Validation => return,
+        };
+        let mesh = Mesh::build(scene);
+        let globals = Globals {
+            view_proj: scene.camera.view_proj(self.aspect()),
+            eye: {
+                let e = scene.camera.eye();
+                [e[0], e[1], e[2], 1.0]
+            },
+            light: LIGHT,
+        };
+        self.queue
+            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        let needed = ((mesh.triangles.len() + mesh.lines.len()) * size_of::<Vertex>()) as u64;
+        if needed > self.vertices.size() {
+            self.vertices = vertex_buffer(&self.device, needed.next_power_of_two());
+        }
+        let tri_bytes = (mesh.triangles.len() * size_of::<Vertex>()) as u64;
+        self.queue
+            .write_buffer(&self.vertices, 0, bytemuck::cast_slice(&mesh.triangles));
+        if !mesh.lines.is_empty() {
+            self.queue
+                .write_buffer(&self.vertices, tri_bytes, bytemuck::cast_slice(&mesh.lines));
+        }
+
+        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.view_format),
+            ..Default::default()
+        });
+        let (color_view, resolve) = match &self.targets.msaa {
+            Some(msaa) => (msaa, Some(&view)),
+            None => (&view, None),
+        };
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: color_view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(CLEAR),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.targets.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.set_vertex_buffer(0, self.vertices.slice(..));
+            pass.set_pipeline(&self.triangles);
+            pass.draw(0..mesh.triangles.len() as u32, 0..1);
+            if !mesh.lines.is_empty() {
+                let first = mesh.triangles.len() as u32;
+                pass.set_pipeline(&self.lines);
+                pass.draw(first..first + mesh.lines.len() as u32, 0..1);
+            }
+        }
+        self.queue.submit([encoder.finish()]);
+        self.queue.present(frame);
+    }
+
+    fn recreate_surface(&mut self) {
+        if let Ok(surface) = self
+            .instance
+            .create_surface(wgpu::SurfaceTarget::Canvas(self.canvas.clone()))
+        {
+            self.surface = surface;
+            self.surface.configure(&self.device, &self.config);
+        }
+    }
+}
+
+impl Targets {
+    fn new(
+        device: &wgpu::Device,
+        config: &wgpu::SurfaceConfiguration,
+        color: wgpu::TextureFormat,
+        samples: u32,
+    ) -> Self {
+        let texture = |format, label| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width: config.width,
+                        height: config.height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: samples,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        };
+        Self {
+            depth: texture(DEPTH_FORMAT, "depth"),
+            msaa: (samples > 1).then(|| texture(color, "msaa")),
+        }
+    }
+}
+
+fn vertex_buffer(device: &wgpu::Device, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("vertices"),
+        size,
+        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}

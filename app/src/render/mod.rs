@@ -1,0 +1,15 @@
+//! The 3D view: a [`Scene`] (plain data the UI fills) drawn by a `Renderer` that owns wgpu.
+//!
+//! [`scene`] is plain Rust (camera maths, picking, the arm's geometry from ik-core's forward
+//! kinematics) and is tested on the host. The wgpu half (`gpu`: instance, surface, device,
+//! pipelines, surface-loss recovery) exists only in the wasm build, so host builds never compile
+//! wgpu. Nothing here knows about Leptos.
+
+pub mod scene;
+
+#[cfg(target_arch = "wasm32")]
+mod gpu;
+
+#[cfg(target_arch = "wasm32")]
+pub use gpu::{Backend, RenderError, Renderer};
+pub use scene::{Camera, Mesh, Scene, View};

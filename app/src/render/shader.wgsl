@@ -1,0 +1,49 @@
+// reachlab's one shader: a key light, a fill from the camera side and ambient for triangles;
+// lines (normal = 0) are drawn in their own colour. Colours are linear; the target is sRGB.
+
+struct Globals {
+    view_proj: mat4x4<f32>,
+    eye: vec4<f32>,
+    light: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> globals: Globals;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+};
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    out.clip = globals.view_proj * vec4<f32>(v.position, 1.0);
+    out.world = v.position;
+    out.normal = v.normal;
+    out.color = v.color;
+    return out;
+}
+
+@fragment
+fn fs_main(f: VertexOut) -> @location(0) vec4<f32> {
+    if (dot(f.normal, f.normal) < 0.25) {
+        return f.color;
+    }
+    let n = normalize(f.normal);
+    let l = normalize(globals.light.xyz);
+    let v = normalize(globals.eye.xyz - f.world);
+    let key = max(dot(n, l), 0.0);
+    let fill = 0.35 * max(dot(n, v), 0.0);
+    let h = normalize(l + v);
+    let spec = 0.25 * pow(max(dot(n, h), 0.0), 32.0);
+    let lit = f.color.rgb * (0.28 + 0.62 * key + fill) + vec3<f32>(spec);
+    return vec4<f32>(lit, f.color.a);
+}

@@ -1,0 +1,261 @@
+//! The workspace panel: two cross-sections of the reachable envelope, coloured by how far the tip
+//! moves per degree of servo error, recomputed whenever the target or the pitch policy changes.
+
+use ik_core::{Arm, PitchPolicy, Solver};
+use leptos::html::Canvas;
+use leptos::prelude::*;
+use wasm_bindgen::{Clamped, JsCast};
+use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
+
+use crate::maps::{self, Section};
+use crate::state::{PitchMode, Request};
+
+/// Drawing-buffer sizes (px) of the two canvases; CSS scales them to the card.
+const VERTICAL_PX: [u32; 2] = [640, 380];
+const HORIZONTAL_PX: [u32; 2] = [380, 380];
+
+/// What a section's overlay marks.
+struct Marks {
+    /// The target in the section's (u, v) coordinates (cm).
+    target: Option<[f32; 2]>,
+    /// The base axis in (u, v), and whether to draw the table line (vertical section only).
+    base: [f32; 2],
+    table: bool,
+}
+
+/// The panel.
+#[component]
+pub fn WorkspacePanel(
+    /// The arm.
+    arm: Arm,
+    /// The parsed form: target and pitch policy.
+    #[prop(into)]
+    request: Signal<Request>,
+) -> impl IntoView {
+    let vertical_ref = NodeRef::<Canvas>::new();
+    let horizontal_ref = NodeRef::<Canvas>::new();
+    let (ms, set_ms) = signal(None::<f64>);
+    let (counts, set_counts) = signal((0usize, 0usize));
+    let solver = Solver::new(&arm);
+    let top = maps::scale_max(&arm);
+
+    // Recompute only when what a map depends on changes: the plane (yaw, height) and the pitch.
+    let key = Memo::new(move |_| {
+        request.with(|r| {
+            let pitch = match r.mode {
+                PitchMode::Auto => PitchPolicy::auto(),
+                PitchMode::Fixed => PitchPolicy::fixed_degrees(r.pitch_deg),
+            };
+            let target = [r.x, r.y, r.z];
+            let ok = target.iter().all(|v| v.is_finite());
+            (ok.then_some(target), pitch)
+        })
+    });
+    Effect::new(move |_| {
+        let (target, pitch) = key.get();
+        let (Some(vc), Some(hc)) = (vertical_ref.get(), horizontal_ref.get()) else {
+            return;
+        };
+        let target = target.unwrap_or([20.0, 0.0, 5.0]);
+        let start = now_ms();
+        let vertical = Section::compute(&solver, maps::vertical_grid(&arm, target), pitch);
+        let horizontal = Section::compute(&solver, maps::horizontal_grid(&arm, target), pitch);
+        let took = now_ms() - start;
+        let outward = target[0].hypot(target[1]);
+        let reach = arm.max_reach() + 2.0;
+        paint(
+            &vc,
+            VERTICAL_PX,
+            &vertical,
+            top,
+            &Marks {
+                target: Some([outward + reach, target[2] - maps::Z_RANGE[0]]),
+                base: [reach, -maps::Z_RANGE[0]],
+                table: true,
+            },
+        );
+        paint(
+            &hc,
+            HORIZONTAL_PX,
+            &horizontal,
+            top,
+            &Marks {
+                target: Some([target[0] + reach, target[1] + reach]),
+                base: [reach, reach],
+                table: false,
+            },
+        );
+        set_ms.set(Some(took));
+        set_counts.set((vertical.reachable, horizontal.reachable));
+    });
+
+    view! {
+        <section
+            class="card workspace"
+            id="workspace"
+            aria-labelledby="workspace-title"
+            data-ms=move || ms.get().map(|m| format!("{m:.1}")).unwrap_or_default()
+            data-reachable=move || {
+                let (v, h) = counts.get();
+                format!("{v} {h}")
+            }
+        >
+            <h2 id="workspace-title">"Where the arm can reach"</h2>
+            <p class="explain">
+                "The coloured area is the arm's "
+                <strong>"workspace"</strong>
+                ": every point the tool tip can reach with the current joint limits and pitch policy. A fixed tool pitch asks more of the arm, so the area shrinks; auto pitch reaches furthest. White means out of reach."
+            </p>
+            <div class="maps">
+                <figure>
+                    <canvas
+                        node_ref=vertical_ref
+                        id="map-vertical"
+                        width=VERTICAL_PX[0]
+                        height=VERTICAL_PX[1]
+                        role="img"
+                        aria-label="Side section: the vertical plane through the base and the target"
+                    ></canvas>
+                    <figcaption>
+                        "Side section through the target: behind the base on the left, out towards the target on the right, the table along the bottom line."
+                    </figcaption>
+                </figure>
+                <figure>
+                    <canvas
+                        node_ref=horizontal_ref
+                        id="map-horizontal"
+                        width=HORIZONTAL_PX[0]
+                        height=HORIZONTAL_PX[1]
+                        role="img"
+                        aria-label="Top section: the horizontal plane at the target's height"
+                    ></canvas>
+                    <figcaption>
+                        {move || {
+                            let z = request.with(|r| r.z);
+                            format!(
+                                "Top section at the target's height (z = {} cm), x to the right, y up.",
+                                crate::state::fixed(z, 1),
+                            )
+                        }}
+                    </figcaption>
+                </figure>
+            </div>
+            <div class="legend" id="map-legend">
+                <span class="legend-title">"Tip error per degree of servo error"</span>
+                <span class="legend-bar" style=format!("background: {}", maps::css_gradient())></span>
+                <span class="legend-ends">
+                    <span>"0 cm/°"</span>
+                    <span>{format!("{top:.2} cm/°")}</span>
+                </span>
+            </div>
+            <p class="explain">
+                "The colour says how far the tip moves when each servo is off by one degree (from the arm's Jacobian). Dark: a small error; yellow: a large one. Far from the base every degree swings a longer lever, which is why the errors in the paper grow with reach."
+            </p>
+            <p class="timing">
+                {move || {
+                    ms.get()
+                        .map(|m| {
+                            let (v, h) = counts.get();
+                            format!(
+                                "{} points solved in {m:.1} ms; {v} + {h} reachable.",
+                                maps::VERTICAL_SIZE[0] * maps::VERTICAL_SIZE[1]
+                                    + maps::HORIZONTAL_SIZE[0] * maps::HORIZONTAL_SIZE[1],
+                            )
+                        })
+                        .unwrap_or_default()
+                }}
+            </p>
+        </section>
+    }
+}
+
+fn now_ms() -> f64 {
+    window().performance().map_or(0.0, |p| p.now())
+}
+
+/// Paints a section into `canvas` (`px` its drawing-buffer size) with its overlay.
+fn paint(canvas: &HtmlCanvasElement, px: [u32; 2], section: &Section, top: f32, marks: &Marks) {
+    let Some(ctx) = context(canvas) else {
+        return;
+    };
+    let [nu, nv] = section.grid.size;
+    let mut rgba = vec![0u8; nu * nv * 4];
+    for j in 0..nv {
+        for i in 0..nu {
+            let v = section.at(i, j);
+            if !v.is_finite() {
+                continue;
+            }
+            // Image rows run down; the grid's v runs up.
+            let at = ((nv - 1 - j) * nu + i) * 4;
+            let [r, g, b] = maps::colour(v, top);
+            rgba[at..at + 4].copy_from_slice(&[r, g, b, 255]);
+        }
+    }
+    let (w, h) = (f64::from(px[0]), f64::from(px[1]));
+    ctx.set_fill_style_str("#ffffff");
+    ctx.fill_rect(0.0, 0.0, w, h);
+    if let Some(cells) = cell_canvas(&rgba, nu as u32, nv as u32) {
+        ctx.set_image_smoothing_enabled(false);
+        let _ = ctx.draw_image_with_html_canvas_element_and_dw_and_dh(&cells, 0.0, 0.0, w, h);
+    }
+    // Section coordinates (cm from the grid's origin) to canvas pixels.
+    let span_u = section.grid.step[0] * (nu - 1) as f32;
+    let span_v = section.grid.step[1] * (nv - 1) as f32;
+    let to_px = |p: [f32; 2]| {
+        (
+            f64::from(p[0] / span_u) * w,
+            h - f64::from(p[1] / span_v) * h,
+        )
+    };
+    let (bx, by) = to_px(marks.base);
+    ctx.set_stroke_style_str("rgba(30, 41, 59, 0.55)");
+    ctx.set_line_width(1.5);
+    ctx.begin_path();
+    if marks.table {
+        ctx.move_to(0.0, by);
+        ctx.line_to(w, by);
+        ctx.move_to(bx, 0.0);
+        ctx.line_to(bx, h);
+    } else {
+        ctx.move_to(bx - 8.0, by);
+        ctx.line_to(bx + 8.0, by);
+        ctx.move_to(bx, by - 8.0);
+        ctx.line_to(bx, by + 8.0);
+    }
+    ctx.stroke();
+    ctx.set_fill_style_str("rgba(30, 41, 59, 0.8)");
+    ctx.set_font("600 15px system-ui, sans-serif");
+    if marks.table {
+        let _ = ctx.fill_text("table", 8.0, by - 6.0);
+        let _ = ctx.fill_text("base", bx + 6.0, 18.0);
+    } else {
+        let _ = ctx.fill_text("base", bx + 6.0, by - 6.0);
+    }
+    if let Some(t) = marks.target {
+        let (tx, ty) = to_px(t);
+        ctx.begin_path();
+        let _ = ctx.arc(tx, ty, 7.0, 0.0, std::f64::consts::TAU);
+        ctx.set_line_width(3.0);
+        ctx.set_stroke_style_str("#ffffff");
+        ctx.stroke();
+        ctx.set_line_width(1.5);
+        ctx.set_stroke_style_str("#dc2626");
+        ctx.stroke();
+        let _ = ctx.fill_text("target", tx + 10.0, ty - 8.0);
+    }
+}
+
+fn context(canvas: &HtmlCanvasElement) -> Option<CanvasRenderingContext2d> {
+    canvas.get_context("2d").ok()??.dyn_into().ok()
+}
+
+/// A canvas of `w` × `h` pixels holding `rgba`, one pixel per cell, to scale up in one draw.
+fn cell_canvas(rgba: &[u8], w: u32, h: u32) -> Option<HtmlCanvasElement> {
+    let canvas: HtmlCanvasElement = document().create_element("canvas").ok()?.dyn_into().ok()?;
+    canvas.set_width(w);
+    canvas.set_height(h);
+    let image = web_sys::ImageData::new_with_u8_clamped_array_and_sh(Clamped(rgba), w, h).ok()?;
+    context(&canvas)?.put_image_data(&image, 0.0, 0.0).ok()?;
+    Some(canvas)
+}
