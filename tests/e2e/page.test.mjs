@@ -5,20 +5,8 @@ import assert from "node:assert/strict";
 import { join } from "node:path";
 import { after, before, describe, it } from "node:test";
 
-import { launch, loadFixture, pageUrl, requireEnv } from "./lib/browser.mjs";
-
-const JOINTS = [
-  ["base", "#joint-base"],
-  ["shoulder", "#joint-shoulder"],
-  ["elbow", "#joint-elbow"],
-  ["wrist_pitch", "#joint-wrist-pitch"],
-];
-const SERVOS = [1, 2, 3, 4, 5, 6].map((n) => `#servo-${n}`);
-
-// The page shows ik-core's f32 results rounded; the host's maths may differ from wasm's in the
-// last bits, so allow half a unit of the last digit shown, plus a little.
-const DEG_TOLERANCE = 0.005 + 1e-3;
-const US_TOLERANCE = 0.05 + 1e-2;
+import { launch, loadFixture, requireEnv } from "./lib/browser.mjs";
+import { assertShows, enter, open as openPage, read, settle } from "./lib/page.mjs";
 
 const caseNamed = loadFixture();
 let browser;
@@ -31,82 +19,7 @@ after(async () => {
   await browser?.close();
 });
 
-/** A fresh page at the served URL, collecting anything that went wrong while it loaded. */
-async function open({ width = 1200, height = 900 } = {}) {
-  const page = await browser.newPage({ viewport: { width, height } });
-  const problems = [];
-  page.on("console", (m) => {
-    if (m.type() === "error") problems.push(`console.error: ${m.text()}`);
-  });
-  page.on("pageerror", (e) => problems.push(`uncaught: ${e.message}`));
-  page.on("requestfailed", (r) => problems.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
-  page.on("response", (r) => {
-    if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`);
-  });
-  await page.goto(pageUrl(), { waitUntil: "load" });
-  await page.waitForSelector("#status", { timeout: 15_000 });
-  await settle(page);
-  return { page, problems };
-}
-
-/** Lets the reactive updates an input event queued reach the DOM. */
-function settle(page) {
-  return page.evaluate(() => new Promise((r) => requestAnimationFrame(() => setTimeout(r, 0))));
-}
-
-/** Everything the readouts show, as text. */
-function read(page) {
-  return page.evaluate(
-    ({ joints, servos }) => {
-      const text = (sel) => document.querySelector(sel)?.textContent.trim() ?? null;
-      const status = document.querySelector("#status");
-      return {
-        joints: Object.fromEntries(joints.map(([k, sel]) => [k, text(sel)])),
-        servos: servos.map(text),
-        branch: text("#branch"),
-        toolPitch: text("#tool-pitch"),
-        status: text("#status"),
-        code: status?.dataset.code ?? null,
-      };
-    },
-    { joints: JOINTS, servos: SERVOS },
-  );
-}
-
-/** Types a fixture case's input into the form. */
-async function enter(page, input) {
-  await page.selectOption("#pitch-mode", input.mode);
-  if (input.mode === "fixed") await page.fill("#pitch-deg", input.pitch);
-  await page.fill("#target-x", input.x);
-  await page.fill("#target-y", input.y);
-  await page.fill("#target-z", input.z);
-  await settle(page);
-}
-
-function assertNumber(text, decimals, want, tolerance, what) {
-  assert.match(text, new RegExp(`^-?\\d+\\.\\d{${decimals}}$`), `${what} shows "${text}"`);
-  const got = Number(text);
-  assert.ok(
-    Math.abs(got - want) <= tolerance,
-    `${what}: page shows ${text}, ik-core says ${want} (tolerance ${tolerance})`,
-  );
-}
-
-/** The readouts show the fixture case's solution. */
-function assertShows(shown, fixtureCase) {
-  const want = fixtureCase.expected;
-  assert.ok(want.joints_deg, `fixture case ${fixtureCase.name} is reachable`);
-  for (const [key] of JOINTS) {
-    assertNumber(shown.joints[key], 2, want.joints_deg[key], DEG_TOLERANCE, `${fixtureCase.name}: ${key}`);
-  }
-  shown.servos.forEach((text, i) => {
-    assertNumber(text, 1, want.pulses_us[i], US_TOLERANCE, `${fixtureCase.name}: servo ${i + 1}`);
-  });
-  assert.equal(shown.branch, want.branch);
-  assertNumber(shown.toolPitch, 2, want.pitch_deg, DEG_TOLERANCE, `${fixtureCase.name}: tool pitch`);
-  assert.equal(shown.status, "Reachable.");
-  assert.equal(shown.code, "ok");
-}
+const open = (options) => openPage(browser, options);
 
 describe("reachlab page", () => {
   it("loads from a sub-path with no console errors", async () => {

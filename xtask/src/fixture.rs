@@ -27,7 +27,7 @@ struct Case {
     reachable: bool,
 }
 
-fn cases() -> [Case; 6] {
+fn cases() -> [Case; 7] {
     let (x, y, z) = (defaults::X_CM, defaults::Y_CM, defaults::Z_CM);
     [
         Case {
@@ -41,6 +41,15 @@ fn cases() -> [Case; 6] {
         Case {
             name: "x-moved",
             x: x + 2.0,
+            y,
+            z,
+            fixed_pitch_deg: None,
+            reachable: true,
+        },
+        // Where the X slider is moved to (its step is 0.5 cm).
+        Case {
+            name: "x-slider",
+            x: x + 5.0,
             y,
             z,
             fixed_pitch_deg: None,
@@ -138,7 +147,22 @@ pub fn fixture() -> Result<Value> {
         };
         out.push(json!({ "name": case.name, "input": input, "expected": expected }));
     }
-    Ok(json!({ "arm": "paper", "cases": out }))
+    Ok(json!({ "arm": "paper", "cases": out, "joint_mode": joint_mode(&arm) }))
+}
+
+/// Joint mode: slider angles (°) a third of the way through each joint's range, rounded to the
+/// sliders' half-degree step, and the tip forward kinematics puts the tool at.
+fn joint_mode(arm: &Arm) -> Value {
+    let degrees: [f32; 4] = core::array::from_fn(|i| {
+        let limit = arm.limits[i];
+        let (lo, hi) = (to_deg(limit.min), to_deg(limit.max));
+        (2.0 * (lo + (hi - lo) / 3.0)).round() / 2.0
+    });
+    let joints = ik_core::Joints::from_degrees(degrees);
+    json!({
+        "degrees": degrees.map(|d| d.to_string()),
+        "tip_cm": arm.tip(&joints),
+    })
 }
 
 /// Writes the fixture to `path`.

@@ -86,6 +86,8 @@ pub struct Renderer {
     vertices: wgpu::Buffer,
     backend: Backend,
     lost: Arc<AtomicBool>,
+    /// The key light's direction; w = 1 when the shader must encode sRGB itself.
+    light: [f32; 4],
 }
 
 /// The size-dependent attachments.
@@ -145,12 +147,16 @@ impl Renderer {
             .get_default_config(&adapter, width, height)
             .ok_or(RenderError::Unsupported)?;
         config.alpha_mode = wgpu::CompositeAlphaMode::Opaque;
-        // Colours are linear and the target encodes sRGB, whatever format the canvas prefers
-        // (WebGPU offers bgra8unorm; a view of it can be its sRGB twin).
-        let view_format = config.format.add_srgb_suffix();
-        if view_format != config.format {
-            config.view_formats = vec![view_format];
-        }
+        // Colours are linear. WebGL2's canvas is sRGB; WebGPU's is bgra8unorm, and an sRGB view
+        // of it did not encode on every implementation tried (SwiftShader), so the shader
+        // encodes itself when the target does not.
+        let view_format = config.format;
+        let light = [
+            LIGHT[0],
+            LIGHT[1],
+            LIGHT[2],
+            if view_format.is_srgb() { 0.0 } else { 1.0 },
+        ];
         surface.configure(&device, &config);
         let supports = |format| {
             adapter
@@ -183,7 +189,7 @@ impl Renderer {
             contents: bytemuck::bytes_of(&Globals {
                 view_proj: [[0.0; 4]; 4],
                 eye: [0.0; 4],
-                light: LIGHT,
+                light,
             }),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
@@ -272,6 +278,7 @@ impl Renderer {
             vertices,
             backend,
             lost,
+            light,
         })
     }
 
@@ -335,7 +342,7 @@ impl Renderer {
                 let e = scene.camera.eye();
                 [e[0], e[1], e[2], 1.0]
             },
-            light: LIGHT,
+            light: self.light,
         };
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));

@@ -73,16 +73,16 @@ impl Camera {
     #[must_use]
     pub fn preset(view: View) -> Self {
         let (yaw, pitch, distance) = match view {
-            View::Home => (-0.95, 0.42, 105.0),
-            View::Front => (0.0, 0.12, 110.0),
-            View::Side => (-core::f32::consts::FRAC_PI_2, 0.12, 110.0),
-            View::Top => (-core::f32::consts::FRAC_PI_2, PITCH_MAX, 120.0),
+            View::Home => (-0.9, 0.45, 82.0),
+            View::Front => (0.0, 0.12, 90.0),
+            View::Side => (-core::f32::consts::FRAC_PI_2, 0.12, 90.0),
+            View::Top => (-core::f32::consts::FRAC_PI_2, PITCH_MAX, 105.0),
         };
         Self {
             yaw,
             pitch,
             distance,
-            focus: [10.0, 0.0, 14.0],
+            focus: [12.0, 0.0, 12.0],
         }
     }
 

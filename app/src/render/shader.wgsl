@@ -32,10 +32,20 @@ fn vs_main(v: VertexIn) -> VertexOut {
     return out;
 }
 
+// Linear to sRGB (IEC 61966-2-1), for a target that does not encode by itself (light.w = 1).
+fn encode(c: vec4<f32>) -> vec4<f32> {
+    if (globals.light.w < 0.5) {
+        return c;
+    }
+    let lo = c.rgb * 12.92;
+    let hi = 1.055 * pow(c.rgb, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return vec4<f32>(select(hi, lo, c.rgb <= vec3<f32>(0.0031308)), c.a);
+}
+
 @fragment
 fn fs_main(f: VertexOut) -> @location(0) vec4<f32> {
     if (dot(f.normal, f.normal) < 0.25) {
-        return f.color;
+        return encode(f.color);
     }
     let n = normalize(f.normal);
     let l = normalize(globals.light.xyz);
@@ -45,5 +55,5 @@ fn fs_main(f: VertexOut) -> @location(0) vec4<f32> {
     let h = normalize(l + v);
     let spec = 0.25 * pow(max(dot(n, h), 0.0), 32.0);
     let lit = f.color.rgb * (0.28 + 0.62 * key + fill) + vec3<f32>(spec);
-    return vec4<f32>(lit, f.color.a);
+    return encode(vec4<f32>(lit, f.color.a));
 }

@@ -42,6 +42,8 @@ struct Live {
     reachable: bool,
     trail: VecDeque<[f32; 3]>,
     dirty: bool,
+    /// Whether the arm has been put on a first pose (it jumps there; later poses animate).
+    placed: bool,
     last_ms: f64,
     /// Active pointers: id → last position (CSS px).
     pointers: Vec<(i32, f64, f64)>,
@@ -94,6 +96,7 @@ pub fn Viewport(
         reachable: true,
         trail: VecDeque::new(),
         dirty: true,
+        placed: false,
         last_ms: now_ms(),
         pointers: Vec::new(),
         travel: 0.0,
@@ -119,13 +122,20 @@ pub fn Viewport(
                     l.reachable = readout.is_reachable();
                     // Unreachable: the arm stays where it is (the readout's pose is the old one).
                     if let (Some(pose), true) = (readout.pose, readout.is_reachable()) {
-                        l.animator.aim(&pose.joints);
+                        if l.placed {
+                            l.animator.aim(&pose.joints);
+                        } else {
+                            // The page opens with the arm already on its first target.
+                            l.animator.jump(&pose.joints);
+                            l.placed = true;
+                        }
                     }
                 }
                 Drive::Joints => {
                     l.target = None;
                     let joints = joints_from_sliders(&arm, joint_deg.get());
                     l.animator.jump(&joints);
+                    l.placed = true;
                     l.trail.clear();
                 }
             }
