@@ -135,6 +135,9 @@ pub fn App() -> impl IntoView {
                 >
                     "Showing the last reachable pose."
                 </p>
+                <p class="mode-note" hidden=move || drive.get() != Drive::Joints>
+                    "Joint mode: the arm follows the joint sliders. The numbers below are still the target's."
+                </p>
                 <Summary readout=readout />
                 <JointTable readout=readout limits=arm.limits />
                 <ServoTable readout=readout />
