@@ -125,6 +125,16 @@ describe("3D view interaction (WebGL2)", () => {
     assert.equal(Number(await page.inputValue("#target-x")), x1);
     assert.equal(Number(await page.inputValue("#target-y")), y1);
     assert.equal(await page.inputValue("#target-z"), caseNamed("default").input.z, "Z is kept");
+    // Alt-click sets the height on the vertical plane through the target, keeping X and Y.
+    await page.locator("#scene").click({
+      position: { x: box.width * 0.55, y: box.height * 0.3 },
+      modifiers: ["Alt"],
+    });
+    await settle(page);
+    assert.equal(Number(await page.inputValue("#target-x")), x1, "alt-click keeps X");
+    assert.equal(Number(await page.inputValue("#target-y")), y1, "alt-click keeps Y");
+    const z = Number(await page.inputValue("#target-z"));
+    assert.ok(z > Number(caseNamed("default").input.z), `alt-click above the target raised Z to ${z}`);
     await still(page);
     await saveShot(page, "clicked.png");
     assert.deepEqual(problems, []);

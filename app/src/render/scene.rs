@@ -154,15 +154,35 @@ impl Camera {
     /// away from it or runs parallel).
     #[must_use]
     pub fn pick_on_plane(&self, ndc: [f32; 2], aspect: f32, height: f32) -> Option<[f32; 3]> {
+        self.pick(ndc, aspect, [0.0, 0.0, height], [0.0, 0.0, 1.0])
+    }
+
+    /// Where the ray through a viewport point meets the vertical plane through the base axis at
+    /// azimuth `yaw` (rad): the plane the arm moves in when it reaches that way.
+    #[must_use]
+    pub fn pick_on_vertical(&self, ndc: [f32; 2], aspect: f32, yaw: f32) -> Option<[f32; 3]> {
+        let (s, c) = yaw.sin_cos();
+        self.pick(ndc, aspect, [0.0; 3], [-s, c, 0.0])
+    }
+
+    /// Where the ray through `ndc` meets the plane through `point` with normal `normal`.
+    fn pick(
+        &self,
+        ndc: [f32; 2],
+        aspect: f32,
+        point: [f32; 3],
+        normal: [f32; 3],
+    ) -> Option<[f32; 3]> {
         let eye = self.eye();
         let (f, s, u) = self.basis();
         let t = (FOV_Y * 0.5).tan();
         let dir: [f32; 3] =
             core::array::from_fn(|k| f[k] + s[k] * ndc[0] * t * aspect + u[k] * ndc[1] * t);
-        if dir[2].abs() < 1e-6 {
+        let facing = dot(dir, normal);
+        if facing.abs() < 1e-6 {
             return None;
         }
-        let along = (height - eye[2]) / dir[2];
+        let along = dot(sub(point, eye), normal) / facing;
         (along > 0.0).then(|| core::array::from_fn(|k| eye[k] + along * dir[k]))
     }
 }
@@ -595,6 +615,23 @@ mod tests {
         }
         // Looking down, the bottom of the view never meets a plane high above the eye.
         assert!(cam.pick_on_plane([0.0, -1.0], aspect, 500.0).is_none());
+    }
+
+    #[test]
+    fn picking_on_the_vertical_plane_inverts_projection() {
+        let cam = Camera::preset(View::Home);
+        let aspect = 1.6;
+        let m = cam.view_proj(aspect);
+        let yaw = 0.4_f32;
+        let (s, c) = yaw.sin_cos();
+        for (r, z) in [(20.0, 5.0), (30.0, 25.0), (10.0, 40.0)] {
+            let point = [r * c, r * s, z];
+            let p = project(&m, point);
+            let hit = cam.pick_on_vertical([p[0], p[1]], aspect, yaw).unwrap();
+            for k in 0..3 {
+                assert!((hit[k] - point[k]).abs() < 1e-2, "{hit:?} vs {point:?}");
+            }
+        }
     }
 
     #[test]

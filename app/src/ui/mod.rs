@@ -102,7 +102,11 @@ pub fn App() -> impl IntoView {
                     readout=readout
                     drive=drive
                     joint_deg=joint_deg
-                    pick=PickSetters { x: set_x, y: set_y }
+                    pick=PickSetters {
+                        x: set_x,
+                        y: set_y,
+                        z: set_z,
+                    }
                 />
             </section>
             <section class="card" aria-labelledby="target-title">

@@ -62,6 +62,8 @@ pub struct PickSetters {
     pub x: WriteSignal<String>,
     /// Target y text (cm).
     pub y: WriteSignal<String>,
+    /// Target z text (cm), for an alt- or ctrl-click.
+    pub z: WriteSignal<String>,
 }
 
 /// The 3D view with its toolbar.
@@ -244,8 +246,23 @@ pub fn Viewport(
                 (2.0 * f64::from(ev.offset_x()) / w - 1.0) as f32,
                 (1.0 - 2.0 * f64::from(ev.offset_y()) / h) as f32,
             ];
-            let z = request.with_untracked(|r| if r.z.is_finite() { r.z } else { 0.0 });
-            if let Some(hit) = l.camera.pick_on_plane(ndc, (w / h) as f32, z) {
+            let aspect = (w / h) as f32;
+            let r = request.get_untracked();
+            if ev.alt_key() || ev.ctrl_key() {
+                // Height: on the vertical plane through the base and the target, X and Y kept.
+                let yaw = if r.x.is_finite() && r.y.is_finite() {
+                    r.y.atan2(r.x)
+                } else {
+                    0.0
+                };
+                if let Some(hit) = l.camera.pick_on_vertical(ndc, aspect, yaw) {
+                    drop(l);
+                    pick.z.set(fixed(hit[2], 1));
+                }
+                return;
+            }
+            let z = if r.z.is_finite() { r.z } else { 0.0 };
+            if let Some(hit) = l.camera.pick_on_plane(ndc, aspect, z) {
                 drop(l);
                 // A millimetre is as fine as a click can aim.
                 pick.x.set(fixed(hit[0], 1));
@@ -297,7 +314,7 @@ pub fn Viewport(
                 id="scene"
                 tabindex="0"
                 role="img"
-                aria-label="The arm in 3D. Drag or use the arrow keys to turn the view, scroll or press + and − to zoom, shift-drag to pan; click the table to move the target there."
+                aria-label="The arm in 3D. Drag or use the arrow keys to turn the view, scroll or press + and − to zoom, shift-drag to pan; click the table to move the target there, alt-click to set its height."
                 on:pointerdown=on_down
                 on:pointermove=on_move
                 on:pointerup=on_up
