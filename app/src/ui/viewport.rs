@@ -330,6 +330,13 @@ pub fn Viewport(
                 <span class="backend-chip">
                     "Graphics: " <strong id="backend">{backend}</strong>
                 </span>
+                <span class="scene-key">
+                    "Grid: 1 cm squares, 10 cm lines. "
+                    <span class="key-x">"Red: +X, forward"</span>
+                    ", "
+                    <span class="key-y">"green: +Y, left"</span>
+                    ". Green ball: target reached; red: out of reach."
+                </span>
                 <span class="view-buttons" role="group" aria-label="Camera">
                     {preset(View::Home, "Reset view", "view-reset")}
                     {preset(View::Front, "Front", "view-front")}

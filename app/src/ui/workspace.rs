@@ -242,7 +242,10 @@ fn paint(canvas: &HtmlCanvasElement, px: [u32; 2], section: &Section, top: f32, 
         ctx.set_line_width(1.5);
         ctx.set_stroke_style_str("#dc2626");
         ctx.stroke();
-        let _ = ctx.fill_text("target", tx + 10.0, ty - 8.0);
+        // Keep the label inside the canvas: to the left of the marker near the right edge.
+        let lx = if tx > w - 70.0 { tx - 62.0 } else { tx + 10.0 };
+        let ly = if ty < 24.0 { ty + 22.0 } else { ty - 8.0 };
+        let _ = ctx.fill_text("target", lx, ly);
     }
 }
 
