@@ -7,6 +7,8 @@
 #![warn(missing_docs)]
 
 pub mod defaults;
+/// The hardware link: wire protocol over the virtual arm or Web Serial.
+pub mod link;
 pub mod state;
 pub mod ui;
 

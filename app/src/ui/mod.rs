@@ -6,6 +6,8 @@
 
 mod readout;
 mod target;
+// The hardware link panel (app/src/link/).
+pub mod connection;
 
 use ik_core::Arm;
 use leptos::prelude::*;
@@ -41,6 +43,8 @@ pub fn App() -> impl IntoView {
         request.with(|r| Readout::next(previous, &arm, r))
     });
     let readout = Signal::from(readout);
+    // The hardware link: the device-reported pose, also provided as context (connection.rs).
+    let device_link = connection::provide_device_link();
 
     let setters = TargetSetters {
         x: set_x,
@@ -78,6 +82,11 @@ pub fn App() -> impl IntoView {
                 <Summary readout=readout />
                 <JointTable readout=readout limits=arm.limits />
                 <ServoTable readout=readout />
+            </section>
+            // The hardware link (connection.rs).
+            <section class="card" id="connection" aria-labelledby="connection-title">
+                <h2 id="connection-title">"Arm connection"</h2>
+                <connection::ConnectionPanel view=device_link readout=readout arm=arm />
             </section>
         </main>
         <footer class="footer">

@@ -1,0 +1,456 @@
+//! The host side of the wire protocol as plain data: no DOM, no timers, so it is tested on the
+//! host against the firmware's own [`firmware::Controller`].
+//!
+//! [`LinkCore`] is fed the bytes that arrive ([`LinkCore::receive`]) and asked, once per 50 Hz
+//! tick, what to send ([`LinkCore::poll`]). It opens with a hello, then sends a set-joints frame
+//! whenever the wanted joints change (a stream: no duration, each joint chases its target), and a
+//! heartbeat when nothing changed for [`HEARTBEAT_MS`], so the device's 500 ms watchdog stays fed.
+//! It matches acks and nacks to sequence numbers, measures their round trip, counts frames that
+//! got no answer within [`DROP_AFTER_MS`] as dropped, and keeps the device's hello and last
+//! status.
+
+use std::collections::VecDeque;
+use std::fmt;
+
+use ik_core::proto::{
+    self, Decoder, DeviceInfo, DeviceMessage, HostMessage, Reason, Received, Seq, Status,
+    WireJoints,
+};
+
+/// Silence after which a heartbeat is sent (ms); well inside the device's 500 ms watchdog.
+pub const HEARTBEAT_MS: f64 = 100.0;
+/// A frame with no ack or nack after this long (ms) counts as dropped.
+pub const DROP_AFTER_MS: f64 = 500.0;
+/// Hello is repeated this often (ms) until the device answers.
+pub const HELLO_EVERY_MS: f64 = 250.0;
+/// Without a hello answer after this long (ms), the link gives up.
+pub const HELLO_TIMEOUT_MS: f64 = 3000.0;
+/// A refused-but-retryable target (soft start still running) is sent again after this long (ms).
+pub const RETRY_MS: f64 = 100.0;
+
+/// Why a link stopped on its own.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LinkFault {
+    /// Nothing answered the hello.
+    NoHello,
+    /// The device speaks another protocol version.
+    Protocol {
+        /// The device's version.
+        device: u8,
+    },
+}
+
+impl fmt::Display for LinkFault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NoHello => write!(
+                f,
+                "the device did not answer within {} s: is this a reachlab arm, at the right baud rate?",
+                HELLO_TIMEOUT_MS / 1000.0
+            ),
+            Self::Protocol { device } => write!(
+                f,
+                "the device speaks protocol {device}, this page speaks {}; update the firmware or the page",
+                proto::VERSION
+            ),
+        }
+    }
+}
+
+/// Link health, as the panel shows it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Health {
+    /// Frames acknowledged.
+    pub acks: u32,
+    /// Frames refused.
+    pub nacks: u32,
+    /// Frames that got no answer within [`DROP_AFTER_MS`].
+    pub dropped: u32,
+    /// Round trip of the last acknowledged frame (ms).
+    pub latency_ms: Option<f64>,
+    /// From sending the last set-joints frame to the first device status carrying its sequence
+    /// number, i.e. the first servo frame driven by it (ms).
+    pub apply_ms: Option<f64>,
+    /// Frames and bytes sent.
+    pub frames_sent: u32,
+    /// Bytes sent, all frames.
+    pub bytes_sent: u64,
+    /// Size of the last set-joints frame on the wire (bytes, both zero delimiters included).
+    pub set_joints_bytes: Option<usize>,
+    /// The last refusal's reason.
+    pub last_nack: Option<Reason>,
+}
+
+/// Where the handshake stands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Phase {
+    Hello { since_ms: f64, sent_ms: f64 },
+    Ready,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct InFlight {
+    seq: Seq,
+    sent_ms: f64,
+    joints: Option<WireJoints>,
+}
+
+/// The host's half of a session. See the [module docs](self).
+pub struct LinkCore {
+    decoder: Decoder<DeviceMessage>,
+    phase: Phase,
+    next_seq: Seq,
+    wanted: Option<WireJoints>,
+    /// The joints of the last set-joints frame sent, and when.
+    sent: Option<(WireJoints, f64)>,
+    /// The joints the device last accepted.
+    accepted: Option<WireJoints>,
+    /// Joints the device refused for good (a limit); not sent again until they change.
+    refused: Option<WireJoints>,
+    in_flight: VecDeque<InFlight>,
+    last_send_ms: f64,
+    /// The last set-joints frame whose first status is awaited: (seq, sent).
+    applying: Option<(Seq, f64)>,
+    hello: Option<DeviceInfo>,
+    status: Option<Status>,
+    health: Health,
+    /// The last text line the device printed (its banner, say).
+    last_line: Option<String>,
+}
+
+impl LinkCore {
+    /// A session that starts at `now_ms`; the hello goes out with the first [`poll`](Self::poll).
+    #[must_use]
+    pub fn new(now_ms: f64) -> Self {
+        Self {
+            decoder: Decoder::new(),
+            phase: Phase::Hello {
+                since_ms: now_ms,
+                sent_ms: f64::NEG_INFINITY,
+            },
+            next_seq: 1,
+            wanted: None,
+            sent: None,
+            accepted: None,
+            refused: None,
+            in_flight: VecDeque::new(),
+            last_send_ms: now_ms,
+            applying: None,
+            hello: None,
+            status: None,
+            health: Health::default(),
+            last_line: None,
+        }
+    }
+
+    /// The joints the device should chase; `None` to send nothing but heartbeats.
+    pub fn set_wanted(&mut self, joints: Option<WireJoints>) {
+        self.wanted = joints;
+    }
+
+    /// Whether the device has answered the hello.
+    #[must_use]
+    pub fn is_ready(&self) -> bool {
+        self.phase == Phase::Ready
+    }
+
+    /// The device's hello.
+    #[must_use]
+    pub fn hello(&self) -> Option<DeviceInfo> {
+        self.hello
+    }
+
+    /// The device's last status.
+    #[must_use]
+    pub fn status(&self) -> Option<Status> {
+        self.status
+    }
+
+    /// Link health.
+    #[must_use]
+    pub fn health(&self) -> Health {
+        self.health
+    }
+
+    /// The last text line the device printed.
+    #[must_use]
+    pub fn last_line(&self) -> Option<&str> {
+        self.last_line.as_deref()
+    }
+
+    /// Takes bytes from the device, in any chunking.
+    ///
+    /// # Errors
+    /// [`LinkFault::Protocol`] when the device's hello names another protocol version.
+    pub fn receive(&mut self, bytes: &[u8], now_ms: f64) -> Result<(), LinkFault> {
+        let mut messages = Vec::new();
+        let mut lines = Vec::new();
+        self.decoder.feed(bytes, |r| match r {
+            Received::Message(m) => messages.push(m),
+            Received::Line(l) => lines.push(l.to_owned()),
+            Received::Error(_) => {}
+        });
+        if let Some(l) = lines.pop() {
+            self.last_line = Some(l);
+        }
+        for m in messages {
+            self.on_message(m, now_ms)?;
+        }
+        Ok(())
+    }
+
+    fn on_message(&mut self, m: DeviceMessage, now_ms: f64) -> Result<(), LinkFault> {
+        match m {
+            DeviceMessage::Hello(info) => {
+                if info.protocol != proto::VERSION {
+                    return Err(LinkFault::Protocol {
+                        device: info.protocol,
+                    });
+                }
+                self.hello = Some(info);
+                self.phase = Phase::Ready;
+            }
+            DeviceMessage::Ack { seq } => {
+                if let Some(f) = self.take_in_flight(seq) {
+                    self.health.acks += 1;
+                    self.health.latency_ms = Some(now_ms - f.sent_ms);
+                    if let Some(j) = f.joints {
+                        self.accepted = Some(j);
+                    }
+                }
+            }
+            DeviceMessage::Nack { seq, reason } => {
+                if let Some(f) = self.take_in_flight(seq) {
+                    self.health.nacks += 1;
+                    self.health.latency_ms = Some(now_ms - f.sent_ms);
+                    self.health.last_nack = Some(reason);
+                    if !matches!(reason, Reason::Busy) {
+                        self.refused = f.joints;
+                    }
+                    if self.applying.is_some_and(|(s, _)| s == seq) {
+                        self.applying = None;
+                    }
+                }
+            }
+            DeviceMessage::Status(status) => {
+                if let Some((seq, sent)) = self.applying
+                    && status.seq == seq
+                {
+                    self.health.apply_ms = Some(now_ms - sent);
+                    self.applying = None;
+                }
+                self.status = Some(status);
+            }
+            DeviceMessage::Config(_) => {}
+        }
+        Ok(())
+    }
+
+    fn take_in_flight(&mut self, seq: Seq) -> Option<InFlight> {
+        let i = self.in_flight.iter().position(|f| f.seq == seq)?;
+        self.in_flight.remove(i)
+    }
+
+    fn frame(&mut self, message: &HostMessage, now_ms: f64, out: &mut Vec<u8>) -> usize {
+        let mut buf = [0u8; proto::MAX_FRAME];
+        // Every host message fits MAX_FRAME by construction (see the protocol's tests).
+        let n = proto::encode(message, &mut buf).unwrap_or(0);
+        out.extend_from_slice(&buf[..n]);
+        self.health.frames_sent += 1;
+        self.health.bytes_sent += n as u64;
+        self.last_send_ms = now_ms;
+        n
+    }
+
+    fn seq(&mut self) -> Seq {
+        let s = self.next_seq;
+        self.next_seq = self.next_seq.wrapping_add(1);
+        s
+    }
+
+    /// What to send at this tick (possibly nothing).
+    ///
+    /// # Errors
+    /// [`LinkFault::NoHello`] when the device never answered.
+    pub fn poll(&mut self, now_ms: f64) -> Result<Vec<u8>, LinkFault> {
+        let mut out = Vec::new();
+        if let Phase::Hello { since_ms, sent_ms } = self.phase {
+            if now_ms - since_ms > HELLO_TIMEOUT_MS {
+                return Err(LinkFault::NoHello);
+            }
+            if now_ms - sent_ms >= HELLO_EVERY_MS {
+                let hello = HostMessage::Hello {
+                    version: proto::VERSION,
+                };
+                self.frame(&hello, now_ms, &mut out);
+                self.phase = Phase::Hello {
+                    since_ms,
+                    sent_ms: now_ms,
+                };
+            }
+            return Ok(out);
+        }
+        // Unanswered frames.
+        while let Some(f) = self.in_flight.front() {
+            if now_ms - f.sent_ms < DROP_AFTER_MS {
+                break;
+            }
+            self.in_flight.pop_front();
+            self.health.dropped += 1;
+        }
+        if let Some(joints) = self.wanted {
+            let changed = self.sent.is_none_or(|(s, _)| s != joints);
+            let retry = self.accepted != Some(joints)
+                && self.refused != Some(joints)
+                && self.sent.is_some_and(|(_, at)| now_ms - at >= RETRY_MS);
+            if changed || retry {
+                let seq = self.seq();
+                let message = HostMessage::SetJoints {
+                    seq,
+                    joints,
+                    duration_ms: None,
+                };
+                let n = self.frame(&message, now_ms, &mut out);
+                self.health.set_joints_bytes = Some(n);
+                self.sent = Some((joints, now_ms));
+                self.in_flight.push_back(InFlight {
+                    seq,
+                    sent_ms: now_ms,
+                    joints: Some(joints),
+                });
+                self.applying = Some((seq, now_ms));
+                return Ok(out);
+            }
+        }
+        if now_ms - self.last_send_ms >= HEARTBEAT_MS {
+            let seq = self.seq();
+            self.frame(&HostMessage::Heartbeat { seq }, now_ms, &mut out);
+            self.in_flight.push_back(InFlight {
+                seq,
+                sent_ms: now_ms,
+                joints: None,
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// The page's pose as wire joints: four solved joints (°) plus the arm's held wrist roll and
+/// gripper (rad), all in centidegrees.
+#[must_use]
+pub fn wire_joints(joints_deg: [f32; 4], wrist_roll_rad: f32, gripper_rad: f32) -> WireJoints {
+    let cdeg = |deg: f32| proto::config::rad_to_cdeg(deg.to_radians());
+    [
+        cdeg(joints_deg[0]),
+        cdeg(joints_deg[1]),
+        cdeg(joints_deg[2]),
+        cdeg(joints_deg[3]),
+        proto::config::rad_to_cdeg(wrist_roll_rad),
+        proto::config::rad_to_cdeg(gripper_rad),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use firmware::ik_core::proto::{Chip, State};
+    use firmware::{Controller, MemoryStorage, Options};
+
+    /// The page's link against the firmware's own controller, ticked together at 50 Hz.
+    struct Bench {
+        link: LinkCore,
+        arm: Controller<MemoryStorage>,
+        now: u32,
+    }
+
+    impl Bench {
+        fn new() -> Self {
+            Self {
+                link: LinkCore::new(0.0),
+                arm: Controller::new(MemoryStorage::new(), Options::new(Chip::Virtual)),
+                now: 0,
+            }
+        }
+
+        /// One tick: host sends, device ticks, device answers. `corrupt` damages what is sent.
+        fn step(&mut self, corrupt: bool) {
+            let now = f64::from(self.now);
+            let mut out = self.link.poll(now).unwrap();
+            if corrupt {
+                for b in out.iter_mut().filter(|b| **b != 0) {
+                    *b ^= 0x40;
+                }
+            }
+            self.arm.receive(&out);
+            self.arm.tick(self.now);
+            let back = self.arm.output().to_vec();
+            self.arm.consume_output(back.len());
+            self.link.receive(&back, now).unwrap();
+            self.now += 20;
+        }
+
+        fn run(&mut self, ms: u32) {
+            for _ in 0..ms / 20 {
+                self.step(false);
+            }
+        }
+    }
+
+    fn target() -> WireJoints {
+        let arm = ik_core::Arm::paper();
+        let s = arm.solve(ik_core::Target::new(20.0, 5.0, 10.0)).unwrap();
+        wire_joints(s.joints.to_degrees(), arm.wrist_roll, arm.gripper)
+    }
+
+    #[test]
+    fn hello_then_stream_reaches_the_target() {
+        let mut b = Bench::new();
+        b.run(100);
+        assert!(b.link.is_ready());
+        assert_eq!(b.link.hello().unwrap().chip, Chip::Virtual);
+        b.link.set_wanted(Some(target()));
+        b.run(6000);
+        let s = b.link.status().unwrap();
+        assert_eq!(s.state, State::Idle);
+        assert_eq!(s.joints, target());
+        let h = b.link.health();
+        assert!(h.acks > 0);
+        assert_eq!(h.dropped, 0);
+        assert!(h.set_joints_bytes.is_some());
+        // Soft start refuses moves (busy) until done; the link kept retrying.
+        assert!(h.nacks > 0);
+        assert_eq!(h.last_nack, Some(Reason::Busy));
+    }
+
+    #[test]
+    fn heartbeats_keep_the_watchdog_fed() {
+        let mut b = Bench::new();
+        b.link.set_wanted(Some(target()));
+        b.run(3000);
+        let sent = b.link.health().frames_sent;
+        b.run(2000);
+        assert!(b.link.health().frames_sent > sent + 10);
+        assert_ne!(b.link.status().unwrap().state, State::Holding);
+    }
+
+    #[test]
+    fn corrupt_frames_move_nothing_and_count_as_dropped() {
+        let mut b = Bench::new();
+        b.run(2500);
+        let before = b.arm.status();
+        b.link.set_wanted(Some(target()));
+        for _ in 0..50 {
+            b.step(true);
+        }
+        assert_eq!(b.arm.status().joints, before.joints);
+        assert!(b.arm.status().rx_errors > 0);
+        assert!(b.link.health().dropped > 0);
+    }
+
+    #[test]
+    fn silent_device_times_out() {
+        let mut link = LinkCore::new(0.0);
+        assert!(!link.poll(0.0).unwrap().is_empty());
+        assert_eq!(link.poll(HELLO_TIMEOUT_MS + 1.0), Err(LinkFault::NoHello));
+    }
+}

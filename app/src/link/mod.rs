@@ -1,0 +1,272 @@
+//! The hardware link: the page talks the firmware's wire protocol to an arm.
+//!
+//! ```text
+//!   target pose ─→ Link (50 Hz timer) ─→ LinkCore::poll ─→ Transport::send ─→ device
+//!   LinkView signal ←─ LinkCore::receive ←─ TransportEvent::Data ←──────────── device
+//! ```
+//!
+//! A [`Transport`] moves bytes: [`virtual_arm`] runs the firmware's `Controller` in the page,
+//! [`serial`] uses Web Serial. [`Link`] drives the protocol ([`core::LinkCore`]) over one and
+//! publishes what the device reports as a [`LinkView`] signal, which the rest of the page (the
+//! 3D view's ghost arm, later) reads.
+
+pub mod core;
+pub mod serial;
+pub mod virtual_arm;
+
+use std::cell::{Cell, RefCell};
+use std::rc::{Rc, Weak};
+
+use ik_core::proto::{DeviceInfo, Status, WireJoints};
+use leptos::prelude::*;
+use wasm_bindgen::JsCast;
+use wasm_bindgen::closure::Closure;
+
+pub use self::core::{Health, LinkCore, LinkFault, wire_joints};
+
+/// Control and streaming period (ms): 50 Hz, one servo frame.
+pub const TICK_MS: i32 = 20;
+
+/// What a transport reports.
+#[derive(Debug)]
+pub enum TransportEvent {
+    /// Bytes from the device.
+    Data(Vec<u8>),
+    /// The transport ended on its own (unplugged, read error): why.
+    Lost(String),
+}
+
+/// Where a transport delivers its events.
+pub type EventSink = Rc<dyn Fn(TransportEvent)>;
+
+/// A byte pipe to a device.
+pub trait Transport {
+    /// Queues bytes for the device; failures arrive later as [`TransportEvent::Lost`].
+    fn send(&self, bytes: &[u8]);
+    /// Closes the pipe and releases what it holds (port, timers); no events after this.
+    fn close(&self);
+}
+
+/// Milliseconds on the page's monotonic clock.
+#[must_use]
+pub fn now_ms() -> f64 {
+    web_sys::window()
+        .and_then(|w| w.performance())
+        .map_or(0.0, |p| p.now())
+}
+
+/// A repeating browser timer, cleared when dropped.
+pub struct Interval {
+    id: i32,
+    _callback: Closure<dyn FnMut()>,
+}
+
+impl Interval {
+    /// Calls `f` every `ms` milliseconds until dropped.
+    #[must_use]
+    pub fn new(ms: i32, f: impl FnMut() + 'static) -> Option<Self> {
+        let callback = Closure::<dyn FnMut()>::new(f);
+        let id = web_sys::window()?
+            .set_interval_with_callback_and_timeout_and_arguments_0(
+                callback.as_ref().unchecked_ref(),
+                ms,
+            )
+            .ok()?;
+        Some(Self {
+            id,
+            _callback: callback,
+        })
+    }
+}
+
+impl Drop for Interval {
+    fn drop(&mut self) {
+        if let Some(w) = web_sys::window() {
+            w.clear_interval_with_handle(self.id);
+        }
+    }
+}
+
+/// Where a connection stands.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum Phase {
+    /// Not connected.
+    #[default]
+    Off,
+    /// Opening the port or waiting for the device's hello.
+    Connecting,
+    /// Streaming.
+    Connected,
+}
+
+/// What the page knows about the device, as a signal.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LinkView {
+    /// Where the connection stands.
+    pub phase: Phase,
+    /// The device's hello.
+    pub hello: Option<DeviceInfo>,
+    /// The device's last status: its pose (joints, pulses) and state.
+    pub status: Option<Status>,
+    /// Link health.
+    pub health: Health,
+    /// What went wrong last, in words for a person.
+    pub message: Option<String>,
+    /// The device's last text line.
+    pub line: Option<String>,
+}
+
+impl LinkView {
+    /// The pose the device reports, as six joint angles (centidegrees), when connected.
+    #[must_use]
+    pub fn device_joints(&self) -> Option<WireJoints> {
+        self.status
+            .filter(|_| self.phase == Phase::Connected)
+            .map(|s| s.joints)
+    }
+}
+
+struct Inner {
+    core: RefCell<LinkCore>,
+    transport: RefCell<Option<Box<dyn Transport>>>,
+    timer: RefCell<Option<Interval>>,
+    view: RwSignal<LinkView>,
+    wanted: Signal<Option<WireJoints>>,
+    closed: Cell<bool>,
+}
+
+/// A live session over one transport. Dropping it does not close it; call [`Link::close`].
+#[derive(Clone)]
+pub struct Link {
+    inner: Rc<Inner>,
+}
+
+impl Link {
+    /// Starts a session: `open` is handed the event sink and returns the transport. The link
+    /// streams `wanted` (read every tick) and publishes into `view`.
+    pub fn start(
+        view: RwSignal<LinkView>,
+        wanted: Signal<Option<WireJoints>>,
+        open: impl FnOnce(EventSink) -> Box<dyn Transport>,
+    ) -> Self {
+        let inner = Rc::new(Inner {
+            core: RefCell::new(LinkCore::new(now_ms())),
+            transport: RefCell::new(None),
+            timer: RefCell::new(None),
+            view,
+            wanted,
+            closed: Cell::new(false),
+        });
+        let weak = Rc::downgrade(&inner);
+        let sink: EventSink = Rc::new(move |event| {
+            if let Some(inner) = weak.upgrade() {
+                Link { inner }.on_event(event);
+            }
+        });
+        *inner.transport.borrow_mut() = Some(open(sink));
+        view.update(|v| {
+            v.phase = Phase::Connecting;
+            v.message = None;
+            v.hello = None;
+            v.status = None;
+            v.health = Health::default();
+        });
+        let weak: Weak<Inner> = Rc::downgrade(&inner);
+        let timer = Interval::new(TICK_MS, move || {
+            if let Some(inner) = weak.upgrade() {
+                Link { inner }.tick();
+            }
+        });
+        *inner.timer.borrow_mut() = timer;
+        let link = Self { inner };
+        link.tick();
+        link
+    }
+
+    fn tick(&self) {
+        if self.inner.closed.get() {
+            return;
+        }
+        let wanted = self.inner.wanted.get_untracked();
+        let sent = {
+            let mut core = self.inner.core.borrow_mut();
+            core.set_wanted(wanted);
+            core.poll(now_ms())
+        };
+        match sent {
+            Ok(bytes) if !bytes.is_empty() => {
+                if let Some(t) = self.inner.transport.borrow().as_ref() {
+                    t.send(&bytes);
+                }
+            }
+            Ok(_) => {}
+            Err(fault) => {
+                self.shut(Some(fault.to_string()));
+                return;
+            }
+        }
+        self.publish();
+    }
+
+    fn on_event(&self, event: TransportEvent) {
+        if self.inner.closed.get() {
+            return;
+        }
+        match event {
+            TransportEvent::Data(bytes) => {
+                let r = self.inner.core.borrow_mut().receive(&bytes, now_ms());
+                if let Err(fault) = r {
+                    self.shut(Some(fault.to_string()));
+                }
+            }
+            TransportEvent::Lost(why) => self.shut(Some(why)),
+        }
+    }
+
+    fn publish(&self) {
+        let core = self.inner.core.borrow();
+        let phase = if core.is_ready() {
+            Phase::Connected
+        } else {
+            Phase::Connecting
+        };
+        let (hello, status, health) = (core.hello(), core.status(), core.health());
+        let line = core.last_line().map(str::to_owned);
+        drop(core);
+        self.inner.view.update(|v| {
+            v.phase = phase;
+            v.hello = hello;
+            v.status = status;
+            v.health = health;
+            v.line = line;
+        });
+    }
+
+    /// Closes the session at the page's request.
+    pub fn close(&self) {
+        self.shut(None);
+    }
+
+    /// Ends the session; `why` is shown when it ended on its own. The last status stays in view
+    /// so a person can see where the arm was.
+    fn shut(&self, why: Option<String>) {
+        if self.inner.closed.replace(true) {
+            return;
+        }
+        self.inner.timer.borrow_mut().take();
+        let transport = self.inner.transport.borrow_mut().take();
+        if let Some(t) = transport {
+            t.close();
+        }
+        self.inner.view.update(|v| {
+            v.phase = Phase::Off;
+            v.message = why;
+        });
+    }
+
+    /// Whether the session has ended.
+    #[must_use]
+    pub fn is_closed(&self) -> bool {
+        self.inner.closed.get()
+    }
+}

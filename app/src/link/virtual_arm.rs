@@ -1,0 +1,72 @@
+//! The virtual arm: the firmware's [`Controller`] compiled into the page, speaking the same bytes
+//! as the chip. Each connect powers up a fresh one (soft start included), ticked at 50 Hz by its
+//! own timer, which closing clears.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use firmware::ik_core::proto::Chip;
+use firmware::{Controller, MemoryStorage, Options};
+
+use super::{EventSink, Interval, TICK_MS, Transport, TransportEvent, now_ms};
+
+type Arm = Rc<RefCell<Controller<MemoryStorage>>>;
+
+/// The in-page arm as a [`Transport`].
+pub struct VirtualArm {
+    arm: Arm,
+    sink: EventSink,
+    timer: RefCell<Option<Interval>>,
+}
+
+/// Hands the device's queued output to the link.
+fn flush(arm: &Arm, sink: &EventSink) {
+    let out = {
+        let mut a = arm.borrow_mut();
+        let out = a.output().to_vec();
+        a.consume_output(out.len());
+        out
+    };
+    if !out.is_empty() {
+        sink(TransportEvent::Data(out));
+    }
+}
+
+impl VirtualArm {
+    /// Powers up a virtual arm whose output goes to `sink`.
+    #[must_use]
+    pub fn open(sink: EventSink) -> Box<dyn Transport> {
+        let arm: Arm = Rc::new(RefCell::new(Controller::new(
+            MemoryStorage::new(),
+            Options::new(Chip::Virtual),
+        )));
+        let (a, s) = (arm.clone(), sink.clone());
+        let timer = Interval::new(TICK_MS, move || {
+            // A free-running millisecond clock, as on the chip (it may wrap).
+            a.borrow_mut().tick(now_ms() as u64 as u32);
+            flush(&a, &s);
+        });
+        Box::new(Self {
+            arm,
+            sink,
+            timer: RefCell::new(timer),
+        })
+    }
+}
+
+impl Transport for VirtualArm {
+    fn send(&self, bytes: &[u8]) {
+        if self.timer.borrow().is_none() {
+            return;
+        }
+        self.arm.borrow_mut().receive(bytes);
+        // The chip writes replies the moment they are queued; here they go out once the current
+        // task is done, so the link never hears back while it is still sending.
+        let (arm, sink) = (self.arm.clone(), self.sink.clone());
+        wasm_bindgen_futures::spawn_local(async move { flush(&arm, &sink) });
+    }
+
+    fn close(&self) {
+        self.timer.borrow_mut().take();
+    }
+}

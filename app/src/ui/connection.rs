@@ -1,0 +1,286 @@
+//! The Connection panel: pick a device (the in-page virtual arm, or a USB serial port), connect,
+//! and read what the arm reports back.
+//!
+//! The device-reported pose is published for the rest of the page as a [`DeviceLink`] context
+//! (a read-only [`LinkView`] signal): the 3D view draws its ghost arm from it.
+
+use ik_core::Arm;
+use ik_core::proto::Chip;
+use leptos::prelude::*;
+
+use crate::link::serial::{self, NO_WEB_SERIAL, WebSerial};
+use crate::link::virtual_arm::VirtualArm;
+use crate::link::{Link, LinkView, Phase, wire_joints};
+use crate::state::Readout;
+use crate::ui::DASH;
+
+/// The baud rates offered; the firmware's UART0 runs at the first.
+pub const BAUD_RATES: [u32; 6] = [115_200, 230_400, 460_800, 921_600, 57_600, 9_600];
+
+/// What the device reports, for any component: `use_context::<DeviceLink>()`.
+#[derive(Clone, Copy)]
+pub struct DeviceLink(pub ReadSignal<LinkView>);
+
+/// Makes the link's signal and provides it as [`DeviceLink`]; call once, in the page's root.
+#[must_use]
+pub fn provide_device_link() -> RwSignal<LinkView> {
+    let view = RwSignal::new(LinkView::default());
+    provide_context(DeviceLink(view.read_only()));
+    view
+}
+
+/// Which device the select names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Device {
+    Virtual,
+    Serial,
+}
+
+fn chip_name(chip: Chip) -> &'static str {
+    match chip {
+        Chip::Esp32c3 => "ESP32-C3",
+        Chip::Esp32 => "ESP32",
+        Chip::Simulator => "firmware-sim (host simulator)",
+        Chip::Virtual => "virtual arm (in this page)",
+    }
+}
+
+/// The panel. `readout` is the page's solved pose, streamed to the device while connected.
+#[component]
+pub fn ConnectionPanel(
+    /// The link's signal (from [`provide_device_link`]).
+    view: RwSignal<LinkView>,
+    /// The page's solved pose.
+    readout: Signal<Readout>,
+    /// The arm, for the held wrist roll and gripper angles.
+    arm: Arm,
+) -> impl IntoView {
+    let (roll, grip) = (arm.wrist_roll, arm.gripper);
+    let wanted = Signal::derive(move || {
+        readout.with(|r| r.pose.map(|p| wire_joints(p.joints_deg, roll, grip)))
+    });
+    let (device, set_device) = signal(Device::Virtual);
+    let (baud, set_baud) = signal(BAUD_RATES[0]);
+    let link = StoredValue::new_local(None::<Link>);
+    let no_serial = !serial::available();
+
+    let connect = move |_| {
+        if let Some(l) = link.get_value()
+            && !l.is_closed()
+        {
+            return;
+        }
+        match device.get_untracked() {
+            Device::Virtual => {
+                link.set_value(Some(Link::start(view, wanted, VirtualArm::open)));
+            }
+            Device::Serial => {
+                // The chooser must be asked for inside the click itself.
+                let chooser = match serial::request_port() {
+                    Ok(c) => c,
+                    Err(message) => {
+                        view.update(|v| v.message = Some(message));
+                        return;
+                    }
+                };
+                view.update(|v| {
+                    v.phase = Phase::Connecting;
+                    v.message = None;
+                });
+                let baud = baud.get_untracked();
+                wasm_bindgen_futures::spawn_local(async move {
+                    let port = match serial::open(chooser, baud).await {
+                        Ok(p) => p,
+                        Err(message) => {
+                            view.update(|v| {
+                                v.phase = Phase::Off;
+                                v.message = Some(message);
+                            });
+                            return;
+                        }
+                    };
+                    let mut failed = None;
+                    let l = Link::start(view, wanted, |sink| {
+                        WebSerial::start(port, sink).unwrap_or_else(|e| {
+                            failed = Some(e);
+                            Box::new(Closed)
+                        })
+                    });
+                    if let Some(message) = failed {
+                        l.close();
+                        view.update(|v| v.message = Some(message));
+                    }
+                    link.set_value(Some(l));
+                });
+            }
+        }
+    };
+    let disconnect = move |_| {
+        if let Some(l) = link.get_value() {
+            l.close();
+        }
+    };
+    on_cleanup(move || {
+        if let Some(l) = link.get_value() {
+            l.close();
+        }
+    });
+
+    let phase = move || view.with(|v| v.phase.clone());
+    let busy = move || phase() != Phase::Off;
+    let health = move || view.with(|v| v.health);
+    let status = move || view.with(|v| v.status);
+    let ms = |v: Option<f64>| v.map_or_else(|| DASH.to_owned(), |v| format!("{v:.1}"));
+
+    view! {
+        <div class="connection">
+            <div class="row">
+                <label for="link-device">"Device"</label>
+                <select
+                    id="link-device"
+                    disabled=busy
+                    on:change=move |ev| {
+                        set_device
+                            .set(
+                                if event_target_value(&ev) == "serial" {
+                                    Device::Serial
+                                } else {
+                                    Device::Virtual
+                                },
+                            )
+                    }
+                >
+                    <option value="virtual" selected>"Virtual arm"</option>
+                    <option value="serial">"USB serial"</option>
+                </select>
+                <label for="link-baud">"Baud"</label>
+                <select
+                    id="link-baud"
+                    disabled=move || busy() || device.get() == Device::Virtual
+                    on:change=move |ev| {
+                        if let Ok(b) = event_target_value(&ev).parse() {
+                            set_baud.set(b);
+                        }
+                    }
+                >
+                    {BAUD_RATES
+                        .iter()
+                        .map(|b| view! { <option value=b.to_string()>{b.to_string()}</option> })
+                        .collect_view()}
+                </select>
+            </div>
+            <div class="row">
+                <button id="link-connect" type="button" disabled=busy on:click=connect>
+                    "Connect"
+                </button>
+                <button
+                    id="link-disconnect"
+                    type="button"
+                    disabled=move || !busy()
+                    on:click=disconnect
+                >
+                    "Disconnect"
+                </button>
+                <span id="link-phase" data-phase=move || match phase() {
+                    Phase::Off => "off",
+                    Phase::Connecting => "connecting",
+                    Phase::Connected => "connected",
+                }>
+                    {move || match phase() {
+                        Phase::Off => "not connected",
+                        Phase::Connecting => "connecting…",
+                        Phase::Connected => "connected",
+                    }}
+                </span>
+            </div>
+            <p
+                id="link-no-serial"
+                class="link-note"
+                hidden=move || !(no_serial && device.get() == Device::Serial)
+            >
+                {NO_WEB_SERIAL}
+            </p>
+            <p id="link-message" class="link-message" role="status">
+                {move || view.with(|v| v.message.clone()).unwrap_or_default()}
+            </p>
+            <dl class="link-facts">
+                <dt>"Device"</dt>
+                <dd id="link-hello">
+                    {move || {
+                        view.with(|v| v.hello)
+                            .map_or_else(
+                                || DASH.to_owned(),
+                                |h| {
+                                    format!(
+                                        "reachlab firmware {}.{}.{} on {}, protocol {}, {} Hz",
+                                        h.firmware[0],
+                                        h.firmware[1],
+                                        h.firmware[2],
+                                        chip_name(h.chip),
+                                        h.protocol,
+                                        h.tick_hz,
+                                    )
+                                },
+                            )
+                    }}
+                </dd>
+                <dt>"State"</dt>
+                <dd id="device-state">
+                    {move || status().map_or(DASH, |s| s.state.name())}
+                </dd>
+                <dt>"Round trip (ms)"</dt>
+                <dd id="link-latency">{move || ms(health().latency_ms)}</dd>
+                <dt>"Target → servo frame (ms)"</dt>
+                <dd id="link-apply">{move || ms(health().apply_ms)}</dd>
+                <dt>"Acks / nacks / dropped"</dt>
+                <dd>
+                    <span id="link-acks">{move || health().acks}</span>
+                    " / "
+                    <span id="link-nacks">{move || health().nacks}</span>
+                    " / "
+                    <span id="link-dropped">{move || health().dropped}</span>
+                </dd>
+                <dt>"Set-joints frame (bytes)"</dt>
+                <dd id="link-frame-bytes">
+                    {move || {
+                        health().set_joints_bytes.map_or_else(|| DASH.to_owned(), |n| n.to_string())
+                    }}
+                </dd>
+                <dt>"Device rx errors"</dt>
+                <dd id="device-rx-errors">
+                    {move || status().map_or_else(|| DASH.to_owned(), |s| s.rx_errors.to_string())}
+                </dd>
+            </dl>
+            <table class="device-servos">
+                <caption>"Device-reported servo pulses (µs)"</caption>
+                <tbody>
+                    <tr>
+                        {(0..6)
+                            .map(|i| {
+                                view! {
+                                    <td id=format!("device-servo-{}", i + 1)>
+                                        {move || {
+                                            status()
+                                                .map_or_else(
+                                                    || DASH.to_owned(),
+                                                    |s| s.pulses_us[i].to_string(),
+                                                )
+                                        }}
+                                    </td>
+                                }
+                            })
+                            .collect_view()}
+                    </tr>
+                </tbody>
+            </table>
+        </div>
+    }
+}
+
+/// Stands in for a transport that failed to start.
+struct Closed;
+
+impl crate::link::Transport for Closed {
+    fn send(&self, _: &[u8]) {}
+    fn close(&self) {}
+}
