@@ -27,7 +27,7 @@ struct Case {
     reachable: bool,
 }
 
-fn cases() -> [Case; 6] {
+fn cases() -> [Case; 7] {
     let (x, y, z) = (defaults::X_CM, defaults::Y_CM, defaults::Z_CM);
     [
         Case {
@@ -61,6 +61,16 @@ fn cases() -> [Case; 6] {
             y: 10.0,
             z: 10.0,
             fixed_pitch_deg: Some(-70.0),
+            reachable: true,
+        },
+        // The hardware link's target (tests/e2e/link.test.mjs): away from the default on every
+        // joint, so the device has to move each servo to get there.
+        Case {
+            name: "link-target",
+            x: 18.0,
+            y: -6.0,
+            z: 12.0,
+            fixed_pitch_deg: None,
             reachable: true,
         },
         Case {

@@ -245,9 +245,8 @@ fn ensure_chromium(_: &Workspace) -> Result<()> {
     Ok(())
 }
 
-/// Builds `firmware-sim`, installs pyserial from `tests/serial/requirements.txt` and runs the
-/// Python tests, which talk to the simulator through its pseudo-terminal like any serial client.
-fn serial(ws: &Workspace) -> Result<()> {
+/// Builds `firmware-sim` (the `serial` and `e2e` steps run it) and returns its path.
+fn build_sim(ws: &Workspace) -> Result<std::path::PathBuf> {
     cargo(
         ws,
         &[
@@ -260,7 +259,13 @@ fn serial(ws: &Workspace) -> Result<()> {
             "firmware-sim",
         ],
     )?;
-    let sim = ws.target_dir.join("debug").join("firmware-sim");
+    Ok(ws.target_dir.join("debug").join("firmware-sim"))
+}
+
+/// Builds `firmware-sim`, installs pyserial from `tests/serial/requirements.txt` and runs the
+/// Python tests, which talk to the simulator through its pseudo-terminal like any serial client.
+fn serial(ws: &Workspace) -> Result<()> {
+    let sim = build_sim(ws)?;
     let dir = ws.root.join("tests").join("serial");
     cmd::run(
         Command::new("python3")
@@ -295,9 +300,11 @@ fn npm_ci(ws: &Workspace) -> Result<()> {
     )
 }
 
-/// Writes the fixture, serves `dist/` under [`E2E_MOUNT`] on a free port in this process, and runs
-/// every `tests/e2e/*.test.mjs` with node's test runner.
+/// Writes the fixture, builds `firmware-sim` (the Web Serial specs bridge a stand-in port to it,
+/// path in `FIRMWARE_SIM`), serves `dist/` under [`E2E_MOUNT`] on a free port in this process, and
+/// runs every `tests/e2e/*.test.mjs` with node's test runner.
 fn e2e(ws: &Workspace) -> Result<()> {
+    let sim = build_sim(ws)?;
     let dir = e2e_dir(ws);
     let fixture_path = ws.target_dir.join("e2e").join("expected.json");
     fixture::write(&fixture_path)?;
@@ -326,6 +333,7 @@ fn e2e(ws: &Workspace) -> Result<()> {
             .args(&specs)
             .env("REACHLAB_URL", &url)
             .env("REACHLAB_FIXTURE", &fixture_path)
-            .env("REACHLAB_SCREENSHOTS", &screenshots),
+            .env("REACHLAB_SCREENSHOTS", &screenshots)
+            .env("FIRMWARE_SIM", &sim),
     )
 }

@@ -1,0 +1,388 @@
+// The hardware link, end to end: the page's Connection panel against the firmware's own logic,
+// both compiled into the page (the virtual arm) and natively (firmware-sim on a pseudo-terminal,
+// reached through a stand-in `navigator.serial` whose byte streams node bridges to the pty).
+//
+// Expected pulses come from the fixture xtask writes by calling ik-core on the host
+// (xtask/src/fixture.rs); nothing here hard-codes a number of the arm.
+
+import assert from "node:assert/strict";
+import { spawn } from "node:child_process";
+import { constants, openSync } from "node:fs";
+import tty from "node:tty";
+import { after, before, describe, it } from "node:test";
+
+import { launch, loadFixture, pageUrl, requireEnv } from "./lib/browser.mjs";
+
+// The device reports whole microseconds, of joints sent in centidegrees: within 1 µs of ik-core.
+const DEVICE_US_TOLERANCE = 1;
+// Soft start (six servos 250 ms apart) plus the slowest move at 90 °/s fits well inside this.
+const SETTLE_MS = 15_000;
+const NO_WEB_SERIAL = "This browser has no Web Serial; use Chrome or Edge, or the virtual arm.";
+
+const caseNamed = loadFixture();
+let browser;
+
+before(async () => {
+  browser = await launch();
+});
+
+after(async () => {
+  await browser?.close();
+});
+
+async function open({ init } = {}) {
+  const context = await browser.newContext({ viewport: { width: 1200, height: 1400 } });
+  const page = await context.newPage();
+  const problems = [];
+  page.on("pageerror", (e) => problems.push(`uncaught: ${e.message}`));
+  page.on("console", (m) => {
+    if (m.type() === "error") problems.push(`console.error: ${m.text()}`);
+  });
+  if (init) await init(page);
+  await page.goto(pageUrl(), { waitUntil: "load" });
+  await page.waitForSelector("#link-connect", { timeout: 15_000 });
+  return { context, page, problems };
+}
+
+async function enter(page, input) {
+  await page.selectOption("#pitch-mode", input.mode);
+  if (input.mode === "fixed") await page.fill("#pitch-deg", input.pitch);
+  await page.fill("#target-x", input.x);
+  await page.fill("#target-y", input.y);
+  await page.fill("#target-z", input.z);
+}
+
+const devicePulses = (page) =>
+  page.evaluate(() =>
+    [1, 2, 3, 4, 5, 6].map((n) => Number(document.querySelector(`#device-servo-${n}`)?.textContent)),
+  );
+
+const text = (page, sel) => page.evaluate((s) => document.querySelector(s)?.textContent.trim(), sel);
+
+function within(got, want, tol = DEVICE_US_TOLERANCE) {
+  return got.length === want.length && got.every((g, i) => Number.isFinite(g) && Math.abs(g - want[i]) <= tol);
+}
+
+/** Waits until the device reports `want` (µs, ik-core's) on every servo; returns how long it took. */
+async function waitForPulses(page, want, what) {
+  const t0 = Date.now();
+  let got;
+  while (Date.now() - t0 < SETTLE_MS) {
+    got = await devicePulses(page);
+    if (within(got, want)) return Date.now() - t0;
+    await page.waitForTimeout(50);
+  }
+  assert.fail(`${what}: device reports ${JSON.stringify(got)} µs, ik-core says ${JSON.stringify(want)}`);
+}
+
+async function connect(page) {
+  await page.click("#link-connect");
+  await page.waitForSelector('#link-phase[data-phase="connected"]', { timeout: 10_000 });
+}
+
+describe("the hardware link: virtual arm", () => {
+  it("connects, shows the hello, and the device reports ik-core's pulses for the target", async (t) => {
+    const { context, page, problems } = await open();
+    assert.equal(await page.inputValue("#link-device"), "virtual", "the virtual arm is the default");
+    await connect(page);
+    assert.match(await text(page, "#link-hello"), /reachlab firmware \d+\.\d+\.\d+ on virtual arm/);
+    await waitForPulses(page, caseNamed("default").expected.pulses_us, "default target");
+
+    const target = caseNamed("link-target");
+    await enter(page, target.input);
+    const settled = await waitForPulses(page, target.expected.pulses_us, "link target");
+    assert.equal(await text(page, "#device-state"), "idle");
+    const figures = {
+      setJointsBytes: Number(await text(page, "#link-frame-bytes")),
+      roundTripMs: Number(await text(page, "#link-latency")),
+      targetToServoFrameMs: Number(await text(page, "#link-apply")),
+      settledMs: settled,
+    };
+    t.diagnostic(`virtual arm: ${JSON.stringify(figures)}`);
+    assert.ok(figures.setJointsBytes >= 20 && figures.setJointsBytes <= 40, "a set-joints frame's size");
+    assert.ok(Number(await text(page, "#link-acks")) > 0);
+    assert.equal(await text(page, "#link-dropped"), "0");
+
+    await page.click("#link-disconnect");
+    await page.waitForSelector('#link-phase[data-phase="off"]');
+    assert.deepEqual(problems, []);
+    await context.close();
+  });
+});
+
+describe("the hardware link: a browser without Web Serial", () => {
+  it("says so clearly, and the virtual arm still works", async () => {
+    const { context, page, problems } = await open({
+      init: (p) =>
+        p.addInitScript(() => {
+          delete Navigator.prototype.serial;
+          delete navigator.serial;
+        }),
+    });
+    assert.equal(await page.evaluate(() => "serial" in navigator), false);
+    await page.selectOption("#link-device", "serial");
+    assert.equal(await text(page, "#link-no-serial"), NO_WEB_SERIAL);
+    assert.ok(await page.isVisible("#link-no-serial"));
+    await page.click("#link-connect");
+    assert.equal(await text(page, "#link-message"), NO_WEB_SERIAL);
+    assert.equal(await page.getAttribute("#link-phase", "data-phase"), "off");
+
+    await page.selectOption("#link-device", "virtual");
+    await connect(page);
+    await waitForPulses(page, caseNamed("default").expected.pulses_us, "default target");
+    assert.deepEqual(problems, []);
+    await context.close();
+  });
+});
+
+// ---------------------------------------------------------------------------------------------
+// Web Serial through a stand-in port bridged to firmware-sim.
+
+/** Runs firmware-sim; resolves with its pty path. It exits when its stdin closes. */
+async function startSim() {
+  const child = spawn(requireEnv("FIRMWARE_SIM"), ["--no-banner"], {
+    stdio: ["pipe", "pipe", "inherit"],
+  });
+  const path = await new Promise((resolve, reject) => {
+    let out = "";
+    child.stdout.on("data", (d) => {
+      out += d;
+      const m = out.match(/^PTY (\S+)\r?\n/);
+      if (m) resolve(m[1]);
+    });
+    child.on("error", reject);
+    child.on("exit", (code) => reject(new Error(`firmware-sim exited (${code}) before printing its PTY`)));
+  });
+  return {
+    path,
+    stop: () =>
+      new Promise((resolve) => {
+        child.on("exit", resolve);
+        child.stdin.end();
+      }),
+  };
+}
+
+/** One client on the pty: raw bytes in and out. */
+function openPty(path) {
+  const fd = openSync(path, constants.O_RDWR | constants.O_NOCTTY);
+  const stream = new tty.ReadStream(fd);
+  stream.setRawMode(true);
+  const out = new tty.WriteStream(fd);
+  return {
+    stream,
+    write: (bytes) => new Promise((r) => out.write(Buffer.from(bytes), r)),
+    close: () => stream.destroy(),
+  };
+}
+
+/** What runs in the page before its scripts: a `navigator.serial` with one port. */
+function standInSerial() {
+  const bridge = { controller: null, corrupt: false, unplugged: false, rxBytes: 0, txBytes: 0 };
+  window.__bridge = bridge;
+  class StandInPort extends EventTarget {
+    constructor() {
+      super();
+      this.readable = null;
+      this.writable = null;
+    }
+    async open({ baudRate }) {
+      if (this.readable) throw new DOMException("The port is already open.", "InvalidStateError");
+      if (bridge.unplugged) throw new DOMException("Failed to open serial port.", "NetworkError");
+      await window.__simOpen(baudRate);
+      this.readable = new ReadableStream({
+        start(c) {
+          bridge.controller = c;
+        },
+        cancel() {
+          bridge.controller = null;
+        },
+      });
+      this.writable = new WritableStream({
+        async write(chunk) {
+          if (bridge.unplugged) throw new DOMException("The device has been lost.", "NetworkError");
+          let bytes = Array.from(chunk);
+          bridge.txBytes += bytes.length;
+          if (bridge.corrupt) bytes = bytes.map((b, i) => (b !== 0 && i % 5 === 2 ? b ^ 0x10 : b));
+          await window.__simWrite(bytes);
+        },
+      });
+    }
+    async close() {
+      this.readable = null;
+      this.writable = null;
+      bridge.controller = null;
+      await window.__simClose();
+    }
+  }
+  const port = new StandInPort();
+  const serial = new EventTarget();
+  serial.requestPort = async () => port;
+  serial.getPorts = async () => [port];
+  Object.defineProperty(Navigator.prototype, "serial", { configurable: true, get: () => serial });
+  window.__serialPush = (bytes) => {
+    bridge.rxBytes += bytes.length;
+    try {
+      bridge.controller?.enqueue(new Uint8Array(bytes));
+    } catch {
+      // The page cancelled its reader.
+    }
+  };
+  window.__serialUnplug = () => {
+    bridge.unplugged = true;
+    bridge.controller?.error(new DOMException("The device has been lost.", "NetworkError"));
+    bridge.controller = null;
+    port.dispatchEvent(new Event("disconnect"));
+    serial.dispatchEvent(new Event("disconnect"));
+  };
+}
+
+/** A page whose stand-in port is bridged to `sim`. */
+async function openBridged(sim) {
+  let pty = null;
+  // Node → page, strictly in order.
+  let queue = Promise.resolve();
+  let pageRef;
+  const { context, page, problems } = await open({
+    init: async (p) => {
+      pageRef = p;
+      await p.exposeFunction("__simOpen", async () => {
+        pty = openPty(sim.path);
+        pty.stream.on("data", (d) => {
+          const bytes = Array.from(d);
+          queue = queue.then(() => pageRef.evaluate((b) => window.__serialPush(b), bytes)).catch(() => {});
+        });
+      });
+      await p.exposeFunction("__simWrite", async (bytes) => {
+        await pty?.write(bytes);
+      });
+      await p.exposeFunction("__simClose", async () => {
+        pty?.close();
+        pty = null;
+      });
+      await p.addInitScript(standInSerial);
+    },
+  });
+  await page.selectOption("#link-device", "serial");
+  return {
+    context,
+    page,
+    problems,
+    /** Drops the bridge (the cable): the page's streams error and node stops talking to the pty. */
+    unplug: async () => {
+      pty?.close();
+      pty = null;
+      await page.evaluate(() => window.__serialUnplug());
+    },
+  };
+}
+
+/** Asks the simulator where it is, as a person at a serial monitor would (M114). */
+async function m114(path) {
+  const pty = openPty(path);
+  try {
+    const lines = await new Promise((resolve, reject) => {
+      let buf = "";
+      const timer = setTimeout(() => reject(new Error(`no answer to M114: ${JSON.stringify(buf)}`)), 5_000);
+      pty.stream.on("data", (d) => {
+        buf += d.toString("latin1");
+        const ls = buf.split(/\r?\n/);
+        if (ls.includes("ok") && ls.some((l) => l.startsWith("pulses_us:"))) {
+          clearTimeout(timer);
+          resolve(ls);
+        }
+      });
+      pty.write(Buffer.from("M114\n"));
+    });
+    const pulses = lines.find((l) => l.startsWith("pulses_us:")).slice("pulses_us:".length).trim().split(/\s+/).slice(0, 6).map(Number);
+    const state = lines.find((l) => / state:/.test(l))?.match(/state:(\w+)/)?.[1];
+    return { pulses, state };
+  } finally {
+    pty.close();
+  }
+}
+
+describe("the hardware link: Web Serial bridged to firmware-sim", () => {
+  let sim;
+  before(async () => {
+    sim = await startSim();
+  });
+  after(async () => {
+    await sim?.stop();
+  });
+
+  it("streams the target and the device reports ik-core's pulses; a corrupted stream moves nothing", async (t) => {
+    const { context, page, problems } = await openBridged(sim);
+    await connect(page);
+    assert.match(await text(page, "#link-hello"), /on firmware-sim/);
+    const home = caseNamed("default").expected.pulses_us;
+    await waitForPulses(page, home, "default target over serial");
+
+    // Corrupt every frame the page sends: the device must drop them all and hold.
+    await page.evaluate(() => (window.__bridge.corrupt = true));
+    const errorsBefore = Number(await text(page, "#device-rx-errors"));
+    const target = caseNamed("link-target");
+    await enter(page, target.input);
+    await page.waitForTimeout(1_500);
+    assert.ok(within(await devicePulses(page), home), "corrupted set-joints frames moved nothing");
+    assert.ok(Number(await text(page, "#device-rx-errors")) > errorsBefore, "the device counted them");
+    assert.ok(Number(await text(page, "#link-dropped")) > 0, "the page counted them as dropped");
+
+    // Clean again: the page sends the target again and the device goes there.
+    await page.evaluate(() => (window.__bridge.corrupt = false));
+    const settled = await waitForPulses(page, target.expected.pulses_us, "link target over serial");
+    const t0 = Date.now();
+    const rx0 = await page.evaluate(() => window.__bridge.rxBytes);
+    const tx0 = await page.evaluate(() => window.__bridge.txBytes);
+    await page.waitForTimeout(2_000);
+    const seconds = (Date.now() - t0) / 1000;
+    const rx = (await page.evaluate(() => window.__bridge.rxBytes)) - rx0;
+    const tx = (await page.evaluate(() => window.__bridge.txBytes)) - tx0;
+    const figures = {
+      setJointsBytes: Number(await text(page, "#link-frame-bytes")),
+      roundTripMs: Number(await text(page, "#link-latency")),
+      targetToServoFrameMs: Number(await text(page, "#link-apply")),
+      settledMs: settled,
+      idleHostToDeviceBytesPerS: Math.round(tx / seconds),
+      deviceToHostBytesPerS: Math.round(rx / seconds),
+    };
+    t.diagnostic(`serial bridge: ${JSON.stringify(figures)}`);
+    await page.click("#link-disconnect");
+    await page.waitForSelector('#link-phase[data-phase="off"]');
+    assert.deepEqual(problems, []);
+    await context.close();
+  });
+
+  it("pulling the cable mid-stream leaves the page usable and the device holding", async () => {
+    const { context, page, problems, unplug } = await openBridged(sim);
+    await connect(page);
+    const target = caseNamed("link-target");
+    await enter(page, target.input);
+    await waitForPulses(page, target.expected.pulses_us, "link target over serial");
+
+    await unplug();
+    await page.waitForSelector('#link-phase[data-phase="off"]', { timeout: 5_000 });
+    assert.match(await text(page, "#link-message"), /disconnected|unplugged/);
+    assert.ok(!(await page.isDisabled("#link-connect")), "Connect is offered again");
+
+    // The page still solves.
+    const other = caseNamed("x-moved");
+    await enter(page, other.input);
+    await page.waitForFunction(
+      (want) => Math.abs(Number(document.querySelector("#servo-1")?.textContent) - want) < 0.1,
+      other.expected.pulses_us[0],
+    );
+
+    // The device holds its last pose. Its binary session ends 2 s after the last frame; then it
+    // answers text again.
+    await page.waitForTimeout(2_500);
+    const report = await m114(sim.path);
+    assert.ok(
+      within(report.pulses, target.expected.pulses_us),
+      `device holds ${JSON.stringify(report.pulses)}, want ${JSON.stringify(target.expected.pulses_us)}`,
+    );
+    assert.equal(report.state, "holding", "the watchdog holds the pose");
+    assert.deepEqual(problems, []);
+    await context.close();
+  });
+});
