@@ -177,7 +177,7 @@ function openPty(path) {
 }
 
 /** What runs in the page before its scripts: a `navigator.serial` with one port. */
-function standInSerial() {
+function standInSerial({ requestError = null, openError = null } = {}) {
   const bridge = { controller: null, corrupt: false, unplugged: false, rxBytes: 0, txBytes: 0 };
   window.__bridge = bridge;
   class StandInPort extends EventTarget {
@@ -188,7 +188,7 @@ function standInSerial() {
     }
     async open({ baudRate }) {
       if (this.readable) throw new DOMException("The port is already open.", "InvalidStateError");
-      if (bridge.unplugged) throw new DOMException("Failed to open serial port.", "NetworkError");
+      if (bridge.unplugged || openError) throw new DOMException("Failed to open serial port.", openError ?? "NetworkError");
       await window.__simOpen(baudRate);
       this.readable = new ReadableStream({
         start(c) {
@@ -217,7 +217,10 @@ function standInSerial() {
   }
   const port = new StandInPort();
   const serial = new EventTarget();
-  serial.requestPort = async () => port;
+  serial.requestPort = async () => {
+    if (requestError) throw new DOMException(`requestPort: ${requestError}`, requestError);
+    return port;
+  };
   serial.getPorts = async () => [port];
   Object.defineProperty(Navigator.prototype, "serial", { configurable: true, get: () => serial });
   window.__serialPush = (bytes) => {
@@ -265,9 +268,14 @@ async function openBridged(sim) {
   });
   await page.selectOption("#link-device", "serial");
   return {
-    context,
     page,
     problems,
+    /** Closes the page and node's end of the pty, whatever the page managed to close itself. */
+    close: async () => {
+      await context.close();
+      pty?.close();
+      pty = null;
+    },
     /** Drops the bridge (the cable): the page's streams error and node stops talking to the pty. */
     unplug: async () => {
       pty?.close();
@@ -312,7 +320,7 @@ describe("the hardware link: Web Serial bridged to firmware-sim", () => {
   });
 
   it("streams the target and the device reports ik-core's pulses; a corrupted stream moves nothing", async (t) => {
-    const { context, page, problems } = await openBridged(sim);
+    const { close, page, problems } = await openBridged(sim);
     await connect(page);
     assert.match(await text(page, "#link-hello"), /on firmware-sim/);
     const home = caseNamed("default").expected.pulses_us;
@@ -350,11 +358,11 @@ describe("the hardware link: Web Serial bridged to firmware-sim", () => {
     await page.click("#link-disconnect");
     await page.waitForSelector('#link-phase[data-phase="off"]');
     assert.deepEqual(problems, []);
-    await context.close();
+    await close();
   });
 
   it("pulling the cable mid-stream leaves the page usable and the device holding", async () => {
-    const { context, page, problems, unplug } = await openBridged(sim);
+    const { close, page, problems, unplug } = await openBridged(sim);
     await connect(page);
     const target = caseNamed("link-target");
     await enter(page, target.input);
@@ -362,7 +370,7 @@ describe("the hardware link: Web Serial bridged to firmware-sim", () => {
 
     await unplug();
     await page.waitForSelector('#link-phase[data-phase="off"]', { timeout: 5_000 });
-    assert.match(await text(page, "#link-message"), /disconnected|unplugged/);
+    assert.match(await text(page, "#link-message"), /disconnected|unplugged/, "the page says what happened");
     assert.ok(!(await page.isDisabled("#link-connect")), "Connect is offered again");
 
     // The page still solves.
@@ -383,6 +391,34 @@ describe("the hardware link: Web Serial bridged to firmware-sim", () => {
     );
     assert.equal(report.state, "holding", "the watchdog holds the pose");
     assert.deepEqual(problems, []);
-    await context.close();
+    await close();
   });
+});
+
+describe("the hardware link: serial ports that cannot be had", () => {
+  const cases = [
+    ["no port chosen", { requestError: "NotFoundError" }, /No port was chosen/],
+    ["permission denied", { requestError: "SecurityError" }, /Permission to use serial ports was denied/],
+    ["the port is busy", { openError: "NetworkError" }, /would not open.*another program/],
+  ];
+  for (const [what, options, message] of cases) {
+    it(`${what}: a clear message, and the virtual arm still works`, async () => {
+      const { context, page, problems } = await open({
+        init: (p) => p.addInitScript(standInSerial, options),
+      });
+      await page.selectOption("#link-device", "serial");
+      await page.click("#link-connect");
+      await page.waitForFunction(() => document.querySelector("#link-message")?.textContent.trim() !== "");
+      assert.match(await text(page, "#link-message"), message);
+      assert.equal(await page.getAttribute("#link-phase", "data-phase"), "off");
+      assert.ok(!(await page.isDisabled("#link-connect")), "Connect is offered again");
+
+      await page.selectOption("#link-device", "virtual");
+      await connect(page);
+      assert.match(await text(page, "#link-hello"), /on virtual arm/);
+      assert.equal(await text(page, "#link-message"), "", "the old message is gone");
+      assert.deepEqual(problems, []);
+      await context.close();
+    });
+  }
 });
