@@ -8,6 +8,7 @@
 import assert from "node:assert/strict";
 import { spawn } from "node:child_process";
 import { constants, openSync } from "node:fs";
+import { join } from "node:path";
 import tty from "node:tty";
 import { after, before, describe, it } from "node:test";
 
@@ -102,6 +103,7 @@ describe("the hardware link: virtual arm", () => {
     assert.ok(figures.setJointsBytes >= 20 && figures.setJointsBytes <= 40, "a set-joints frame's size");
     assert.ok(Number(await text(page, "#link-acks")) > 0);
     assert.equal(await text(page, "#link-dropped"), "0");
+    await page.locator("#connection").screenshot({ path: join(requireEnv("REACHLAB_SCREENSHOTS"), "link.png") });
 
     await page.click("#link-disconnect");
     await page.waitForSelector('#link-phase[data-phase="off"]');

@@ -447,6 +447,31 @@ mod tests {
         assert!(b.link.health().dropped > 0);
     }
 
+    /// Bytes per set-joints frame, and what streaming them at 50 Hz takes of a 115200 baud line
+    /// (8N1: ten bits a byte).
+    #[test]
+    fn set_joints_frames_fit_the_line() {
+        let size = |seq: Seq, joints: WireJoints| {
+            let mut buf = [0u8; proto::MAX_FRAME];
+            let m = HostMessage::SetJoints {
+                seq,
+                joints,
+                duration_ms: None,
+            };
+            proto::encode(&m, &mut buf).unwrap()
+        };
+        let typical = size(1, target());
+        let worst = size(Seq::MAX, [i16::MIN; 6]);
+        let line = 115_200.0 / 10.0;
+        let share = |n: usize| n as f64 * 50.0 / line;
+        std::println!(
+            "set-joints: typical {typical} B ({:.1} % of 115200 baud at 50 Hz), worst {worst} B ({:.1} %)",
+            100.0 * share(typical),
+            100.0 * share(worst)
+        );
+        assert!(share(worst) < 0.25);
+    }
+
     #[test]
     fn silent_device_times_out() {
         let mut link = LinkCore::new(0.0);

@@ -252,7 +252,12 @@ pub fn ConnectionPanel(
                 </dd>
             </dl>
             <table class="device-servos">
-                <caption>"Device-reported servo pulses (µs)"</caption>
+                <caption>"Device-reported servo pulses " <span class="unit-inline">"(µs)"</span></caption>
+                <thead>
+                    <tr>
+                        {(1..=6).map(|n| view! { <th scope="col">{n}</th> }).collect_view()}
+                    </tr>
+                </thead>
                 <tbody>
                     <tr>
                         {(0..6)
