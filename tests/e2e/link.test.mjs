@@ -76,6 +76,22 @@ async function waitForPulses(page, want, what) {
   assert.fail(`${what}: device reports ${JSON.stringify(got)} µs, ik-core says ${JSON.stringify(want)}`);
 }
 
+/**
+ * Target → first servo frame (ms), over `n` target changes: nudges X back and forth and reads the
+ * panel's figure after each. Returns { mean, max }.
+ */
+async function applyLatency(page, x, n = 10) {
+  const samples = [];
+  for (let i = 0; i < n; i++) {
+    await page.fill("#target-x", String(Number(x) + (i % 2 ? 0 : 0.5)));
+    await page.waitForTimeout(120);
+    samples.push(Number(await text(page, "#link-apply")));
+  }
+  await page.fill("#target-x", x);
+  const mean = samples.reduce((a, b) => a + b, 0) / n;
+  return { mean: Math.round(mean * 10) / 10, max: Math.max(...samples) };
+}
+
 async function connect(page) {
   await page.click("#link-connect");
   await page.waitForSelector('#link-phase[data-phase="connected"]', { timeout: 10_000 });
@@ -92,13 +108,16 @@ describe("the hardware link: virtual arm", () => {
     const target = caseNamed("link-target");
     await enter(page, target.input);
     const settled = await waitForPulses(page, target.expected.pulses_us, "link target");
+    const apply = await applyLatency(page, target.input.x);
+    await waitForPulses(page, target.expected.pulses_us, "link target, again");
     assert.equal(await text(page, "#device-state"), "idle");
     const figures = {
       setJointsBytes: Number(await text(page, "#link-frame-bytes")),
       roundTripMs: Number(await text(page, "#link-latency")),
-      targetToServoFrameMs: Number(await text(page, "#link-apply")),
+      targetToServoFrameMs: apply,
       settledMs: settled,
     };
+    assert.ok(apply.max < 100, "a target reaches the servos without a backlog");
     t.diagnostic(`virtual arm: ${JSON.stringify(figures)}`);
     assert.ok(figures.setJointsBytes >= 20 && figures.setJointsBytes <= 40, "a set-joints frame's size");
     assert.ok(Number(await text(page, "#link-acks")) > 0);
@@ -245,17 +264,32 @@ function standInSerial({ requestError = null, openError = null } = {}) {
 /** A page whose stand-in port is bridged to `sim`. */
 async function openBridged(sim) {
   let pty = null;
-  // Node → page, strictly in order.
-  let queue = Promise.resolve();
+  // Node → page, strictly in order: whatever arrived while the last push was under way goes in
+  // the next one, so a slow page round trip never builds a backlog.
+  let pending = [];
+  let pushing = false;
   let pageRef;
+  const pump = () => {
+    if (pushing || pending.length === 0) return;
+    pushing = true;
+    const bytes = pending;
+    pending = [];
+    pageRef
+      .evaluate((b) => window.__serialPush(b), bytes)
+      .catch(() => {})
+      .finally(() => {
+        pushing = false;
+        pump();
+      });
+  };
   const { context, page, problems } = await open({
     init: async (p) => {
       pageRef = p;
       await p.exposeFunction("__simOpen", async () => {
         pty = openPty(sim.path);
         pty.stream.on("data", (d) => {
-          const bytes = Array.from(d);
-          queue = queue.then(() => pageRef.evaluate((b) => window.__serialPush(b), bytes)).catch(() => {});
+          pending.push(...d);
+          pump();
         });
       });
       await p.exposeFunction("__simWrite", async (bytes) => {
@@ -341,6 +375,8 @@ describe("the hardware link: Web Serial bridged to firmware-sim", () => {
     // Clean again: the page sends the target again and the device goes there.
     await page.evaluate(() => (window.__bridge.corrupt = false));
     const settled = await waitForPulses(page, target.expected.pulses_us, "link target over serial");
+    const apply = await applyLatency(page, target.input.x);
+    await waitForPulses(page, target.expected.pulses_us, "link target over serial, again");
     const t0 = Date.now();
     const rx0 = await page.evaluate(() => window.__bridge.rxBytes);
     const tx0 = await page.evaluate(() => window.__bridge.txBytes);
@@ -351,7 +387,7 @@ describe("the hardware link: Web Serial bridged to firmware-sim", () => {
     const figures = {
       setJointsBytes: Number(await text(page, "#link-frame-bytes")),
       roundTripMs: Number(await text(page, "#link-latency")),
-      targetToServoFrameMs: Number(await text(page, "#link-apply")),
+      targetToServoFrameMs: apply,
       settledMs: settled,
       idleHostToDeviceBytesPerS: Math.round(tx / seconds),
       deviceToHostBytesPerS: Math.round(rx / seconds),

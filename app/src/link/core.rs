@@ -27,6 +27,9 @@ pub const HELLO_EVERY_MS: f64 = 250.0;
 pub const HELLO_TIMEOUT_MS: f64 = 3000.0;
 /// A refused-but-retryable target (soft start still running) is sent again after this long (ms).
 pub const RETRY_MS: f64 = 100.0;
+/// Set-joints frames are at least this far apart (ms): a target that changes faster than the
+/// 50 Hz stream waits for the next tick. Just under 20 ms, for timer jitter.
+pub const MIN_GAP_MS: f64 = 18.0;
 
 /// Why a link stopped on its own.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -303,7 +306,8 @@ impl LinkCore {
             let retry = self.accepted != Some(joints)
                 && self.refused != Some(joints)
                 && self.sent.is_some_and(|(_, at)| now_ms - at >= RETRY_MS);
-            if changed || retry {
+            let too_soon = self.sent.is_some_and(|(_, at)| now_ms - at < MIN_GAP_MS);
+            if (changed || retry) && !too_soon {
                 let seq = self.seq();
                 let message = HostMessage::SetJoints {
                     seq,
@@ -322,7 +326,7 @@ impl LinkCore {
                 return Ok(out);
             }
         }
-        if now_ms - self.last_send_ms >= HEARTBEAT_MS {
+        if now_ms - self.last_send_ms >= HEARTBEAT_MS && self.wanted == self.sent.map(|(j, _)| j) {
             let seq = self.seq();
             self.frame(&HostMessage::Heartbeat { seq }, now_ms, &mut out);
             self.in_flight.push_back(InFlight {
@@ -470,6 +474,27 @@ mod tests {
             100.0 * share(worst)
         );
         assert!(share(worst) < 0.25);
+    }
+
+    #[test]
+    fn changes_faster_than_50_hz_wait_for_the_next_tick() {
+        let mut b = Bench::new();
+        b.run(2500);
+        let t = target();
+        b.link.set_wanted(Some(t));
+        let now = f64::from(b.now);
+        assert!(!b.link.poll(now).unwrap().is_empty(), "sent at once");
+        let mut other = t;
+        other[0] += 100;
+        b.link.set_wanted(Some(other));
+        assert!(
+            b.link.poll(now + 5.0).unwrap().is_empty(),
+            "5 ms later: waits"
+        );
+        assert!(
+            !b.link.poll(now + 20.0).unwrap().is_empty(),
+            "next tick: sent"
+        );
     }
 
     #[test]

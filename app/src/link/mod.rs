@@ -130,6 +130,8 @@ struct Inner {
     core: RefCell<LinkCore>,
     transport: RefCell<Option<Box<dyn Transport>>>,
     timer: RefCell<Option<Interval>>,
+    /// Owns the effect that sends a changed target at once (not at the next tick).
+    owner: Owner,
     view: RwSignal<LinkView>,
     wanted: Signal<Option<WireJoints>>,
     closed: Cell<bool>,
@@ -153,6 +155,7 @@ impl Link {
             core: RefCell::new(LinkCore::new(now_ms())),
             transport: RefCell::new(None),
             timer: RefCell::new(None),
+            owner: Owner::new(),
             view,
             wanted,
             closed: Cell::new(false),
@@ -178,6 +181,17 @@ impl Link {
             }
         });
         *inner.timer.borrow_mut() = timer;
+        // A new target goes out at once rather than waiting up to a tick (LinkCore keeps frames
+        // at least MIN_GAP_MS apart, so a fast slider does not exceed the 50 Hz stream).
+        let weak: Weak<Inner> = Rc::downgrade(&inner);
+        inner.owner.with(|| {
+            Effect::new(move |_| {
+                wanted.track();
+                if let Some(inner) = weak.upgrade() {
+                    Link { inner }.tick();
+                }
+            });
+        });
         let link = Self { inner };
         link.tick();
         link
@@ -254,6 +268,7 @@ impl Link {
             return;
         }
         self.inner.timer.borrow_mut().take();
+        self.inner.owner.cleanup();
         let transport = self.inner.transport.borrow_mut().take();
         if let Some(t) = transport {
             t.close();
