@@ -9,6 +9,8 @@ mod readout;
 mod target;
 mod viewport;
 mod workspace;
+// The hardware link panel (app/src/link/).
+pub mod connection;
 
 use ik_core::Arm;
 use leptos::prelude::*;
@@ -77,6 +79,8 @@ pub fn App() -> impl IntoView {
             </button>
         }
     };
+    // The hardware link: the device-reported pose, also provided as context (connection.rs).
+    let device_link = connection::provide_device_link();
 
     let setters = TargetSetters {
         x: set_x,
@@ -147,6 +151,11 @@ pub fn App() -> impl IntoView {
                 <ServoTable readout=readout />
             </section>
             <WorkspacePanel arm=arm request=request />
+            // The hardware link (connection.rs).
+            <section class="card" id="connection" aria-labelledby="connection-title">
+                <h2 id="connection-title">"Arm connection"</h2>
+                <connection::ConnectionPanel view=device_link readout=readout arm=arm />
+            </section>
         </main>
         <footer class="footer">
             <p>
