@@ -202,6 +202,8 @@ pub struct Scene {
     pub reachable: bool,
     /// Where the arm is heading, drawn as a faint skeleton while it moves.
     pub ghost: Option<Chain>,
+    /// The pose a connected device reports, drawn as a violet skeleton.
+    pub device: Option<Chain>,
     /// Recent tip positions, oldest first (cm).
     pub trail: Vec<[f32; 3]>,
     /// The camera.
@@ -254,6 +256,9 @@ impl Mesh {
         mesh.arm(&scene.chain, scene.wrist_roll, scene.gripper_open);
         if let Some(ghost) = &scene.ghost {
             mesh.skeleton(ghost, srgb(0x0d9488, 0.6));
+        }
+        if let Some(device) = &scene.device {
+            mesh.skeleton(device, srgb(0x7c3aed, 0.9));
         }
         let trail = srgb(0xf59e0b, 0.9);
         for pair in scene.trail.windows(2) {
@@ -657,6 +662,7 @@ mod tests {
             target: Some(chain.tip()),
             reachable: true,
             ghost: None,
+            device: None,
             trail: vec![],
             camera: Camera::preset(View::Home),
         };

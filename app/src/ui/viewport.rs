@@ -40,6 +40,8 @@ struct Live {
     animator: Animator,
     target: Option<[f32; 3]>,
     reachable: bool,
+    /// The pose the connected device reports, if any (its ghost arm).
+    device: Option<ik_core::Joints>,
     trail: VecDeque<[f32; 3]>,
     dirty: bool,
     /// Whether the arm has been put on a first pose (it jumps there; later poses animate).
@@ -96,6 +98,7 @@ pub fn Viewport(
         animator: Animator::new(&arm.home, [arm.wrist_roll, arm.gripper]),
         target: None,
         reachable: true,
+        device: None,
         trail: VecDeque::new(),
         dirty: true,
         placed: false,
@@ -106,6 +109,22 @@ pub fn Viewport(
         first_frame_ms: None,
         report: (set_backend, set_problem),
     }));
+
+    // The device's reported pose (the hardware link's context), drawn as a ghost arm.
+    if let Some(crate::ui::connection::DeviceLink(link)) = use_context() {
+        let live = Rc::clone(&live);
+        Effect::new(move |_| {
+            let device = link.with(|v| v.device_joints()).map(|j| {
+                let rad = j.map(ik_core::proto::config::cdeg_to_rad);
+                ik_core::Joints::new(rad[0], rad[1], rad[2], rad[3])
+            });
+            let mut l = live.borrow_mut();
+            if l.device != device {
+                l.device = device;
+                l.dirty = true;
+            }
+        });
+    }
 
     // The target marker and the motion goal follow the form.
     {
@@ -463,6 +482,7 @@ fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm, now: f64) 
         target: l.target,
         reachable: l.reachable,
         ghost: (!l.animator.is_settled()).then(|| arm.forward(&l.animator.goal())),
+        device: l.device.map(|j| arm.forward(&j)),
         trail: l.trail.iter().copied().collect(),
         camera: l.camera,
     };
