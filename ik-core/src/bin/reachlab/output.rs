@@ -83,26 +83,14 @@ impl Out {
 
     /// Writes a value as one line of JSON.
     pub fn json(&mut self, value: &impl Serialize) -> Result<(), Failure> {
-        serde_json::to_writer(&mut self.inner, value).map_err(|e| {
-            if e.is_io() {
-                Failure::from(io::Error::from(e))
-            } else {
-                Failure::new("output_failed", format!("could not write JSON: {e}"))
-            }
-        })?;
+        serde_json::to_writer(&mut self.inner, value).map_err(json_failure)?;
         writeln!(self.inner)?;
         Ok(())
     }
 
     /// Writes a value as indented JSON.
     pub fn json_pretty(&mut self, value: &impl Serialize) -> Result<(), Failure> {
-        serde_json::to_writer_pretty(&mut self.inner, value).map_err(|e| {
-            if e.is_io() {
-                Failure::from(io::Error::from(e))
-            } else {
-                Failure::new("output_failed", format!("could not write JSON: {e}"))
-            }
-        })?;
+        serde_json::to_writer_pretty(&mut self.inner, value).map_err(json_failure)?;
         writeln!(self.inner)?;
         Ok(())
     }
@@ -161,6 +149,16 @@ pub fn xyz(v: [f32; 3], decimals: usize) -> String {
         fixed(v[1], decimals),
         fixed(v[2], decimals)
     )
+}
+
+/// A JSON write that failed: a closed pipe stays an I/O failure (handled quietly), anything else
+/// says so.
+fn json_failure(e: serde_json::Error) -> Failure {
+    if e.is_io() {
+        Failure::from(io::Error::from(e))
+    } else {
+        Failure::new("output_failed", format!("could not write JSON: {e}"))
+    }
 }
 
 #[cfg(test)]
