@@ -1,0 +1,682 @@
+//! The arm panel's logic: which numbers of the arm a student may change, what a typed value
+//! means, and the arm as the JSON file that `reachlab --arm FILE` reads.
+//!
+//! Plain data, tested on the host; `ui::arm` only wires it to the page. Every check is
+//! ik-core's own: [`Arm::validate`] for the lengths and limits, each servo's pulse range for the
+//! limits (a hobby servo cannot be driven past its travel, and the firmware refuses such an arm),
+//! and, for a file, the CLI's reading of the JSON ([`json`]). A value that fails leaves the last
+//! good arm in use.
+//!
+//! Units at the interface are the file's: centimetres and degrees.
+
+pub mod json;
+
+use core::fmt;
+
+use ik_core::arm::ArmFile;
+use ik_core::math::{deg, to_deg};
+use ik_core::{Arm, ArmError, Joint, JointLimit, Joints, ServoError};
+
+use crate::state::parse_number;
+
+/// The joints whose limits the panel edits: the four the solver moves.
+pub const JOINTS: [Joint; 4] = [
+    Joint::Base,
+    Joint::Shoulder,
+    Joint::Elbow,
+    Joint::WristPitch,
+];
+
+/// Where the browser keeps the edited arm (`localStorage`), as the file's JSON.
+pub const STORAGE_KEY: &str = "reachlab.arm";
+
+/// The name the exported file downloads as.
+pub const FILE_NAME: &str = "arm.json";
+
+/// Slider ends for the base height (cm).
+const BASE_HEIGHT_SLIDER: (f32, f32) = (0.0, 30.0);
+/// Slider ends for a link length (cm).
+const LINK_SLIDER: (f32, f32) = (1.0, 40.0);
+
+/// One number the panel edits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Field {
+    /// Height of the shoulder axis above the table, d0 (cm).
+    BaseHeight,
+    /// Upper arm, shoulder to elbow (cm).
+    L1,
+    /// Forearm, elbow to wrist (cm).
+    L2,
+    /// Hand, wrist to tool tip (cm).
+    L3,
+    /// A joint's lower limit (°).
+    Min(Joint),
+    /// A joint's upper limit (°).
+    Max(Joint),
+}
+
+/// The four lengths, in the order the panel shows them.
+pub const LENGTHS: [Field; 4] = [Field::BaseHeight, Field::L1, Field::L2, Field::L3];
+
+/// Every field, lengths first, then each joint's min and max.
+pub const FIELDS: [Field; 12] = [
+    Field::BaseHeight,
+    Field::L1,
+    Field::L2,
+    Field::L3,
+    Field::Min(Joint::Base),
+    Field::Max(Joint::Base),
+    Field::Min(Joint::Shoulder),
+    Field::Max(Joint::Shoulder),
+    Field::Min(Joint::Elbow),
+    Field::Max(Joint::Elbow),
+    Field::Min(Joint::WristPitch),
+    Field::Max(Joint::WristPitch),
+];
+
+/// One line of the panel, where a reason is shown: a length, or a joint's two limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Row {
+    /// The base height.
+    BaseHeight,
+    /// L1.
+    L1,
+    /// L2.
+    L2,
+    /// L3.
+    L3,
+    /// A joint's limits.
+    Joint(Joint),
+}
+
+impl Field {
+    /// Position in [`FIELDS`].
+    #[must_use]
+    pub const fn index(self) -> usize {
+        match self {
+            Self::BaseHeight => 0,
+            Self::L1 => 1,
+            Self::L2 => 2,
+            Self::L3 => 3,
+            Self::Min(j) => 4 + 2 * limit_slot(j),
+            Self::Max(j) => 5 + 2 * limit_slot(j),
+        }
+    }
+
+    /// The number box's element id; its slider's is this plus `-range`.
+    #[must_use]
+    pub const fn id(self) -> &'static str {
+        match self {
+            Self::BaseHeight => "arm-base-height",
+            Self::L1 => "arm-l1",
+            Self::L2 => "arm-l2",
+            Self::L3 => "arm-l3",
+            Self::Min(Joint::Base) => "arm-base-min",
+            Self::Max(Joint::Base) => "arm-base-max",
+            Self::Min(Joint::Shoulder) => "arm-shoulder-min",
+            Self::Max(Joint::Shoulder) => "arm-shoulder-max",
+            Self::Min(Joint::Elbow) => "arm-elbow-min",
+            Self::Max(Joint::Elbow) => "arm-elbow-max",
+            Self::Min(Joint::WristPitch) => "arm-wrist-pitch-min",
+            Self::Max(Joint::WristPitch) => "arm-wrist-pitch-max",
+            Self::Min(Joint::WristRoll) => "arm-wrist-roll-min",
+            Self::Max(Joint::WristRoll) => "arm-wrist-roll-max",
+            Self::Min(Joint::Gripper) => "arm-gripper-min",
+            Self::Max(Joint::Gripper) => "arm-gripper-max",
+        }
+    }
+
+    /// The visible label, with its unit.
+    #[must_use]
+    pub const fn label(self) -> &'static str {
+        match self {
+            Self::BaseHeight => "Base height d0 (cm)",
+            Self::L1 => "Upper arm L1 (cm)",
+            Self::L2 => "Forearm L2 (cm)",
+            Self::L3 => "Hand L3 (cm)",
+            Self::Min(Joint::Base) => "Base min (°)",
+            Self::Max(Joint::Base) => "Base max (°)",
+            Self::Min(Joint::Shoulder) => "Shoulder min (°)",
+            Self::Max(Joint::Shoulder) => "Shoulder max (°)",
+            Self::Min(Joint::Elbow) => "Elbow min (°)",
+            Self::Max(Joint::Elbow) => "Elbow max (°)",
+            Self::Min(Joint::WristPitch) => "Wrist pitch min (°)",
+            Self::Max(Joint::WristPitch) => "Wrist pitch max (°)",
+            Self::Min(Joint::WristRoll) => "Wrist roll min (°)",
+            Self::Max(Joint::WristRoll) => "Wrist roll max (°)",
+            Self::Min(Joint::Gripper) => "Gripper min (°)",
+            Self::Max(Joint::Gripper) => "Gripper max (°)",
+        }
+    }
+
+    /// The line of the panel this field sits on.
+    #[must_use]
+    pub const fn row(self) -> Row {
+        match self {
+            Self::BaseHeight => Row::BaseHeight,
+            Self::L1 => Row::L1,
+            Self::L2 => Row::L2,
+            Self::L3 => Row::L3,
+            Self::Min(j) | Self::Max(j) => Row::Joint(j),
+        }
+    }
+
+    /// The field's value in `arm`, in the panel's units (cm or °).
+    #[must_use]
+    pub fn value(self, arm: &Arm) -> f32 {
+        match self {
+            Self::BaseHeight => arm.base_height,
+            Self::L1 => arm.l1,
+            Self::L2 => arm.l2,
+            Self::L3 => arm.l3,
+            Self::Min(j) => to_deg(arm.limit(j).min),
+            Self::Max(j) => to_deg(arm.limit(j).max),
+        }
+    }
+
+    /// Sets the field in `arm` to `value` (cm or °).
+    fn set(self, arm: &mut Arm, value: f32) {
+        match self {
+            Self::BaseHeight => arm.base_height = value,
+            Self::L1 => arm.l1 = value,
+            Self::L2 => arm.l2 = value,
+            Self::L3 => arm.l3 = value,
+            Self::Min(j) => arm.limits[j.index()].min = deg(value),
+            Self::Max(j) => arm.limits[j.index()].max = deg(value),
+        }
+    }
+
+    /// Step of the field's slider and spinner arrows (cm or °).
+    #[must_use]
+    pub const fn step(self) -> f32 {
+        match self {
+            Self::BaseHeight | Self::L1 | Self::L2 | Self::L3 => 0.5,
+            Self::Min(_) | Self::Max(_) => 1.0,
+        }
+    }
+
+    /// The slider's ends for `arm` (cm or °). A limit's slider spans what its servo can reach,
+    /// so dragging never asks for a pulse the servo cannot make; a length's spans a tabletop
+    /// arm's, widened to take in the value when a file brought a larger one. A number typed in
+    /// the box may go beyond a length's slider.
+    #[must_use]
+    pub fn slider(self, arm: &Arm) -> (f32, f32) {
+        let widen = |(lo, hi): (f32, f32)| {
+            let v = self.value(arm);
+            if v.is_finite() {
+                (lo.min(v.floor()), hi.max(v.ceil()))
+            } else {
+                (lo, hi)
+            }
+        };
+        match self {
+            Self::BaseHeight => widen(BASE_HEIGHT_SLIDER),
+            Self::L1 | Self::L2 | Self::L3 => widen(LINK_SLIDER),
+            Self::Min(j) | Self::Max(j) => servo_travel_deg(arm, j),
+        }
+    }
+}
+
+/// Position of a joint's limits among the panel's four rows (wrist roll and gripper, which the
+/// panel does not show, share the last one so that [`Field::index`] stays in range).
+const fn limit_slot(joint: Joint) -> usize {
+    match joint {
+        Joint::Base => 0,
+        Joint::Shoulder => 1,
+        Joint::Elbow => 2,
+        Joint::WristPitch | Joint::WristRoll | Joint::Gripper => 3,
+    }
+}
+
+/// The joint angles (°) the joint's servo can reach, rounded inwards to whole degrees so that a
+/// slider's end maps inside the pulse range.
+#[must_use]
+pub fn servo_travel_deg(arm: &Arm, joint: Joint) -> (f32, f32) {
+    let (lo, hi) = arm.calibration.channels[joint.index()].angle_range();
+    // A thousandth of a degree absorbs the rounding of the µs ↔ rad conversion (−90.00001°).
+    let lo = (to_deg(lo) - 1e-3).ceil();
+    let hi = (to_deg(hi) + 1e-3).floor();
+    if lo.is_finite() && hi.is_finite() && lo <= hi {
+        (lo, hi)
+    } else {
+        (-180.0, 180.0)
+    }
+}
+
+/// A value as the panel shows it: at most two decimals, no trailing zeros, no "-0".
+#[must_use]
+pub fn short(value: f32) -> String {
+    let text = format!("{value:.2}");
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &text
+    };
+    if text == "-0" {
+        "0".to_owned()
+    } else {
+        text.to_owned()
+    }
+}
+
+/// Why an arm cannot be used, in ik-core's words.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reason {
+    /// [`Arm::validate`] refused it.
+    Arm(ArmError),
+    /// A joint limit maps outside its servo's pulse range.
+    Servo(ServoError),
+}
+
+impl fmt::Display for Reason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Arm(e) => e.fmt(f),
+            Self::Servo(e) => e.fmt(f),
+        }
+    }
+}
+
+impl core::error::Error for Reason {}
+
+/// A form that does not make a usable arm: why, and on which line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EditError {
+    /// Where to show it; `None` when it is about a part of the arm the panel does not edit.
+    pub row: Option<Row>,
+    /// ik-core's reason.
+    pub reason: Reason,
+}
+
+impl fmt::Display for EditError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.reason.fmt(f)
+    }
+}
+
+impl core::error::Error for EditError {}
+
+/// The line of the panel an [`ArmError`] is about.
+fn row_of(error: &ArmError) -> Option<Row> {
+    let joint_row = |joint: Joint| JOINTS.contains(&joint).then_some(Row::Joint(joint));
+    match *error {
+        ArmError::InvalidLength { name, .. } => match name {
+            "base_height" => Some(Row::BaseHeight),
+            "l1" => Some(Row::L1),
+            "l2" => Some(Row::L2),
+            "l3" => Some(Row::L3),
+            _ => None,
+        },
+        ArmError::InvalidLimit { joint, .. }
+        | ArmError::InvalidServo { joint }
+        | ArmError::HomeOutsideLimits { joint } => joint_row(joint),
+        _ => None,
+    }
+}
+
+/// Checks that every joint's limits map inside its servo's pulse range.
+///
+/// # Errors
+/// The first joint whose limit the servo cannot take, as ik-core's [`ServoError`].
+pub fn check_servos(arm: &Arm) -> Result<(), ServoError> {
+    for joint in Joint::ALL {
+        let channel = &arm.calibration.channels[joint.index()];
+        let limit = arm.limit(joint);
+        channel.pulse_us(joint, limit.min)?;
+        channel.pulse_us(joint, limit.max)?;
+    }
+    Ok(())
+}
+
+/// Validates `arm` the way the panel does: ik-core's rules, then the servos' ranges.
+///
+/// # Errors
+/// The first problem, with the line it belongs to.
+pub fn check(arm: &Arm) -> Result<(), EditError> {
+    arm.validate().map_err(|e| EditError {
+        row: row_of(&e),
+        reason: Reason::Arm(e),
+    })?;
+    check_servos(arm).map_err(|e| EditError {
+        row: match e {
+            ServoError::NotFinite { joint } | ServoError::PulseOutOfRange { joint, .. } => {
+                JOINTS.contains(&joint).then_some(Row::Joint(joint))
+            }
+            _ => None,
+        },
+        reason: Reason::Servo(e),
+    })
+}
+
+/// `angle` moved into `limit`, or left alone when the limit is not a range.
+fn clamp_into(angle: f32, limit: JointLimit) -> f32 {
+    if limit.min <= limit.max {
+        angle.max(limit.min).min(limit.max)
+    } else {
+        angle
+    }
+}
+
+/// What the panel's boxes hold: the arm they started from (reset, import, the saved copy) and
+/// the text typed into each box since.
+///
+/// Everything the panel does not edit (servo calibration, wrist roll, gripper) comes from the
+/// starting arm unchanged. The home pose follows the edited limits: each home angle is moved
+/// into its joint's new range, so narrowing a limit never fails over a pose the panel does not
+/// show.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmForm {
+    start: Arm,
+    typed: [Option<String>; 12],
+}
+
+impl ArmForm {
+    /// A form showing `start`, nothing typed yet.
+    #[must_use]
+    pub fn new(start: Arm) -> Self {
+        Self {
+            start,
+            typed: Default::default(),
+        }
+    }
+
+    /// The arm the form started from.
+    #[must_use]
+    pub fn start(&self) -> &Arm {
+        &self.start
+    }
+
+    /// What the box for `field` shows: the text typed, or the starting arm's value.
+    #[must_use]
+    pub fn text(&self, field: Field) -> String {
+        self.typed[field.index()]
+            .clone()
+            .unwrap_or_else(|| short(field.value(&self.start)))
+    }
+
+    /// Records what was typed (or dragged) into `field`'s box.
+    pub fn enter(&mut self, field: Field, text: &str) {
+        self.typed[field.index()] = Some(text.to_owned());
+    }
+
+    /// The arm the boxes describe.
+    ///
+    /// # Errors
+    /// ik-core's reason when it cannot be used: an empty box or one that is not a number is NaN,
+    /// which [`Arm::validate`] refuses like any unusable number.
+    pub fn arm(&self) -> Result<Arm, EditError> {
+        let mut arm = self.start;
+        for field in FIELDS {
+            if let Some(text) = &self.typed[field.index()] {
+                field.set(&mut arm, parse_number(text));
+            }
+        }
+        let home = arm.home.to_array();
+        let home: [f32; 4] = core::array::from_fn(|i| clamp_into(home[i], arm.limit(JOINTS[i])));
+        arm.home = Joints::new(home[0], home[1], home[2], home[3]);
+        check(&arm)?;
+        Ok(arm)
+    }
+}
+
+/// A file the page cannot use as an arm.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FileError {
+    /// Not JSON, or not the CLI's arm file: serde's kind of reason, with the line and column.
+    Syntax(json::SyntaxError),
+    /// An arm file whose arm ik-core refuses.
+    Arm(ArmError),
+    /// A usable arm whose limits a servo cannot reach.
+    Servo(ServoError),
+}
+
+impl fmt::Display for FileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Syntax(e) => write!(
+                f,
+                "not an arm file: {e}; export an arm from this panel, or run `reachlab arm`, for a complete example to edit"
+            ),
+            Self::Arm(e) => write!(f, "not a usable arm: {e}"),
+            Self::Servo(e) => write!(f, "not a usable arm for its servos: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for FileError {}
+
+/// The arm as `reachlab arm` prints it: indented JSON, cm and degrees, ending in a newline.
+#[must_use]
+pub fn to_file(arm: &Arm) -> String {
+    let mut text = json::write(&ArmFile::from(arm));
+    text.push('\n');
+    text
+}
+
+/// Reads an arm file as `reachlab --arm FILE` does (the JSON into ik-core's [`ArmFile`], then
+/// ik-core's validation), then checks the servos' ranges.
+///
+/// # Errors
+/// [`FileError`] with the reason.
+pub fn from_file(text: &str) -> Result<Arm, FileError> {
+    let file = json::read(text).map_err(FileError::Syntax)?;
+    let arm = Arm::try_from(file).map_err(FileError::Arm)?;
+    check_servos(&arm).map_err(FileError::Servo)?;
+    Ok(arm)
+}
+
+/// The arm the page opens with, from what the browser saved (`None`: nothing saved), and why a
+/// saved copy was not used.
+#[must_use]
+pub fn restore(saved: Option<&str>) -> (Arm, Option<FileError>) {
+    match saved.map(from_file) {
+        None => (Arm::paper(), None),
+        Some(Ok(arm)) => (arm, None),
+        Some(Err(e)) => (Arm::paper(), Some(e)),
+    }
+}
+
+/// What the panel says when the saved arm could not be used.
+#[must_use]
+pub fn restore_notice(error: &FileError) -> String {
+    format!(
+        "The arm saved in this browser could not be used ({error}), so the page opened with the paper's arm. Your next change replaces the saved copy."
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fields_have_distinct_places_ids_and_labels() {
+        for (i, f) in FIELDS.iter().enumerate() {
+            assert_eq!(f.index(), i);
+            for g in &FIELDS[i + 1..] {
+                assert_ne!(f.id(), g.id());
+                assert_ne!(f.label(), g.label());
+            }
+        }
+        assert_eq!(Field::L1.label(), "Upper arm L1 (cm)");
+    }
+
+    #[test]
+    fn an_untouched_form_is_the_arm_it_started_from() {
+        let paper = Arm::paper();
+        let form = ArmForm::new(paper);
+        assert_eq!(form.arm(), Ok(paper));
+        assert_eq!(form.text(Field::BaseHeight), "11");
+        assert_eq!(form.text(Field::L3), "12.5");
+        assert_eq!(form.text(Field::Min(Joint::Base)), "-90");
+        assert_eq!(form.text(Field::Max(Joint::Shoulder)), "180");
+    }
+
+    #[test]
+    fn typing_a_length_changes_that_length_only() {
+        let mut form = ArmForm::new(Arm::paper());
+        form.enter(Field::L1, " 14.5 ");
+        let arm = form.arm().unwrap();
+        assert_eq!(arm.l1, 14.5);
+        let paper = Arm::paper();
+        assert_eq!(
+            (arm.l2, arm.l3, arm.base_height),
+            (paper.l2, paper.l3, paper.base_height)
+        );
+        assert_eq!(arm.limits, paper.limits);
+        assert_eq!(form.text(Field::L1), " 14.5 ");
+    }
+
+    #[test]
+    fn empty_and_non_numbers_are_ik_cores_invalid_length() {
+        for text in ["", "abc", "-3", "0", "NaN", "inf"] {
+            let mut form = ArmForm::new(Arm::paper());
+            form.enter(Field::L2, text);
+            let e = form.arm().unwrap_err();
+            assert_eq!(e.row, Some(Row::L2), "{text:?}");
+            assert!(matches!(
+                e.reason,
+                Reason::Arm(ArmError::InvalidLength { name: "l2", .. })
+            ));
+            // ik-core's own words.
+            let mut want = Arm::paper();
+            want.l2 = parse_number(text);
+            assert_eq!(e.to_string(), want.validate().unwrap_err().to_string());
+        }
+        let mut form = ArmForm::new(Arm::paper());
+        form.enter(Field::BaseHeight, "-1");
+        assert_eq!(form.arm().unwrap_err().row, Some(Row::BaseHeight));
+        // Zero is a usable base height: the shoulder on the table.
+        form.enter(Field::BaseHeight, "0");
+        assert_eq!(form.arm().unwrap().base_height, 0.0);
+    }
+
+    #[test]
+    fn a_reversed_limit_is_refused_on_its_joints_row() {
+        let mut form = ArmForm::new(Arm::paper());
+        form.enter(Field::Min(Joint::Elbow), "40");
+        form.enter(Field::Max(Joint::Elbow), "10");
+        let e = form.arm().unwrap_err();
+        assert_eq!(e.row, Some(Row::Joint(Joint::Elbow)));
+        assert!(
+            e.to_string().starts_with("elbow limits 40.0° to 10.0°"),
+            "{e}"
+        );
+        form.enter(Field::Min(Joint::Elbow), "");
+        assert_eq!(form.arm().unwrap_err().row, Some(Row::Joint(Joint::Elbow)));
+    }
+
+    #[test]
+    fn a_limit_past_the_servo_is_refused_with_the_servos_reason() {
+        let mut form = ArmForm::new(Arm::paper());
+        form.enter(Field::Max(Joint::Base), "120");
+        let e = form.arm().unwrap_err();
+        assert_eq!(e.row, Some(Row::Joint(Joint::Base)));
+        let Reason::Servo(servo) = e.reason else {
+            panic!("not a servo reason: {e}");
+        };
+        let want = Arm::paper().calibration.channels[0]
+            .pulse_us(Joint::Base, deg(120.0))
+            .unwrap_err();
+        assert_eq!(servo, want);
+        // The slider stops where the servo does.
+        assert_eq!(Field::Max(Joint::Base).slider(&Arm::paper()), (-90.0, 90.0));
+        assert_eq!(
+            Field::Min(Joint::Shoulder).slider(&Arm::paper()),
+            (0.0, 180.0)
+        );
+    }
+
+    #[test]
+    fn narrowing_a_limit_past_home_moves_home_inside() {
+        let mut form = ArmForm::new(Arm::paper());
+        form.enter(Field::Min(Joint::Shoulder), "100");
+        let arm = form.arm().unwrap();
+        assert_eq!(arm.limit(Joint::Shoulder).min, deg(100.0));
+        assert_eq!(arm.home.shoulder, deg(100.0));
+        assert_eq!(arm.home.base, Arm::paper().home.base);
+        // Widened again, home goes back to where the starting arm had it.
+        form.enter(Field::Min(Joint::Shoulder), "0");
+        assert_eq!(form.arm().unwrap().home, Arm::paper().home);
+    }
+
+    #[test]
+    fn length_sliders_take_in_a_large_value() {
+        let mut arm = Arm::paper();
+        assert_eq!(Field::L1.slider(&arm), LINK_SLIDER);
+        arm.l1 = 55.5;
+        assert_eq!(Field::L1.slider(&arm), (LINK_SLIDER.0, 56.0));
+    }
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(11.0), "11");
+        assert_eq!(short(12.5), "12.5");
+        assert_eq!(short(-90.000_01), "-90");
+        assert_eq!(short(-0.001), "0");
+        assert_eq!(short(1.234_56), "1.23");
+        assert_eq!(short(f32::NAN), "NaN");
+    }
+
+    #[test]
+    fn the_file_round_trips_and_is_what_the_cli_reads() {
+        let mut form = ArmForm::new(Arm::paper());
+        form.enter(Field::L1, "14");
+        form.enter(Field::Max(Joint::Elbow), "45");
+        let arm = form.arm().unwrap();
+        let text = to_file(&arm);
+        assert!(text.ends_with("}\n"));
+        // The CLI's own parser (ik-core's serde impl) reads the same arm back.
+        let cli: Arm = serde_json::from_str(&text).unwrap();
+        assert_eq!(cli, arm);
+        assert_eq!(from_file(&text), Ok(arm));
+        let file: ik_core::arm::ArmFile = serde_json::from_str(&text).unwrap();
+        assert_eq!(file.l1_cm, 14.0);
+        assert_eq!(file.elbow.max_deg, to_deg(deg(45.0)));
+    }
+
+    #[test]
+    fn a_bad_file_says_why() {
+        let e = from_file("{").unwrap_err();
+        assert!(matches!(e, FileError::Syntax(_)));
+        assert!(e.to_string().contains("EOF"), "{e}");
+        let mut value: serde_json::Value = serde_json::from_str(&to_file(&Arm::paper())).unwrap();
+        value["l2_cm"] = serde_json::json!(-4.0);
+        let e = from_file(&value.to_string()).unwrap_err();
+        let want = ArmError::InvalidLength {
+            name: "l2",
+            value: -4.0,
+        };
+        assert!(e.to_string().contains(&want.to_string()), "{e}");
+        value["l2_cm"] = serde_json::json!(12.0);
+        value["colour"] = serde_json::json!("red");
+        assert!(
+            from_file(&value.to_string())
+                .unwrap_err()
+                .to_string()
+                .contains("unknown field `colour`")
+        );
+        // Well-formed, but the base would need a pulse its servo cannot make.
+        let mut value: serde_json::Value = serde_json::from_str(&to_file(&Arm::paper())).unwrap();
+        value["base"]["max_deg"] = serde_json::json!(135.0);
+        assert!(matches!(
+            from_file(&value.to_string()),
+            Err(FileError::Servo(ServoError::PulseOutOfRange {
+                joint: Joint::Base,
+                ..
+            }))
+        ));
+    }
+
+    #[test]
+    fn restore_falls_back_to_the_paper_arm_and_says_why() {
+        assert_eq!(restore(None), (Arm::paper(), None));
+        let mut arm = Arm::paper();
+        arm.l3 = 9.0;
+        assert_eq!(restore(Some(&to_file(&arm))), (arm, None));
+        let (got, error) = restore(Some("not json"));
+        assert_eq!(got, Arm::paper());
+        let notice = restore_notice(&error.unwrap());
+        assert!(notice.contains("could not be used"), "{notice}");
+        assert!(notice.contains("paper's arm"), "{notice}");
+    }
+}
