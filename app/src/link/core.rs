@@ -7,14 +7,16 @@
 //! heartbeat when nothing changed for [`HEARTBEAT_MS`], so the device's 500 ms watchdog stays fed.
 //! It matches acks and nacks to sequence numbers, measures their round trip, counts frames that
 //! got no answer within [`DROP_AFTER_MS`] as dropped, and keeps the device's hello and last
-//! status.
+//! status. Given a configuration to keep the device at ([`LinkCore::set_config`]; the page does
+//! so for its virtual arm, which follows the arm panel), it sends each item that differs from
+//! what it sent last as a set-config frame, ahead of any set-joints frame of the same tick.
 
 use std::collections::VecDeque;
 use std::fmt;
 
 use ik_core::proto::{
-    self, Decoder, DeviceInfo, DeviceMessage, HostMessage, Reason, Received, Seq, Status,
-    WireJoints,
+    self, Decoder, DeviceConfig, DeviceInfo, DeviceMessage, HostMessage, Reason, Received, Seq,
+    Status, WireJoints,
 };
 
 /// Silence after which a heartbeat is sent (ms); well inside the device's 500 ms watchdog.
@@ -96,6 +98,8 @@ struct InFlight {
     seq: Seq,
     sent_ms: f64,
     joints: Option<WireJoints>,
+    /// A set-config frame.
+    config: bool,
 }
 
 /// The host's half of a session. See the [module docs](self).
@@ -119,6 +123,12 @@ pub struct LinkCore {
     health: Health,
     /// The last text line the device printed (its banner, say).
     last_line: Option<String>,
+    /// The configuration to keep the device at; `None` leaves the device's own alone.
+    config_wanted: Option<DeviceConfig>,
+    /// The configuration last sent; `None` before the first, when every item goes out.
+    config_sent: Option<DeviceConfig>,
+    /// Why the device refused a set-config frame, until [`LinkCore::take_config_refusal`].
+    config_refused: Option<Reason>,
 }
 
 impl LinkCore {
@@ -143,7 +153,21 @@ impl LinkCore {
             status: None,
             health: Health::default(),
             last_line: None,
+            config_wanted: None,
+            config_sent: None,
+            config_refused: None,
         }
+    }
+
+    /// The configuration the device should hold from now on; `None` to leave it alone (a real
+    /// arm keeps what is in its flash).
+    pub fn set_config(&mut self, config: Option<DeviceConfig>) {
+        self.config_wanted = config;
+    }
+
+    /// Why the device last refused a configuration item, once.
+    pub fn take_config_refusal(&mut self) -> Option<Reason> {
+        self.config_refused.take()
     }
 
     /// The joints the device should chase; `None` to send nothing but heartbeats.
@@ -220,6 +244,10 @@ impl LinkCore {
                     if let Some(j) = f.joints {
                         self.accepted = Some(j);
                     }
+                    if f.config {
+                        // New limits: joints refused under the old ones may be fine now.
+                        self.refused = None;
+                    }
                 }
             }
             DeviceMessage::Nack { seq, reason } => {
@@ -227,7 +255,9 @@ impl LinkCore {
                     self.health.nacks += 1;
                     self.health.latency_ms = Some(now_ms - f.sent_ms);
                     self.health.last_nack = Some(reason);
-                    if !matches!(reason, Reason::Busy) {
+                    if f.config {
+                        self.config_refused = Some(reason);
+                    } else if !matches!(reason, Reason::Busy) {
                         self.refused = f.joints;
                     }
                     if self.applying.is_some_and(|(s, _)| s == seq) {
@@ -301,6 +331,7 @@ impl LinkCore {
             self.in_flight.pop_front();
             self.health.dropped += 1;
         }
+        self.send_config(now_ms, &mut out);
         if let Some(joints) = self.wanted {
             let changed = self.sent.is_none_or(|(s, _)| s != joints);
             let retry = self.accepted != Some(joints)
@@ -321,6 +352,7 @@ impl LinkCore {
                     seq,
                     sent_ms: now_ms,
                     joints: Some(joints),
+                    config: false,
                 });
                 self.applying = Some((seq, now_ms));
                 return Ok(out);
@@ -333,9 +365,32 @@ impl LinkCore {
                 seq,
                 sent_ms: now_ms,
                 joints: None,
+                config: false,
             });
         }
         Ok(out)
+    }
+
+    /// Set-config frames for every item of the wanted configuration not sent yet.
+    fn send_config(&mut self, now_ms: f64, out: &mut Vec<u8>) {
+        let Some(wanted) = self.config_wanted else {
+            return;
+        };
+        let sent = self.config_sent.map(|c| c.items());
+        for (i, item) in wanted.items().into_iter().enumerate() {
+            if sent.is_some_and(|s| s[i] == item) {
+                continue;
+            }
+            let seq = self.seq();
+            self.frame(&HostMessage::SetConfig { seq, item }, now_ms, out);
+            self.in_flight.push_back(InFlight {
+                seq,
+                sent_ms: now_ms,
+                joints: None,
+                config: true,
+            });
+        }
+        self.config_sent = Some(wanted);
     }
 }
 
@@ -494,6 +549,72 @@ mod tests {
         assert!(
             !b.link.poll(now + 20.0).unwrap().is_empty(),
             "next tick: sent"
+        );
+    }
+
+    /// The paper's arm with the base narrowed to ±`deg`°: a configuration the device accepts.
+    fn narrow_base(deg: f32) -> DeviceConfig {
+        let mut arm = ik_core::Arm::paper();
+        arm.limits[0] = ik_core::JointLimit::from_degrees(-deg, deg);
+        DeviceConfig::from_arm(
+            &arm,
+            proto::config::DEFAULT_MAX_SPEED_DPS,
+            DeviceConfig::paper().watchdog,
+        )
+    }
+
+    #[test]
+    fn the_device_takes_the_wanted_configuration_and_later_changes_of_it() {
+        let mut b = Bench::new();
+        let narrow = narrow_base(10.0);
+        b.link.set_config(Some(narrow));
+        b.run(2500);
+        assert_eq!(b.arm.config(), &narrow);
+        let acks = b.link.health().acks;
+        // Unchanged: nothing more is sent but heartbeats.
+        b.run(200);
+        assert_eq!(b.arm.config(), &narrow);
+        // One item changed: only it goes out.
+        let wider = narrow_base(45.0);
+        b.link.set_config(Some(wider));
+        let out = b.link.poll(f64::from(b.now)).unwrap();
+        let frames = out.iter().filter(|&&byte| byte == 0).count() / 2;
+        assert_eq!(frames, 1, "one set-config frame");
+        b.arm.receive(&out);
+        b.run(100);
+        assert_eq!(b.arm.config(), &wider);
+        assert!(b.link.health().acks > acks);
+        assert_eq!(b.link.take_config_refusal(), None);
+    }
+
+    #[test]
+    fn joints_refused_under_old_limits_go_again_under_new_ones() {
+        let mut b = Bench::new();
+        b.link.set_config(Some(narrow_base(10.0)));
+        b.run(2500);
+        // target() turns the base about 14°: outside ±10°.
+        let t = target();
+        b.link.set_wanted(Some(t));
+        b.run(200);
+        assert_eq!(
+            b.link.health().last_nack,
+            Some(Reason::JointLimit { joint: 0 })
+        );
+        assert_ne!(b.link.status().unwrap().joints, t);
+        b.link.set_config(Some(narrow_base(45.0)));
+        b.run(3000);
+        assert_eq!(b.link.status().unwrap().joints, t);
+    }
+
+    #[test]
+    fn without_a_wanted_configuration_none_is_sent() {
+        let mut b = Bench::new();
+        b.run(2500);
+        assert_eq!(b.arm.config(), &DeviceConfig::paper());
+        assert_eq!(
+            b.arm.storage().writes(),
+            0,
+            "the device's flash was not written"
         );
     }
 
