@@ -160,6 +160,44 @@ impl Readout {
     }
 }
 
+/// A readout with the arm it was solved on.
+///
+/// When the arm changes (the arm panel), the last pose belongs to another arm: its angles, tip and
+/// pulses say nothing about the new one. So the new arm solves the target afresh, from its home
+/// pose, exactly as ik-core's [`Arm::solve`] does, and shows no stale pose when it cannot reach.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solved {
+    /// The arm.
+    pub arm: Arm,
+    /// What the readouts show for it.
+    pub readout: Readout,
+}
+
+impl Solved {
+    /// The readout for `request` on `arm`, continuing from `previous` when that was the same arm.
+    #[must_use]
+    pub fn next(previous: Option<&Solved>, arm: &Arm, request: &Request) -> Self {
+        let previous = previous.filter(|p| p.arm == *arm).map(|p| &p.readout);
+        Self {
+            arm: *arm,
+            readout: Readout::next(previous, arm, request),
+        }
+    }
+}
+
+/// How far the tool tip of `pose` lies from the target of `request` (cm); `None` while a target
+/// box does not hold a number. About zero when the pose reaches the target; for a stale pose,
+/// how far the arm falls short.
+#[must_use]
+pub fn distance_to_target(pose: &Pose, request: &Request) -> Option<f32> {
+    let target = [request.x, request.y, request.z];
+    if !target.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let squares: f32 = (0..3).map(|k| (pose.tip_cm[k] - target[k]).powi(2)).sum();
+    Some(squares.sqrt())
+}
+
 /// Solves one request on `arm` and turns the result into display units.
 ///
 /// # Errors
@@ -452,6 +490,50 @@ mod tests {
             let home = solve(&arm, &request(x, y, z)).unwrap();
             assert_eq!(r.pose.unwrap().branch, home.branch);
         }
+    }
+
+    #[test]
+    fn a_new_arm_solves_afresh() {
+        let paper = Arm::paper();
+        let mut longer = paper;
+        longer.l1 = 15.0;
+        let open = request(defaults::X_CM, defaults::Y_CM, defaults::Z_CM);
+        let first = Solved::next(None, &paper, &open);
+        assert_eq!(first.readout, Readout::next(None, &paper, &open));
+        // The same arm continues from its last pose.
+        let moved = request(22.0, 0.0, 5.0);
+        let same = Solved::next(Some(&first), &paper, &moved);
+        assert_eq!(
+            same.readout,
+            Readout::next(Some(&first.readout), &paper, &moved)
+        );
+        // Another arm: ik-core's answer from home, as the CLI gives it.
+        let other = Solved::next(Some(&same), &longer, &moved);
+        assert_eq!(other.arm, longer);
+        let want = longer.solve(moved.target()).unwrap();
+        assert_eq!(other.readout.pose.unwrap().joints, want.joints);
+        // Out of its reach: no pose from the other arm is kept.
+        let far = request(60.0, 0.0, 5.0);
+        let lost = Solved::next(Some(&other), &paper, &far);
+        assert!(lost.readout.pose.is_none());
+        assert_eq!(lost.readout.problem.unwrap().code(), "out_of_reach");
+    }
+
+    #[test]
+    fn distance_to_the_target() {
+        let arm = Arm::paper();
+        let open = request(defaults::X_CM, defaults::Y_CM, defaults::Z_CM);
+        let reached = Readout::next(None, &arm, &open);
+        let pose = reached.pose.unwrap();
+        assert!(distance_to_target(&pose, &open).unwrap() < 1e-3);
+        // Unreachable: the kept pose is as far from the new target as the target moved.
+        let far = request(defaults::X_CM + 40.0, defaults::Y_CM, defaults::Z_CM);
+        let d = distance_to_target(&pose, &far).unwrap();
+        assert!((d - 40.0).abs() < 1e-3, "{d}");
+        assert_eq!(
+            distance_to_target(&pose, &request(f32::NAN, 0.0, 0.0)),
+            None
+        );
     }
 
     #[test]

@@ -17,7 +17,7 @@ pub mod virtual_arm;
 use std::cell::{Cell, RefCell};
 use std::rc::{Rc, Weak};
 
-use ik_core::proto::{DeviceInfo, Status, WireJoints};
+use ik_core::proto::{DeviceConfig, DeviceInfo, Status, WireJoints};
 use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::closure::Closure;
@@ -134,6 +134,7 @@ struct Inner {
     owner: Owner,
     view: RwSignal<LinkView>,
     wanted: Signal<Option<WireJoints>>,
+    config: Signal<Option<DeviceConfig>>,
     closed: Cell<bool>,
 }
 
@@ -145,10 +146,12 @@ pub struct Link {
 
 impl Link {
     /// Starts a session: `open` is handed the event sink and returns the transport. The link
-    /// streams `wanted` (read every tick) and publishes into `view`.
+    /// streams `wanted` (read every tick), keeps the device's configuration at `config` when that
+    /// holds one ([`LinkCore::set_config`]), and publishes into `view`.
     pub fn start(
         view: RwSignal<LinkView>,
         wanted: Signal<Option<WireJoints>>,
+        config: Signal<Option<DeviceConfig>>,
         open: impl FnOnce(EventSink) -> Box<dyn Transport>,
     ) -> Self {
         let inner = Rc::new(Inner {
@@ -158,6 +161,7 @@ impl Link {
             owner: Owner::new(),
             view,
             wanted,
+            config,
             closed: Cell::new(false),
         });
         let weak = Rc::downgrade(&inner);
@@ -181,12 +185,14 @@ impl Link {
             }
         });
         *inner.timer.borrow_mut() = timer;
-        // A new target goes out at once rather than waiting up to a tick (LinkCore keeps frames
-        // at least MIN_GAP_MS apart, so a fast slider does not exceed the 50 Hz stream).
+        // A new target (or configuration) goes out at once rather than waiting up to a tick
+        // (LinkCore keeps frames at least MIN_GAP_MS apart, so a fast slider does not exceed the
+        // 50 Hz stream).
         let weak: Weak<Inner> = Rc::downgrade(&inner);
         inner.owner.with(|| {
             Effect::new(move |_| {
                 wanted.track();
+                config.track();
                 if let Some(inner) = weak.upgrade() {
                     Link { inner }.tick();
                 }
@@ -202,8 +208,10 @@ impl Link {
             return;
         }
         let wanted = self.inner.wanted.get_untracked();
+        let config = self.inner.config.get_untracked();
         let sent = {
             let mut core = self.inner.core.borrow_mut();
+            core.set_config(config);
             core.set_wanted(wanted);
             core.poll(now_ms())
         };
@@ -238,6 +246,7 @@ impl Link {
     }
 
     fn publish(&self) {
+        let refusal = self.inner.core.borrow_mut().take_config_refusal();
         let core = self.inner.core.borrow();
         let phase = if core.is_ready() {
             Phase::Connected
@@ -253,6 +262,11 @@ impl Link {
             v.status = status;
             v.health = health;
             v.line = line;
+            if let Some(reason) = refusal {
+                v.message = Some(format!(
+                    "the device refused the arm panel's arm ({reason}); it keeps its own limits"
+                ));
+            }
         });
     }
 

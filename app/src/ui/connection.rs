@@ -3,9 +3,14 @@
 //!
 //! The device-reported pose is published for the rest of the page as a [`DeviceLink`] context
 //! (a read-only [`LinkView`] signal): the 3D view draws its ghost arm from it.
+//!
+//! The virtual arm follows the arm panel: it is sent the page's arm as its configuration
+//! (lengths, limits, calibration, home) when it answers, and every change after. A USB device
+//! keeps the configuration in its flash; the page never writes it.
 
 use ik_core::Arm;
-use ik_core::proto::Chip;
+use ik_core::proto::config::DEFAULT_MAX_SPEED_DPS;
+use ik_core::proto::{Chip, DeviceConfig};
 use leptos::prelude::*;
 
 use crate::link::serial::{self, NO_WEB_SERIAL, WebSerial};
@@ -52,13 +57,20 @@ pub fn ConnectionPanel(
     view: RwSignal<LinkView>,
     /// The page's solved pose.
     readout: Signal<Readout>,
-    /// The arm, for the held wrist roll and gripper angles.
-    arm: Arm,
+    /// The arm: the held wrist roll and gripper angles, and the virtual arm's configuration.
+    #[prop(into)]
+    arm: Signal<Arm>,
 ) -> impl IntoView {
-    let (roll, grip) = (arm.wrist_roll, arm.gripper);
     let wanted = Signal::derive(move || {
+        let (roll, grip) = arm.with(|a| (a.wrist_roll, a.gripper));
         readout.with(|r| r.pose.map(|p| wire_joints(p.joints_deg, roll, grip)))
     });
+    // The firmware's defaults for what the arm does not describe (speeds, watchdog).
+    let virtual_config = Signal::derive(move || {
+        let watchdog = DeviceConfig::paper().watchdog;
+        Some(arm.with(|a| DeviceConfig::from_arm(a, DEFAULT_MAX_SPEED_DPS, watchdog)))
+    });
+    let no_config = Signal::derive(|| None);
     let (device, set_device) = signal(Device::Virtual);
     let (baud, set_baud) = signal(BAUD_RATES[0]);
     let link = StoredValue::new_local(None::<Link>);
@@ -72,7 +84,12 @@ pub fn ConnectionPanel(
         }
         match device.get_untracked() {
             Device::Virtual => {
-                link.set_value(Some(Link::start(view, wanted, VirtualArm::open)));
+                link.set_value(Some(Link::start(
+                    view,
+                    wanted,
+                    virtual_config,
+                    VirtualArm::open,
+                )));
             }
             Device::Serial => {
                 // The chooser must be asked for inside the click itself.
@@ -100,7 +117,7 @@ pub fn ConnectionPanel(
                         }
                     };
                     let mut failed = None;
-                    let l = Link::start(view, wanted, |sink| {
+                    let l = Link::start(view, wanted, no_config, |sink| {
                         WebSerial::start(port, sink).unwrap_or_else(|e| {
                             failed = Some(e);
                             Box::new(Closed)

@@ -19,7 +19,8 @@ const SLIDERS: [(&str, &str); 4] = [
 #[component]
 pub fn JointSliders(
     /// The arm: limits for the sliders, lengths for the tip.
-    arm: Arm,
+    #[prop(into)]
+    arm: Signal<Arm>,
     /// The sliders' values (°).
     #[prop(into)]
     degrees: Signal<[f32; 4]>,
@@ -30,13 +31,25 @@ pub fn JointSliders(
         .iter()
         .enumerate()
         .map(|(i, &(id, label))| {
-            let limit = arm.limits[i];
-            let (lo, hi) = (to_deg(limit.min), to_deg(limit.max));
+            let range = move || {
+                arm.with(|a| {
+                    let limit = a.limits[i];
+                    (to_deg(limit.min), to_deg(limit.max))
+                })
+            };
             let write = move |ev| {
                 let v = parse_number(&event_target_value(&ev));
-                if v.is_finite() {
+                let (lo, hi) = range();
+                if v.is_finite() && lo <= hi {
                     set_degrees.update(|d| d[i] = v.clamp(lo, hi));
                 }
+            };
+            // The angle the arm is at: the slider's, inside the arm's current limits (narrowing a
+            // limit in the arm panel moves the joint with it).
+            let shown = move || {
+                let d = degrees.get()[i];
+                let (lo, hi) = range();
+                if lo <= hi { d.clamp(lo, hi) } else { d }
             };
             view! {
                 <div class="field has-slider">
@@ -45,10 +58,10 @@ pub fn JointSliders(
                         id=format!("{id}-box")
                         type="number"
                         step="1"
-                        min=format!("{lo:.0}")
-                        max=format!("{hi:.0}")
+                        min=move || format!("{:.0}", range().0)
+                        max=move || format!("{:.0}", range().1)
                         aria-label=format!("{label} box")
-                        prop:value=move || fixed(degrees.get()[i], 1)
+                        prop:value=move || fixed(shown(), 1)
                         on:input=write
                     />
                     <input
@@ -56,9 +69,9 @@ pub fn JointSliders(
                         class="slider"
                         type="range"
                         step="0.5"
-                        min=format!("{lo:.1}")
-                        max=format!("{hi:.1}")
-                        prop:value=move || degrees.get()[i].to_string()
+                        min=move || format!("{:.1}", range().0)
+                        max=move || format!("{:.1}", range().1)
+                        prop:value=move || shown().to_string()
                         on:input=write
                     />
                 </div>
@@ -66,8 +79,7 @@ pub fn JointSliders(
         })
         .collect::<Vec<_>>();
     let tip = move || {
-        let joints = joints_from_sliders(&arm, degrees.get());
-        let [x, y, z] = arm.tip(&joints);
+        let [x, y, z] = arm.with(|a| a.tip(&joints_from_sliders(a, degrees.get())));
         format!("{}, {}, {}", fixed(x, 2), fixed(y, 2), fixed(z, 2))
     };
     view! {

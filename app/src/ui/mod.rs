@@ -1,9 +1,11 @@
 //! The page's Leptos components.
 //!
-//! [`App`] owns the signals: one per form control, a memo for the parsed [`Request`] and one for
-//! the [`Readout`]. Children get only what they need: the form gets write halves, the readouts get
-//! the readout memo as a read-only [`Signal`].
+//! [`App`] owns the signals: the arm (edited in the arm panel), one per form control, a memo for
+//! the parsed [`Request`] and one for what ik-core makes of it on the arm ([`Solved`]). Children
+//! get only what they need: the form gets write halves, the readouts get the [`Readout`] as a
+//! read-only [`Signal`], and everything drawn or solved follows the arm as a read-only signal.
 
+mod arm;
 mod joints;
 mod readout;
 mod target;
@@ -16,8 +18,9 @@ use ik_core::Arm;
 use leptos::prelude::*;
 
 use crate::defaults;
-use crate::state::{PitchMode, Readout, Request, parse_number};
+use crate::state::{PitchMode, Readout, Request, Solved, parse_number};
 
+pub use arm::{ArmPanel, saved_arm};
 pub use joints::JointSliders;
 pub use readout::{JointTable, ServoTable, StatusLine, Summary};
 pub use target::{TargetForm, TargetSetters, TargetValues};
@@ -30,7 +33,10 @@ pub const DASH: &str = "—";
 /// The whole page.
 #[component]
 pub fn App() -> impl IntoView {
-    let arm = Arm::paper();
+    // The arm the page opens with: the one saved in this browser, or the paper's.
+    let (opening_arm, arm_notice) = saved_arm();
+    let arm_rw = RwSignal::new(opening_arm);
+    let arm: Signal<Arm> = arm_rw.into();
     let (x, set_x) = signal(defaults::X_CM.to_string());
     let (y, set_y) = signal(defaults::Y_CM.to_string());
     let (z, set_z) = signal(defaults::Z_CM.to_string());
@@ -44,14 +50,15 @@ pub fn App() -> impl IntoView {
         mode: mode.get(),
         pitch_deg: pitch.with(|s| parse_number(s)),
     });
-    // The memo sees its previous value, which is how an unreachable target keeps the last pose.
-    let readout = Memo::new(move |previous: Option<&Readout>| {
-        request.with(|r| Readout::next(previous, &arm, r))
+    // The memo sees its previous value, which is how an unreachable target keeps the last pose
+    // (on the same arm: a changed arm solves afresh).
+    let solved = Memo::new(move |previous: Option<&Solved>| {
+        arm.with(|a| request.with(|r| Solved::next(previous, a, r)))
     });
-    let readout: Signal<Readout> = Signal::from(readout);
+    let readout: Signal<Readout> = Signal::derive(move || solved.with(|s| s.readout));
     let request: Signal<Request> = Signal::from(request);
     let (drive, set_drive) = signal(Drive::Target);
-    let (joint_deg, set_joint_deg) = signal(arm.home.to_degrees());
+    let (joint_deg, set_joint_deg) = signal(opening_arm.home.to_degrees());
     let values = TargetValues {
         x: x.into(),
         y: y.into(),
@@ -146,10 +153,11 @@ pub fn App() -> impl IntoView {
                 <p class="mode-note" hidden=move || drive.get() != Drive::Joints>
                     "Joint mode: the arm follows the joint sliders. The numbers below are still the target's."
                 </p>
-                <Summary readout=readout />
-                <JointTable readout=readout limits=arm.limits />
+                <Summary readout=readout request=request />
+                <JointTable readout=readout arm=arm />
                 <ServoTable readout=readout />
             </section>
+            <ArmPanel arm=arm_rw notice=arm_notice />
             <WorkspacePanel arm=arm request=request />
             // The hardware link (connection.rs).
             <section class="card" id="connection" aria-labelledby="connection-title">

@@ -1,11 +1,12 @@
-//! Readouts: joint angles, servo pulses, branch and pitch, and the status line.
+//! Readouts: joint angles, servo pulses, branch and pitch, the tip and its distance to the target,
+//! and the status line.
 
 use ik_core::math::to_deg;
-use ik_core::{Joint, JointLimit};
+use ik_core::{Arm, Joint};
 use leptos::prelude::*;
 
 use super::DASH;
-use crate::state::{Pose, Readout, fixed};
+use crate::state::{Pose, Readout, Request, distance_to_target, fixed};
 
 /// The four active joints: element id and label.
 const JOINT_ROWS: [(&str, &str); 4] = [
@@ -26,21 +27,37 @@ pub fn JointTable(
     /// The readout.
     #[prop(into)]
     readout: Signal<Readout>,
-    /// The arm's joint limits, for the gauges.
-    limits: [JointLimit; 6],
+    /// The arm, whose joint limits the gauges span.
+    #[prop(into)]
+    arm: Signal<Arm>,
 ) -> impl IntoView {
     let rows = JOINT_ROWS
         .iter()
         .enumerate()
         .map(|(i, &(id, label))| {
-            let limit = limits[i];
-            let (lo, hi) = (to_deg(limit.min), to_deg(limit.max));
+            let range = move || {
+                arm.with(|a| {
+                    let limit = a.limits[i];
+                    (to_deg(limit.min), to_deg(limit.max))
+                })
+            };
             let at = move || {
+                let (lo, hi) = range();
                 readout.with(|r| {
                     r.pose.map_or(50.0, |p| {
-                        (100.0 * (p.joints_deg[i] - lo) / (hi - lo)).clamp(0.0, 100.0)
+                        // A zero-width range (min = max) puts the mark in the middle.
+                        let share = if hi > lo {
+                            (p.joints_deg[i] - lo) / (hi - lo)
+                        } else {
+                            0.5
+                        };
+                        (100.0 * share).clamp(0.0, 100.0)
                     })
                 })
+            };
+            let title = move || {
+                let (lo, hi) = range();
+                format!("{lo:.0}° … {hi:.0}°")
             };
             view! {
                 <tr>
@@ -50,7 +67,7 @@ pub fn JointTable(
                         <span class="unit">"°"</span>
                     </td>
                     <td class="gauge-cell" aria-hidden="true">
-                        <span class="gauge" title=format!("{lo:.0}° … {hi:.0}°")>
+                        <span class="gauge" title=title>
                             <span class="gauge-mark" style=move || format!("left: {:.1}%", at())></span>
                         </span>
                     </td>
@@ -111,13 +128,24 @@ pub fn ServoTable(
     }
 }
 
-/// Branch, tool pitch reached and the forward-kinematics tip.
+/// Branch, tool pitch reached, the forward-kinematics tip and how far it is from the target.
 #[component]
 pub fn Summary(
     /// The readout.
     #[prop(into)]
     readout: Signal<Readout>,
+    /// The parsed form, for the target the tip is measured against.
+    #[prop(into)]
+    request: Signal<Request>,
 ) -> impl IntoView {
+    let distance = move || {
+        readout.with(|r| {
+            r.pose
+                .as_ref()
+                .and_then(|p| request.with(|q| distance_to_target(p, q)))
+                .map_or_else(|| DASH.to_owned(), |d| fixed(d, 2))
+        })
+    };
     view! {
         <dl class="summary">
             <div>
@@ -145,6 +173,13 @@ pub fn Summary(
                             )
                         }}
                     </span>
+                    <span class="unit">"cm"</span>
+                </dd>
+            </div>
+            <div>
+                <dt>"Tip to target"</dt>
+                <dd>
+                    <span id="tip-distance">{distance}</span>
                     <span class="unit">"cm"</span>
                 </dd>
             </div>

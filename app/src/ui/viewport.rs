@@ -36,6 +36,8 @@ const CLICK_SLOP: f64 = 4.0;
 struct Live {
     #[cfg(target_arch = "wasm32")]
     renderer: Option<crate::render::Renderer>,
+    /// The arm being drawn (the arm panel's, kept current by an effect).
+    arm: Arm,
     camera: Camera,
     animator: Animator,
     target: Option<[f32; 3]>,
@@ -72,7 +74,8 @@ pub struct PickSetters {
 #[component]
 pub fn Viewport(
     /// The arm being drawn.
-    arm: Arm,
+    #[prop(into)]
+    arm: Signal<Arm>,
     /// The parsed form.
     #[prop(into)]
     request: Signal<Request>,
@@ -91,11 +94,13 @@ pub fn Viewport(
     let canvas_ref = NodeRef::<Canvas>::new();
     let (backend, set_backend) = signal(String::from("starting…"));
     let (problem, set_problem) = signal(None::<String>);
+    let opening = arm.get_untracked();
     let live = Rc::new(RefCell::new(Live {
         #[cfg(target_arch = "wasm32")]
         renderer: None,
+        arm: opening,
         camera: Camera::preset(View::Home),
-        animator: Animator::new(&arm.home, [arm.wrist_roll, arm.gripper]),
+        animator: Animator::new(&opening.home, [opening.wrist_roll, opening.gripper]),
         target: None,
         reachable: true,
         device: None,
@@ -126,14 +131,20 @@ pub fn Viewport(
         });
     }
 
-    // The target marker and the motion goal follow the form.
+    // The arm (edited in the arm panel), the target marker and the motion goal follow the form.
     {
         let live = Rc::clone(&live);
         Effect::new(move |_| {
             let drive = drive.get();
             let r = request.get();
             let readout = readout.get();
+            let next = arm.get();
             let mut l = live.borrow_mut();
+            if l.arm != next {
+                // Drawn at once; the old arm's trail goes with it.
+                l.arm = next;
+                l.trail.clear();
+            }
             match drive {
                 Drive::Target => {
                     l.target = [r.x, r.y, r.z]
@@ -154,7 +165,7 @@ pub fn Viewport(
                 }
                 Drive::Joints => {
                     l.target = None;
-                    let joints = joints_from_sliders(&arm, joint_deg.get());
+                    let joints = joints_from_sliders(&next, joint_deg.get());
                     l.animator.jump(&joints);
                     l.placed = true;
                     l.trail.clear();
@@ -177,7 +188,7 @@ pub fn Viewport(
                 return false;
             };
             start_renderer(&live, &canvas);
-            schedule(Rc::clone(&live), canvas, arm, Arc::clone(&alive));
+            schedule(Rc::clone(&live), canvas, Arc::clone(&alive));
             true
         });
     }
@@ -401,33 +412,28 @@ fn start_renderer(live: &Rc<RefCell<Live>>, _: &web_sys::HtmlCanvasElement) {
 }
 
 /// Runs [`frame`] on every animation frame until `alive` is cleared.
-fn schedule(
-    live: Rc<RefCell<Live>>,
-    canvas: web_sys::HtmlCanvasElement,
-    arm: Arm,
-    alive: Arc<AtomicBool>,
-) {
+fn schedule(live: Rc<RefCell<Live>>, canvas: web_sys::HtmlCanvasElement, alive: Arc<AtomicBool>) {
     let _ = request_animation_frame_with_handle(move || {
         if !alive.load(Ordering::Relaxed) {
             return;
         }
-        let lost = frame(&mut live.borrow_mut(), &canvas, &arm);
+        let lost = frame(&mut live.borrow_mut(), &canvas);
         if lost {
             start_renderer(&live, &canvas);
         }
-        schedule(live, canvas, arm, alive);
+        schedule(live, canvas, alive);
     });
 }
 
 /// One animation frame: tick the motion, then redraw if anything changed. Returns whether the
 /// graphics device was lost (the caller then starts a new renderer).
-fn frame(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm) -> bool {
+fn frame(l: &mut Live, canvas: &web_sys::HtmlCanvasElement) -> bool {
     let now = now_ms();
     let seconds = ((now - l.last_ms) / 1000.0) as f32;
     l.last_ms = now;
     let was_moving = !l.animator.is_settled();
     if l.animator.advance(seconds) {
-        let tip = arm.tip(&l.animator.joints());
+        let tip = l.arm.tip(&l.animator.joints());
         let far = l
             .trail
             .back()
@@ -444,11 +450,11 @@ fn frame(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm) -> bool {
     if moving != was_moving || l.dirty {
         let _ = canvas.set_attribute("data-moving", if moving { "true" } else { "false" });
     }
-    draw(l, canvas, arm, now)
+    draw(l, canvas, now)
 }
 
 #[cfg(target_arch = "wasm32")]
-fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm, now: f64) -> bool {
+fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, now: f64) -> bool {
     if l.renderer
         .as_ref()
         .is_some_and(crate::render::Renderer::is_lost)
@@ -475,6 +481,7 @@ fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm, now: f64) 
         return false;
     }
     let joints = l.animator.joints();
+    let arm = l.arm;
     let scene = crate::render::Scene {
         chain: arm.forward(&joints),
         wrist_roll: arm.wrist_roll,
@@ -501,7 +508,7 @@ fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm, now: f64) 
 }
 
 #[cfg(not(target_arch = "wasm32"))]
-fn draw(l: &mut Live, _: &web_sys::HtmlCanvasElement, _: &Arm, _: f64) -> bool {
+fn draw(l: &mut Live, _: &web_sys::HtmlCanvasElement, _: f64) -> bool {
     l.dirty = false;
     false
 }

@@ -1,5 +1,6 @@
 //! The workspace panel: two cross-sections of the reachable envelope, coloured by how far the tip
-//! moves per degree of servo error, recomputed whenever the target or the pitch policy changes.
+//! moves per degree of servo error, recomputed whenever the target, the pitch policy or the arm
+//! changes.
 
 use ik_core::{Arm, PitchPolicy, Solver};
 use leptos::html::Canvas;
@@ -27,7 +28,8 @@ struct Marks {
 #[component]
 pub fn WorkspacePanel(
     /// The arm.
-    arm: Arm,
+    #[prop(into)]
+    arm: Signal<Arm>,
     /// The parsed form: target and pitch policy.
     #[prop(into)]
     request: Signal<Request>,
@@ -36,11 +38,12 @@ pub fn WorkspacePanel(
     let horizontal_ref = NodeRef::<Canvas>::new();
     let (ms, set_ms) = signal(None::<f64>);
     let (counts, set_counts) = signal((0usize, 0usize));
-    let solver = Solver::new(&arm);
-    let top = maps::scale_max(&arm);
+    let top = move || arm.with(maps::scale_max);
 
-    // Recompute only when what a map depends on changes: the plane (yaw, height) and the pitch.
+    // Recompute only when what a map depends on changes: the arm, the plane (yaw, height) and the
+    // pitch.
     let key = Memo::new(move |_| {
+        let arm = arm.get();
         request.with(|r| {
             let pitch = match r.mode {
                 PitchMode::Auto => PitchPolicy::auto(),
@@ -48,16 +51,18 @@ pub fn WorkspacePanel(
             };
             let target = [r.x, r.y, r.z];
             let ok = target.iter().all(|v| v.is_finite());
-            (ok.then_some(target), pitch)
+            (arm, ok.then_some(target), pitch)
         })
     });
     Effect::new(move |_| {
-        let (target, pitch) = key.get();
+        let (arm, target, pitch) = key.get();
+        let top = maps::scale_max(&arm);
         let (Some(vc), Some(hc)) = (vertical_ref.get(), horizontal_ref.get()) else {
             return;
         };
         let target = target.unwrap_or([20.0, 0.0, 5.0]);
         let start = now_ms();
+        let solver = Solver::new(&arm);
         let vertical = Section::compute(&solver, maps::vertical_grid(&arm, target), pitch);
         let horizontal = Section::compute(&solver, maps::horizontal_grid(&arm, target), pitch);
         let took = now_ms() - start;
@@ -145,7 +150,7 @@ pub fn WorkspacePanel(
                 <span class="legend-bar" style=format!("background: {}", maps::css_gradient())></span>
                 <span class="legend-ends">
                     <span>"0 cm/°"</span>
-                    <span>{format!("{top:.2} cm/°")}</span>
+                    <span id="map-scale-top">{move || format!("{:.2} cm/°", top())}</span>
                 </span>
             </div>
             <p class="explain">

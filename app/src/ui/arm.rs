@@ -1,0 +1,320 @@
+//! The arm panel: base height, link lengths and joint limits, each a number box with a slider;
+//! reset to the paper's arm; export and import of the CLI's arm file; the edited arm kept in the
+//! browser's `localStorage`.
+//!
+//! What a value means and whether it is usable is [`crate::arm_edit`]'s business; this file only
+//! wires the boxes to it and to the browser. Every valid change goes straight into the page's arm
+//! signal, so the 3D view, the readouts and the workspace maps follow while a slider is dragged.
+
+use ik_core::{Arm, Joint};
+use leptos::prelude::*;
+use wasm_bindgen::JsCast;
+use web_sys::{HtmlAnchorElement, HtmlInputElement};
+
+use crate::arm_edit::{
+    self, ArmForm, EditError, FILE_NAME, Field, JOINTS, LENGTHS, Row, STORAGE_KEY, short,
+};
+
+/// The browser's `localStorage`, when the page may use it.
+fn storage() -> Option<web_sys::Storage> {
+    window().local_storage().ok().flatten()
+}
+
+/// The arm the page opens with: the copy saved in this browser, or the paper's arm; and, when a
+/// saved copy could not be used, the notice that says why.
+#[must_use]
+pub fn saved_arm() -> (Arm, Option<String>) {
+    let saved = storage().and_then(|s| s.get_item(STORAGE_KEY).ok().flatten());
+    let (arm, error) = arm_edit::restore(saved.as_deref());
+    (arm, error.map(|e| arm_edit::restore_notice(&e)))
+}
+
+/// Keeps `arm` in this browser as the CLI's arm file.
+fn save(arm: &Arm) -> Result<(), String> {
+    let refused = "this browser did not keep the arm (local storage is off or full); it lasts until the page is closed";
+    let s = storage().ok_or_else(|| refused.to_owned())?;
+    s.set_item(STORAGE_KEY, &arm_edit::to_file(arm))
+        .map_err(|_| refused.to_owned())
+}
+
+/// Hands `text` to the browser as a file download named `name`.
+fn download(name: &str, text: &str) -> Result<(), String> {
+    let failed = || format!("the browser did not start the download of {name}");
+    let anchor: HtmlAnchorElement = document()
+        .create_element("a")
+        .map_err(|_| failed())?
+        .dyn_into()
+        .map_err(|_| failed())?;
+    let encoded = String::from(js_sys::encode_uri_component(text));
+    anchor.set_href(&format!("data:application/json;charset=utf-8,{encoded}"));
+    anchor.set_download(name);
+    anchor.click();
+    Ok(())
+}
+
+/// The id of the element that shows a row's reason (`None`: the form's as a whole).
+fn error_id(row: Option<Row>) -> String {
+    format!("{}-error", row.map_or("arm-form", row_key))
+}
+
+fn row_key(row: Row) -> &'static str {
+    match row {
+        Row::BaseHeight => Field::BaseHeight.id(),
+        Row::L1 => Field::L1.id(),
+        Row::L2 => Field::L2.id(),
+        Row::L3 => Field::L3.id(),
+        Row::Joint(Joint::Base) => "arm-base-limits",
+        Row::Joint(Joint::Shoulder) => "arm-shoulder-limits",
+        Row::Joint(Joint::Elbow) => "arm-elbow-limits",
+        Row::Joint(Joint::WristPitch) => "arm-wrist-pitch-limits",
+        Row::Joint(Joint::WristRoll) => "arm-wrist-roll-limits",
+        Row::Joint(Joint::Gripper) => "arm-gripper-limits",
+    }
+}
+
+/// One editable number: its box and slider, both writing on every `input` event. The slider's
+/// ends follow the arm the form started from (a limit's depend on its servo's calibration).
+fn number_field(
+    field: Field,
+    form: RwSignal<ArmForm>,
+    arm: Signal<Arm>,
+    problem: Signal<Option<EditError>>,
+    enter: impl Fn(Field, String) + Copy + Send + Sync + 'static,
+) -> impl IntoView {
+    let id = field.id();
+    let label = field.label();
+    let range = move || form.with(|f| field.slider(f.start()));
+    let on_input = move |ev: leptos::ev::Event| enter(field, event_target_value(&ev));
+    view! {
+        <div class="field has-slider">
+            <label for=id>{label}</label>
+            <input
+                id=id
+                type="number"
+                inputmode="decimal"
+                step=field.step().to_string()
+                prop:value=move || form.with(|f| f.text(field))
+                aria-invalid=move || {
+                    if problem.with(|p| p.is_some_and(|e| e.row == Some(field.row()))) {
+                        "true"
+                    } else {
+                        "false"
+                    }
+                }
+                aria-describedby=error_id(Some(field.row()))
+                on:input=on_input
+            />
+            <input
+                id=format!("{id}-range")
+                class="slider"
+                type="range"
+                step=field.step().to_string()
+                min=move || short(range().0)
+                max=move || short(range().1)
+                aria-label=format!("{label} slider")
+                prop:value=move || arm.with(|a| short(field.value(a)))
+                on:input=on_input
+            />
+        </div>
+    }
+}
+
+/// The reason shown under a row (`None`: under the whole form), empty while it is fine.
+fn row_error(row: Option<Row>, problem: Signal<Option<EditError>>) -> impl IntoView {
+    view! {
+        <p class="arm-error" id=error_id(row) role="alert">
+            {move || {
+                problem
+                    .with(|p| p.filter(|e| e.row == row).map(|e| e.to_string()))
+                    .unwrap_or_default()
+            }}
+        </p>
+    }
+}
+
+/// What the panel's message line says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Tone {
+    /// The saved copy could not be used (until the next saved change).
+    Notice,
+    /// An export or import went through.
+    Done,
+    /// An import, export or save failed.
+    Problem,
+}
+
+impl Tone {
+    const fn key(self) -> &'static str {
+        match self {
+            Self::Notice => "notice",
+            Self::Done => "done",
+            Self::Problem => "problem",
+        }
+    }
+}
+
+/// The panel. It owns the edit; `arm` is the page's arm, written on every valid change.
+#[component]
+pub fn ArmPanel(
+    /// The page's arm.
+    arm: RwSignal<Arm>,
+    /// Why the copy saved in this browser was not used, if it was not.
+    notice: Option<String>,
+) -> impl IntoView {
+    let form = RwSignal::new(ArmForm::new(arm.get_untracked()));
+    // Not a memo: checking the form is cheaper than a memo's code in the page.
+    let problem = Signal::derive(move || form.with(|f| f.arm().err()));
+    let message = RwSignal::new(notice.map(|n| (Tone::Notice, n)));
+    let shown: Signal<Arm> = arm.into();
+
+    // The last valid edit is the page's arm; an invalid one leaves it as it was.
+    let enter = move |field: Field, text: String| {
+        form.update(|f| f.enter(field, &text));
+        if let Ok(next) = form.with_untracked(ArmForm::arm)
+            && next != arm.get_untracked()
+        {
+            arm.set(next);
+        }
+    };
+    // Start again from `next`: reset and import.
+    let replace = move |next: Arm, said: Option<(Tone, String)>| {
+        form.set(ArmForm::new(next));
+        arm.set(next);
+        message.set(said);
+    };
+
+    // Every change after the first (the arm the page opened with) is saved.
+    Effect::new(move |opened: Option<()>| {
+        let current = arm.get();
+        if opened.is_some() {
+            match save(&current) {
+                Ok(()) => {
+                    if message
+                        .with_untracked(|m| m.as_ref().is_some_and(|(t, _)| *t == Tone::Notice))
+                    {
+                        message.set(None);
+                    }
+                }
+                Err(why) => message.set(Some((Tone::Problem, why))),
+            }
+        }
+    });
+
+    let on_reset = move |_| replace(Arm::paper(), None);
+    let on_export = move |_| {
+        let text = arm.with_untracked(arm_edit::to_file);
+        message.set(Some(match download(FILE_NAME, &text) {
+            Ok(()) => (Tone::Done, format!("Exported {FILE_NAME}.")),
+            Err(why) => (Tone::Problem, why),
+        }));
+    };
+    let on_import = move |ev: leptos::ev::Event| {
+        let Some(input) = ev
+            .target()
+            .and_then(|t| t.dyn_into::<HtmlInputElement>().ok())
+        else {
+            return;
+        };
+        let Some(file) = input.files().and_then(|list| list.get(0)) else {
+            return;
+        };
+        // Cleared, so that choosing the same file again (after fixing it) reads it again.
+        input.set_value("");
+        let name = file.name();
+        wasm_bindgen_futures::spawn_local(async move {
+            let text = wasm_bindgen_futures::JsFuture::from(file.text())
+                .await
+                .ok()
+                .and_then(|t| t.as_string());
+            let read = match text {
+                Some(text) => arm_edit::from_file(&text).map_err(|e| e.to_string()),
+                None => Err("the browser could not read it".to_owned()),
+            };
+            match read {
+                Ok(next) => replace(next, Some((Tone::Done, format!("Imported {name}.")))),
+                Err(why) => message.set(Some((
+                    Tone::Problem,
+                    format!("Could not import {name}: {why}. The arm is unchanged."),
+                ))),
+            }
+        });
+    };
+
+    let fields = {
+        let field = move |f: Field| number_field(f, form, shown, problem, enter);
+        let lengths = LENGTHS
+            .iter()
+            .map(|&f| {
+                view! {
+                    <div class="arm-row">
+                        {field(f)}
+                        {row_error(Some(f.row()), problem)}
+                    </div>
+                }
+            })
+            .collect::<Vec<_>>();
+        let limits = JOINTS
+            .iter()
+            .map(|&joint| {
+                let title = match joint {
+                    Joint::Base => "Base limits",
+                    Joint::Shoulder => "Shoulder limits",
+                    Joint::Elbow => "Elbow limits",
+                    _ => "Wrist pitch limits",
+                };
+                view! {
+                    <div class="arm-row arm-joint" role="group" aria-label=title>
+                        {field(Field::Min(joint))}
+                        {field(Field::Max(joint))}
+                        {row_error(Some(Row::Joint(joint)), problem)}
+                    </div>
+                }
+            })
+            .collect::<Vec<_>>();
+        view! {
+            <fieldset class="arm-lengths">
+                <legend>"Lengths"</legend>
+                {lengths}
+            </fieldset>
+            <fieldset class="arm-limits">
+                <legend>"Joint limits"</legend>
+                {limits}
+            </fieldset>
+        }
+    };
+
+    view! {
+        <section class="card arm-panel" id="arm-panel" aria-labelledby="arm-title">
+            <h2 id="arm-title">"The arm"</h2>
+            <p class="explain">
+                "Change the arm and see what it can do: make a link longer, raise the shoulder or narrow a joint's range, and the 3D view, the solution and the workspace maps follow while you drag. Lengths are in centimetres, limits in degrees; a limit's slider ends where its servo's travel does. The arm is kept in this browser, and Export saves it as "
+                <code>{FILE_NAME}</code>
+                ", the file "
+                <code>"reachlab --arm arm.json"</code>
+                " reads."
+            </p>
+            <div class="arm-fields">{fields}</div>
+            {row_error(None, problem)}
+            <div class="arm-actions">
+                <button type="button" id="arm-reset" on:click=on_reset>
+                    "Reset to the paper's arm"
+                </button>
+                <button type="button" id="arm-export" on:click=on_export>
+                    "Export arm.json"
+                </button>
+                <label class="arm-import" for="arm-import">
+                    "Import an arm file"
+                </label>
+                <input id="arm-import" type="file" accept=".json,application/json" on:change=on_import />
+            </div>
+            <p
+                id="arm-message"
+                class="arm-message"
+                role="status"
+                data-tone=move || message.with(|m| m.as_ref().map_or("none", |(t, _)| t.key()))
+            >
+                {move || message.with(|m| m.as_ref().map(|(_, t)| t.clone())).unwrap_or_default()}
+            </p>
+        </section>
+    }
+}
