@@ -72,19 +72,36 @@ fn row_key(row: Row) -> &'static str {
     }
 }
 
+/// What an `input` event on `field`'s box or slider does: the text goes into the form, and a
+/// slider's also into the box (`rewrite`). The box never rewrites itself: a number box's value
+/// reads "" or "3" while "-" or "3." is being typed, and writing that back would eat the keystroke.
+fn on_input(
+    field: Field,
+    enter: impl Fn(Field, String) + Copy + 'static,
+    rewrite: Option<Trigger>,
+) -> impl Fn(leptos::ev::Event) + Copy + 'static {
+    move |ev| {
+        enter(field, event_target_value(&ev));
+        if let Some(box_text) = rewrite {
+            box_text.notify();
+        }
+    }
+}
+
 /// One editable number: its box and slider, both writing on every `input` event. The slider's
-/// ends follow the arm the form started from (a limit's depend on its servo's calibration).
+/// ends follow the arm the form started from (a limit's depend on its servo's calibration); the
+/// box shows the form's text again whenever `rewrite` fires.
 fn number_field(
     field: Field,
     form: RwSignal<ArmForm>,
-    arm: Signal<Arm>,
+    arm: ReadSignal<Arm>,
     problem: Signal<Option<EditError>>,
+    rewrite: Trigger,
     enter: impl Fn(Field, String) + Copy + Send + Sync + 'static,
 ) -> impl IntoView {
     let id = field.id();
     let label = field.label();
     let range = move || form.with(|f| field.slider(f.start()));
-    let on_input = move |ev: leptos::ev::Event| enter(field, event_target_value(&ev));
     view! {
         <div class="field has-slider">
             <label for=id>{label}</label>
@@ -93,7 +110,10 @@ fn number_field(
                 type="number"
                 inputmode="decimal"
                 step=field.step().to_string()
-                prop:value=move || form.with(|f| f.text(field))
+                prop:value=move || {
+                    rewrite.track();
+                    form.with_untracked(|f| f.text(field))
+                }
                 aria-invalid=move || {
                     if problem.with(|p| p.is_some_and(|e| e.row == Some(field.row()))) {
                         "true"
@@ -102,7 +122,7 @@ fn number_field(
                     }
                 }
                 aria-describedby=error_id(Some(field.row()))
-                on:input=on_input
+                on:input=on_input(field, enter, None)
             />
             <input
                 id=format!("{id}-range")
@@ -113,7 +133,7 @@ fn number_field(
                 max=move || short(range().1)
                 aria-label=format!("{label} slider")
                 prop:value=move || arm.with(|a| short(field.value(a)))
-                on:input=on_input
+                on:input=on_input(field, enter, Some(rewrite))
             />
         </div>
     }
@@ -165,7 +185,9 @@ pub fn ArmPanel(
     // Not a memo: checking the form is cheaper than a memo's code in the page.
     let problem = Signal::derive(move || form.with(|f| f.arm().err()));
     let message = RwSignal::new(notice.map(|n| (Tone::Notice, n)));
-    let shown: Signal<Arm> = arm.into();
+    // One per box: fired when something other than typing in it changes its text.
+    let rewrite: [Trigger; 12] = core::array::from_fn(|_| Trigger::new());
+    let shown = arm.read_only();
 
     // The last valid edit is the page's arm; an invalid one leaves it as it was.
     let enter = move |field: Field, text: String| {
@@ -179,6 +201,9 @@ pub fn ArmPanel(
     // Start again from `next`: reset and import.
     let replace = move |next: Arm, said: Option<(Tone, String)>| {
         form.set(ArmForm::new(next));
+        for box_text in rewrite {
+            box_text.notify();
+        }
         arm.set(next);
         message.set(said);
     };
@@ -241,7 +266,8 @@ pub fn ArmPanel(
     };
 
     let fields = {
-        let field = move |f: Field| number_field(f, form, shown, problem, enter);
+        let field =
+            move |f: Field| number_field(f, form, shown, problem, rewrite[f.index()], enter);
         let lengths = LENGTHS
             .iter()
             .map(|&f| {

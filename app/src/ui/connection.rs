@@ -59,7 +59,7 @@ pub fn ConnectionPanel(
     readout: Signal<Readout>,
     /// The arm: the held wrist roll and gripper angles, and the virtual arm's configuration.
     #[prop(into)]
-    arm: Signal<Arm>,
+    arm: ReadSignal<Arm>,
 ) -> impl IntoView {
     let wanted = Signal::derive(move || {
         let (roll, grip) = arm.with(|a| (a.wrist_roll, a.gripper));

@@ -20,7 +20,7 @@ const SLIDERS: [(&str, &str); 4] = [
 pub fn JointSliders(
     /// The arm: limits for the sliders, lengths for the tip.
     #[prop(into)]
-    arm: Signal<Arm>,
+    arm: ReadSignal<Arm>,
     /// The sliders' values (°).
     #[prop(into)]
     degrees: Signal<[f32; 4]>,

@@ -14,7 +14,6 @@ mod workspace;
 // The hardware link panel (app/src/link/).
 pub mod connection;
 
-use ik_core::Arm;
 use leptos::prelude::*;
 
 use crate::defaults;
@@ -36,7 +35,7 @@ pub fn App() -> impl IntoView {
     // The arm the page opens with: the one saved in this browser, or the paper's.
     let (opening_arm, arm_notice) = saved_arm();
     let arm_rw = RwSignal::new(opening_arm);
-    let arm: Signal<Arm> = arm_rw.into();
+    let arm = arm_rw.read_only();
     let (x, set_x) = signal(defaults::X_CM.to_string());
     let (y, set_y) = signal(defaults::Y_CM.to_string());
     let (z, set_z) = signal(defaults::Z_CM.to_string());

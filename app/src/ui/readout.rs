@@ -29,7 +29,7 @@ pub fn JointTable(
     readout: Signal<Readout>,
     /// The arm, whose joint limits the gauges span.
     #[prop(into)]
-    arm: Signal<Arm>,
+    arm: ReadSignal<Arm>,
 ) -> impl IntoView {
     let rows = JOINT_ROWS
         .iter()

@@ -75,7 +75,7 @@ pub struct PickSetters {
 pub fn Viewport(
     /// The arm being drawn.
     #[prop(into)]
-    arm: Signal<Arm>,
+    arm: ReadSignal<Arm>,
     /// The parsed form.
     #[prop(into)]
     request: Signal<Request>,

@@ -29,7 +29,7 @@ struct Marks {
 pub fn WorkspacePanel(
     /// The arm.
     #[prop(into)]
-    arm: Signal<Arm>,
+    arm: ReadSignal<Arm>,
     /// The parsed form: target and pitch policy.
     #[prop(into)]
     request: Signal<Request>,
