@@ -1,0 +1,326 @@
+// The arm panel: editing the arm changes what it reaches and how it reaches it; bad values are
+// refused with ik-core's reason; reset, the copy kept in the browser, export and import.
+//
+// Expected numbers, files and reasons come from the fixture xtask writes by calling ik-core on the
+// host (xtask/src/fixture.rs, `arm_panel`); nothing here hard-codes a number of the arm.
+
+import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
+import { join } from "node:path";
+import { after, before, describe, it } from "node:test";
+
+import { launch, loadFixture, requireEnv } from "./lib/browser.mjs";
+import { assertNumber, assertShows, open as openPage, read, settle } from "./lib/page.mjs";
+
+const caseNamed = loadFixture();
+const panel = JSON.parse(readFileSync(requireEnv("REACHLAB_FIXTURE"), "utf8")).arm_panel;
+const paperFile = JSON.parse(panel.paper_file);
+const edited = panel.edited;
+/** Where the page keeps the arm (app/src/arm_edit.rs). */
+const STORAGE_KEY = "reachlab.arm";
+// The boxes show at most two decimals.
+const BOX_TOLERANCE = 0.005 + 1e-3;
+// The tip and its distance to the target show two decimals.
+const CM_TOLERANCE = 0.005 + 1e-3;
+// The device reports whole microseconds of joints sent in centidegrees (link.test.mjs).
+const DEVICE_US_TOLERANCE = 1;
+
+/** Each number box of the panel, and where the arm file keeps its value. */
+const BOXES = [
+  ["arm-base-height", (f) => f.base_height_cm],
+  ["arm-l1", (f) => f.l1_cm],
+  ["arm-l2", (f) => f.l2_cm],
+  ["arm-l3", (f) => f.l3_cm],
+  ...["base", "shoulder", "elbow", "wrist_pitch"].flatMap((joint) => {
+    const id = joint.replace("_", "-");
+    return [
+      [`arm-${id}-min`, (f) => f[joint].min_deg],
+      [`arm-${id}-max`, (f) => f[joint].max_deg],
+    ];
+  }),
+];
+
+let browser;
+
+before(async () => {
+  browser = await launch();
+});
+
+after(async () => {
+  await browser?.close();
+});
+
+const open = (options) => openPage(browser, options);
+
+/** The workspace maps' reachable cells: vertical, horizontal. */
+async function reachable(page) {
+  return (await page.getAttribute("#workspace", "data-reachable")).split(" ").map(Number);
+}
+
+const saved = (page) => page.evaluate((key) => localStorage.getItem(key), STORAGE_KEY);
+
+/** Every box shows the arm file's value. */
+async function assertBoxes(page, file, what) {
+  for (const [id, value] of BOXES) {
+    assertNumber(
+      Number(await page.inputValue(`#${id}`)).toFixed(2),
+      2,
+      value(file),
+      BOX_TOLERANCE,
+      `${what}: #${id}`,
+    );
+  }
+}
+
+/** Imports a file through the panel's file input and waits for its verdict. */
+async function importFile(page, name, text) {
+  await page.setInputFiles("#arm-import", { name, mimeType: "application/json", buffer: Buffer.from(text) });
+  await page.waitForFunction(() => document.querySelector("#arm-message")?.dataset.tone !== "none", null, {
+    timeout: 10_000,
+  });
+  await settle(page);
+  return {
+    tone: await page.getAttribute("#arm-message", "data-tone"),
+    text: (await page.textContent("#arm-message")).trim(),
+  };
+}
+
+describe("arm panel", () => {
+  it("has a labelled box and slider for every length and limit, showing the paper's arm", async () => {
+    const { page, problems } = await open();
+    for (const label of ["Base height d0 (cm)", "Upper arm L1 (cm)", "Forearm L2 (cm)", "Hand L3 (cm)"]) {
+      assert.equal(await page.getByLabel(label, { exact: true }).count(), 1, `one box labelled ${label}`);
+      assert.equal(await page.getByLabel(`${label} slider`, { exact: true }).count(), 1, `${label} slider`);
+    }
+    for (const joint of ["Base", "Shoulder", "Elbow", "Wrist pitch"]) {
+      for (const end of ["min", "max"]) {
+        const label = `${joint} ${end} (°)`;
+        assert.equal(await page.getByLabel(label, { exact: true }).count(), 1, `one box labelled ${label}`);
+      }
+    }
+    await assertBoxes(page, paperFile, "opening");
+    assert.equal(await saved(page), null, "opening the page saves nothing");
+    assert.ok(await page.isHidden("#arm-message"), "no message on a fresh browser");
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("dragging the upper arm's slider changes the workspace and ik-core's joints", async () => {
+    const { page, problems } = await open();
+    assertShows(await read(page), caseNamed("default"));
+    const before = await reachable(page);
+    await page.fill("#arm-l1-range", edited.l1_cm);
+    await settle(page);
+    assert.equal(await page.inputValue("#arm-l1"), edited.l1_cm, "the box follows the slider");
+    const after = await reachable(page);
+    // A longer upper arm reaches further: more of both sections.
+    assert.ok(after[0] > before[0], `side section: ${after[0]} cells reachable, ${before[0]} before`);
+    assert.ok(after[1] > before[1], `top section: ${after[1]} cells reachable, ${before[1]} before`);
+    // The readouts re-solve the same target on the new arm, as ik-core does.
+    assertShows(await read(page), edited.case);
+    const tip = (await page.textContent("#tip")).split(",").map(Number);
+    tip.forEach((v, k) => assertNumber(v.toFixed(2), 2, edited.case.expected.tip_cm[k], CM_TOLERANCE, `tip ${k}`));
+    assertNumber(await page.textContent("#tip-distance"), 2, 0, CM_TOLERANCE, "tip to target");
+    // Saved at once, as the file the CLI reads.
+    assert.equal(await saved(page), edited.file);
+    await page.locator("#arm-panel").screenshot({ path: join(requireEnv("REACHLAB_SCREENSHOTS"), "arm-panel.png") });
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("keeps every keystroke while a number is typed", async () => {
+    const { page, problems } = await open();
+    // Half of each range, typed key by key: "-" and "12." are not numbers yet, and must stay.
+    const typed = [
+      ["arm-base-min", String(paperFile.base.min_deg / 2)],
+      ["arm-l1", `${paperFile.l1_cm + 0.5}`],
+    ];
+    for (const [id, text] of typed) {
+      await page.click(`#${id}`, { clickCount: 3 });
+      await page.keyboard.press("Backspace");
+      await page.keyboard.type(text);
+      await settle(page);
+      assert.equal(await page.inputValue(`#${id}`), text, `#${id} shows what was typed`);
+      assert.equal(Number(await page.inputValue(`#${id}-range`)), Number(text), `#${id}'s slider follows`);
+      assert.equal(await page.getAttribute(`#${id}`, "aria-invalid"), "false");
+    }
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("refuses a value ik-core refuses, says why next to it, and changes nothing", async () => {
+    const { page, problems } = await open();
+    const shown = await read(page);
+    const maps = await reachable(page);
+    for (const [i, refused] of panel.refused.entries()) {
+      await page.fill(`#${refused.box}`, refused.text);
+      await settle(page);
+      assert.equal((await page.textContent(`#${refused.error}`)).trim(), refused.message, `#${refused.box} = "${refused.text}"`);
+      assert.equal(await page.getAttribute(`#${refused.box}`, "aria-invalid"), "true");
+      assert.deepEqual(await read(page), shown, "the readouts keep the last valid arm");
+      assert.deepEqual(await reachable(page), maps, "the maps keep the last valid arm");
+      assert.equal(await saved(page), null, "nothing is saved");
+      if (i === panel.refused.length - 1) {
+        await page.locator("#arm-panel").screenshot({
+          path: join(requireEnv("REACHLAB_SCREENSHOTS"), "arm-panel-refused.png"),
+        });
+      }
+      // Put the paper's value back: the reason goes.
+      const [, value] = BOXES.find(([id]) => id === refused.box);
+      await page.fill(`#${refused.box}`, String(value(paperFile)));
+      await settle(page);
+      assert.equal((await page.textContent(`#${refused.error}`)).trim(), "");
+      assert.equal(await page.getAttribute(`#${refused.box}`, "aria-invalid"), "false");
+    }
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("resets to the paper's arm", async () => {
+    const { page, problems } = await open();
+    const maps = await reachable(page);
+    await page.fill("#arm-l1", edited.l1_cm);
+    await page.fill("#arm-elbow-max-range", String(paperFile.elbow.max_deg / 2));
+    await settle(page);
+    assert.notDeepEqual(await reachable(page), maps);
+    await page.click("#arm-reset");
+    await settle(page);
+    await assertBoxes(page, paperFile, "after reset");
+    assertShows(await read(page), caseNamed("default"));
+    assert.deepEqual(await reachable(page), maps, "the maps are the paper arm's again");
+    assert.equal(await saved(page), panel.paper_file, "the paper's arm is saved");
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("keeps the edited arm across a reload", async () => {
+    const { page, problems } = await open();
+    await page.fill("#arm-l1", edited.l1_cm);
+    await settle(page);
+    const maps = await reachable(page);
+    assert.equal(await saved(page), edited.file);
+    await page.reload({ waitUntil: "load" });
+    await page.waitForSelector("#status");
+    await settle(page);
+    await assertBoxes(page, JSON.parse(edited.file), "after reload");
+    assertShows(await read(page), edited.case);
+    assert.deepEqual(await reachable(page), maps);
+    assert.ok(await page.isHidden("#arm-message"));
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("ignores a corrupt saved arm with a notice and opens on the paper's arm", async () => {
+    // Runs in the page before its own scripts; the key is STORAGE_KEY's.
+    const { page, problems } = await open({
+      init: () => localStorage.setItem("reachlab.arm", '{"l1_cm": "long"'),
+    });
+    assert.equal(await page.getAttribute("#arm-message", "data-tone"), "notice");
+    assert.ok(await page.isVisible("#arm-message"));
+    const notice = await page.textContent("#arm-message");
+    assert.match(notice, /could not be used/);
+    assert.match(notice, /paper's arm/);
+    await assertBoxes(page, paperFile, "after a corrupt copy");
+    assertShows(await read(page), caseNamed("default"));
+    // The next change replaces the corrupt copy, and the notice goes.
+    await page.fill("#arm-l1", edited.l1_cm);
+    await settle(page);
+    assert.equal(await saved(page), edited.file);
+    assert.ok(await page.isHidden("#arm-message"));
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("exports arm.json as the CLI prints it, and imports it back", async () => {
+    const { page, problems } = await open();
+    await page.fill("#arm-l1-range", edited.l1_cm);
+    await settle(page);
+    const [download] = await Promise.all([page.waitForEvent("download"), page.click("#arm-export")]);
+    assert.equal(download.suggestedFilename(), "arm.json");
+    const text = readFileSync(await download.path(), "utf8");
+    // Byte for byte what `reachlab arm` prints for this arm, so `reachlab --arm arm.json` reads it.
+    assert.equal(text, edited.file);
+    assert.equal(await page.getAttribute("#arm-message", "data-tone"), "done");
+
+    await page.click("#arm-reset");
+    await settle(page);
+    assertShows(await read(page), caseNamed("default"));
+    const verdict = await importFile(page, "arm.json", text);
+    assert.equal(verdict.tone, "done", verdict.text);
+    await assertBoxes(page, JSON.parse(edited.file), "after import");
+    assertShows(await read(page), edited.case);
+    assert.equal(await saved(page), edited.file);
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("refuses a malformed or unusable file with the reason and keeps the arm", async () => {
+    const { page, problems } = await open();
+    const shown = await read(page);
+    const broken = await importFile(page, "broken.json", panel.paper_file.slice(0, 40));
+    assert.equal(broken.tone, "problem");
+    assert.match(broken.text, /^Could not import broken\.json: not an arm file: .+ at line \d+ column \d+/);
+    assert.match(broken.text, /The arm is unchanged\.$/);
+    await assertBoxes(page, paperFile, "after a broken file");
+    assert.deepEqual(await read(page), shown);
+
+    const refused = await importFile(page, "refused.json", panel.refused_file.text);
+    assert.equal(refused.tone, "problem");
+    assert.ok(refused.text.includes(panel.refused_file.message), `"${refused.text}" gives ik-core's reason`);
+    assert.deepEqual(await read(page), shown);
+    assert.equal(await saved(page), null, "nothing was saved");
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("shows the tip's distance to the target, also for the pose kept when out of reach", async () => {
+    const { page } = await open();
+    assertNumber(await page.textContent("#tip-distance"), 2, 0, CM_TOLERANCE, "reached");
+    const tip = caseNamed("default").expected.tip_cm;
+    const far = caseNamed("out-of-reach");
+    await page.fill("#target-x", far.input.x);
+    await settle(page);
+    const target = [far.input.x, far.input.y, far.input.z].map(Number);
+    const want = Math.hypot(...tip.map((v, k) => v - target[k]));
+    assertNumber(await page.textContent("#tip-distance"), 2, want, CM_TOLERANCE, "kept pose to the far target");
+    await page.close();
+  });
+
+  it("the virtual arm follows the edited arm", async () => {
+    const { page, problems } = await open();
+    await page.fill("#arm-l1", edited.l1_cm);
+    await settle(page);
+    await page.click("#link-connect");
+    const want = edited.case.expected.pulses_us;
+    await page.waitForFunction(
+      ({ want, tol }) =>
+        want.every((w, i) => {
+          const got = Number(document.querySelector(`#device-servo-${i + 1}`)?.textContent);
+          return Number.isFinite(got) && Math.abs(got - w) <= tol;
+        }),
+      { want, tol: DEVICE_US_TOLERANCE },
+      { timeout: 15_000 },
+    );
+    assert.equal((await page.textContent("#link-message")).trim(), "", "the device took the arm");
+    await page.click("#link-disconnect");
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("fits a tablet and a phone", async () => {
+    const dir = requireEnv("REACHLAB_SCREENSHOTS");
+    for (const [name, width, height] of [
+      ["tablet", 768, 1024],
+      ["phone", 390, 844],
+    ]) {
+      const { page } = await open({ width, height });
+      await page.locator("#arm-panel").screenshot({ path: join(dir, `arm-panel-${name}.png`) });
+      const overflow = await page.evaluate(() => {
+        const p = document.querySelector("#arm-panel").getBoundingClientRect();
+        return Math.max(p.right - window.innerWidth, document.documentElement.scrollWidth - window.innerWidth);
+      });
+      assert.ok(overflow <= 0, `${name}: the panel is ${overflow}px wider than the screen`);
+      await page.close();
+    }
+  });
+});
