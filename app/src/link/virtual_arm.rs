@@ -1,6 +1,8 @@
 //! The virtual arm: the firmware's [`Controller`] compiled into the page, speaking the same bytes
 //! as the chip. Each connect powers up a fresh one (soft start included), ticked at 50 Hz by its
-//! own timer, which closing clears.
+//! own timer, which closing clears. It powers up on the firmware's factory configuration (the
+//! paper's arm); the link then sends it the arm panel's arm as set-config frames, and each change
+//! after (`ui/connection.rs`), so its limits are the page's.
 
 use std::cell::RefCell;
 use std::rc::Rc;
