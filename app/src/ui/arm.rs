@@ -31,7 +31,7 @@ pub fn saved_arm() -> (Arm, Option<String>) {
 
 /// Keeps `arm` in this browser as the CLI's arm file.
 fn save(arm: &Arm) -> Result<(), String> {
-    let refused = "this browser did not keep the arm (local storage is off or full); it lasts until the page is closed";
+    let refused = "This browser did not keep the arm (its local storage is off or full): the edits last until the page is closed. Export keeps them in a file.";
     let s = storage().ok_or_else(|| refused.to_owned())?;
     s.set_item(STORAGE_KEY, &arm_edit::to_file(arm))
         .map_err(|_| refused.to_owned())
@@ -39,7 +39,7 @@ fn save(arm: &Arm) -> Result<(), String> {
 
 /// Hands `text` to the browser as a file download named `name`.
 fn download(name: &str, text: &str) -> Result<(), String> {
-    let failed = || format!("the browser did not start the download of {name}");
+    let failed = || format!("The browser did not start the download of {name}.");
     let anchor: HtmlAnchorElement = document()
         .create_element("a")
         .map_err(|_| failed())?
