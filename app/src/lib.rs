@@ -6,6 +6,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod defaults;
 /// The hardware link: wire protocol over the virtual arm or Web Serial.
 pub mod link;

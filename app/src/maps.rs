@@ -1,10 +1,13 @@
-//! The workspace cross-sections the page shows: reachability and sensitivity over two planes
-//! through the target, from ik-core's [`Solver::map_plane`], and the heatmap's colour scale.
+//! The workspace the page shows: reachability and sensitivity over two planes through the target
+//! (ik-core's [`Solver::map_plane`]), the 3D envelope's rim as dots for the 3D view
+//! ([`Solver::map_section`]), and the heatmap's colour scale.
 //!
 //! Plain data, tested on the host; `ui::workspace` only paints it.
 
 use ik_core::math::{PI, atan2};
-use ik_core::{Arm, PitchPolicy, PlaneGrid, PlaneMap, Solver, Status};
+use ik_core::{Arm, EnvelopeGrid, PitchPolicy, PlaneGrid, PlaneMap, Solver, Status};
+
+use crate::render::EnvelopeDot;
 
 /// Cells across and up the vertical section: small enough to recompute on every slider step.
 pub const VERTICAL_SIZE: [usize; 2] = [96, 60];
@@ -91,6 +94,85 @@ pub fn scale_max(arm: &Arm) -> f32 {
         .sqrt()
 }
 
+/// Section samples (outward × up) of the 3D envelope: about 1 cm apart on the paper arm.
+pub const ENVELOPE_SECTION: [usize; 2] = [75, 48];
+/// Base angles the 3D view draws the envelope's rim at, across the base's range.
+pub const ENVELOPE_SLICES: usize = 19;
+
+/// The 3D envelope as the view draws it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Envelope {
+    /// One dot per rim sample per base slice, coloured by sensitivity.
+    pub dots: Vec<EnvelopeDot>,
+    /// Reachable samples in the section.
+    pub reachable: usize,
+    /// Samples in the section.
+    pub samples: usize,
+}
+
+impl Envelope {
+    /// The envelope of `solver`'s arm with `pitch`: the section in the arm's own plane, its rim
+    /// (reachable samples next to an unreachable one or the grid's edge, the table included)
+    /// swept over [`ENVELOPE_SLICES`] base angles; colours on the heatmap's scale `top` (cm/°).
+    #[must_use]
+    pub fn compute(solver: &Solver, pitch: PitchPolicy, top: f32) -> Self {
+        let [nu, nz] = ENVELOPE_SECTION;
+        let grid = EnvelopeGrid::for_arm(solver.arm(), [ENVELOPE_SLICES, nu, nz]);
+        let n = grid.section_len();
+        let mut status = vec![Status::default(); n];
+        let mut values = vec![0.0f32; n];
+        let reachable = solver
+            .map_section(
+                &grid,
+                pitch,
+                PlaneMap {
+                    status: &mut status,
+                    sensitivity: &mut values,
+                },
+            )
+            .unwrap_or(0);
+        let solved = |i: isize, j: isize| {
+            i >= 0
+                && j >= 0
+                && (i as usize) < nu
+                && (j as usize) < nz
+                && status[j as usize * nu + i as usize].is_solved()
+        };
+        let mut rim = Vec::new();
+        for j in 0..nz {
+            for i in 0..nu {
+                let (a, b) = (i as isize, j as isize);
+                if solved(a, b)
+                    && !(solved(a - 1, b)
+                        && solved(a + 1, b)
+                        && solved(a, b - 1)
+                        && solved(a, b + 1))
+                {
+                    rim.push((i, j, values[j * nu + i]));
+                }
+            }
+        }
+        let mut dots = Vec::with_capacity(rim.len() * ENVELOPE_SLICES);
+        for k in 0..ENVELOPE_SLICES {
+            for &(i, j, value) in &rim {
+                let [r, g, b] = colour(value, top);
+                dots.push(EnvelopeDot {
+                    position: grid.point(k, i, j),
+                    color: crate::render::scene::srgb(
+                        u32::from(r) << 16 | u32::from(g) << 8 | u32::from(b),
+                        1.0,
+                    ),
+                });
+            }
+        }
+        Self {
+            dots,
+            reachable,
+            samples: n,
+        }
+    }
+}
+
 /// Stops of the heatmap's ramp (sRGB), low to high: viridis, readable in colour-blind vision
 /// and in greyscale on a projector.
 pub const RAMP: [[u8; 3]; 5] = [
@@ -153,6 +235,47 @@ mod tests {
         let auto = Section::compute(&solver, grid, PitchPolicy::auto());
         let fixed = Section::compute(&solver, grid, PitchPolicy::fixed_degrees(-90.0));
         assert!(fixed.reachable < auto.reachable);
+    }
+
+    #[test]
+    fn envelope_rim_lies_on_the_boundary_and_follows_the_pitch_policy() {
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let top = scale_max(&arm);
+        let auto = Envelope::compute(&solver, PitchPolicy::auto(), top);
+        let fixed = Envelope::compute(&solver, PitchPolicy::fixed_degrees(-90.0), top);
+        assert!(
+            fixed.reachable < auto.reachable,
+            "{} vs {}",
+            fixed.reachable,
+            auto.reachable
+        );
+        assert!(!auto.dots.is_empty() && auto.dots.len().is_multiple_of(ENVELOPE_SLICES));
+        for dot in &auto.dots {
+            let [x, y, z] = dot.position;
+            // Every dot is reachable and above the table, no farther than the reach allows.
+            assert!(z >= 0.0);
+            let reach = (x.hypot(y)).hypot(z - arm.base_height);
+            assert!(reach <= arm.max_reach() + 1e-3, "{:?}", dot.position);
+            assert!(
+                solver
+                    .solve_near(ik_core::Target::new(x, y, z), &arm.home)
+                    .is_ok(),
+                "{:?} is a rim dot the solver cannot reach",
+                dot.position
+            );
+        }
+        // The outermost rim reaches close to the full reach.
+        let far = auto
+            .dots
+            .iter()
+            .map(|d| {
+                d.position[0]
+                    .hypot(d.position[1])
+                    .hypot(d.position[2] - arm.base_height)
+            })
+            .fold(0.0f32, f32::max);
+        assert!(far > arm.max_reach() - 1.5, "{far}");
     }
 
     #[test]

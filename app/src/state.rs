@@ -65,11 +65,16 @@ impl Request {
     /// The ik-core target this request means.
     #[must_use]
     pub fn target(&self) -> Target {
-        let pitch = match self.mode {
+        Target::new(self.x, self.y, self.z).with_pitch(self.pitch_policy())
+    }
+
+    /// The pitch policy the form asks for.
+    #[must_use]
+    pub fn pitch_policy(&self) -> PitchPolicy {
+        match self.mode {
             PitchMode::Auto => PitchPolicy::auto(),
             PitchMode::Fixed => PitchPolicy::fixed_degrees(self.pitch_deg),
-        };
-        Target::new(self.x, self.y, self.z).with_pitch(pitch)
+        }
     }
 }
 

@@ -33,4 +33,4 @@ pub use kinematics::target::{
     Branch, Candidate, Elbow, PitchPolicy, Reach, Solution, Solutions, Target,
 };
 pub use servo::{Calibration, ServoChannel, ServoError};
-pub use workspace::{MapSizeMismatch, PlaneGrid, PlaneMap, Sensitivity};
+pub use workspace::{EnvelopeGrid, MapSizeMismatch, PlaneGrid, PlaneMap, Sensitivity};

@@ -3,6 +3,10 @@
 //! What the page draws as the envelope and the heatmap, computed here so the numbers are the same
 //! everywhere. Reachability is exactly [`Solver::solve_near`] from the home pose (same pitch
 //! policy, same limits); sensitivity comes from the position Jacobian of the pose found.
+//!
+//! Two kinds of map: [`Solver::map_plane`] over any planar grid (the page's cross-sections
+//! through the target), and the 3D envelope ([`EnvelopeGrid`], [`Solver::map_section`]) built from
+//! one section in the arm's own plane swept over the base's range.
 
 use crate::arm::Arm;
 use crate::joints::Joints;
@@ -10,6 +14,10 @@ use crate::kinematics::batch::Status;
 use crate::kinematics::inverse::Solver;
 use crate::kinematics::target::{PitchPolicy, Target};
 use crate::math::{PI, sqrt};
+
+mod envelope;
+
+pub use envelope::EnvelopeGrid;
 
 /// How far the tip moves per degree of error on each active servo, for one pose (cm/°).
 #[derive(Clone, Copy, Debug, PartialEq)]

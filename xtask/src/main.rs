@@ -3,10 +3,13 @@
 //! - `dist` builds the page into `dist/` (wasm with LTO, JS bindings, `index.html`, `assets/`).
 //! - `serve [--port N]` builds it and serves `dist/` on 127.0.0.1.
 //! - `test [STEP…]` runs every check CI runs, in order, and stops at the first failure.
+//! - `bench [--quick]` measures the page in headless Chromium (wasm size with and without
+//!   wasm-opt, first frame, script per frame, the 10⁶-sample workspace map) and prints the goals.
 //!
 //! Everything runs through ordinary `cargo`, `rustup`, `npm` and `node` invocations, printed as they
 //! run, so any step can be repeated by hand.
 
+mod bench;
 mod cmd;
 mod dist;
 mod fixture;
@@ -31,6 +34,8 @@ commands:
   serve [--port N]   build the page and serve dist/ at http://127.0.0.1:N/ (default 8080)
   test [STEP...]     run the checks CI runs, in order, stopping at the first failure;
                      name steps to run only those (`cargo xtask test --list` lists them)
+  bench [--quick]    measure the page in headless Chromium: wasm size with and without
+                     wasm-opt, first frame, script per frame, the 10^6-sample workspace map
   help               this text
 ";
 
@@ -94,11 +99,11 @@ fn run(args: &[String]) -> Result<()> {
         }
         "serve" => serve::serve_command(&ws, parse_port(rest)?),
         "test" => test::test_command(&ws, rest),
+        "bench" => bench::bench_command(&ws, rest),
         "help" | "--help" | "-h" => {
             print!("{USAGE}");
             Ok(())
         }
-        // `bench` arrives with the benchmarks issue.
         other => {
             print!("{USAGE}");
             bail!("unknown command `{other}`")

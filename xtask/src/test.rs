@@ -261,7 +261,7 @@ fn cargo(ws: &Workspace, args: &[&str]) -> Result<()> {
 
 /// Installs Debian's chromium when `/usr/bin/chromium` is missing. Needs root (CI and these
 /// machines run as root); the browser specs fail, never skip, without it.
-fn ensure_chromium(_: &Workspace) -> Result<()> {
+pub(crate) fn ensure_chromium(_: &Workspace) -> Result<()> {
     if Path::new(CHROMIUM).exists() {
         println!("{CHROMIUM} is there");
         return Ok(());
@@ -328,7 +328,7 @@ fn e2e_dir(ws: &Workspace) -> std::path::PathBuf {
     ws.root.join("tests").join("e2e")
 }
 
-fn npm_ci(ws: &Workspace) -> Result<()> {
+pub(crate) fn npm_ci(ws: &Workspace) -> Result<()> {
     cmd::run(
         Command::new("npm")
             .current_dir(e2e_dir(ws))

@@ -4,6 +4,8 @@
 //! in the base frame (cm, z up), and the camera maths ([`Camera`]) is shared with click picking.
 //! All of it runs and is tested on the host.
 
+use std::rc::Rc;
+
 use bytemuck::{Pod, Zeroable};
 use ik_core::kinematics::forward::{Chain, Frame};
 
@@ -206,9 +208,24 @@ pub struct Scene {
     pub device: Option<Chain>,
     /// Recent tip positions, oldest first (cm).
     pub trail: Vec<[f32; 3]>,
+    /// The reachable envelope's rim as dots; empty when it is hidden. Shared, not copied, from
+    /// frame to frame.
+    pub envelope: Rc<[EnvelopeDot]>,
     /// The camera.
     pub camera: Camera,
 }
+
+/// One dot of the envelope's point cloud.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvelopeDot {
+    /// Where (cm).
+    pub position: [f32; 3],
+    /// Linear RGBA.
+    pub color: [f32; 4],
+}
+
+/// Half the side of an envelope dot (cm).
+const DOT_HALF: f32 = 0.32;
 
 /// Triangles and lines, ready to upload.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -263,6 +280,9 @@ impl Mesh {
         let trail = srgb(0xf59e0b, 0.9);
         for pair in scene.trail.windows(2) {
             mesh.line(pair[0], pair[1], trail);
+        }
+        if !scene.envelope.is_empty() {
+            mesh.dots(&scene.envelope, &scene.camera);
         }
         if let Some(t) = scene.target {
             let color = if scene.reachable {
@@ -378,6 +398,27 @@ impl Mesh {
             let root = along(hand.origin, hand.x_axis, palm_at + GRIPPER_LENGTH * 0.5);
             let centre = along(root, hand.y_axis, side * gap);
             self.cuboid(centre, axes, [GRIPPER_LENGTH * 0.5, 0.3, 0.8], color);
+        }
+    }
+
+    /// Unlit squares facing the camera, one per dot.
+    fn dots(&mut self, dots: &[EnvelopeDot], camera: &Camera) {
+        let (_, right, up) = camera.basis();
+        let r = right.map(|v| v * DOT_HALF);
+        let u = up.map(|v| v * DOT_HALF);
+        self.triangles.reserve(dots.len() * 6);
+        for dot in dots {
+            let p = dot.position;
+            let corner = |sr: f32, su: f32| -> [f32; 3] {
+                core::array::from_fn(|k| p[k] + sr * r[k] + su * u[k])
+            };
+            let corners = [
+                corner(-1.0, -1.0),
+                corner(1.0, -1.0),
+                corner(1.0, 1.0),
+                corner(-1.0, 1.0),
+            ];
+            self.quad(corners, [0.0; 3], dot.color);
         }
     }
 
@@ -664,6 +705,7 @@ mod tests {
             ghost: None,
             device: None,
             trail: vec![],
+            envelope: Rc::from([]),
             camera: Camera::preset(View::Home),
         };
         let mesh = Mesh::build(&scene);
@@ -697,6 +739,38 @@ mod tests {
                 dot(tri[0].position, tri[0].normal) > 0.0,
                 "normal points inwards"
             );
+        }
+    }
+
+    #[test]
+    fn envelope_dots_face_the_camera() {
+        let camera = Camera::preset(View::Home);
+        let dots = [
+            EnvelopeDot {
+                position: [20.0, 5.0, 10.0],
+                color: [0.1, 0.2, 0.3, 1.0],
+            },
+            EnvelopeDot {
+                position: [-10.0, -20.0, 30.0],
+                color: [0.4, 0.5, 0.6, 1.0],
+            },
+        ];
+        let mut mesh = Mesh::default();
+        mesh.dots(&dots, &camera);
+        assert_eq!(mesh.triangles.len(), 12);
+        let eye = camera.eye();
+        for (tri, dot_) in mesh.triangles.chunks(3).zip([0, 0, 1, 1]) {
+            let n = cross(
+                sub(tri[1].position, tri[0].position),
+                sub(tri[2].position, tri[0].position),
+            );
+            // Front faces (counter-clockwise) towards the eye, so back-face culling keeps them.
+            assert!(dot(n, sub(eye, tri[0].position)) > 0.0);
+            for v in tri {
+                assert_eq!(v.normal, [0.0; 3], "dots are unlit");
+                assert_eq!(v.color, dots[dot_].color);
+                assert!(length(sub(v.position, dots[dot_].position)) <= DOT_HALF * 1.5);
+            }
         }
     }
 

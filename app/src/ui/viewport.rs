@@ -15,7 +15,8 @@ use ik_core::Arm;
 use leptos::html::Canvas;
 use leptos::prelude::*;
 
-use crate::render::{Camera, View};
+use crate::maps::{self, Envelope};
+use crate::render::{Camera, EnvelopeDot, View};
 use crate::state::{Animator, Readout, Request, fixed, joints_from_sliders};
 
 /// Whether the target form or the joint sliders drive the arm.
@@ -43,6 +44,8 @@ struct Live {
     /// The pose the connected device reports, if any (its ghost arm).
     device: Option<ik_core::Joints>,
     trail: VecDeque<[f32; 3]>,
+    /// The envelope's rim dots; empty while hidden.
+    envelope: Rc<[EnvelopeDot]>,
     dirty: bool,
     /// Whether the arm has been put on a first pose (it jumps there; later poses animate).
     placed: bool,
@@ -100,6 +103,7 @@ pub fn Viewport(
         reachable: true,
         device: None,
         trail: VecDeque::new(),
+        envelope: Rc::from([]),
         dirty: true,
         placed: false,
         last_ms: now_ms(),
@@ -123,6 +127,31 @@ pub fn Viewport(
                 l.device = device;
                 l.dirty = true;
             }
+        });
+    }
+
+    // The envelope's point cloud: recomputed when the pitch policy changes, dropped when hidden.
+    let (show_envelope, set_show_envelope) = signal(true);
+    let (envelope_info, set_envelope_info) = signal((0usize, 0.0f64));
+    {
+        let live = Rc::clone(&live);
+        let solver = ik_core::Solver::new(&arm);
+        let top = maps::scale_max(&arm);
+        let pitch = Memo::new(move |_| request.with(Request::pitch_policy));
+        Effect::new(move |_| {
+            let pitch = pitch.get();
+            let dots: Rc<[EnvelopeDot]> = if show_envelope.get() {
+                let start = now_ms();
+                let envelope = Envelope::compute(&solver, pitch, top);
+                set_envelope_info.set((envelope.dots.len(), now_ms() - start));
+                Rc::from(envelope.dots)
+            } else {
+                set_envelope_info.set((0, 0.0));
+                Rc::from([])
+            };
+            let mut l = live.borrow_mut();
+            l.envelope = dots;
+            l.dirty = true;
         });
     }
 
@@ -356,6 +385,21 @@ pub fn Viewport(
                     <span class="key-y">"green: +Y, left"</span>
                     ". Green ball: target reached; red: out of reach."
                 </span>
+                <label
+                    class="envelope-toggle"
+                    id="envelope-toggle"
+                    data-dots=move || envelope_info.get().0.to_string()
+                    data-ms=move || format!("{:.1}", envelope_info.get().1)
+                    title="Dots on the rim of everything the tip can reach with the current pitch policy, drawn at 19 base angles across the base's range; coloured like the heatmap (cm of tip error per degree of servo error)."
+                >
+                    <input
+                        type="checkbox"
+                        id="show-envelope"
+                        prop:checked=move || show_envelope.get()
+                        on:change=move |ev| set_show_envelope.set(event_target_checked(&ev))
+                    />
+                    " Reachable envelope"
+                </label>
                 <span class="view-buttons" role="group" aria-label="Camera">
                     {preset(View::Home, "Reset view", "view-reset")}
                     {preset(View::Front, "Front", "view-front")}
@@ -484,6 +528,7 @@ fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm, now: f64) 
         ghost: (!l.animator.is_settled()).then(|| arm.forward(&l.animator.goal())),
         device: l.device.map(|j| arm.forward(&j)),
         trail: l.trail.iter().copied().collect(),
+        envelope: l.envelope.clone(),
         camera: l.camera,
     };
     renderer.render(&scene);
