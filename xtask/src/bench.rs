@@ -203,9 +203,13 @@ fn render(report: &Value, sizes: &[(&str, u64, u64); 2]) -> Result<String> {
             let first = number(build, &["backends", backend, "firstFrameMs", "median"])?;
             let frame = number(build, &["backends", backend, "frameScriptMs", "median"])?;
             let worst = number(build, &["backends", backend, "frameScriptMs", "max"])?;
+            let bare = number(
+                build,
+                &["backends", backend, "frameScriptNoEnvelopeMs", "median"],
+            )?;
             writeln!(
                 s,
-                "  {backend:<7} first frame median {first:.0} ms (goal ≤ {GOAL_FIRST_FRAME_MS} ms {}), script per frame median {frame:.2} ms, worst motion {worst:.2} ms (goal ≤ {GOAL_FRAME_SCRIPT_MS} ms {})",
+                "  {backend:<7} first frame median {first:.0} ms (goal ≤ {GOAL_FIRST_FRAME_MS} ms {})\n          script per frame while the arm moves: median {frame:.2} ms, worst motion {worst:.2} ms (goal ≤ {GOAL_FRAME_SCRIPT_MS} ms {}); {bare:.2} ms with the envelope hidden",
                 verdict(first <= GOAL_FIRST_FRAME_MS),
                 verdict(frame <= GOAL_FRAME_SCRIPT_MS)
             )?;
@@ -254,8 +258,8 @@ mod tests {
                     "cartesian": { "ms": 900.0 }
                 },
                 "backends": {
-                    "WebGPU": { "firstFrameMs": { "median": 800.0 }, "frameScriptMs": { "median": 1.5, "max": 2.0 } },
-                    "WebGL2": { "firstFrameMs": { "median": 1600.0 }, "frameScriptMs": { "median": 5.0, "max": 6.0 } }
+                    "WebGPU": { "firstFrameMs": { "median": 800.0 }, "frameScriptMs": { "median": 1.5, "max": 2.0 }, "frameScriptNoEnvelopeMs": { "median": 1.0 } },
+                    "WebGL2": { "firstFrameMs": { "median": 1600.0 }, "frameScriptMs": { "median": 5.0, "max": 6.0 }, "frameScriptNoEnvelopeMs": { "median": 4.0 } }
                 }
             })
         };

@@ -4,6 +4,7 @@ use std::fmt;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use bytemuck::Zeroable;
 use web_sys::HtmlCanvasElement;
 use wgpu::util::DeviceExt;
 
@@ -186,11 +187,7 @@ impl Renderer {
         });
         let globals = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("globals"),
-            contents: bytemuck::bytes_of(&Globals {
-                view_proj: [[0.0; 4]; 4],
-                eye: [0.0; 4],
-                light,
-            }),
+            contents: bytemuck::bytes_of(&Globals::zeroed()),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -336,14 +333,7 @@ impl Renderer {
             | wgpu::CurrentSurfaceTexture::Validation => return,
         };
         let mesh = Mesh::build(scene);
-        let globals = Globals {
-            view_proj: scene.camera.view_proj(self.aspect()),
-            eye: {
-                let e = scene.camera.eye();
-                [e[0], e[1], e[2], 1.0]
-            },
-            light: self.light,
-        };
+        let globals = Globals::new(&scene.camera, self.aspect(), self.light);
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         let needed = ((mesh.triangles.len() + mesh.lines.len()) * size_of::<Vertex>()) as u64;

@@ -30,9 +30,34 @@ pub struct Globals {
     pub view_proj: [[f32; 4]; 4],
     /// Camera position (cm), w unused.
     pub eye: [f32; 4],
-    /// Direction towards the key light, w unused.
+    /// Direction towards the key light; w = 1 when the shader must encode sRGB itself.
     pub light: [f32; 4],
+    /// The camera's right vector; w = the half side of an envelope dot (cm).
+    pub right: [f32; 4],
+    /// The camera's up vector, w unused.
+    pub up: [f32; 4],
 }
+
+impl Globals {
+    /// The uniforms for `camera` on a viewport of `aspect`, with the light's `w` flag.
+    #[must_use]
+    pub fn new(camera: &Camera, aspect: f32, light: [f32; 4]) -> Self {
+        let e = camera.eye();
+        let (_, r, u) = camera.basis();
+        Self {
+            view_proj: camera.view_proj(aspect),
+            eye: [e[0], e[1], e[2], 1.0],
+            light,
+            right: [r[0], r[1], r[2], DOT_HALF],
+            up: [u[0], u[1], u[2], 0.0],
+        }
+    }
+}
+
+/// A vertex whose normal has this z is a corner of a camera-facing dot: x and y say which corner
+/// (±1 along the camera's right and up), and the vertex shader moves it there. Camera-independent
+/// geometry, so the envelope's cloud is uploaded once, not every frame.
+pub const DOT_MARKER: f32 = 2.0;
 
 /// An orbit camera around a focus point, z up.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -265,11 +290,30 @@ const JOINT_HALF_LENGTH: f32 = 2.1;
 const GRIPPER_LENGTH: f32 = 4.0;
 
 impl Mesh {
-    /// The geometry for a scene: table and grid, arm, target, ghost and trail.
+    /// The geometry for a scene: [`Mesh::scenery`] and [`Mesh::moving`] together.
     #[must_use]
     pub fn build(scene: &Scene) -> Self {
+        let mut mesh = Self::scenery(&scene.envelope);
+        let moving = Self::moving(scene);
+        mesh.triangles.extend_from_slice(&moving.triangles);
+        mesh.lines.extend_from_slice(&moving.lines);
+        mesh
+    }
+
+    /// What changes only with the arm or the pitch policy: the table, its grid and the envelope's
+    /// dots. The renderer uploads it when `envelope` is a different list.
+    #[must_use]
+    pub fn scenery(envelope: &[EnvelopeDot]) -> Self {
         let mut mesh = Self::default();
         mesh.table();
+        mesh.dots(envelope);
+        mesh
+    }
+
+    /// What changes from frame to frame: the arm, the ghosts, the trail and the target.
+    #[must_use]
+    pub fn moving(scene: &Scene) -> Self {
+        let mut mesh = Self::default();
         mesh.arm(&scene.chain, scene.wrist_roll, scene.gripper_open);
         if let Some(ghost) = &scene.ghost {
             mesh.skeleton(ghost, srgb(0x0d9488, 0.6));
@@ -280,9 +324,6 @@ impl Mesh {
         let trail = srgb(0xf59e0b, 0.9);
         for pair in scene.trail.windows(2) {
             mesh.line(pair[0], pair[1], trail);
-        }
-        if !scene.envelope.is_empty() {
-            mesh.dots(&scene.envelope, &scene.camera);
         }
         if let Some(t) = scene.target {
             let color = if scene.reachable {
@@ -401,24 +442,27 @@ impl Mesh {
         }
     }
 
-    /// Unlit squares facing the camera, one per dot.
-    fn dots(&mut self, dots: &[EnvelopeDot], camera: &Camera) {
-        let (_, right, up) = camera.basis();
-        let r = right.map(|v| v * DOT_HALF);
-        let u = up.map(|v| v * DOT_HALF);
+    /// Unlit squares facing the camera, one per dot: six vertices at the dot's centre, each
+    /// marked with its corner ([`DOT_MARKER`]); the vertex shader spreads them.
+    fn dots(&mut self, dots: &[EnvelopeDot]) {
         self.triangles.reserve(dots.len() * 6);
+        // Counter-clockwise as seen from the camera: (−,−), (+,−), (+,+) and (−,−), (+,+), (−,+).
+        const CORNERS: [[f32; 2]; 6] = [
+            [-1.0, -1.0],
+            [1.0, -1.0],
+            [1.0, 1.0],
+            [-1.0, -1.0],
+            [1.0, 1.0],
+            [-1.0, 1.0],
+        ];
         for dot in dots {
-            let p = dot.position;
-            let corner = |sr: f32, su: f32| -> [f32; 3] {
-                core::array::from_fn(|k| p[k] + sr * r[k] + su * u[k])
-            };
-            let corners = [
-                corner(-1.0, -1.0),
-                corner(1.0, -1.0),
-                corner(1.0, 1.0),
-                corner(-1.0, 1.0),
-            ];
-            self.quad(corners, [0.0; 3], dot.color);
+            for [sr, su] in CORNERS {
+                self.triangles.push(Vertex {
+                    position: dot.position,
+                    normal: [sr, su, DOT_MARKER],
+                    color: dot.color,
+                });
+            }
         }
     }
 
@@ -742,9 +786,19 @@ mod tests {
         }
     }
 
+    /// Where the vertex shader puts a vertex (shader.wgsl's `vs_main`, written again here).
+    fn placed(v: &Vertex, g: &Globals) -> [f32; 3] {
+        if v.normal[2] > 1.5 {
+            core::array::from_fn(|k| {
+                v.position[k] + (v.normal[0] * g.right[k] + v.normal[1] * g.up[k]) * g.right[3]
+            })
+        } else {
+            v.position
+        }
+    }
+
     #[test]
     fn envelope_dots_face_the_camera() {
-        let camera = Camera::preset(View::Home);
         let dots = [
             EnvelopeDot {
                 position: [20.0, 5.0, 10.0],
@@ -756,22 +810,37 @@ mod tests {
             },
         ];
         let mut mesh = Mesh::default();
-        mesh.dots(&dots, &camera);
+        mesh.dots(&dots);
         assert_eq!(mesh.triangles.len(), 12);
-        let eye = camera.eye();
-        for (tri, dot_) in mesh.triangles.chunks(3).zip([0, 0, 1, 1]) {
-            let n = cross(
-                sub(tri[1].position, tri[0].position),
-                sub(tri[2].position, tri[0].position),
-            );
-            // Front faces (counter-clockwise) towards the eye, so back-face culling keeps them.
-            assert!(dot(n, sub(eye, tri[0].position)) > 0.0);
-            for v in tri {
-                assert_eq!(v.normal, [0.0; 3], "dots are unlit");
-                assert_eq!(v.color, dots[dot_].color);
-                assert!(length(sub(v.position, dots[dot_].position)) <= DOT_HALF * 1.5);
+        for view in [View::Home, View::Top, View::Side] {
+            let camera = Camera::preset(view);
+            let g = Globals::new(&camera, 1.5, [0.0; 4]);
+            let eye = camera.eye();
+            for (tri, d) in mesh.triangles.chunks(3).zip([0, 0, 1, 1]) {
+                let p: Vec<[f32; 3]> = tri.iter().map(|v| placed(v, &g)).collect();
+                let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+                // Front faces (counter-clockwise) towards the eye, so back-face culling keeps
+                // them, and square to the view direction.
+                assert!(dot(n, sub(eye, dots[d].position)) > 0.0, "{view:?}");
+                assert!(dot(normalize(n), camera.basis().0) < -0.999, "{view:?}");
+                for (v, q) in tri.iter().zip(&p) {
+                    assert_eq!(v.normal[2], DOT_MARKER, "dots are marked (and so unlit)");
+                    assert_eq!(v.color, dots[d].color);
+                    let off = length(sub(*q, dots[d].position));
+                    assert!((off - DOT_HALF * 2f32.sqrt()).abs() < 1e-4, "{off}");
+                }
             }
         }
+        // The scenery holds the dots; the moving part never does.
+        let scenery = Mesh::scenery(&dots);
+        assert_eq!(
+            scenery
+                .triangles
+                .iter()
+                .filter(|v| v.normal[2] == DOT_MARKER)
+                .count(),
+            12
+        );
     }
 
     #[test]

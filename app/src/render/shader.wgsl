@@ -1,10 +1,13 @@
 // reachlab's one shader: a key light, a fill from the camera side and ambient for triangles;
-// lines (normal = 0) are drawn in their own colour. Colours are linear; the target is sRGB.
+// lines (normal = 0) and envelope dots are drawn in their own colour. Colours are linear; the target is sRGB.
 
 struct Globals {
     view_proj: mat4x4<f32>,
     eye: vec4<f32>,
     light: vec4<f32>,
+    // The camera's right vector, w = half the side of an envelope dot (cm); its up vector.
+    right: vec4<f32>,
+    up: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
@@ -25,9 +28,16 @@ struct VertexOut {
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
     var out: VertexOut;
-    out.clip = globals.view_proj * vec4<f32>(v.position, 1.0);
-    out.world = v.position;
-    out.normal = v.normal;
+    var p = v.position;
+    var n = v.normal;
+    // A corner of a camera-facing dot (scene.rs, DOT_MARKER): spread it, and leave it unlit.
+    if (n.z > 1.5) {
+        p = p + (n.x * globals.right.xyz + n.y * globals.up.xyz) * globals.right.w;
+        n = vec3<f32>(0.0, 0.0, 0.0);
+    }
+    out.clip = globals.view_proj * vec4<f32>(p, 1.0);
+    out.world = p;
+    out.normal = n;
     out.color = v.color;
     return out;
 }

@@ -142,14 +142,18 @@ try {
       const first = await firstFrame(browser, url, backend);
       const { context, page, errors } = await open(browser, url, backend);
       const frame = await frameScript(page);
+      // The same motions with the envelope's point cloud switched off: what the cloud costs.
+      await page.uncheck("#show-envelope");
+      const bare = await frameScript(page);
+      await page.check("#show-envelope");
       // The maps do not depend on the backend: measured once per build, on the WebGPU page.
       if (backend === "WebGPU") entry.maps = await maps(page);
       await context.close();
       if (errors.length) throw new Error(`${name} ${backend}: page errors: ${errors.join("; ")}`);
-      entry.backends[backend] = { firstFrameMs: first, frameScriptMs: frame };
+      entry.backends[backend] = { firstFrameMs: first, frameScriptMs: frame, frameScriptNoEnvelopeMs: bare };
       console.log(
         `${name} ${backend}: first frame ${first.median.toFixed(0)} ms, ` +
-          `script ${frame.median.toFixed(2)} ms/frame`,
+          `script ${frame.median.toFixed(2)} ms/frame (${bare.median.toFixed(2)} without the envelope)`,
       );
     }
     report.builds.push(entry);
