@@ -383,7 +383,7 @@ pub fn Viewport(
                     <span class="key-x">"Red: +X, forward"</span>
                     ", "
                     <span class="key-y">"green: +Y, left"</span>
-                    ". Green ball: target reached; red: out of reach."
+                    ". Green ball: target reached; red: out of reach. Dots: the rim of everything the tip can reach with this pitch policy, coloured like the maps (cm per degree of servo error)."
                 </span>
                 <label
                     class="envelope-toggle"
