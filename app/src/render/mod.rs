@@ -12,4 +12,4 @@ mod gpu;
 
 #[cfg(target_arch = "wasm32")]
 pub use gpu::{Backend, RenderError, Renderer};
-pub use scene::{Camera, EnvelopeDot, Mesh, Scene, View};
+pub use scene::{Camera, EnvelopeDot, Mesh, Scene, View, axis_labels};

@@ -176,6 +176,23 @@ impl Camera {
         mul(&proj, &view)
     }
 
+    /// Where `point` (cm) appears in a viewport of `aspect`: −1..1 across and up (the inverse of
+    /// picking); `None` when it lies behind the eye or outside the depth range.
+    #[must_use]
+    pub fn to_viewport(&self, point: [f32; 3], aspect: f32) -> Option<[f32; 2]> {
+        let m = self.view_proj(aspect);
+        let v: [f32; 4] = core::array::from_fn(|row| {
+            m[0][row] * point[0] + m[1][row] * point[1] + m[2][row] * point[2] + m[3][row]
+        });
+        if v[3] <= 1e-6 {
+            return None;
+        }
+        let depth = v[2] / v[3];
+        (0.0..=1.0)
+            .contains(&depth)
+            .then(|| [v[0] / v[3], v[1] / v[3]])
+    }
+
     /// Where the ray through a viewport point meets the horizontal plane `z = height` (cm).
     /// `ndc` is the point in −1..1 across and up; `None` when the ray misses the plane (points
     /// away from it or runs parallel).
@@ -251,6 +268,27 @@ pub struct EnvelopeDot {
 
 /// Half the side of an envelope dot (cm).
 const DOT_HALF: f32 = 0.32;
+
+/// The numbers along the table's axes: where each sits (cm, on the table) and its text. Every
+/// 10 cm along x and y within the table, and the axis names past the ends.
+#[must_use]
+pub fn axis_labels() -> Vec<([f32; 3], String)> {
+    let mut labels = Vec::new();
+    let z = 0.05;
+    for x in (-(X_BACK as i32) + 10..=(X_FRONT as i32) - 10).step_by(10) {
+        if x != 0 {
+            labels.push(([x as f32, -1.5, z], x.to_string()));
+        }
+    }
+    for y in (-(Y_HALF as i32) + 10..=(Y_HALF as i32) - 10).step_by(10) {
+        if y != 0 {
+            labels.push(([-1.5, y as f32, z], y.to_string()));
+        }
+    }
+    labels.push(([X_FRONT + 3.0, 0.0, z], "x (cm)".to_owned()));
+    labels.push(([0.0, Y_HALF + 3.0, z], "y (cm)".to_owned()));
+    labels
+}
 
 /// Triangles and lines, ready to upload.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -689,6 +727,39 @@ mod tests {
             assert!(p[0].abs() < 1e-4 && p[1].abs() < 1e-4, "{view:?}: {p:?}");
             assert!(p[2] > 0.0 && p[2] < 1.0, "{view:?}: depth {}", p[2]);
         }
+    }
+
+    #[test]
+    fn labels_project_where_picking_finds_them() {
+        let labels = axis_labels();
+        assert!(labels.iter().any(|(_, t)| t == "x (cm)"));
+        assert!(labels.iter().any(|(p, t)| t == "40" && p[0] == 40.0));
+        assert!(labels.iter().any(|(p, t)| t == "-30" && p[1] == -30.0));
+        let aspect = 1.6;
+        for view in [View::Home, View::Front, View::Top] {
+            let cam = Camera::preset(view);
+            for (point, text) in &labels {
+                let Some(ndc) = cam.to_viewport(*point, aspect) else {
+                    continue;
+                };
+                let back = cam.pick_on_plane(ndc, aspect, point[2]).unwrap();
+                for k in 0..3 {
+                    assert!(
+                        (back[k] - point[k]).abs() < 0.05,
+                        "{view:?} {text}: {back:?}"
+                    );
+                }
+            }
+        }
+        // Behind the eye: no place on screen.
+        let cam = Camera::preset(View::Front);
+        let behind = cam.eye().map(|v| v * 2.0);
+        assert!(cam.to_viewport(behind, aspect).is_none());
+        assert_eq!(
+            cam.to_viewport(cam.focus, aspect)
+                .map(|p| p.map(|v| v.abs() < 1e-4)),
+            Some([true, true])
+        );
     }
 
     #[test]

@@ -16,7 +16,7 @@ use leptos::html::Canvas;
 use leptos::prelude::*;
 
 use crate::maps::{self, Envelope};
-use crate::render::{Camera, EnvelopeDot, View};
+use crate::render::{Camera, EnvelopeDot, View, axis_labels};
 use crate::state::{Animator, Readout, Request, fixed, joints_from_sliders};
 
 /// Whether the target form or the joint sliders drive the arm.
@@ -56,6 +56,9 @@ struct Live {
     travel: f64,
     #[cfg(target_arch = "wasm32")]
     first_frame_ms: Option<f64>,
+    /// The overlay holding the axis numbers, one span per [`axis_labels`] entry, in order.
+    #[cfg(target_arch = "wasm32")]
+    labels: Option<web_sys::Element>,
     /// Where the renderer reports its backend and why it could not start.
     report: (WriteSignal<String>, WriteSignal<Option<String>>),
 }
@@ -92,6 +95,7 @@ pub fn Viewport(
     pick: PickSetters,
 ) -> impl IntoView {
     let canvas_ref = NodeRef::<Canvas>::new();
+    let labels_ref = NodeRef::<leptos::html::Div>::new();
     let (backend, set_backend) = signal(String::from("starting…"));
     let (problem, set_problem) = signal(None::<String>);
     let live = Rc::new(RefCell::new(Live {
@@ -111,6 +115,8 @@ pub fn Viewport(
         travel: 0.0,
         #[cfg(target_arch = "wasm32")]
         first_frame_ms: None,
+        #[cfg(target_arch = "wasm32")]
+        labels: None,
         report: (set_backend, set_problem),
     }));
 
@@ -205,6 +211,10 @@ pub fn Viewport(
             let Some(canvas) = canvas_ref.get() else {
                 return false;
             };
+            #[cfg(target_arch = "wasm32")]
+            {
+                live.borrow_mut().labels = labels_ref.get().map(Into::into);
+            }
             start_renderer(&live, &canvas);
             schedule(Rc::clone(&live), canvas, arm, Arc::clone(&alive));
             true
@@ -371,6 +381,12 @@ pub fn Viewport(
                 on:keydown=on_key
                 on:contextmenu=|ev| ev.prevent_default()
             ></canvas>
+            <div class="axis-labels" node_ref=labels_ref aria-hidden="true">
+                {axis_labels()
+                    .into_iter()
+                    .map(|(_, text)| view! { <span class="axis-label" hidden>{text}</span> })
+                    .collect_view()}
+            </div>
             <p class="scene-problem" id="scene-problem" role="alert" hidden=move || problem.with(Option::is_none)>
                 {move || problem.get().unwrap_or_default()}
             </p>
@@ -532,6 +548,9 @@ fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm, now: f64) 
         camera: l.camera,
     };
     renderer.render(&scene);
+    if let Some(labels) = &l.labels {
+        place_labels(labels, &l.camera, w, h);
+    }
     l.dirty = false;
     if l.first_frame_ms.is_none() {
         l.first_frame_ms = Some(now);
@@ -543,6 +562,36 @@ fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm, now: f64) 
         .unwrap_or(0);
     let _ = canvas.set_attribute("data-frames", &(frames + 1).to_string());
     false
+}
+
+/// Moves each axis number over the point it names (CSS px), hiding those off the view.
+#[cfg(target_arch = "wasm32")]
+fn place_labels(labels: &web_sys::Element, camera: &Camera, width: f64, height: f64) {
+    if width < 1.0 || height < 1.0 {
+        return;
+    }
+    let aspect = (width / height) as f32;
+    let mut span = labels.first_element_child();
+    for (point, _) in axis_labels() {
+        let Some(el) = span else {
+            return;
+        };
+        match camera.to_viewport(point, aspect) {
+            Some([x, y]) if x.abs() <= 1.0 && y.abs() <= 1.0 => {
+                let px = (f64::from(x) + 1.0) * 0.5 * width;
+                let py = (1.0 - f64::from(y)) * 0.5 * height;
+                let _ = el.set_attribute(
+                    "style",
+                    &format!("transform: translate({px:.1}px, {py:.1}px) translate(-50%, -50%)"),
+                );
+                let _ = el.remove_attribute("hidden");
+            }
+            _ => {
+                let _ = el.set_attribute("hidden", "");
+            }
+        }
+        span = el.next_element_sibling();
+    }
 }
 
 #[cfg(not(target_arch = "wasm32"))]
