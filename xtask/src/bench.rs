@@ -207,9 +207,13 @@ fn render(report: &Value, sizes: &[(&str, u64, u64); 2]) -> Result<String> {
                 build,
                 &["backends", backend, "frameScriptNoEnvelopeMs", "median"],
             )?;
+            let all = number(
+                build,
+                &["backends", backend, "allScriptPerFrameMs", "median"],
+            )?;
             writeln!(
                 s,
-                "  {backend:<7} first frame median {first:.0} ms (goal ≤ {GOAL_FIRST_FRAME_MS} ms {})\n          script per frame while the arm moves: median {frame:.2} ms, worst motion {worst:.2} ms (goal ≤ {GOAL_FRAME_SCRIPT_MS} ms {}); {bare:.2} ms with the envelope hidden",
+                "  {backend:<7} first frame median {first:.0} ms (goal ≤ {GOAL_FIRST_FRAME_MS} ms {})\n          script per frame while the arm moves: median {frame:.2} ms, worst motion {worst:.2} ms (goal ≤ {GOAL_FRAME_SCRIPT_MS} ms {}); {bare:.2} ms with the envelope hidden; all page script {all:.2} ms per frame drawn",
                 verdict(first <= GOAL_FIRST_FRAME_MS),
                 verdict(frame <= GOAL_FRAME_SCRIPT_MS)
             )?;
@@ -258,8 +262,8 @@ mod tests {
                     "cartesian": { "ms": 900.0 }
                 },
                 "backends": {
-                    "WebGPU": { "firstFrameMs": { "median": 800.0 }, "frameScriptMs": { "median": 1.5, "max": 2.0 }, "frameScriptNoEnvelopeMs": { "median": 1.0 } },
-                    "WebGL2": { "firstFrameMs": { "median": 1600.0 }, "frameScriptMs": { "median": 5.0, "max": 6.0 }, "frameScriptNoEnvelopeMs": { "median": 4.0 } }
+                    "WebGPU": { "firstFrameMs": { "median": 800.0 }, "frameScriptMs": { "median": 1.5, "max": 2.0 }, "frameScriptNoEnvelopeMs": { "median": 1.0 }, "allScriptPerFrameMs": { "median": 3.0 } },
+                    "WebGL2": { "firstFrameMs": { "median": 1600.0 }, "frameScriptMs": { "median": 5.0, "max": 6.0 }, "frameScriptNoEnvelopeMs": { "median": 4.0 }, "allScriptPerFrameMs": { "median": 9.0 } }
                 }
             })
         };

@@ -56,6 +56,11 @@ struct Live {
     travel: f64,
     #[cfg(target_arch = "wasm32")]
     first_frame_ms: Option<f64>,
+    /// Frames drawn, and the time their callbacks spent (ms).
+    #[cfg(target_arch = "wasm32")]
+    frames: u64,
+    #[cfg(target_arch = "wasm32")]
+    frame_script_ms: f64,
     /// The overlay holding the axis numbers, one span per [`axis_labels`] entry, in order.
     #[cfg(target_arch = "wasm32")]
     labels: Option<web_sys::Element>,
@@ -117,6 +122,10 @@ pub fn Viewport(
         first_frame_ms: None,
         #[cfg(target_arch = "wasm32")]
         labels: None,
+        #[cfg(target_arch = "wasm32")]
+        frames: 0,
+        #[cfg(target_arch = "wasm32")]
+        frame_script_ms: 0.0,
         report: (set_backend, set_problem),
     }));
 
@@ -556,11 +565,12 @@ fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, arm: &Arm, now: f64) 
         l.first_frame_ms = Some(now);
         let _ = canvas.set_attribute("data-first-frame-ms", &format!("{now:.0}"));
     }
-    let frames = canvas
-        .get_attribute("data-frames")
-        .and_then(|f| f.parse::<u64>().ok())
-        .unwrap_or(0);
-    let _ = canvas.set_attribute("data-frames", &(frames + 1).to_string());
+    // Frames drawn, and the script time their callbacks took in all (ms, from the callback's
+    // start to here): what `cargo xtask bench` reads as script time per frame.
+    l.frames += 1;
+    l.frame_script_ms += now_ms() - now;
+    let _ = canvas.set_attribute("data-frames", &l.frames.to_string());
+    let _ = canvas.set_attribute("data-frame-script-ms", &format!("{:.3}", l.frame_script_ms));
     false
 }
 

@@ -96,18 +96,27 @@ async function maps(page) {
 }
 
 /**
- * Script time per animation frame while the arm moves: Chromium's own ScriptDuration (all
- * JavaScript and wasm on the page's main thread) over a motion, divided by the frames drawn in it.
- * Each motion starts 100 ms after the target changes, so the one-off re-solve and section maps
- * that the change triggers are not counted as frame time (they are reported by the maps figures).
+ * Script time per animation frame while the arm moves, two ways, over motions that start 100 ms
+ * after a target change (so the one-off re-solve and section maps the change triggers, reported
+ * by the maps figures, fall outside):
+ * - `frame`: the page's own count of the time its frame callbacks took (ticking the motion,
+ *   building the geometry, recording and submitting the GPU work: `#scene[data-frame-script-ms]`)
+ *   per frame drawn;
+ * - `all`: Chromium's ScriptDuration (every script and wasm on the main thread, input handling
+ *   and reactive updates included) per frame drawn.
  */
 async function frameScript(page) {
   const cdp = await page.context().newCDPSession(page);
   await cdp.send("Performance.enable");
-  const metric = async (name) =>
-    (await cdp.send("Performance.getMetrics")).metrics.find((m) => m.name === name).value;
-  const frames = () => page.getAttribute("#scene", "data-frames").then(Number);
-  const perFrame = [];
+  const script = async () =>
+    (await cdp.send("Performance.getMetrics")).metrics.find((m) => m.name === "ScriptDuration").value;
+  const counters = () =>
+    page.evaluate(() => {
+      const d = document.querySelector("#scene").dataset;
+      return [Number(d.frames), Number(d.frameScriptMs)];
+    });
+  const frame = [];
+  const all = [];
   const targets = [
     ["28", "-12", "6"],
     ["12", "20", "22"],
@@ -118,18 +127,21 @@ async function frameScript(page) {
     await page.fill("#target-y", y);
     await page.fill("#target-z", z);
     await page.waitForTimeout(100);
-    const s0 = await metric("ScriptDuration");
-    const f0 = await frames();
+    const s0 = await script();
+    const [f0, t0] = await counters();
     await page.waitForTimeout(700);
-    const s1 = await metric("ScriptDuration");
-    const f1 = await frames();
-    if (f1 > f0) perFrame.push(((s1 - s0) * 1000) / (f1 - f0));
+    const s1 = await script();
+    const [f1, t1] = await counters();
+    if (f1 > f0) {
+      frame.push((t1 - t0) / (f1 - f0));
+      all.push(((s1 - s0) * 1000) / (f1 - f0));
+    }
     await page.waitForFunction(() => document.querySelector("#scene")?.dataset.moving === "false", null, {
       timeout: 10_000,
     });
   }
-  if (perFrame.length === 0) throw new Error("no frames were drawn while the arm moved");
-  return summary(perFrame);
+  if (frame.length === 0) throw new Error("no frames were drawn while the arm moved");
+  return { frame: summary(frame), all: summary(all) };
 }
 
 const report = { chromium: null, builds: [] };
@@ -150,10 +162,16 @@ try {
       if (backend === "WebGPU") entry.maps = await maps(page);
       await context.close();
       if (errors.length) throw new Error(`${name} ${backend}: page errors: ${errors.join("; ")}`);
-      entry.backends[backend] = { firstFrameMs: first, frameScriptMs: frame, frameScriptNoEnvelopeMs: bare };
+      entry.backends[backend] = {
+        firstFrameMs: first,
+        frameScriptMs: frame.frame,
+        allScriptPerFrameMs: frame.all,
+        frameScriptNoEnvelopeMs: bare.frame,
+      };
       console.log(
-        `${name} ${backend}: first frame ${first.median.toFixed(0)} ms, ` +
-          `script ${frame.median.toFixed(2)} ms/frame (${bare.median.toFixed(2)} without the envelope)`,
+        `${name} ${backend}: first frame ${first.median.toFixed(0)} ms, frame callbacks ` +
+          `${frame.frame.median.toFixed(2)} ms/frame (${bare.frame.median.toFixed(2)} without the envelope), ` +
+          `all script ${frame.all.median.toFixed(2)} ms/frame`,
       );
     }
     report.builds.push(entry);
