@@ -1,13 +1,25 @@
-//! The wgpu side: device, surface, pipelines, and drawing a [`Scene`] into the canvas.
+//! The wgpu side: device, surface, pipelines, and drawing a [`Scene`] into the canvas or into an
+//! offscreen texture that is read back as RGBA8 ([`Renderer::render_offscreen`]).
+//!
+//! Both paths record the same pass with the same pipelines ([`Renderer::encode`]); only the colour
+//! target differs (the surface's frame, or a texture of the surface's format with `COPY_SRC`).
 
+use std::cell::RefCell;
 use std::fmt;
+use std::future::Future;
+use std::pin::Pin;
+use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::task::{Context, Poll, Waker};
 
 use bytemuck::Zeroable;
+use wasm_bindgen::JsCast;
+use wasm_bindgen::closure::Closure;
 use web_sys::HtmlCanvasElement;
 use wgpu::util::DeviceExt;
 
+use super::image::{ChannelOrder, Image};
 use super::scene::{Globals, Mesh, Scene, Vertex};
 
 /// Which browser graphics API the renderer got.
@@ -30,7 +42,7 @@ impl Backend {
     }
 }
 
-/// Why the renderer could not start.
+/// Why the renderer could not start, or could not produce an offscreen image.
 #[derive(Debug)]
 #[non_exhaustive]
 pub enum RenderError {
@@ -42,6 +54,19 @@ pub enum RenderError {
     Device(String),
     /// The surface offers no format or mode this adapter can use.
     Unsupported,
+    /// An offscreen image size of zero, or larger than the device's texture limit.
+    Size {
+        /// Width asked for (px).
+        width: u32,
+        /// Height asked for (px).
+        height: u32,
+        /// The device's largest texture side (px).
+        max: u32,
+    },
+    /// The renderer draws in a format that has no RGBA8 reading (only 8-bit RGBA and BGRA do).
+    Format(wgpu::TextureFormat),
+    /// Mapping the readback buffer failed or never finished (device lost, or the GPU stalled).
+    Readback(String),
 }
 
 impl fmt::Display for RenderError {
@@ -51,6 +76,15 @@ impl fmt::Display for RenderError {
             Self::NoAdapter(e) => write!(f, "this browser offers neither WebGPU nor WebGL2 ({e})"),
             Self::Device(e) => write!(f, "the graphics device could not start: {e}"),
             Self::Unsupported => f.write_str("the canvas offers no usable pixel format"),
+            Self::Size { width, height, max } => write!(
+                f,
+                "an image of {width}×{height} px cannot be rendered: each side must be 1 to {max} px"
+            ),
+            Self::Format(format) => write!(
+                f,
+                "the renderer draws in {format:?}, which cannot be read back as 8-bit RGBA"
+            ),
+            Self::Readback(e) => write!(f, "the rendered image could not be read back: {e}"),
         }
     }
 }
@@ -89,6 +123,13 @@ pub struct Renderer {
     lost: Arc<AtomicBool>,
     /// The key light's direction; w = 1 when the shader must encode sRGB itself.
     light: [f32; 4],
+}
+
+/// How many vertices of each kind [`Renderer::upload`] wrote: triangles first, then lines.
+#[derive(Clone, Copy)]
+struct Drawn {
+    triangles: u32,
+    lines: u32,
 }
 
 /// The size-dependent attachments.
@@ -256,7 +297,7 @@ impl Renderer {
         );
         let lines = pipeline(wgpu::PrimitiveTopology::LineList, None, "lines");
         let vertices = vertex_buffer(&device, 64 * 1024);
-        let targets = Targets::new(&device, &config, view_format, samples);
+        let targets = Targets::new(&device, width, height, view_format, samples);
         Ok(Self {
             instance,
             canvas,
@@ -305,7 +346,7 @@ impl Renderer {
         self.config.width = width;
         self.config.height = height;
         self.surface.configure(&self.device, &self.config);
-        self.targets = Targets::new(&self.device, &self.config, self.view_format, self.samples);
+        self.targets = Targets::new(&self.device, width, height, self.view_format, self.samples);
     }
 
     /// The drawing buffer's width / height.
@@ -332,8 +373,115 @@ impl Renderer {
             | wgpu::CurrentSurfaceTexture::Occluded
             | wgpu::CurrentSurfaceTexture::Validation => return,
         };
+        let drawn = self.upload(scene, self.aspect());
+        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.view_format),
+            ..Default::default()
+        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
+        self.encode(&mut encoder, &view, &self.targets, drawn);
+        self.queue.submit([encoder.finish()]);
+        self.queue.present(frame);
+    }
+
+    /// Draws `scene` into a `width` × `height` texture instead of the canvas, with the same
+    /// pipelines and pass as [`Self::render`] (the camera takes the image's aspect), and starts
+    /// copying it into a buffer. [`Readback::read`] waits for the copy and returns the pixels.
+    /// The canvas is left as it was.
+    ///
+    /// # Errors
+    /// [`RenderError::Size`] when a side is 0 or beyond the device's texture limit;
+    /// [`RenderError::Format`] when the renderer's format is not 8-bit RGBA or BGRA.
+    pub fn render_offscreen(
+        &mut self,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+    ) -> Result<Readback, RenderError> {
+        if !(1..=self.max_size).contains(&width) || !(1..=self.max_size).contains(&height) {
+            return Err(RenderError::Size {
+                width,
+                height,
+                max: self.max_size,
+            });
+        }
+        let order = match self.view_format {
+            wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb => {
+                ChannelOrder::Rgba
+            }
+            wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb => {
+                ChannelOrder::Bgra
+            }
+            other => return Err(RenderError::Format(other)),
+        };
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: self.view_format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let targets = Targets::new(&self.device, width, height, self.view_format, self.samples);
+        // A buffer copy starts every row on a 256-byte boundary; Image::from_padded drops the
+        // padding again. width ≤ max_size, so this cannot overflow.
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let bytes_per_row = (width * 4).div_ceil(align) * align;
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(bytes_per_row) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+
+        let drawn = self.upload(scene, width as f32 / height as f32);
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("offscreen"),
+            });
+        self.encode(&mut encoder, &view, &targets, drawn);
+        encoder.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(bytes_per_row),
+                    rows_per_image: Some(height),
+                },
+            },
+            size,
+        );
+        self.queue.submit([encoder.finish()]);
+        Ok(Readback {
+            device: self.device.clone(),
+            buffer,
+            width,
+            height,
+            bytes_per_row,
+            order,
+            needs_polling: self.backend == Backend::WebGl2,
+        })
+    }
+
+    /// Builds the scene's mesh and writes it, and the uniforms for a target of `aspect`
+    /// (width / height), for the next submission.
+    fn upload(&mut self, scene: &Scene, aspect: f32) -> Drawn {
         let mesh = Mesh::build(scene);
-        let globals = Globals::new(&scene.camera, self.aspect(), self.light);
+        let globals = Globals::new(&scene.camera, aspect, self.light);
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         let needed = ((mesh.triangles.len() + mesh.lines.len()) * size_of::<Vertex>()) as u64;
@@ -347,56 +495,56 @@ impl Renderer {
             self.queue
                 .write_buffer(&self.vertices, tri_bytes, bytemuck::cast_slice(&mesh.lines));
         }
-
-        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(self.view_format),
-            ..Default::default()
-        });
-        let (color_view, resolve) = match &self.targets.msaa {
-            Some(msaa) => (msaa, Some(&view)),
-            None => (&view, None),
-        };
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("frame"),
-            });
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: color_view,
-                    depth_slice: None,
-                    resolve_target: resolve,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(CLEAR),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.targets.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.set_vertex_buffer(0, self.vertices.slice(..));
-            pass.set_pipeline(&self.triangles);
-            pass.draw(0..mesh.triangles.len() as u32, 0..1);
-            if !mesh.lines.is_empty() {
-                let first = mesh.triangles.len() as u32;
-                pass.set_pipeline(&self.lines);
-                pass.draw(first..first + mesh.lines.len() as u32, 0..1);
-            }
+        Drawn {
+            triangles: mesh.triangles.len() as u32,
+            lines: mesh.lines.len() as u32,
         }
-        self.queue.submit([encoder.finish()]);
-        self.queue.present(frame);
+    }
+
+    /// Records the scene pass into `color` (through `targets`' MSAA texture when there is one)
+    /// from what [`Self::upload`] wrote: the one pass the canvas and offscreen images share.
+    fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+        targets: &Targets,
+        drawn: Drawn,
+    ) {
+        let (color_view, resolve) = match &targets.msaa {
+            Some(msaa) => (msaa, Some(color)),
+            None => (color, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: color_view,
+                depth_slice: None,
+                resolve_target: resolve,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(CLEAR),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_pipeline(&self.triangles);
+        pass.draw(0..drawn.triangles, 0..1);
+        if drawn.lines > 0 {
+            pass.set_pipeline(&self.lines);
+            pass.draw(drawn.triangles..drawn.triangles + drawn.lines, 0..1);
+        }
     }
 
     fn recreate_surface(&mut self) {
@@ -413,7 +561,8 @@ impl Renderer {
 impl Targets {
     fn new(
         device: &wgpu::Device,
-        config: &wgpu::SurfaceConfiguration,
+        width: u32,
+        height: u32,
         color: wgpu::TextureFormat,
         samples: u32,
     ) -> Self {
@@ -422,8 +571,8 @@ impl Targets {
                 .create_texture(&wgpu::TextureDescriptor {
                     label: Some(label),
                     size: wgpu::Extent3d {
-                        width: config.width,
-                        height: config.height,
+                        width,
+                        height,
                         depth_or_array_layers: 1,
                     },
                     mip_level_count: 1,
@@ -449,4 +598,130 @@ fn vertex_buffer(device: &wgpu::Device, size: u64) -> wgpu::Buffer {
         usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     })
+}
+
+/// How many turns of the browser's event loop a GL readback may take before it is given up on
+/// (each turn is a `setTimeout(0)`, at least 4 ms once nested, so a minute or more).
+const MAX_TURNS: u32 = 15_000;
+
+/// An offscreen frame on its way back from the GPU ([`Renderer::render_offscreen`]). It holds no
+/// borrow of the renderer, which can go on drawing while this waits.
+pub struct Readback {
+    device: wgpu::Device,
+    buffer: wgpu::Buffer,
+    width: u32,
+    height: u32,
+    /// Bytes per row in the buffer, a multiple of 256.
+    bytes_per_row: u32,
+    order: ChannelOrder,
+    /// Whether the mapping finishes only in `Device::poll` (wgpu's GL backend); on WebGPU the
+    /// browser finishes it by itself.
+    needs_polling: bool,
+}
+
+impl Readback {
+    /// Waits for the copy without blocking (the mapping completes through the browser's event
+    /// loop) and returns the pixels as tightly packed RGBA8 rows, top row first.
+    ///
+    /// # Errors
+    /// [`RenderError::Readback`] when mapping fails (the device was lost) or never finishes.
+    pub async fn read(self) -> Result<Image, RenderError> {
+        let shared = Rc::new(RefCell::new(Mapping::default()));
+        let callback = Rc::clone(&shared);
+        self.buffer
+            .slice(..)
+            .map_async(wgpu::MapMode::Read, move |result| {
+                let waker = {
+                    let mut m = callback.borrow_mut();
+                    m.result = Some(result);
+                    m.waker.take()
+                };
+                if let Some(waker) = waker {
+                    waker.wake();
+                }
+            });
+        Mapped {
+            shared,
+            device: self.needs_polling.then(|| self.device.clone()),
+            turns: 0,
+        }
+        .await?;
+        let image = {
+            let view = self
+                .buffer
+                .get_mapped_range(..)
+                .map_err(|e| RenderError::Readback(e.to_string()))?;
+            Image::from_padded(
+                &view,
+                self.width,
+                self.height,
+                self.bytes_per_row,
+                self.order,
+            )
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+        };
+        self.buffer.unmap();
+        Ok(image)
+    }
+}
+
+/// What the mapping callback hands the waiting future.
+#[derive(Default)]
+struct Mapping {
+    result: Option<Result<(), wgpu::BufferAsyncError>>,
+    waker: Option<Waker>,
+}
+
+/// Resolves when the mapping callback has run. On WebGPU the callback wakes it; on GL it polls
+/// the device once per turn of the event loop, since the fence can only signal between turns.
+struct Mapped {
+    shared: Rc<RefCell<Mapping>>,
+    /// The device to poll, on GL only.
+    device: Option<wgpu::Device>,
+    turns: u32,
+}
+
+impl Future for Mapped {
+    type Output = Result<(), RenderError>;
+
+    fn poll(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
+        if let Some(device) = &self.device {
+            // Runs the callback here once the submission has finished. An error only repeats
+            // what the callback reports.
+            let _ = device.poll(wgpu::PollType::Poll);
+        }
+        {
+            let mut m = self.shared.borrow_mut();
+            if let Some(result) = m.result.take() {
+                return Poll::Ready(result.map_err(|e| RenderError::Readback(e.to_string())));
+            }
+            m.waker = Some(cx.waker().clone());
+        }
+        if self.device.is_some() {
+            if self.turns == MAX_TURNS {
+                return Poll::Ready(Err(RenderError::Readback(format!(
+                    "the GPU had not finished after {MAX_TURNS} turns of the event loop"
+                ))));
+            }
+            self.turns += 1;
+            if !wake_next_turn(cx.waker().clone()) {
+                return Poll::Ready(Err(RenderError::Readback(
+                    "there is no window whose event loop could finish the copy".to_owned(),
+                )));
+            }
+        }
+        Poll::Pending
+    }
+}
+
+/// Wakes `waker` from a `setTimeout(0)`, after the browser has had a turn. `false` without a
+/// window.
+fn wake_next_turn(waker: Waker) -> bool {
+    let Some(window) = web_sys::window() else {
+        return false;
+    };
+    let wake = Closure::once_into_js(move || waker.wake());
+    window
+        .set_timeout_with_callback_and_timeout_and_arguments_0(wake.unchecked_ref(), 0)
+        .is_ok()
 }

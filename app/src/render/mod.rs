@@ -2,14 +2,17 @@
 //!
 //! [`scene`] is plain Rust (camera maths, picking, the arm's geometry from ik-core's forward
 //! kinematics) and is tested on the host. The wgpu half (`gpu`: instance, surface, device,
-//! pipelines, surface-loss recovery) exists only in the wasm build, so host builds never compile
-//! wgpu. Nothing here knows about Leptos.
+//! pipelines, surface-loss recovery, offscreen rendering and readback) exists only in the wasm
+//! build, so host builds never compile wgpu. [`image`] unpacks a readback into an [`Image`].
+//! Nothing here knows about Leptos.
 
+pub mod image;
 pub mod scene;
 
 #[cfg(target_arch = "wasm32")]
 mod gpu;
 
 #[cfg(target_arch = "wasm32")]
-pub use gpu::{Backend, RenderError, Renderer};
+pub use gpu::{Backend, Readback, RenderError, Renderer};
+pub use image::{ChannelOrder, Image};
 pub use scene::{Camera, EnvelopeDot, Mesh, Scene, View, axis_labels};
