@@ -3,10 +3,12 @@
 //! [`scene`] is plain Rust (camera maths, picking, the arm's geometry from ik-core's forward
 //! kinematics) and is tested on the host. The wgpu half (`gpu`: instance, surface, device,
 //! pipelines, surface-loss recovery, offscreen rendering and readback) exists only in the wasm
-//! build, so host builds never compile wgpu. [`image`] unpacks a readback into an [`Image`].
-//! Nothing here knows about Leptos.
+//! build, so host builds never compile wgpu. [`image`] unpacks a readback into an [`Image`];
+//! [`reference`] is the fixed scene the browser tests compare with stored images, and the
+//! `renderReference` hook they call. Nothing here knows about Leptos.
 
 pub mod image;
+pub mod reference;
 pub mod scene;
 
 #[cfg(target_arch = "wasm32")]
