@@ -36,6 +36,23 @@ export async function open(browser, { width = 1200, height = 900, init } = {}) {
   return { page, problems };
 }
 
+/**
+ * Waits until the 3D view's renderer has drawn its first frame, or given up ("none"), and returns
+ * the backend label (`WebGPU`, `WebGL2` or `none`).
+ */
+export async function rendererStarted(page) {
+  await page.waitForFunction(
+    () => {
+      const label = document.querySelector("#backend")?.textContent;
+      if (!label || label === "starting…") return false;
+      return label === "none" || document.querySelector("#scene")?.hasAttribute("data-first-frame-ms");
+    },
+    null,
+    { timeout: 20_000 },
+  );
+  return page.textContent("#backend");
+}
+
 /** Lets the reactive updates an input event queued reach the DOM. */
 export function settle(page) {
   return page.evaluate(() => new Promise((r) => requestAnimationFrame(() => setTimeout(r, 0))));
