@@ -6,7 +6,7 @@ import { join } from "node:path";
 import { after, before, describe, it } from "node:test";
 
 import { launch, loadFixture, requireEnv } from "./lib/browser.mjs";
-import { assertShows, enter, open as openPage, read, settle } from "./lib/page.mjs";
+import { assertShows, enter, open as openPage, read, rendererStarted, settle } from "./lib/page.mjs";
 
 const caseNamed = loadFixture();
 let browser;
@@ -114,9 +114,12 @@ describe("reachlab page", () => {
   it("saves screenshots (wide and narrow)", async () => {
     const dir = requireEnv("REACHLAB_SCREENSHOTS");
     const wide = await open();
+    // Both with the 3D view drawn, not its "starting…" placeholder.
+    await rendererStarted(wide.page);
     await wide.page.screenshot({ path: join(dir, "page.png"), fullPage: true });
     await wide.page.close();
     const narrow = await open({ width: 390, height: 844 });
+    await rendererStarted(narrow.page);
     await narrow.page.screenshot({ path: join(dir, "page-narrow.png"), fullPage: true });
     // Narrow screens stack the cards instead of overflowing sideways.
     const overflow = await narrow.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
