@@ -123,6 +123,8 @@ pub struct Renderer {
     lost: Arc<AtomicBool>,
     /// The key light's direction; w = 1 when the shader must encode sRGB itself.
     light: [f32; 4],
+    /// [`CLEAR`], encoded here when the target does not encode by itself.
+    clear: wgpu::Color,
 }
 
 /// How many vertices of each kind [`Renderer::upload`] wrote: triangles first, then lines.
@@ -199,6 +201,18 @@ impl Renderer {
             LIGHT[2],
             if view_format.is_srgb() { 0.0 } else { 1.0 },
         ];
+        // A clear bypasses the shader, so where the shader encodes, the clear colour is encoded
+        // here (else WebGPU's background would come out darker than WebGL2's).
+        let clear = if view_format.is_srgb() {
+            CLEAR
+        } else {
+            wgpu::Color {
+                r: encode_srgb(CLEAR.r),
+                g: encode_srgb(CLEAR.g),
+                b: encode_srgb(CLEAR.b),
+                a: CLEAR.a,
+            }
+        };
         surface.configure(&device, &config);
         let supports = |format| {
             adapter
@@ -317,6 +331,7 @@ impl Renderer {
             backend,
             lost,
             light,
+            clear,
         })
     }
 
@@ -521,7 +536,7 @@ impl Renderer {
                 depth_slice: None,
                 resolve_target: resolve,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(CLEAR),
+                    load: wgpu::LoadOp::Clear(self.clear),
                     store: wgpu::StoreOp::Store,
                 },
             })],
@@ -588,6 +603,15 @@ impl Targets {
             depth: texture(DEPTH_FORMAT, "depth"),
             msaa: (samples > 1).then(|| texture(color, "msaa")),
         }
+    }
+}
+
+/// Linear to sRGB (IEC 61966-2-1), as the shader's `encode`.
+fn encode_srgb(c: f64) -> f64 {
+    if c <= 0.003_130_8 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
     }
 }
 
