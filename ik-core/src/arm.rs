@@ -16,9 +16,13 @@ pub struct JointLimit {
     pub max: f32,
 }
 
-/// Slack on limit checks (rad, about 0.0006°), so a solution exactly on a limit is not rejected
-/// over the last bit of rounding.
-pub(crate) const LIMIT_SLACK: f32 = 1e-5;
+/// Slack on limit checks (rad, about 0.057°), so a pose exactly on a limit is not rejected over
+/// rounding. It is this large because f32 inverse kinematics near a straight elbow is
+/// ill-conditioned: a wrist distance off by one rounding step (about 2e-6 cm at 24 cm) moves the
+/// elbow angle by up to about 6e-4 rad (the tip stays exact), and the shoulder with it; property
+/// tests found poses on the shoulder's 0° limit solved 5.3e-5 rad past it. A hobby servo's
+/// resolution is about 0.1°.
+pub const LIMIT_SLACK: f32 = 1e-3;
 
 impl JointLimit {
     /// A range from radians.

@@ -75,9 +75,10 @@ impl fmt::Display for ServoError {
 impl core::error::Error for ServoError {}
 
 /// Tolerance on the pulse range (µs), so an angle on a joint limit never fails on rounding. It covers
-/// the IK's limit slack (1e-5 rad ≈ 0.0064 µs on a standard servo); pulses inside it are clamped
-/// onto the range, a change far below the 1.22 µs step of the firmware's PWM.
-const PULSE_SLACK_US: f32 = 0.01;
+/// the IK's limit slack ([`crate::arm::LIMIT_SLACK`], 1e-3 rad ≈ 0.64 µs on a standard servo);
+/// pulses inside it are clamped onto the range, a change below the 1.22 µs step of the firmware's
+/// PWM.
+const PULSE_SLACK_US: f32 = 0.7;
 
 impl ServoChannel {
     /// A standard 500–2500 µs, 180° servo whose joint reads 0° at `pulse_at_zero_us`.

@@ -125,7 +125,9 @@ proptest! {
         if let Some(sweep_gap) = best_sweep {
             let s = auto.unwrap_or_else(|e| panic!("({x}, {y}, {z}) pref {pref}: sweep reaches, auto says {e}"));
             let gap = ((s.pitch.to_degrees() - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
-            prop_assert!(gap <= sweep_gap + 1e-2, "auto gap {gap}° > sweep gap {sweep_gap}°");
+            // Auto may sit up to one 1e-3 rad nudge (0.057°) inside an exact limit boundary
+            // (inverse.rs, NUDGES), which a sweep sample can land on.
+            prop_assert!(gap <= sweep_gap + 0.06, "auto gap {gap}° > sweep gap {sweep_gap}°");
             assert_close3(arm.tip(&s.joints), [x, y, z], 1e-4);
         }
     }

@@ -20,7 +20,7 @@ use web_sys::HtmlCanvasElement;
 use wgpu::util::DeviceExt;
 
 use super::image::{ChannelOrder, Image};
-use super::scene::{Globals, Mesh, Scene, Vertex};
+use super::scene::{EnvelopeDot, Globals, Mesh, Scene, Vertex};
 
 /// Which browser graphics API the renderer got.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -118,7 +118,11 @@ pub struct Renderer {
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     targets: Targets,
+    /// What changes every frame: the arm, ghosts, trail and target ([`Mesh::moving`]).
     vertices: wgpu::Buffer,
+    /// The table, grid and envelope dots ([`Mesh::scenery`]), written only when the envelope
+    /// list changes.
+    scenery: Buffer,
     backend: Backend,
     lost: Arc<AtomicBool>,
     /// The key light's direction; w = 1 when the shader must encode sRGB itself.
@@ -127,11 +131,19 @@ pub struct Renderer {
     clear: wgpu::Color,
 }
 
-/// How many vertices of each kind [`Renderer::upload`] wrote: triangles first, then lines.
-#[derive(Clone, Copy)]
+/// How many vertices of each kind a buffer holds: triangles first, then lines.
+#[derive(Clone, Copy, Default)]
 struct Drawn {
     triangles: u32,
     lines: u32,
+}
+
+/// A vertex buffer kept from frame to frame, and the envelope list it was built from.
+struct Buffer {
+    buffer: wgpu::Buffer,
+    drawn: Drawn,
+    /// `None` until first written.
+    envelope: Option<Rc<[EnvelopeDot]>>,
 }
 
 /// The size-dependent attachments.
@@ -311,6 +323,11 @@ impl Renderer {
         );
         let lines = pipeline(wgpu::PrimitiveTopology::LineList, None, "lines");
         let vertices = vertex_buffer(&device, 64 * 1024);
+        let scenery = Buffer {
+            buffer: vertex_buffer(&device, 64 * 1024),
+            drawn: Drawn::default(),
+            envelope: None,
+        };
         let targets = Targets::new(&device, width, height, view_format, samples);
         Ok(Self {
             instance,
@@ -328,6 +345,7 @@ impl Renderer {
             bind_group,
             targets,
             vertices,
+            scenery,
             backend,
             lost,
             light,
@@ -492,28 +510,26 @@ impl Renderer {
         })
     }
 
-    /// Builds the scene's mesh and writes it, and the uniforms for a target of `aspect`
-    /// (width / height), for the next submission.
+    /// Writes the uniforms for a target of `aspect` (width / height) and the scene's moving
+    /// mesh, and the scenery when its envelope list is not the one already on the GPU; for the
+    /// next submission. Returns what the moving buffer holds.
     fn upload(&mut self, scene: &Scene, aspect: f32) -> Drawn {
-        let mesh = Mesh::build(scene);
         let globals = Globals::new(&scene.camera, aspect, self.light);
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
-        let needed = ((mesh.triangles.len() + mesh.lines.len()) * size_of::<Vertex>()) as u64;
-        if needed > self.vertices.size() {
-            self.vertices = vertex_buffer(&self.device, needed.next_power_of_two());
+        let same = self
+            .scenery
+            .envelope
+            .as_ref()
+            .is_some_and(|e| Rc::ptr_eq(e, &scene.envelope));
+        if !same {
+            let mesh = Mesh::scenery(&scene.envelope);
+            self.scenery.drawn =
+                write_mesh(&self.device, &self.queue, &mut self.scenery.buffer, &mesh);
+            self.scenery.envelope = Some(Rc::clone(&scene.envelope));
         }
-        let tri_bytes = (mesh.triangles.len() * size_of::<Vertex>()) as u64;
-        self.queue
-            .write_buffer(&self.vertices, 0, bytemuck::cast_slice(&mesh.triangles));
-        if !mesh.lines.is_empty() {
-            self.queue
-                .write_buffer(&self.vertices, tri_bytes, bytemuck::cast_slice(&mesh.lines));
-        }
-        Drawn {
-            triangles: mesh.triangles.len() as u32,
-            lines: mesh.lines.len() as u32,
-        }
+        let mesh = Mesh::moving(scene);
+        write_mesh(&self.device, &self.queue, &mut self.vertices, &mesh)
     }
 
     /// Records the scene pass into `color` (through `targets`' MSAA texture when there is one)
@@ -553,12 +569,19 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.set_vertex_buffer(0, self.vertices.slice(..));
-        pass.set_pipeline(&self.triangles);
-        pass.draw(0..drawn.triangles, 0..1);
-        if drawn.lines > 0 {
-            pass.set_pipeline(&self.lines);
-            pass.draw(drawn.triangles..drawn.triangles + drawn.lines, 0..1);
+        for (buffer, drawn) in [
+            (&self.scenery.buffer, self.scenery.drawn),
+            (&self.vertices, drawn),
+        ] {
+            pass.set_vertex_buffer(0, buffer.slice(..));
+            if drawn.triangles > 0 {
+                pass.set_pipeline(&self.triangles);
+                pass.draw(0..drawn.triangles, 0..1);
+            }
+            if drawn.lines > 0 {
+                pass.set_pipeline(&self.lines);
+                pass.draw(drawn.triangles..drawn.triangles + drawn.lines, 0..1);
+            }
         }
     }
 
@@ -612,6 +635,30 @@ fn encode_srgb(c: f64) -> f64 {
         c * 12.92
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Writes `mesh` (triangles, then lines) into `buffer`, growing it first when it is too small.
+fn write_mesh(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    buffer: &mut wgpu::Buffer,
+    mesh: &Mesh,
+) -> Drawn {
+    let needed = ((mesh.triangles.len() + mesh.lines.len()) * size_of::<Vertex>()) as u64;
+    if needed > buffer.size() {
+        *buffer = vertex_buffer(device, needed.next_power_of_two());
+    }
+    let tri_bytes = (mesh.triangles.len() * size_of::<Vertex>()) as u64;
+    if !mesh.triangles.is_empty() {
+        queue.write_buffer(buffer, 0, bytemuck::cast_slice(&mesh.triangles));
+    }
+    if !mesh.lines.is_empty() {
+        queue.write_buffer(buffer, tri_bytes, bytemuck::cast_slice(&mesh.lines));
+    }
+    Drawn {
+        triangles: mesh.triangles.len() as u32,
+        lines: mesh.lines.len() as u32,
     }
 }
 

@@ -2,8 +2,8 @@
 //! (`tests/e2e/render.test.mjs`, `tests/e2e/reference/`).
 //!
 //! Everything is fixed: the paper arm in a fixed pose, a fixed camera (not a [`View`] preset, so
-//! that retuning the presets leaves the references alone), a fixed size, no trail, ghost, device
-//! arm or envelope, nothing that depends on time. [`Pose::Moved`] is a visibly different pose the
+//! that retuning the presets leaves the references alone), a fixed size, a fixed ring of envelope dots
+//! (not computed), no trail, ghost or device arm, nothing that depends on time. [`Pose::Moved`] is a visibly different pose the
 //! test renders too, to prove that the comparison can fail.
 //!
 //! In the wasm build, `renderReference(pose)` (exported to the page's JS module) starts a
@@ -15,7 +15,7 @@ use std::rc::Rc;
 
 use ik_core::{Arm, Joints};
 
-use super::scene::{Camera, Scene};
+use super::scene::{Camera, EnvelopeDot, Scene, srgb};
 
 /// Width of the reference image (px).
 pub const WIDTH: u32 = 320;
@@ -82,9 +82,26 @@ pub fn scene(pose: Pose) -> Scene {
         ghost: None,
         device: None,
         trail: Vec::new(),
-        envelope: Rc::from([]),
+        envelope: ring(),
         camera: CAMERA,
     }
+}
+
+/// A fixed ring of envelope dots around the base (radius 20 cm, 8 cm up), coloured round the
+/// heatmap's ramp: the camera-facing dots the vertex shader spreads, drawn without any solver so
+/// the image depends only on the renderer.
+fn ring() -> Rc<[EnvelopeDot]> {
+    const DOTS: usize = 24;
+    (0..DOTS)
+        .map(|k| {
+            let a = k as f32 / DOTS as f32 * core::f32::consts::TAU;
+            let [r, g, b] = crate::maps::colour(k as f32, (DOTS - 1) as f32);
+            EnvelopeDot {
+                position: [20.0 * a.cos(), 20.0 * a.sin(), 8.0],
+                color: srgb(u32::from(r) << 16 | u32::from(g) << 8 | u32::from(b), 1.0),
+            }
+        })
+        .collect()
 }
 
 #[cfg(target_arch = "wasm32")]
@@ -163,23 +180,22 @@ mod tests {
             let scene = scene(pose);
             assert_eq!(scene, super::scene(pose), "{pose:?} is the same every time");
             assert!(scene.trail.is_empty() && scene.ghost.is_none() && scene.device.is_none());
-            assert!(scene.envelope.is_empty());
+            assert_eq!(scene.envelope.len(), 24);
             assert_eq!(scene.camera, CAMERA);
         }
     }
 
     #[test]
-    fn the_whole_arm_is_in_view_in_both_poses() {
+    fn the_whole_arm_and_the_ring_are_in_view_in_both_poses() {
         for pose in Pose::ALL {
             let scene = scene(pose);
-            let mesh = Mesh::build(&scene);
-            // The first six vertices are the table, which runs out of the picture.
-            for v in &mesh.triangles[6..] {
-                let p = ndc(v.position);
+            let mesh = Mesh::moving(&scene);
+            let dots = scene.envelope.iter().map(|d| d.position);
+            for position in mesh.triangles.iter().map(|v| v.position).chain(dots) {
+                let p = ndc(position);
                 assert!(
                     p[0].abs() < 0.95 && p[1].abs() < 0.95 && (0.0..1.0).contains(&p[2]),
-                    "{pose:?}: {:?} lands at {p:?}",
-                    v.position
+                    "{pose:?}: {position:?} lands at {p:?}"
                 );
             }
         }

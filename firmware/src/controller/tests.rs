@@ -280,12 +280,23 @@ fn set_joints_is_acked_and_slew_limited() {
 }
 
 #[test]
+fn a_joint_on_its_limit_within_the_slack_is_taken_and_its_pulse_stays_in_range() {
+    let mut r = Rig::ready();
+    r.set_joints([9005, 9000, 0, 0, 0, 9000], None);
+    assert!(r.hear().nacks().is_empty());
+    r.run_ms_fed(2000);
+    let pulse = r.pulses()[0];
+    assert!(pulse <= 2500.0 && pulse > 2499.0, "{pulse}");
+}
+
+#[test]
 fn out_of_limit_targets_are_refused_and_nothing_moves() {
     let mut r = Rig::ready();
     let before = (r.c.target(), r.pulses());
-    r.set_joints([9001, 9000, 0, 0, 0, 9000], None);
-    r.set_joints([0, -1, 0, 0, 0, 9000], None);
-    r.set_joints([0, 9000, 0, 0, 0, 18001], Some(100));
+    // Limits hold to within ik-core's LIMIT_SLACK (1e-3 rad, 0.057°): 0.06° past is refused.
+    r.set_joints([9006, 9000, 0, 0, 0, 9000], None);
+    r.set_joints([0, -6, 0, 0, 0, 9000], None);
+    r.set_joints([0, 9000, 0, 0, 0, 18006], Some(100));
     r.set_joints([i16::MAX; 6], None);
     assert_eq!(
         r.hear().nacks(),

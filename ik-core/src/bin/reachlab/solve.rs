@@ -61,13 +61,13 @@ pub fn policy(pitch: PitchArg, prefer: Option<f32>) -> Result<PitchPolicy, Failu
     }
 }
 
-/// How far past a limit (rad) the solver may place a joint: ik-core accepts angles within 1e-5 rad
-/// of a limit (`LIMIT_SLACK`), but the servo mapping allows only 1e-3 µs (about 2e-6 rad) of slack.
-const SOLVER_LIMIT_SLACK: f32 = 1e-5;
+/// How far past a limit (rad) the solver may place a joint (`ik_core::arm::LIMIT_SLACK`).
+const SOLVER_LIMIT_SLACK: f32 = ik_core::arm::LIMIT_SLACK;
 
 /// The joints with any angle that lies past its limit by no more than the solver's slack moved
 /// onto the limit, so a pose solved exactly at a limit maps onto the servo's end pulse instead of
-/// being rejected a few thousandths of a microsecond beyond it. (Moves the tip by < 0.001 cm.)
+/// shown a fraction of a microsecond beyond it. (Moves the tip by at most 1e-3 rad × the lever
+/// arm, < 0.04 cm, and only for poses the solver placed on a limit.)
 fn onto_limits(arm: &Arm, joints: &Joints) -> Joints {
     let mut a = joints.to_array();
     for (i, angle) in a.iter_mut().enumerate() {
