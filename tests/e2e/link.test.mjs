@@ -17,8 +17,10 @@ import { decodePng } from "./lib/png.mjs";
 
 // The device reports whole microseconds, of joints sent in centidegrees: within 1 µs of ik-core.
 const DEVICE_US_TOLERANCE = 1;
-// Soft start (six servos 250 ms apart) plus the slowest move at 90 °/s fits well inside this.
-const SETTLE_MS = 15_000;
+// Soft start (six servos 250 ms apart) plus the slowest move at 90 °/s fits well inside this. A
+// bound on waiting, not a timing check: on a loaded 2-core machine the Playwright bridge has
+// needed more than 15 s.
+const SETTLE_MS = 30_000;
 const NO_WEB_SERIAL = "This browser has no Web Serial; use Chrome or Edge, or the virtual arm.";
 
 const caseNamed = loadFixture();
@@ -367,16 +369,24 @@ async function m114(path) {
   try {
     const lines = await new Promise((resolve, reject) => {
       let buf = "";
-      const timer = setTimeout(() => reject(new Error(`no answer to M114: ${JSON.stringify(buf)}`)), 5_000);
+      // The firmware ignores text for 2 s after its last valid binary frame, so ask again every
+      // 2.5 s until it answers (a loaded machine delays when that window ends).
+      const ask = () => pty.write(Buffer.from("M114\n"));
+      const again = setInterval(ask, 2_500);
+      const timer = setTimeout(() => {
+        clearInterval(again);
+        reject(new Error(`no answer to M114: ${JSON.stringify(buf)}`));
+      }, SETTLE_MS);
       pty.stream.on("data", (d) => {
         buf += d.toString("latin1");
         const ls = buf.split(/\r?\n/);
         if (ls.includes("ok") && ls.some((l) => l.startsWith("pulses_us:"))) {
           clearTimeout(timer);
+          clearInterval(again);
           resolve(ls);
         }
       });
-      pty.write(Buffer.from("M114\n"));
+      ask();
     });
     const pulses = lines.find((l) => l.startsWith("pulses_us:")).slice("pulses_us:".length).trim().split(/\s+/).slice(0, 6).map(Number);
     const state = lines.find((l) => / state:/.test(l))?.match(/state:(\w+)/)?.[1];
