@@ -125,9 +125,11 @@ proptest! {
         if let Some(sweep_gap) = best_sweep {
             let s = auto.unwrap_or_else(|e| panic!("({x}, {y}, {z}) pref {pref}: sweep reaches, auto says {e}"));
             let gap = ((s.pitch.to_degrees() - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
-            // Auto may sit up to one 1e-3 rad nudge (0.057°) inside an exact limit boundary
-            // (inverse.rs, NUDGES), which a sweep sample can land on.
-            prop_assert!(gap <= sweep_gap + 0.06, "auto gap {gap}° > sweep gap {sweep_gap}°");
+            // Auto stops at the exact limit boundary, or up to a 1e-3 rad nudge inside it
+            // (inverse.rs, NUDGES), while a sweep sample passes the limit check anywhere within
+            // its slack (1e-3 rad, `arm::LIMIT_SLACK`) beyond it; near a straight elbow that
+            // joint slack is worth more pitch. 0.25° covers both and is half the sweep's step.
+            prop_assert!(gap <= sweep_gap + 0.25, "auto gap {gap}° > sweep gap {sweep_gap}°");
             assert_close3(arm.tip(&s.joints), [x, y, z], 1e-4);
         }
     }
