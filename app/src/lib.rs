@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod arm_edit;
+pub mod bench;
 pub mod defaults;
 /// The hardware link: wire protocol over the virtual arm or Web Serial.
 pub mod link;

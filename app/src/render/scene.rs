@@ -4,6 +4,8 @@
 //! in the base frame (cm, z up), and the camera maths ([`Camera`]) is shared with click picking.
 //! All of it runs and is tested on the host.
 
+use std::rc::Rc;
+
 use bytemuck::{Pod, Zeroable};
 use ik_core::kinematics::forward::{Chain, Frame};
 
@@ -28,9 +30,34 @@ pub struct Globals {
     pub view_proj: [[f32; 4]; 4],
     /// Camera position (cm), w unused.
     pub eye: [f32; 4],
-    /// Direction towards the key light, w unused.
+    /// Direction towards the key light; w = 1 when the shader must encode sRGB itself.
     pub light: [f32; 4],
+    /// The camera's right vector; w = the half side of an envelope dot (cm).
+    pub right: [f32; 4],
+    /// The camera's up vector, w unused.
+    pub up: [f32; 4],
 }
+
+impl Globals {
+    /// The uniforms for `camera` on a viewport of `aspect`, with the light's `w` flag.
+    #[must_use]
+    pub fn new(camera: &Camera, aspect: f32, light: [f32; 4]) -> Self {
+        let e = camera.eye();
+        let (_, r, u) = camera.basis();
+        Self {
+            view_proj: camera.view_proj(aspect),
+            eye: [e[0], e[1], e[2], 1.0],
+            light,
+            right: [r[0], r[1], r[2], DOT_HALF],
+            up: [u[0], u[1], u[2], 0.0],
+        }
+    }
+}
+
+/// A vertex whose normal has this z is a corner of a camera-facing dot: x and y say which corner
+/// (±1 along the camera's right and up), and the vertex shader moves it there. Camera-independent
+/// geometry, so the envelope's cloud is uploaded once, not every frame.
+pub const DOT_MARKER: f32 = 2.0;
 
 /// An orbit camera around a focus point, z up.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -149,6 +176,23 @@ impl Camera {
         mul(&proj, &view)
     }
 
+    /// Where `point` (cm) appears in a viewport of `aspect`: −1..1 across and up (the inverse of
+    /// picking); `None` when it lies behind the eye or outside the depth range.
+    #[must_use]
+    pub fn to_viewport(&self, point: [f32; 3], aspect: f32) -> Option<[f32; 2]> {
+        let m = self.view_proj(aspect);
+        let v: [f32; 4] = core::array::from_fn(|row| {
+            m[0][row] * point[0] + m[1][row] * point[1] + m[2][row] * point[2] + m[3][row]
+        });
+        if v[3] <= 1e-6 {
+            return None;
+        }
+        let depth = v[2] / v[3];
+        (0.0..=1.0)
+            .contains(&depth)
+            .then(|| [v[0] / v[3], v[1] / v[3]])
+    }
+
     /// Where the ray through a viewport point meets the horizontal plane `z = height` (cm).
     /// `ndc` is the point in −1..1 across and up; `None` when the ray misses the plane (points
     /// away from it or runs parallel).
@@ -206,8 +250,44 @@ pub struct Scene {
     pub device: Option<Chain>,
     /// Recent tip positions, oldest first (cm).
     pub trail: Vec<[f32; 3]>,
+    /// The reachable envelope's rim as dots; empty when it is hidden. Shared, not copied, from
+    /// frame to frame.
+    pub envelope: Rc<[EnvelopeDot]>,
     /// The camera.
     pub camera: Camera,
+}
+
+/// One dot of the envelope's point cloud.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvelopeDot {
+    /// Where (cm).
+    pub position: [f32; 3],
+    /// Linear RGBA.
+    pub color: [f32; 4],
+}
+
+/// Half the side of an envelope dot (cm).
+const DOT_HALF: f32 = 0.32;
+
+/// The numbers along the table's axes: where each sits (cm, on the table) and its text. Every
+/// 10 cm along x and y within the table, and the axis names past the ends.
+#[must_use]
+pub fn axis_labels() -> Vec<([f32; 3], String)> {
+    let mut labels = Vec::new();
+    let z = 0.05;
+    for x in (-(X_BACK as i32) + 10..=(X_FRONT as i32) - 10).step_by(10) {
+        if x != 0 {
+            labels.push(([x as f32, -1.5, z], x.to_string()));
+        }
+    }
+    for y in (-(Y_HALF as i32) + 10..=(Y_HALF as i32) - 10).step_by(10) {
+        if y != 0 {
+            labels.push(([-1.5, y as f32, z], y.to_string()));
+        }
+    }
+    labels.push(([X_FRONT + 3.0, 0.0, z], "x (cm)".to_owned()));
+    labels.push(([0.0, Y_HALF + 3.0, z], "y (cm)".to_owned()));
+    labels
 }
 
 /// Triangles and lines, ready to upload.
@@ -248,11 +328,30 @@ const JOINT_HALF_LENGTH: f32 = 2.1;
 const GRIPPER_LENGTH: f32 = 4.0;
 
 impl Mesh {
-    /// The geometry for a scene: table and grid, arm, target, ghost and trail.
+    /// The geometry for a scene: [`Mesh::scenery`] and [`Mesh::moving`] together.
     #[must_use]
     pub fn build(scene: &Scene) -> Self {
+        let mut mesh = Self::scenery(&scene.envelope);
+        let moving = Self::moving(scene);
+        mesh.triangles.extend_from_slice(&moving.triangles);
+        mesh.lines.extend_from_slice(&moving.lines);
+        mesh
+    }
+
+    /// What changes only with the arm or the pitch policy: the table, its grid and the envelope's
+    /// dots. The renderer uploads it when `envelope` is a different list.
+    #[must_use]
+    pub fn scenery(envelope: &[EnvelopeDot]) -> Self {
         let mut mesh = Self::default();
         mesh.table();
+        mesh.dots(envelope);
+        mesh
+    }
+
+    /// What changes from frame to frame: the arm, the ghosts, the trail and the target.
+    #[must_use]
+    pub fn moving(scene: &Scene) -> Self {
+        let mut mesh = Self::default();
         mesh.arm(&scene.chain, scene.wrist_roll, scene.gripper_open);
         if let Some(ghost) = &scene.ghost {
             mesh.skeleton(ghost, srgb(0x0d9488, 0.6));
@@ -378,6 +477,30 @@ impl Mesh {
             let root = along(hand.origin, hand.x_axis, palm_at + GRIPPER_LENGTH * 0.5);
             let centre = along(root, hand.y_axis, side * gap);
             self.cuboid(centre, axes, [GRIPPER_LENGTH * 0.5, 0.3, 0.8], color);
+        }
+    }
+
+    /// Unlit squares facing the camera, one per dot: six vertices at the dot's centre, each
+    /// marked with its corner ([`DOT_MARKER`]); the vertex shader spreads them.
+    fn dots(&mut self, dots: &[EnvelopeDot]) {
+        self.triangles.reserve(dots.len() * 6);
+        // Counter-clockwise as seen from the camera: (−,−), (+,−), (+,+) and (−,−), (+,+), (−,+).
+        const CORNERS: [[f32; 2]; 6] = [
+            [-1.0, -1.0],
+            [1.0, -1.0],
+            [1.0, 1.0],
+            [-1.0, -1.0],
+            [1.0, 1.0],
+            [-1.0, 1.0],
+        ];
+        for dot in dots {
+            for [sr, su] in CORNERS {
+                self.triangles.push(Vertex {
+                    position: dot.position,
+                    normal: [sr, su, DOT_MARKER],
+                    color: dot.color,
+                });
+            }
         }
     }
 
@@ -607,6 +730,39 @@ mod tests {
     }
 
     #[test]
+    fn labels_project_where_picking_finds_them() {
+        let labels = axis_labels();
+        assert!(labels.iter().any(|(_, t)| t == "x (cm)"));
+        assert!(labels.iter().any(|(p, t)| t == "40" && p[0] == 40.0));
+        assert!(labels.iter().any(|(p, t)| t == "-30" && p[1] == -30.0));
+        let aspect = 1.6;
+        for view in [View::Home, View::Front, View::Top] {
+            let cam = Camera::preset(view);
+            for (point, text) in &labels {
+                let Some(ndc) = cam.to_viewport(*point, aspect) else {
+                    continue;
+                };
+                let back = cam.pick_on_plane(ndc, aspect, point[2]).unwrap();
+                for k in 0..3 {
+                    assert!(
+                        (back[k] - point[k]).abs() < 0.05,
+                        "{view:?} {text}: {back:?}"
+                    );
+                }
+            }
+        }
+        // Behind the eye: no place on screen.
+        let cam = Camera::preset(View::Front);
+        let behind = cam.eye().map(|v| v * 2.0);
+        assert!(cam.to_viewport(behind, aspect).is_none());
+        assert_eq!(
+            cam.to_viewport(cam.focus, aspect)
+                .map(|p| p.map(|v| v.abs() < 1e-4)),
+            Some([true, true])
+        );
+    }
+
+    #[test]
     fn picking_inverts_projection() {
         let cam = Camera::preset(View::Home);
         let aspect = 1.6;
@@ -664,6 +820,7 @@ mod tests {
             ghost: None,
             device: None,
             trail: vec![],
+            envelope: Rc::from([]),
             camera: Camera::preset(View::Home),
         };
         let mesh = Mesh::build(&scene);
@@ -698,6 +855,63 @@ mod tests {
                 "normal points inwards"
             );
         }
+    }
+
+    /// Where the vertex shader puts a vertex (shader.wgsl's `vs_main`, written again here).
+    fn placed(v: &Vertex, g: &Globals) -> [f32; 3] {
+        if v.normal[2] > 1.5 {
+            core::array::from_fn(|k| {
+                v.position[k] + (v.normal[0] * g.right[k] + v.normal[1] * g.up[k]) * g.right[3]
+            })
+        } else {
+            v.position
+        }
+    }
+
+    #[test]
+    fn envelope_dots_face_the_camera() {
+        let dots = [
+            EnvelopeDot {
+                position: [20.0, 5.0, 10.0],
+                color: [0.1, 0.2, 0.3, 1.0],
+            },
+            EnvelopeDot {
+                position: [-10.0, -20.0, 30.0],
+                color: [0.4, 0.5, 0.6, 1.0],
+            },
+        ];
+        let mut mesh = Mesh::default();
+        mesh.dots(&dots);
+        assert_eq!(mesh.triangles.len(), 12);
+        for view in [View::Home, View::Top, View::Side] {
+            let camera = Camera::preset(view);
+            let g = Globals::new(&camera, 1.5, [0.0; 4]);
+            let eye = camera.eye();
+            for (tri, d) in mesh.triangles.chunks(3).zip([0, 0, 1, 1]) {
+                let p: Vec<[f32; 3]> = tri.iter().map(|v| placed(v, &g)).collect();
+                let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+                // Front faces (counter-clockwise) towards the eye, so back-face culling keeps
+                // them, and square to the view direction.
+                assert!(dot(n, sub(eye, dots[d].position)) > 0.0, "{view:?}");
+                assert!(dot(normalize(n), camera.basis().0) < -0.999, "{view:?}");
+                for (v, q) in tri.iter().zip(&p) {
+                    assert_eq!(v.normal[2], DOT_MARKER, "dots are marked (and so unlit)");
+                    assert_eq!(v.color, dots[d].color);
+                    let off = length(sub(*q, dots[d].position));
+                    assert!((off - DOT_HALF * 2f32.sqrt()).abs() < 1e-4, "{off}");
+                }
+            }
+        }
+        // The scenery holds the dots; the moving part never does.
+        let scenery = Mesh::scenery(&dots);
+        assert_eq!(
+            scenery
+                .triangles
+                .iter()
+                .filter(|v| v.normal[2] == DOT_MARKER)
+                .count(),
+            12
+        );
     }
 
     #[test]

@@ -15,7 +15,8 @@ use ik_core::Arm;
 use leptos::html::Canvas;
 use leptos::prelude::*;
 
-use crate::render::{Camera, View};
+use crate::maps::{self, Envelope};
+use crate::render::{Camera, EnvelopeDot, View, axis_labels};
 use crate::state::{Animator, Readout, Request, fixed, joints_from_sliders};
 
 /// Whether the target form or the joint sliders drive the arm.
@@ -45,6 +46,8 @@ struct Live {
     /// The pose the connected device reports, if any (its ghost arm).
     device: Option<ik_core::Joints>,
     trail: VecDeque<[f32; 3]>,
+    /// The envelope's rim dots; empty while hidden.
+    envelope: Rc<[EnvelopeDot]>,
     dirty: bool,
     /// Whether the arm has been put on a first pose (it jumps there; later poses animate).
     placed: bool,
@@ -55,6 +58,14 @@ struct Live {
     travel: f64,
     #[cfg(target_arch = "wasm32")]
     first_frame_ms: Option<f64>,
+    /// Frames drawn, and the time their callbacks spent (ms).
+    #[cfg(target_arch = "wasm32")]
+    frames: u64,
+    #[cfg(target_arch = "wasm32")]
+    frame_script_ms: f64,
+    /// The overlay holding the axis numbers, one span per [`axis_labels`] entry, in order.
+    #[cfg(target_arch = "wasm32")]
+    labels: Option<web_sys::Element>,
     /// Where the renderer reports its backend and why it could not start.
     report: (WriteSignal<String>, WriteSignal<Option<String>>),
 }
@@ -92,6 +103,7 @@ pub fn Viewport(
     pick: PickSetters,
 ) -> impl IntoView {
     let canvas_ref = NodeRef::<Canvas>::new();
+    let labels_ref = NodeRef::<leptos::html::Div>::new();
     let (backend, set_backend) = signal(String::from("starting…"));
     let (problem, set_problem) = signal(None::<String>);
     let opening = arm.get_untracked();
@@ -105,6 +117,7 @@ pub fn Viewport(
         reachable: true,
         device: None,
         trail: VecDeque::new(),
+        envelope: Rc::from([]),
         dirty: true,
         placed: false,
         last_ms: now_ms(),
@@ -112,6 +125,12 @@ pub fn Viewport(
         travel: 0.0,
         #[cfg(target_arch = "wasm32")]
         first_frame_ms: None,
+        #[cfg(target_arch = "wasm32")]
+        labels: None,
+        #[cfg(target_arch = "wasm32")]
+        frames: 0,
+        #[cfg(target_arch = "wasm32")]
+        frame_script_ms: 0.0,
         report: (set_backend, set_problem),
     }));
 
@@ -128,6 +147,32 @@ pub fn Viewport(
                 l.device = device;
                 l.dirty = true;
             }
+        });
+    }
+
+    // The envelope's point cloud: recomputed when the arm or the pitch policy changes, dropped
+    // when hidden.
+    let (show_envelope, set_show_envelope) = signal(true);
+    let (envelope_info, set_envelope_info) = signal((0usize, 0.0f64));
+    {
+        let live = Rc::clone(&live);
+        let pitch = Memo::new(move |_| request.with(Request::pitch_policy));
+        Effect::new(move |_| {
+            let pitch = pitch.get();
+            let arm = arm.get();
+            let dots: Rc<[EnvelopeDot]> = if show_envelope.get() {
+                let start = now_ms();
+                let solver = ik_core::Solver::new(&arm);
+                let envelope = Envelope::compute(&solver, pitch, maps::scale_max(&arm));
+                set_envelope_info.set((envelope.dots.len(), now_ms() - start));
+                Rc::from(envelope.dots)
+            } else {
+                set_envelope_info.set((0, 0.0));
+                Rc::from([])
+            };
+            let mut l = live.borrow_mut();
+            l.envelope = dots;
+            l.dirty = true;
         });
     }
 
@@ -187,6 +232,10 @@ pub fn Viewport(
             let Some(canvas) = canvas_ref.get() else {
                 return false;
             };
+            #[cfg(target_arch = "wasm32")]
+            {
+                live.borrow_mut().labels = labels_ref.get().map(Into::into);
+            }
             start_renderer(&live, &canvas);
             schedule(Rc::clone(&live), canvas, Arc::clone(&alive));
             true
@@ -353,6 +402,12 @@ pub fn Viewport(
                 on:keydown=on_key
                 on:contextmenu=|ev| ev.prevent_default()
             ></canvas>
+            <div class="axis-labels" node_ref=labels_ref aria-hidden="true">
+                {axis_labels()
+                    .into_iter()
+                    .map(|(_, text)| view! { <span class="axis-label" hidden>{text}</span> })
+                    .collect_view()}
+            </div>
             <p class="scene-problem" id="scene-problem" role="alert" hidden=move || problem.with(Option::is_none)>
                 {move || problem.get().unwrap_or_default()}
             </p>
@@ -365,8 +420,23 @@ pub fn Viewport(
                     <span class="key-x">"Red: +X, forward"</span>
                     ", "
                     <span class="key-y">"green: +Y, left"</span>
-                    ". Green ball: target reached; red: out of reach."
+                    ". Green ball: target reached; red: out of reach. Dots: the rim of everything the tip can reach with this pitch policy, coloured like the maps (cm per degree of servo error)."
                 </span>
+                <label
+                    class="envelope-toggle"
+                    id="envelope-toggle"
+                    data-dots=move || envelope_info.get().0.to_string()
+                    data-ms=move || format!("{:.1}", envelope_info.get().1)
+                    title="Dots on the rim of everything the tip can reach with the current pitch policy, drawn at 19 base angles across the base's range; coloured like the heatmap (cm of tip error per degree of servo error)."
+                >
+                    <input
+                        type="checkbox"
+                        id="show-envelope"
+                        prop:checked=move || show_envelope.get()
+                        on:change=move |ev| set_show_envelope.set(event_target_checked(&ev))
+                    />
+                    " Reachable envelope"
+                </label>
                 <span class="view-buttons" role="group" aria-label="Camera">
                     {preset(View::Home, "Reset view", "view-reset")}
                     {preset(View::Front, "Front", "view-front")}
@@ -491,20 +561,55 @@ fn draw(l: &mut Live, canvas: &web_sys::HtmlCanvasElement, now: f64) -> bool {
         ghost: (!l.animator.is_settled()).then(|| arm.forward(&l.animator.goal())),
         device: l.device.map(|j| arm.forward(&j)),
         trail: l.trail.iter().copied().collect(),
+        envelope: l.envelope.clone(),
         camera: l.camera,
     };
     renderer.render(&scene);
+    if let Some(labels) = &l.labels {
+        place_labels(labels, &l.camera, w, h);
+    }
     l.dirty = false;
     if l.first_frame_ms.is_none() {
         l.first_frame_ms = Some(now);
         let _ = canvas.set_attribute("data-first-frame-ms", &format!("{now:.0}"));
     }
-    let frames = canvas
-        .get_attribute("data-frames")
-        .and_then(|f| f.parse::<u64>().ok())
-        .unwrap_or(0);
-    let _ = canvas.set_attribute("data-frames", &(frames + 1).to_string());
+    // Frames drawn, and the script time their callbacks took in all (ms, from the callback's
+    // start to here): what `cargo xtask bench` reads as script time per frame.
+    l.frames += 1;
+    l.frame_script_ms += now_ms() - now;
+    let _ = canvas.set_attribute("data-frames", &l.frames.to_string());
+    let _ = canvas.set_attribute("data-frame-script-ms", &format!("{:.3}", l.frame_script_ms));
     false
+}
+
+/// Moves each axis number over the point it names (CSS px), hiding those off the view.
+#[cfg(target_arch = "wasm32")]
+fn place_labels(labels: &web_sys::Element, camera: &Camera, width: f64, height: f64) {
+    if width < 1.0 || height < 1.0 {
+        return;
+    }
+    let aspect = (width / height) as f32;
+    let mut span = labels.first_element_child();
+    for (point, _) in axis_labels() {
+        let Some(el) = span else {
+            return;
+        };
+        match camera.to_viewport(point, aspect) {
+            Some([x, y]) if x.abs() <= 1.0 && y.abs() <= 1.0 => {
+                let px = (f64::from(x) + 1.0) * 0.5 * width;
+                let py = (1.0 - f64::from(y)) * 0.5 * height;
+                let _ = el.set_attribute(
+                    "style",
+                    &format!("transform: translate({px:.1}px, {py:.1}px) translate(-50%, -50%)"),
+                );
+                let _ = el.remove_attribute("hidden");
+            }
+            _ => {
+                let _ = el.set_attribute("hidden", "");
+            }
+        }
+        span = el.next_element_sibling();
+    }
 }
 
 #[cfg(not(target_arch = "wasm32"))]
