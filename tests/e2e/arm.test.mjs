@@ -215,7 +215,7 @@ describe("arm panel", () => {
     const { page, problems } = await open({
       init: () => localStorage.setItem("reachlab.arm", '{"l1_cm": "long"'),
     });
-    assert.equal(await page.getAttribute("#arm-message", "data-tone"), "notice");
+    assert.equal(await page.getAttribute("#arm-message", "data-tone"), "problem");
     assert.ok(await page.isVisible("#arm-message"));
     const notice = await page.textContent("#arm-message");
     assert.match(notice, /could not be used/);

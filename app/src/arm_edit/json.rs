@@ -171,14 +171,16 @@ struct Parser<'a> {
 type Each<'f, 'a> = dyn FnMut(&mut Parser<'a>, usize) -> Result<(), SyntaxError> + 'f;
 
 impl<'a> Parser<'a> {
+    /// An error at byte `at`: line and column counted as serde_json counts them (the column in
+    /// bytes).
     fn error_at(&self, at: usize, message: impl Into<String>) -> SyntaxError {
-        let before = &self.text[..at.min(self.text.len())];
-        let line = before.matches('\n').count() + 1;
-        let column = before
-            .rfind('\n')
-            .map_or(before, |nl| &before[nl + 1..])
-            .chars()
-            .count()
+        let before = &self.text.as_bytes()[..at.min(self.text.len())];
+        let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+        let column = before.len()
+            - before
+                .iter()
+                .rposition(|&b| b == b'\n')
+                .map_or(0, |nl| nl + 1)
             + 1;
         SyntaxError {
             message: message.into(),
@@ -280,19 +282,10 @@ impl<'a> Parser<'a> {
                         Some(b'n') => '\n',
                         Some(b'r') => '\r',
                         Some(b't') => '\t',
-                        Some(b'u') => {
-                            let mut code = self.hex4()?;
-                            if (0xD800..0xDC00).contains(&code) {
-                                // A surrogate pair: the low half must follow as another escape.
-                                let low = if self.word("\\u") { self.hex4()? } else { 0 };
-                                if !(0xDC00..0xE000).contains(&low) {
-                                    return Err(self.error("lone leading surrogate in hex escape"));
-                                }
-                                code = 0x10000 + ((code - 0xD800) << 10) + (low - 0xDC00);
-                            }
-                            char::from_u32(code)
-                                .ok_or_else(|| self.error("invalid unicode code point"))?
-                        }
+                        // No arm file's key or value needs a character beyond the basic plane:
+                        // a surrogate (half of one) is refused, as no field could match it.
+                        Some(b'u') => char::from_u32(self.hex4()?)
+                            .ok_or_else(|| self.error("escaped surrogate: no arm file has one"))?,
                         None => return Err(self.eof("a string")),
                         Some(_) => return Err(self.error_at(self.at - 1, "invalid escape")),
                     }
@@ -321,7 +314,7 @@ impl<'a> Parser<'a> {
             Some(b'{') => "map".to_owned(),
             Some(b'[') => "sequence".to_owned(),
             Some(b'-' | b'0'..=b'9') => match self.number() {
-                Ok(n) => format!("floating point `{n}`"),
+                Ok(_) => "number".to_owned(),
                 Err(e) => return e,
             },
             _ if self.word("true") => "boolean `true`".to_owned(),
@@ -604,6 +597,7 @@ mod tests {
             swap("\"l2", "\"l2\u{1}"),
             swap("\"l2_cm\"", r#""l2\x""#),
             swap("\"l2_cm\"", r#""l2\ud800""#),
+            swap("\"l2_cm\"", r#""l2\ud83d\ude00""#),
             swap("\"l2_cm\"", "l2_cm"),
             swap("\"l2_cm\":", "\"l2_cm\""),
             pretty.replacen(['[', '{'], "[", 1),

@@ -95,7 +95,7 @@ fn number_field(
     field: Field,
     form: RwSignal<ArmForm>,
     arm: ReadSignal<Arm>,
-    problem: Signal<Option<EditError>>,
+    problem: impl Fn() -> Option<EditError> + Copy + Send + Sync + 'static,
     rewrite: Trigger,
     enter: impl Fn(Field, String) + Copy + Send + Sync + 'static,
 ) -> impl IntoView {
@@ -115,7 +115,7 @@ fn number_field(
                     form.with_untracked(|f| f.text(field))
                 }
                 aria-invalid=move || {
-                    if problem.with(|p| p.is_some_and(|e| e.row == Some(field.row()))) {
+                    if problem().is_some_and(|e| e.row == Some(field.row())) {
                         "true"
                     } else {
                         "false"
@@ -140,36 +140,19 @@ fn number_field(
 }
 
 /// The reason shown under a row (`None`: under the whole form), empty while it is fine.
-fn row_error(row: Option<Row>, problem: Signal<Option<EditError>>) -> impl IntoView {
+fn row_error(
+    row: Option<Row>,
+    problem: impl Fn() -> Option<EditError> + Copy + Send + Sync + 'static,
+) -> impl IntoView {
     view! {
         <p class="arm-error" id=error_id(row) role="alert">
             {move || {
-                problem
-                    .with(|p| p.filter(|e| e.row == row).map(|e| e.to_string()))
+                problem()
+                    .filter(|e| e.row == row)
+                    .map(|e| e.to_string())
                     .unwrap_or_default()
             }}
         </p>
-    }
-}
-
-/// What the panel's message line says.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Tone {
-    /// The saved copy could not be used (until the next saved change).
-    Notice,
-    /// An export or import went through.
-    Done,
-    /// An import, export or save failed.
-    Problem,
-}
-
-impl Tone {
-    const fn key(self) -> &'static str {
-        match self {
-            Self::Notice => "notice",
-            Self::Done => "done",
-            Self::Problem => "problem",
-        }
     }
 }
 
@@ -182,9 +165,17 @@ pub fn ArmPanel(
     notice: Option<String>,
 ) -> impl IntoView {
     let form = RwSignal::new(ArmForm::new(arm.get_untracked()));
-    // Not a memo: checking the form is cheaper than a memo's code in the page.
-    let problem = Signal::derive(move || form.with(|f| f.arm().err()));
-    let message = RwSignal::new(notice.map(|n| (Tone::Notice, n)));
+    // Why the form is not a usable arm. Checked by each reader rather than memoised: checking is
+    // cheap, and a memo of this type would cost the page more code than it saves time.
+    let problem = move || form.with(|f| f.arm().err());
+    // The message line: what was done, or what went wrong (`warn`). The notice about a corrupt
+    // saved copy stays until the next change is saved.
+    let (message, set_message) = signal(notice.clone());
+    let (warn, set_warn) = signal(notice.is_some());
+    let say = move |warning: bool, text: Option<String>| {
+        set_warn.set(warning);
+        set_message.set(text);
+    };
     // One per box: fired when something other than typing in it changes its text.
     let rewrite: [Trigger; 12] = core::array::from_fn(|_| Trigger::new());
     let shown = arm.read_only();
@@ -199,13 +190,13 @@ pub fn ArmPanel(
         }
     };
     // Start again from `next`: reset and import.
-    let replace = move |next: Arm, said: Option<(Tone, String)>| {
+    let replace = move |next: Arm, said: Option<String>| {
         form.set(ArmForm::new(next));
         for box_text in rewrite {
             box_text.notify();
         }
         arm.set(next);
-        message.set(said);
+        say(false, said);
     };
 
     // Every change after the first (the arm the page opened with) is saved.
@@ -214,13 +205,11 @@ pub fn ArmPanel(
         if opened.is_some() {
             match save(&current) {
                 Ok(()) => {
-                    if message
-                        .with_untracked(|m| m.as_ref().is_some_and(|(t, _)| *t == Tone::Notice))
-                    {
-                        message.set(None);
+                    if notice.is_some() && message.with_untracked(|m| *m == notice) {
+                        say(false, None);
                     }
                 }
-                Err(why) => message.set(Some((Tone::Problem, why))),
+                Err(why) => say(true, Some(why)),
             }
         }
     });
@@ -228,10 +217,10 @@ pub fn ArmPanel(
     let on_reset = move |_| replace(Arm::paper(), None);
     let on_export = move |_| {
         let text = arm.with_untracked(arm_edit::to_file);
-        message.set(Some(match download(FILE_NAME, &text) {
-            Ok(()) => (Tone::Done, format!("Exported {FILE_NAME}.")),
-            Err(why) => (Tone::Problem, why),
-        }));
+        match download(FILE_NAME, &text) {
+            Ok(()) => say(false, Some(format!("Exported {FILE_NAME}."))),
+            Err(why) => say(true, Some(why)),
+        }
     };
     let on_import = move |ev: leptos::ev::Event| {
         let Some(input) = ev
@@ -256,11 +245,13 @@ pub fn ArmPanel(
                 None => Err("the browser could not read it".to_owned()),
             };
             match read {
-                Ok(next) => replace(next, Some((Tone::Done, format!("Imported {name}.")))),
-                Err(why) => message.set(Some((
-                    Tone::Problem,
-                    format!("Could not import {name}: {why}. The arm is unchanged."),
-                ))),
+                Ok(next) => replace(next, Some(format!("Imported {name}."))),
+                Err(why) => say(
+                    true,
+                    Some(format!(
+                        "Could not import {name}: {why}. The arm is unchanged."
+                    )),
+                ),
             }
         });
     };
@@ -337,9 +328,13 @@ pub fn ArmPanel(
                 id="arm-message"
                 class="arm-message"
                 role="status"
-                data-tone=move || message.with(|m| m.as_ref().map_or("none", |(t, _)| t.key()))
+                data-tone=move || match (message.with(Option::is_some), warn.get()) {
+                    (false, _) => "none",
+                    (true, true) => "problem",
+                    (true, false) => "done",
+                }
             >
-                {move || message.with(|m| m.as_ref().map(|(_, t)| t.clone())).unwrap_or_default()}
+                {move || message.get().unwrap_or_default()}
             </p>
         </section>
     }
