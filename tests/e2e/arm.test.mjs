@@ -109,6 +109,7 @@ describe("arm panel", () => {
     const { page, problems } = await open();
     assertShows(await read(page), caseNamed("default"));
     const before = await reachable(page);
+    const dots = await page.getAttribute("#envelope-toggle", "data-dots");
     await page.fill("#arm-l1-range", edited.l1_cm);
     await settle(page);
     assert.equal(await page.inputValue("#arm-l1"), edited.l1_cm, "the box follows the slider");
@@ -116,6 +117,8 @@ describe("arm panel", () => {
     // A longer upper arm reaches further: more of both sections.
     assert.ok(after[0] > before[0], `side section: ${after[0]} cells reachable, ${before[0]} before`);
     assert.ok(after[1] > before[1], `top section: ${after[1]} cells reachable, ${before[1]} before`);
+    // The 3D view's envelope is the new arm's too.
+    assert.notEqual(await page.getAttribute("#envelope-toggle", "data-dots"), dots, "the envelope was recomputed");
     // The readouts re-solve the same target on the new arm, as ik-core does.
     assertShows(await read(page), edited.case);
     const tip = (await page.textContent("#tip")).split(",").map(Number);
