@@ -37,6 +37,21 @@ describe("reachlab page", () => {
     await page.close();
   });
 
+  it("takes a target typed key by key, minus signs and decimal points included", async () => {
+    const { page, problems } = await open();
+    await page.fill("#target-y", "");
+    // One key at a time, as a person types: "-" and "7." alone are not numbers yet.
+    await page.locator("#target-y").pressSequentially("-7.5", { delay: 40 });
+    await settle(page);
+    assert.equal(await page.inputValue("#target-y"), "-7.5");
+    assert.equal(await page.inputValue("#target-y-range"), "-7.5", "the slider follows the box");
+    await page.locator("#target-x-range").fill("20");
+    await settle(page);
+    assert.equal(await page.inputValue("#target-x"), "20", "the box follows its slider");
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
   it("opens on the default target with ik-core's joints and pulses", async () => {
     const { page, problems } = await open();
     const fixtureCase = caseNamed("default");

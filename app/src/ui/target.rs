@@ -20,7 +20,8 @@ pub struct TargetSetters {
 }
 
 /// One labelled number box, with a range slider under it when `range` is given; both show
-/// `value` and write their text into `write` on every input event, so either moves the other.
+/// `value` and write their text into `write` on every input event, so either moves the other
+/// (the box is never rewritten by its own typing).
 #[component]
 fn NumberField(
     /// The input's id (and the label's `for`); the slider's id is this plus `-range`.
@@ -61,19 +62,35 @@ fn NumberField(
             />
         }
     });
+    // The box follows `value` when something else changes it (its slider, a click on the table),
+    // never after its own typing: a number box reads "" while "-" is typed and "3" while "3." is,
+    // and writing that back would eat the keystroke.
+    let node = NodeRef::<leptos::html::Input>::new();
+    let typed = StoredValue::new(false);
+    Effect::new(move |_| {
+        let text = value.get();
+        if typed.get_value() {
+            typed.set_value(false);
+        } else if let Some(input) = node.get() {
+            input.set_value(&text);
+        }
+    });
     view! {
         <div class="field" class:has-slider=range.is_some()>
             <label for=id>{label}</label>
             <input
+                node_ref=node
                 id=id
                 type="number"
                 inputmode="decimal"
                 step=step.to_string()
                 value=value.get_untracked()
-                prop:value=move || value.get()
                 aria-invalid=move || if invalid.get() { "true" } else { "false" }
                 disabled=move || disabled.get()
-                on:input=move |ev| write.set(event_target_value(&ev))
+                on:input=move |ev| {
+                    typed.set_value(true);
+                    write.set(event_target_value(&ev));
+                }
             />
             {slider}
         </div>
