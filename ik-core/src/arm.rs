@@ -120,7 +120,7 @@ impl fmt::Display for ArmError {
             ),
             Self::InvalidLimit { joint, min, max } => write!(
                 f,
-                "{joint} limits {:.1}° to {:.1}° are not a usable range; give min below max, at most 360° apart, in degrees",
+                "{joint} limits {:.1}° to {:.1}° are not a usable range; give min no greater than max, at most 360° apart, in degrees",
                 to_deg(min),
                 to_deg(max)
             ),
