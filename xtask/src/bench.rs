@@ -64,7 +64,7 @@ pub fn bench_command(ws: &Workspace, args: &[String]) -> Result<()> {
     if opt_dir.exists() {
         fs::remove_dir_all(&opt_dir).with_context(|| format!("removing {}", opt_dir.display()))?;
     }
-    copy_tree(&shipped.dir, &opt_dir)?;
+    dist::copy_tree(&shipped.dir, &opt_dir)?;
     let opt_wasm = opt_dir.join("pkg").join(
         shipped
             .wasm
@@ -124,21 +124,6 @@ fn npm_ci_in(dir: &Path) -> Result<()> {
             .current_dir(dir)
             .args(["ci", "--no-audit", "--no-fund"]),
     )
-}
-
-fn copy_tree(from: &Path, to: &Path) -> Result<()> {
-    fs::create_dir_all(to).with_context(|| format!("creating {}", to.display()))?;
-    for entry in fs::read_dir(from).with_context(|| format!("reading {}", from.display()))? {
-        let entry = entry?;
-        let target = to.join(entry.file_name());
-        if entry.file_type()?.is_dir() {
-            copy_tree(&entry.path(), &target)?;
-        } else {
-            fs::copy(entry.path(), &target)
-                .with_context(|| format!("copying {}", entry.path().display()))?;
-        }
-    }
-    Ok(())
 }
 
 fn number(v: &Value, path: &[&str]) -> Result<f64> {
