@@ -94,10 +94,11 @@ pub fn scale_max(arm: &Arm) -> f32 {
         .sqrt()
 }
 
-/// Section samples (outward × up) of the 3D envelope: about 1 cm apart on the paper arm.
-pub const ENVELOPE_SECTION: [usize; 2] = [75, 48];
+/// Section samples (outward × up) of the 3D envelope: about 1.5 cm apart on the paper arm, sparse
+/// enough that the arm shows through the cloud.
+pub const ENVELOPE_SECTION: [usize; 2] = [49, 32];
 /// Base angles the 3D view draws the envelope's rim at, across the base's range.
-pub const ENVELOPE_SLICES: usize = 19;
+pub const ENVELOPE_SLICES: usize = 10;
 
 /// The 3D envelope as the view draws it.
 #[derive(Clone, Debug, PartialEq)]

@@ -427,7 +427,7 @@ pub fn Viewport(
                     id="envelope-toggle"
                     data-dots=move || envelope_info.get().0.to_string()
                     data-ms=move || format!("{:.1}", envelope_info.get().1)
-                    title="Dots on the rim of everything the tip can reach with the current pitch policy, drawn at 19 base angles across the base's range; coloured like the heatmap (cm of tip error per degree of servo error)."
+                    title="Dots on the rim of everything the tip can reach with the current pitch policy, drawn at 10 base angles across the base's range; coloured like the heatmap (cm of tip error per degree of servo error)."
                 >
                     <input
                         type="checkbox"
