@@ -13,7 +13,7 @@ import { after, before, describe, it } from "node:test";
 
 import { launch, requireEnv } from "./lib/browser.mjs";
 import { TOLERANCE, compareImages, describeComparison } from "./lib/compare.mjs";
-import { open, rendererStarted } from "./lib/page.mjs";
+import { WITHOUT_WEBGPU, open, rendererStarted } from "./lib/page.mjs";
 import { colourCount, decodePng, encodePng } from "./lib/png.mjs";
 
 const REFERENCE_DIR = fileURLToPath(new URL("./reference/", import.meta.url));
@@ -29,10 +29,6 @@ after(async () => {
   await browser?.close();
 });
 
-/** Takes WebGPU away before the page's code runs, so that the renderer falls back to WebGL2. */
-const WITHOUT_WEBGPU = () => {
-  delete Navigator.prototype.gpu;
-};
 
 /** Calls the page's `renderReference(pose)` and returns `{ backend, image }` (image as decodePng's). */
 async function renderOffscreen(page, pose) {

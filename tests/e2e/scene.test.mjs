@@ -7,7 +7,7 @@ import { join } from "node:path";
 import { after, before, describe, it } from "node:test";
 
 import { launch, loadFixture, requireEnv } from "./lib/browser.mjs";
-import { assertShows, open, read, settle } from "./lib/page.mjs";
+import { WITHOUT_WEBGPU, assertShows, open, read, settle } from "./lib/page.mjs";
 import { changedShare, colourCount, decodePng } from "./lib/png.mjs";
 
 const caseNamed = loadFixture();
@@ -24,10 +24,7 @@ after(async () => {
   await browser?.close();
 });
 
-/** Page scripts that take a graphics API away before the page's own code runs. */
-const WITHOUT_WEBGPU = () => {
-  delete Navigator.prototype.gpu;
-};
+/** A page script that takes both graphics APIs away before the page's own code runs. */
 const WITHOUT_GRAPHICS = () => {
   delete Navigator.prototype.gpu;
   const getContext = HTMLCanvasElement.prototype.getContext;

@@ -8,6 +8,7 @@
 
 import { writeFileSync } from "node:fs";
 import { launch, requireEnv } from "../lib/browser.mjs";
+import { WITHOUT_WEBGPU } from "../lib/page.mjs";
 
 const builds = JSON.parse(requireEnv("REACHLAB_BENCH_BUILDS"));
 const out = requireEnv("REACHLAB_BENCH_OUT");
@@ -35,9 +36,7 @@ async function open(browser, url, backend) {
   const errors = [];
   page.on("pageerror", (e) => errors.push(String(e)));
   if (backend === "WebGL2") {
-    await page.addInitScript(() => {
-      delete Navigator.prototype.gpu;
-    });
+    await page.addInitScript(WITHOUT_WEBGPU);
   }
   await page.goto(url);
   await page.waitForFunction(

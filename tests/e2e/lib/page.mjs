@@ -17,6 +17,12 @@ export const SERVOS = [1, 2, 3, 4, 5, 6].map((n) => `#servo-${n}`);
 export const DEG_TOLERANCE = 0.005 + 1e-3;
 export const US_TOLERANCE = 0.05 + 1e-2;
 
+/** A page script that takes WebGPU away before the page's own code runs, so the renderer falls
+ * back to WebGL2 (pass it as `init`, or to `page.addInitScript`). */
+export const WITHOUT_WEBGPU = () => {
+  delete Navigator.prototype.gpu;
+};
+
 /** A fresh page at the served URL, collecting anything that went wrong while it loaded. */
 export async function open(browser, { width = 1200, height = 900, init } = {}) {
   const page = await browser.newPage({ viewport: { width, height } });
