@@ -34,6 +34,12 @@
 //!   discrete move (with a duration, move-to, home), stop or detach disarms it: a host that sent
 //!   one move and nothing since is not streaming. Hosts that stream but pause keep it fed with
 //!   `Heartbeat`.
+//! - **Line noise.** A zero byte puts the decoder into binary mode. A line typed after it is read
+//!   as text again (see [`ik_core::proto::frame`]); bytes that are neither a frame nor a line are
+//!   dropped after [`FRAME_SILENCE_MS`] without a byte, counted as an rx error, so a stray zero
+//!   never leaves the console deaf.
+//! - **Bounds.** Speeds 1–600 °/s, durations and the watchdog timeout up to 60 s; anything
+//!   outside is refused before it can move a servo.
 //! - **Errors.** Corrupt frames are counted ([`Status::rx_errors`]) and flagged, never acted on.
 //!   A stored configuration that does not load leaves the factory defaults in use, flagged
 //!   [`Flags::CONFIG_DEFAULTS`]; a failed store is refused and flagged
@@ -44,11 +50,11 @@ use core::fmt::Write;
 use ik_core::Solver;
 use ik_core::math::{deg, to_deg};
 use ik_core::motion::{Limits, Motion, Plan};
-use ik_core::proto::config::{cdeg_to_rad, rad_to_cdeg, tenth_mm_to_cm};
+use ik_core::proto::config::{MAX_DURATION_MS, cdeg_to_rad, rad_to_cdeg, tenth_mm_to_cm};
 use ik_core::proto::{
     self, Chip, Command, ConfigItem, DecodeError, Decoder, DeviceConfig, DeviceInfo, DeviceMessage,
-    Flags, HostMessage, Pitch, Reason, Received, State, Status, WatchdogAction, WatchdogConfig,
-    text,
+    FRAME_SILENCE_MS, Flags, HostMessage, Pitch, Reason, Received, State, Status, WatchdogAction,
+    WatchdogConfig, text,
 };
 use ik_core::{Arm, IkError, Joint, Joints, PitchPolicy, Target};
 
@@ -109,7 +115,7 @@ const fn parse_version(s: &str) -> [u8; 3] {
 const EOL: &[u8] = b"\r\n";
 
 /// Longest text reply line.
-const LINE: usize = 200;
+const LINE: usize = proto::MAX_REPLY_LINE;
 
 /// How a controller presents itself and reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -161,6 +167,8 @@ struct Core<S> {
     home_after_attach: bool,
     out: OutQueue<OUTPUT_CAPACITY>,
     now_ms: u32,
+    /// The tick time at which the last byte arrived (ms), for the decoder's silence deadline.
+    rx_at_ms: u32,
     ticked: bool,
     /// Last valid frame (ms); `None` outside a binary session.
     last_frame_ms: Option<u32>,
@@ -221,6 +229,7 @@ impl<S: Storage> Controller<S> {
             home_after_attach: true,
             out: OutQueue::new(),
             now_ms: 0,
+            rx_at_ms: 0,
             ticked: false,
             last_frame_ms: None,
             frame_since_tick: false,
@@ -254,6 +263,9 @@ impl<S: Storage> Controller<S> {
     /// Takes bytes from the serial port, in any chunking. Replies are queued at once; motion
     /// starts on the next tick.
     pub fn receive(&mut self, bytes: &[u8]) {
+        if !bytes.is_empty() {
+            self.core.rx_at_ms = self.core.now_ms;
+        }
         for &b in bytes {
             if let Some(r) = self.decoder.push(b) {
                 match r {
@@ -269,6 +281,13 @@ impl<S: Storage> Controller<S> {
     /// (it may wrap).
     pub fn tick(&mut self, now_ms: u32) {
         self.core.tick(now_ms);
+        // Binary mode with nothing arriving: whatever is half-received is not a frame on its way.
+        if self.decoder.is_binary()
+            && self.core.elapsed_since(self.core.rx_at_ms) >= FRAME_SILENCE_MS
+            && let Some(e) = self.decoder.expire()
+        {
+            self.core.on_decode_error(e);
+        }
     }
 
     /// Pulse width for each servo (µs), base first; `0.0` where the output is off.
@@ -550,7 +569,8 @@ impl<S: Storage> Core<S> {
     fn on_decode_error(&mut self, e: DecodeError) {
         self.rx_errors = self.rx_errors.wrapping_add(1);
         self.events |= Flags::RX_ERROR;
-        if e.is_text() {
+        if e.is_text() || e == DecodeError::FrameTimeout {
+            // A person may be typing: tell them, unless the page holds the port.
             if !self.in_binary_session() {
                 self.reply_error(format_args!("{e}"));
             }
@@ -612,13 +632,10 @@ impl<S: Storage> Core<S> {
                 joints,
                 duration_ms,
                 ..
-            } => {
-                let plan = match duration_ms {
-                    None => Plan::chase(),
-                    Some(ms) => Plan::together().with_min_duration(f32::from(ms) / 1000.0),
-                };
-                self.move_joints(joints.map(cdeg_to_rad), plan)
-            }
+            } => match duration_plan(duration_ms) {
+                Ok(plan) => self.move_joints(joints.map(cdeg_to_rad), plan),
+                Err(r) => Err(r),
+            },
             HostMessage::MoveTo {
                 x,
                 y,
@@ -633,9 +650,10 @@ impl<S: Storage> Core<S> {
                 };
                 let target = Target::new(tenth_mm_to_cm(x), tenth_mm_to_cm(y), tenth_mm_to_cm(z))
                     .with_pitch(policy);
-                let plan = Plan::together()
-                    .with_min_duration(f32::from(duration_ms.unwrap_or(0)) / 1000.0);
-                self.move_to(target, plan).map_err(|e| ik_reason(&e))
+                match duration_plan(Some(duration_ms.unwrap_or(0))) {
+                    Ok(plan) => self.move_to(target, plan).map_err(|e| ik_reason(&e)),
+                    Err(r) => Err(r),
+                }
             }
             HostMessage::Home { .. } => self.home(),
             HostMessage::Stop { .. } => {
@@ -862,7 +880,7 @@ impl<S: Storage> Core<S> {
                     Err(MoveToError::Reason(r)) => self.text_reason(r),
                     Err(MoveToError::Ik(e)) => {
                         self.events |= Flags::REJECTED;
-                        self.reply_error(format_args!("{}", AsciiIk(&e)));
+                        self.reply_error(format_args!("{e:#}"));
                     }
                 }
             }
@@ -878,9 +896,9 @@ impl<S: Storage> Core<S> {
                         target[i] = deg(*d);
                     }
                 }
-                let plan = Plan::together()
-                    .with_min_duration(f32::from(duration_ms.unwrap_or(0)) / 1000.0);
-                let result = self.move_joints(target, speed_plan(plan, speed));
+                // The text parser bounds T and F; `duration_plan` checks T again for any caller.
+                let result = duration_plan(Some(duration_ms.unwrap_or(0)))
+                    .and_then(|plan| self.move_joints(target, speed_plan(plan, speed)));
                 self.text_result(result);
             }
             Command::Home => {
@@ -981,7 +999,7 @@ impl<S: Storage> Core<S> {
             Ok(()) => self.reply_ok(),
             Err((_, Some(e))) => {
                 self.events |= Flags::REJECTED;
-                self.reply_error(format_args!("{e}"));
+                self.reply_error(format_args!("{e:#}"));
             }
             Err((r, None)) => self.text_reason(r),
         }
@@ -1123,6 +1141,16 @@ fn ik_reason(e: &MoveToError) -> Reason {
     }
 }
 
+/// The plan for a move: `None` streams (chase), `Some(ms)` moves all joints together taking at
+/// least that long; longer than [`MAX_DURATION_MS`] is refused.
+fn duration_plan(duration_ms: Option<u16>) -> Result<Plan, Reason> {
+    match duration_ms {
+        None => Ok(Plan::chase()),
+        Some(ms) if ms > MAX_DURATION_MS => Err(Reason::DurationTooLong),
+        Some(ms) => Ok(Plan::together().with_min_duration(f32::from(ms) / 1000.0)),
+    }
+}
+
 fn speed_plan(plan: Plan, speed_dps: Option<f32>) -> Plan {
     match speed_dps {
         Some(s) => plan.with_speed_cap(deg(s)),
@@ -1157,53 +1185,6 @@ struct Milli(u16);
 impl core::fmt::Display for Milli {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         write!(f, "{}.{:03}", self.0 / 1000, self.0 % 1000)
-    }
-}
-
-/// An IK failure in plain ASCII for a serial monitor.
-struct AsciiIk<'a>(&'a IkError);
-
-impl core::fmt::Display for AsciiIk<'_> {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match *self.0 {
-            IkError::OutOfReach {
-                distance_cm,
-                max_reach_cm,
-                ..
-            } => write!(
-                f,
-                "out of reach: target is {distance_cm:.2} cm from the shoulder, the arm reaches {max_reach_cm:.2} cm"
-            ),
-            IkError::TooClose {
-                distance_cm,
-                min_reach_cm,
-                ..
-            } => write!(
-                f,
-                "too close: target is {distance_cm:.2} cm from the shoulder, the folded arm reaches no closer than {min_reach_cm:.2} cm"
-            ),
-            IkError::PitchInfeasible { pitch, nearest, .. } => write!(
-                f,
-                "pitch {:.1} deg cannot reach this target; the nearest that can is {:.1} deg (or omit P for auto)",
-                to_deg(pitch),
-                to_deg(nearest)
-            ),
-            IkError::JointLimit {
-                joint,
-                angle,
-                min,
-                max,
-                ..
-            } => write!(
-                f,
-                "unreachable within limits: {} would need {:.1} deg, outside {:.1} to {:.1} deg",
-                joint.name(),
-                to_deg(angle),
-                to_deg(min),
-                to_deg(max)
-            ),
-            _ => f.write_str("target cannot be solved"),
-        }
     }
 }
 

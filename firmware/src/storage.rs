@@ -71,7 +71,7 @@ pub trait Storage {
 }
 
 /// Why a stored record was not used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum RecordError {
     /// Nothing stored (or not even a header's worth).

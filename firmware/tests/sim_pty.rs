@@ -16,7 +16,7 @@ use firmware::ik_core::proto::{
 struct Sim {
     child: Child,
     port: File,
-    decoder: Decoder<DeviceMessage>,
+    decoder: Decoder<DeviceMessage, { proto::MAX_REPLY_LINE }>,
     /// Every message heard, with when.
     heard: Vec<(Instant, DeviceMessage)>,
     lines: Vec<String>,
@@ -108,6 +108,19 @@ impl Sim {
         panic!("no reply to {line}: {:?}", self.lines);
     }
 
+    /// Asks `M114` until the state is idle; returns that report.
+    fn wait_text_idle(&mut self) -> Vec<String> {
+        let end = Instant::now() + Duration::from_secs(20);
+        while Instant::now() < end {
+            let report = self.command("M114");
+            if report[0].ends_with("state:idle") {
+                return report;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        panic!("never idle");
+    }
+
     fn wait_for(&mut self, what: &str, pred: impl Fn(&DeviceMessage) -> bool) -> DeviceMessage {
         let end = Instant::now() + Duration::from_secs(5);
         let mut beat = Instant::now();
@@ -145,14 +158,14 @@ impl Sim {
 fn text_then_binary_then_latency() {
     let mut sim = Sim::start();
 
-    // A person first.
-    std::thread::sleep(Duration::from_millis(1500)); // soft start
-    let report = sim.command("M114");
+    // A person first, once the soft start is over (however long a loaded machine takes).
+    let report = sim.wait_text_idle();
     assert!(report[0].starts_with("X:0.00 Y:0.00 Z:47.50"), "{report:?}");
     assert_eq!(sim.command("G0 X10 Y0 Z30"), ["ok"]);
     assert!(sim.command("nonsense")[0].starts_with("error:"));
     assert_eq!(sim.command("G28"), ["ok"]);
-    std::thread::sleep(Duration::from_millis(2500));
+    let report = sim.wait_text_idle();
+    assert!(report[0].starts_with("X:0.00 Y:0.00 Z:47.50"), "{report:?}");
 
     // Then the page.
     sim.send(&HostMessage::Hello {

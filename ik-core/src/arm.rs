@@ -79,18 +79,52 @@ pub struct Arm {
     pub gripper: f32,
 }
 
-/// An arm description that cannot work.
+/// Shortest link length an arm may have (cm).
+pub const MIN_LENGTH_CM: f32 = 0.1;
+
+/// Longest link length, and highest base, an arm may have (cm): far past any tabletop arm, and
+/// within what the wire's configuration carries (0.1 mm steps in a `u16`, up to 655 cm).
+pub const MAX_LENGTH_CM: f32 = 500.0;
+
+/// Largest magnitude a joint limit may have (°): what the wire's centidegrees (an `i16`) carry.
+pub const MAX_LIMIT_DEG: f32 = 327.0;
+
+/// Widest pulse a servo channel may be configured for (µs): the 20 ms servo period.
+pub const MAX_PULSE_US: f32 = 20_000.0;
+
+/// Largest servo gain (µs per degree) the wire carries (thousandths in a `u16`).
+pub const MAX_US_PER_DEG: f32 = 65.535;
+
+/// Largest magnitude of a servo's pulse at 0° (µs) the wire carries (an `i16`).
+pub const MAX_PULSE_AT_ZERO_US: f32 = 32_767.0;
+
+/// What is wrong with a joint's range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum LimitProblem {
+    /// An end is NaN or infinite.
+    NotFinite,
+    /// The lower end lies above the upper one.
+    Reversed,
+    /// The ends are more than a full turn (360°) apart: a pose would have two angles.
+    WiderThanTurn,
+    /// An end lies beyond ±[`MAX_LIMIT_DEG`].
+    TooLarge,
+}
+
+/// An arm description that cannot work. Each says which number is wrong and what would do.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum ArmError {
-    /// A length is not a positive finite number of centimetres (or the base height is negative).
+    /// A length is not a finite number of centimetres within its bounds: links
+    /// [`MIN_LENGTH_CM`]–[`MAX_LENGTH_CM`], the base height 0–[`MAX_LENGTH_CM`].
     InvalidLength {
         /// Which length ("l1", "base_height", …).
         name: &'static str,
         /// The value given (cm).
         value: f32,
     },
-    /// A joint's range is empty, reversed, wider than 360° or not finite.
+    /// A joint's range is not usable.
     InvalidLimit {
         /// The joint.
         joint: Joint,
@@ -98,12 +132,19 @@ pub enum ArmError {
         min: f32,
         /// Upper end given (rad).
         max: f32,
+        /// What is wrong with it.
+        problem: LimitProblem,
     },
-    /// A servo channel's numbers are not usable (non-positive µs per degree, empty pulse range).
+    /// A servo channel's numbers are not usable: µs per degree not in (0, [`MAX_US_PER_DEG`]],
+    /// the pulse at 0° beyond ±[`MAX_PULSE_AT_ZERO_US`], or the pulse range not
+    /// `0 ≤ min_us < max_us ≤` [`MAX_PULSE_US`].
     InvalidServo {
         /// The channel.
         joint: Joint,
     },
+    /// A joint limit maps to a pulse its servo cannot take: the limits ask for more travel than
+    /// the servo has, or the calibration is off.
+    LimitBeyondServo(crate::servo::ServoError),
     /// The home pose, or a held angle, lies outside the joint's range.
     HomeOutsideLimits {
         /// The joint.
@@ -111,23 +152,73 @@ pub enum ArmError {
     },
 }
 
+/// The degree sign, or " deg" in the ASCII rendering (`{:#}`) the firmware's console uses.
+pub(crate) fn degree_sign(f: &fmt::Formatter<'_>) -> &'static str {
+    if f.alternate() { " deg" } else { "°" }
+}
+
+/// The micro sign in "µs", or "us" in the ASCII rendering (`{:#}`).
+pub(crate) fn micro_s(f: &fmt::Formatter<'_>) -> &'static str {
+    if f.alternate() { "us" } else { "µs" }
+}
+
 impl fmt::Display for ArmError {
+    /// `{}` for people at a screen (°, µs); `{:#}` in plain ASCII for a serial console.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let d = degree_sign(f);
         match *self {
-            Self::InvalidLength { name, value } => write!(
-                f,
-                "arm length {name} = {value} cm is not usable; lengths must be positive finite centimetres"
-            ),
-            Self::InvalidLimit { joint, min, max } => write!(
-                f,
-                "{joint} limits {:.1}° to {:.1}° are not a usable range; give min no greater than max, at most 360° apart, in degrees",
-                to_deg(min),
-                to_deg(max)
-            ),
-            Self::InvalidServo { joint } => write!(
-                f,
-                "{joint} servo calibration is not usable; us_per_deg must be positive and min_us below max_us"
-            ),
+            Self::InvalidLength { name, value } => {
+                let lowest = if name == "base_height" {
+                    0.0
+                } else {
+                    MIN_LENGTH_CM
+                };
+                write!(
+                    f,
+                    "arm length {name} = {value} cm is not usable; give {lowest} to {MAX_LENGTH_CM} cm"
+                )
+            }
+            Self::InvalidLimit {
+                joint,
+                min,
+                max,
+                problem,
+            } => {
+                let (lo, hi) = (to_deg(min), to_deg(max));
+                match problem {
+                    LimitProblem::NotFinite => write!(
+                        f,
+                        "{joint} limits are not finite numbers; give both in degrees"
+                    ),
+                    LimitProblem::Reversed => write!(
+                        f,
+                        "{joint} lower limit {lo:.1}{d} lies above its upper limit {hi:.1}{d}; give min no greater than max"
+                    ),
+                    LimitProblem::WiderThanTurn => write!(
+                        f,
+                        "{joint} limits {lo:.1}{d} to {hi:.1}{d} span {:.1}{d}, more than a full turn; narrow them to at most 360{d}",
+                        hi - lo
+                    ),
+                    LimitProblem::TooLarge => write!(
+                        f,
+                        "{joint} limits {lo:.1}{d} to {hi:.1}{d} reach beyond +-{MAX_LIMIT_DEG}{d}; give angles within that"
+                    ),
+                }
+            }
+            Self::InvalidServo { joint } => {
+                let us = micro_s(f);
+                write!(
+                    f,
+                    "{joint} servo calibration is not usable; us_per_deg must be above 0 and at most {MAX_US_PER_DEG}, pulse_at_zero_us within +-{MAX_PULSE_AT_ZERO_US}, and 0 <= min_us < max_us <= {MAX_PULSE_US} {us}"
+                )
+            }
+            Self::LimitBeyondServo(e) => {
+                if f.alternate() {
+                    write!(f, "{e:#}")
+                } else {
+                    write!(f, "{e}")
+                }
+            }
             Self::HomeOutsideLimits { joint } => write!(
                 f,
                 "home pose puts the {joint} outside its limits; move the home angle into the range"
@@ -189,17 +280,18 @@ impl Arm {
         self.l1 + self.l2 + self.l3
     }
 
-    /// Checks that the description can work.
+    /// Checks that the description can work: the one set of rules every way in (the page's arm
+    /// panel and file import, the CLI's `--arm`, the firmware's configuration, the URDF) applies.
     ///
     /// # Errors
     /// The first problem found, as an [`ArmError`].
     pub fn validate(&self) -> Result<(), ArmError> {
         for (name, value) in [("l1", self.l1), ("l2", self.l2), ("l3", self.l3)] {
-            if !(value.is_finite() && value > 0.0) {
+            if !(MIN_LENGTH_CM..=MAX_LENGTH_CM).contains(&value) {
                 return Err(ArmError::InvalidLength { name, value });
             }
         }
-        if !(self.base_height.is_finite() && self.base_height >= 0.0) {
+        if !(0.0..=MAX_LENGTH_CM).contains(&self.base_height) {
             return Err(ArmError::InvalidLength {
                 name: "base_height",
                 value: self.base_height,
@@ -207,24 +299,32 @@ impl Arm {
         }
         for joint in Joint::ALL {
             let l = self.limit(joint);
-            // A range wider than a full turn has no single angle per pose.
-            let width_ok = l.max - l.min <= 2.0 * core::f32::consts::PI + LIMIT_SLACK;
-            if !(l.min.is_finite() && l.max.is_finite() && l.min <= l.max && width_ok) {
+            if let Some(problem) = limit_problem(l) {
                 return Err(ArmError::InvalidLimit {
                     joint,
                     min: l.min,
                     max: l.max,
+                    problem,
                 });
             }
             let s = &self.calibration.channels[joint.index()];
             let ok = s.us_per_deg.is_finite()
                 && s.us_per_deg > 0.0
+                && s.us_per_deg <= MAX_US_PER_DEG
                 && s.pulse_at_zero_us.is_finite()
+                && s.pulse_at_zero_us.abs() <= MAX_PULSE_AT_ZERO_US
                 && s.min_us.is_finite()
                 && s.max_us.is_finite()
-                && s.min_us < s.max_us;
+                && s.min_us >= 0.0
+                && s.min_us < s.max_us
+                && s.max_us <= MAX_PULSE_US;
             if !ok {
                 return Err(ArmError::InvalidServo { joint });
+            }
+            // The mapping is linear: both ends inside the pulse range put every angle between
+            // them inside it.
+            for end in [l.min, l.max] {
+                s.pulse_us(joint, end).map_err(ArmError::LimitBeyondServo)?;
             }
         }
         let held = [
@@ -289,6 +389,25 @@ impl Arm {
         self.calibration
             .pulses_us([j[0], j[1], j[2], j[3], wrist_roll, gripper])
     }
+}
+
+/// What is wrong with a range, if anything.
+fn limit_problem(l: JointLimit) -> Option<LimitProblem> {
+    if !(l.min.is_finite() && l.max.is_finite()) {
+        return Some(LimitProblem::NotFinite);
+    }
+    if l.min > l.max {
+        return Some(LimitProblem::Reversed);
+    }
+    // A range wider than a full turn has no single angle per pose.
+    if l.max - l.min > 2.0 * core::f32::consts::PI + LIMIT_SLACK {
+        return Some(LimitProblem::WiderThanTurn);
+    }
+    let bound = deg(MAX_LIMIT_DEG) + LIMIT_SLACK;
+    if l.min < -bound || l.max > bound {
+        return Some(LimitProblem::TooLarge);
+    }
+    None
 }
 
 #[cfg(feature = "serde")]

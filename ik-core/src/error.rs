@@ -63,7 +63,9 @@ impl IkError {
 }
 
 impl fmt::Display for IkError {
+    /// `{}` for people at a screen; `{:#}` in plain ASCII ("deg" for "°") for a serial console.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let d = crate::arm::degree_sign(f);
         match *self {
             Self::NotFinite => f.write_str(
                 "target is not a finite number (NaN or infinity); give x, y, z in cm and the pitch in degrees as ordinary numbers",
@@ -78,13 +80,13 @@ impl fmt::Display for IkError {
             ),
             Self::PitchInfeasible { pitch, nearest } => write!(
                 f,
-                "tool pitch {:.1}° cannot reach this target; the nearest pitch that can is {:.1}° (or use auto pitch)",
+                "tool pitch {:.1}{d} cannot reach this target; the nearest pitch that can is {:.1}{d} (or use auto pitch)",
                 to_deg(pitch),
                 to_deg(nearest),
             ),
             Self::JointLimit { joint, angle, min, max } => write!(
                 f,
-                "{} would need {:.1}°, outside its range {:.1}° to {:.1}°; pick another target or pitch, or widen the limit",
+                "{} would need {:.1}{d}, outside its range {:.1}{d} to {:.1}{d}; pick another target or pitch, or widen the limit",
                 joint.name(),
                 to_deg(angle),
                 to_deg(min),

@@ -54,7 +54,10 @@ pub enum ServoError {
 }
 
 impl fmt::Display for ServoError {
+    /// `{}` for people at a screen; `{:#}` in plain ASCII for a serial console.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let us = crate::arm::micro_s(f);
+        let dash = if f.alternate() { " to " } else { "–" };
         match *self {
             Self::NotFinite { joint } => {
                 write!(f, "{joint} servo: angle or pulse is not a finite number")
@@ -66,7 +69,7 @@ impl fmt::Display for ServoError {
                 max_us,
             } => write!(
                 f,
-                "{joint} servo: pulse {pulse_us:.1} µs is outside its range {min_us:.0}–{max_us:.0} µs; check the joint limits against the servo calibration"
+                "{joint} servo: pulse {pulse_us:.1} {us} is outside its range {min_us:.0}{dash}{max_us:.0} {us}; check the joint limits against the servo calibration"
             ),
         }
     }

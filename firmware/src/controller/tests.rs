@@ -13,7 +13,7 @@ use ik_core::proto::{DeviceMessage, JointConfig};
 struct Rig {
     c: Controller<MemoryStorage>,
     now: u32,
-    decoder: Decoder<DeviceMessage>,
+    decoder: Decoder<DeviceMessage, { proto::MAX_REPLY_LINE }>,
     seq: u16,
     /// What was heard since the last `hear`, drained every tick as a serial port would.
     heard: Heard,
@@ -550,7 +550,7 @@ fn status_every_n_ticks() {
     let mut c = Controller::new(MemoryStorage::new(), options);
     let f = frame(&HostMessage::Heartbeat { seq: 1 });
     c.receive(&f);
-    let mut decoder = Decoder::<DeviceMessage>::new();
+    let mut decoder = Decoder::<DeviceMessage, { proto::MAX_REPLY_LINE }>::new();
     for t in 0..50 {
         c.tick(t * 20);
     }
@@ -598,7 +598,20 @@ fn text_commands() {
 
     let e = r.line("G0 X60 Y0 Z11");
     assert_eq!(e.len(), 1);
-    assert!(e[0].starts_with("error: out of reach: target is"), "{e:?}");
+    assert_eq!(
+        e,
+        [
+            "error: target is 60.00 cm from the shoulder, beyond the arm's reach of 36.50 cm; move it closer"
+        ]
+    );
+    // IK refusals name degrees in ASCII.
+    let e = r.line("G0 X5 Y-10 Z30 P-45");
+    assert_eq!(
+        e,
+        [
+            "error: tool pitch -45.0 deg cannot reach this target; the nearest pitch that can is -23.6 deg (or use auto pitch)"
+        ]
+    );
     let e = r.line("G1 B120");
     assert_eq!(
         e,
@@ -673,12 +686,31 @@ fn text_config_round_trips_through_storage() {
     }
     assert_eq!(*r2.c.config(), DeviceConfig::paper());
     // Refused changes say why and change nothing.
+    let writes = r2.c.storage().writes();
     let e = r2.line("M250 J2 L10 U5");
     assert_eq!(e, ["error: elbow lower limit lies above its upper limit"]);
     let e = r2.line("M250 J0 Z1500 K20");
-    assert!(
-        e[0].contains("limits map outside its servo's pulse range"),
-        "{e:?}"
+    assert_eq!(
+        e,
+        [
+            "error: base servo: pulse -300.0 us is outside its range 500 to 2500 us; check the joint limits against the servo calibration"
+        ]
+    );
+    // The real cause, not another: a range wider than a full turn (which a 1 us/deg servo
+    // would fit), lengths and bounds.
+    let e = r2.line("M250 J4 K1 L-200 U200");
+    assert_eq!(
+        e,
+        [
+            "error: wrist roll limits -200.0 deg to 200.0 deg span 400.0 deg, more than a full turn; narrow them to at most 360 deg"
+        ]
+    );
+    assert_eq!(r2.line("M250 J1 V601"), ["error: V must be 1 to 600 deg/s"]);
+    assert_eq!(r2.line("M251 T60001"), ["error: T must be 0 to 60000 ms"]);
+    assert_eq!(
+        r2.c.storage().writes(),
+        writes,
+        "nothing refused was stored"
     );
     assert_eq!(*r2.c.config(), DeviceConfig::paper());
     assert_eq!(r2.line("M502"), ["ok"]);
@@ -858,10 +890,11 @@ proptest! {
         prop_assert!(!heard.acks().contains(&77));
         prop_assert_eq!(r.c.target(), target);
         prop_assert_eq!(r.c.status().seq, 0);
-        // ...and the link still works afterwards (frame after next, at worst).
+        // ...and the link still works afterwards, from the very next frame: a damaged frame
+        // costs only itself.
         r.send(HostMessage::Heartbeat { seq: 2 });
         r.send(HostMessage::Heartbeat { seq: 3 });
-        prop_assert!(r.hear().acks().contains(&3));
+        prop_assert_eq!(r.hear().acks(), std::vec![2, 3]);
     }
 
     #[test]
@@ -892,3 +925,5 @@ proptest! {
         }
     }
 }
+
+mod hostile;

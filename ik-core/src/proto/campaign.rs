@@ -1,7 +1,7 @@
 //! Corruption campaign: frames with flipped bits, cut short, with bytes deleted or inserted, and
 //! streams of pure noise, fed to a [`Decoder`] in random chunks. The decoder must never panic,
-//! never yield a message that was not sent intact, and must be back in step for the frame after
-//! next.
+//! never yield a message that was not sent intact, and must be back in step for the very next
+//! frame: a damaged frame costs only itself.
 //!
 //! Deterministic (fixed seed), so CI sees the same cases every run. The counts are printed:
 //!
@@ -177,9 +177,12 @@ where
     }
     let corrupt_accepted = got.iter().filter(|m| *m == message && !intact).count() as u64;
     bump(&counts.accepted_corrupt, corrupt_accepted);
+    // Every zero ends one frame and begins the next, so damage costs only the damaged frame: the
+    // very next one, and the one after, both arrive.
+    let n = got.len();
     prop_assert!(
-        got.last() == Some(sentinels[1]),
-        "not back in step after {d:?}: {got:?}"
+        n >= 2 && got[n - 2] == *sentinels[0] && got[n - 1] == *sentinels[1],
+        "the frames after {d:?} did not both arrive: {got:?}"
     );
     bump(&counts.resynced, 1);
     Ok(())

@@ -9,7 +9,7 @@ use core::fmt;
 use serde::{Deserialize, Serialize};
 
 use super::message::{ConfigItem, Geometry, JointConfig, WatchdogAction, WatchdogConfig};
-use crate::arm::{Arm, JointLimit};
+use crate::arm::{Arm, ArmError, JointLimit};
 use crate::joints::{Joint, Joints};
 use crate::math::PI;
 use crate::servo::{Calibration, ServoChannel};
@@ -21,8 +21,16 @@ use crate::servo::{Calibration, ServoChannel};
 /// react, fast enough to feel responsive when streaming from the page.
 pub const DEFAULT_MAX_SPEED_DPS: u16 = 90;
 
-/// Highest speed limit a configuration may set (°/s), about what an unloaded servo manages.
+/// Lowest speed a configuration or a command may set (°/s).
+pub const MIN_SPEED_DPS: u16 = 1;
+
+/// Highest speed limit a configuration or a command may set (°/s), about what an unloaded servo
+/// manages.
 pub const MAX_SPEED_LIMIT_DPS: u16 = 600;
+
+/// Longest duration a move may ask for, and longest watchdog timeout (ms): a minute. Anything
+/// longer is a typo (`T60000` vs `T600000`) or a unit mix-up, not a motion.
+pub const MAX_DURATION_MS: u16 = 60_000;
 
 /// Default watchdog timeout (ms).
 pub const DEFAULT_WATCHDOG_MS: u16 = 500;
@@ -32,10 +40,6 @@ pub const MIN_WATCHDOG_MS: u16 = 40;
 
 /// Longest pulse a servo channel may be configured for (µs): the 20 ms servo period.
 pub const MAX_PULSE_US: u16 = 20_000;
-
-/// Slack (µs) when checking that a joint's limits map inside its servo's pulse range, so that
-/// 90° on an 11.111 µs/° servo (2499.99 µs) does not fail against 2500 µs over rounding.
-const PULSE_CHECK_SLACK_US: f32 = 0.5;
 
 /// Centidegrees to radians.
 #[must_use]
@@ -71,8 +75,9 @@ fn round_saturating_u16(x: f32) -> u16 {
     (x + 0.5) as u16
 }
 
-/// Why a configuration cannot be used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Why a configuration cannot be used. `{}` renders it for a screen, `{:#}` in plain ASCII for
+/// the firmware's console.
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum ConfigError {
     /// A joint index beyond 5.
@@ -80,8 +85,6 @@ pub enum ConfigError {
         /// The index given.
         joint: u8,
     },
-    /// A length is zero.
-    Geometry,
     /// A joint's lower limit lies above its upper limit.
     LimitOrder {
         /// The joint.
@@ -102,18 +105,18 @@ pub enum ConfigError {
         /// The joint.
         joint: Joint,
     },
-    /// A joint limit maps to a pulse outside its servo's range.
-    LimitBeyondServo {
-        /// The joint.
-        joint: Joint,
-    },
     /// A speed limit of 0 or above [`MAX_SPEED_LIMIT_DPS`].
     Speed {
         /// The joint.
         joint: Joint,
     },
-    /// A watchdog timeout between 1 and [`MIN_WATCHDOG_MS`] − 1 ms.
+    /// A watchdog timeout between 1 and [`MIN_WATCHDOG_MS`] − 1 ms, or above
+    /// [`MAX_DURATION_MS`].
     Watchdog,
+    /// The arm the configuration describes breaks one of [`Arm::validate`]'s rules (a length out
+    /// of bounds, a range wider than a full turn, a limit its servo cannot reach, …): the same
+    /// rules, and the same reason, as for an arm file.
+    Arm(ArmError),
 }
 
 impl fmt::Display for ConfigError {
@@ -125,7 +128,6 @@ impl fmt::Display for ConfigError {
                     "joint {joint} does not exist; joints are 0 (base) to 5 (gripper)"
                 )
             }
-            Self::Geometry => f.write_str("arm lengths must be above zero"),
             Self::LimitOrder { joint } => {
                 write!(f, "{joint} lower limit lies above its upper limit")
             }
@@ -139,18 +141,21 @@ impl fmt::Display for ConfigError {
                 f,
                 "{joint} servo needs us/deg above 0 and min pulse below max pulse, at most {MAX_PULSE_US} us"
             ),
-            Self::LimitBeyondServo { joint } => write!(
-                f,
-                "{joint} limits map outside its servo's pulse range; narrow the limits or fix the calibration"
-            ),
             Self::Speed { joint } => write!(
                 f,
-                "{joint} speed limit must be 1 to {MAX_SPEED_LIMIT_DPS} deg/s"
+                "{joint} speed limit must be {MIN_SPEED_DPS} to {MAX_SPEED_LIMIT_DPS} deg/s"
             ),
             Self::Watchdog => write!(
                 f,
-                "watchdog timeout must be 0 (off) or at least {MIN_WATCHDOG_MS} ms"
+                "watchdog timeout must be 0 (off) or {MIN_WATCHDOG_MS} to {MAX_DURATION_MS} ms"
             ),
+            Self::Arm(e) => {
+                if f.alternate() {
+                    write!(f, "{e:#}")
+                } else {
+                    write!(f, "{e}")
+                }
+            }
         }
     }
 }
@@ -213,19 +218,9 @@ impl JointConfig {
         if self.us_per_deg_milli == 0 || self.min_us >= self.max_us || self.max_us > MAX_PULSE_US {
             return Err(ConfigError::Servo { joint });
         }
-        let servo = self.servo();
-        // The mapping is linear, so both ends inside the pulse range put every angle between
-        // them inside it too.
-        for end in [self.min_cdeg, self.max_cdeg] {
-            let sign = if servo.reversed { -1.0 } else { 1.0 };
-            let pulse = servo.pulse_at_zero_us + sign * servo.us_per_deg * f32::from(end) / 100.0;
-            if pulse < servo.min_us - PULSE_CHECK_SLACK_US
-                || pulse > servo.max_us + PULSE_CHECK_SLACK_US
-            {
-                return Err(ConfigError::LimitBeyondServo { joint });
-            }
-        }
-        if self.max_speed_dps == 0 || self.max_speed_dps > MAX_SPEED_LIMIT_DPS {
+        // Whether the limits map inside the pulse range is the arm's rule, checked by
+        // `Arm::validate` for every way in.
+        if !(MIN_SPEED_DPS..=MAX_SPEED_LIMIT_DPS).contains(&self.max_speed_dps) {
             return Err(ConfigError::Speed { joint });
         }
         Ok(())
@@ -305,27 +300,20 @@ impl DeviceConfig {
         }
     }
 
-    /// Checks every rule in [`ConfigError`].
+    /// Checks every rule in [`ConfigError`]: the wire's own (poses inside the limits, speeds,
+    /// the watchdog), then [`Arm::validate`] on the arm it describes.
     ///
     /// # Errors
     /// The first rule broken.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let g = &self.geometry;
-        if g.l1 == 0 || g.l2 == 0 || g.l3 == 0 {
-            return Err(ConfigError::Geometry);
-        }
         for joint in Joint::ALL {
             self.joints[joint.index()].validate(joint)?;
         }
         let t = self.watchdog.timeout_ms;
-        if t != 0 && t < MIN_WATCHDOG_MS {
+        if t != 0 && !(MIN_WATCHDOG_MS..=MAX_DURATION_MS).contains(&t) {
             return Err(ConfigError::Watchdog);
         }
-        // The rules above imply the arm's own; check anyway, in case they drift apart.
-        if self.to_arm().validate().is_err() {
-            return Err(ConfigError::Geometry);
-        }
-        Ok(())
+        self.to_arm().validate().map_err(ConfigError::Arm)
     }
 
     /// This configuration with one item changed, validated.

@@ -16,12 +16,30 @@
 //!
 //! A [`Decoder`] starts in text mode. There, printable ASCII (and tab) accumulates into a line that
 //! `\n` or `\r` ends (so `\r\n`, `\n` and a bare `\r` from a terminal all work; empty lines are
-//! skipped). A `0x00` switches to binary mode and drops any partial line; in binary mode bytes
-//! accumulate until the next `0x00`, which ends the frame and switches back to text. An empty frame
-//! (`00 00`) is skipped and stays in binary mode, so a frame that lost its leading zero costs only
-//! itself. That is why every frame is sent with a zero before *and* after it: the first zero tells
-//! a receiver in text mode that binary follows. A person typing into a serial monitor never sends a
-//! zero byte, and COBS frames never contain one.
+//! skipped). A `0x00` switches to binary mode and drops any partial line.
+//!
+//! In binary mode **every `0x00` ends one frame and begins the next**: bytes accumulate until a
+//! zero, which hands them over as a frame (an empty one, `00 00`, is skipped) and starts the next
+//! one. So a frame that lost its closing zero costs only itself: the next frame's opening zero
+//! closes the damaged one, and its closing zero closes it in turn. That is why every frame is sent
+//! with a zero before *and* after it: the first zero tells a receiver in text mode that binary
+//! follows.
+//!
+//! Binary mode ends in two ways, so that a stray zero (Ctrl-@ in a terminal, noise at power-up, a
+//! baud mismatch) never leaves a person typing unanswered:
+//!
+//! - **A typed line.** A `\n` or `\r` after nothing but printable text since the last zero (and
+//!   at least one printable byte) is a text line, handed over as one; the decoder is back in text
+//!   mode. A real frame can never look like this: COBS puts the body's first byte, the protocol
+//!   [`VERSION`] (below `0x20`, checked at compile time), second on the wire, so the bytes before
+//!   any line end in a real frame are never all printable.
+//! - **Silence.** The decoder has no clock; its owner calls [`Decoder::expire`] when no byte has
+//!   arrived for [`FRAME_SILENCE_MS`] (far longer than a frame takes on the slowest line, 9 ms at
+//!   115200 baud, and than a host's gaps between the chunks of one frame). An
+//!   unfinished frame is dropped ([`DecodeError::FrameTimeout`]) and text mode resumes.
+//!
+//! A person typing into a serial monitor never sends a zero byte on purpose, and COBS frames never
+//! contain one.
 
 use core::fmt;
 use core::marker::PhantomData;
@@ -30,6 +48,13 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use super::VERSION;
+
+// A frame's second byte on the wire is the version (see "Binary and text on one port"); a
+// printable version would let a frame pass for a typed line.
+const _: () = assert!(
+    VERSION < 0x20,
+    "the protocol version must not be printable ASCII"
+);
 
 /// Largest postcard-encoded message (bytes). Every message of this schema fits with room to
 /// spare; a test checks the largest.
@@ -44,8 +69,20 @@ pub const MAX_ENCODED: usize = MAX_BODY + MAX_BODY / 254 + 1;
 /// Largest frame on the wire, both delimiters included: what [`encode`] may need.
 pub const MAX_FRAME: usize = MAX_ENCODED + 2;
 
-/// Longest text line (bytes, without the line ending).
+/// Longest text line a device takes (bytes, without the line ending): a [`Decoder`]'s default
+/// line capacity.
 pub const MAX_LINE: usize = 96;
+
+/// Longest text line a device sends (bytes, without the line ending): its replies explain, so
+/// they may be longer than the commands. A host reads them with a
+/// `Decoder<DeviceMessage, MAX_REPLY_LINE>`.
+pub const MAX_REPLY_LINE: usize = 200;
+
+/// How long a line must stay silent before its owner calls [`Decoder::expire`] (ms): far longer
+/// than a whole frame takes at 115200 baud (9 ms) and than the gaps a host leaves between the
+/// chunks of one frame, short enough that a person typing after a stray zero is answered again
+/// within a second.
+pub const FRAME_SILENCE_MS: u32 = 250;
 
 const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 
@@ -99,10 +136,13 @@ pub enum DecodeError {
     Malformed,
     /// The message ended before the body did.
     TrailingBytes,
-    /// A text line ran past [`MAX_LINE`] bytes.
+    /// A text line ran past the decoder's line capacity ([`MAX_LINE`] bytes on a device).
     LineTooLong,
     /// A text line held a byte that is not printable ASCII.
     LineNotText,
+    /// A frame was still unfinished when the line fell silent ([`Decoder::expire`]); its bytes
+    /// were dropped.
+    FrameTimeout,
 }
 
 impl DecodeError {
@@ -130,6 +170,9 @@ impl fmt::Display for DecodeError {
             Self::TrailingBytes => f.write_str("frame body has bytes after the message"),
             Self::LineTooLong => write!(f, "line longer than {MAX_LINE} characters"),
             Self::LineNotText => f.write_str("line contains bytes that are not printable ASCII"),
+            Self::FrameTimeout => f.write_str(
+                "bytes after a 0x00 byte were dropped as an unfinished binary frame; type the command again",
+            ),
         }
     }
 }
@@ -285,13 +328,20 @@ enum Mode {
 /// chunking and never allocates.
 ///
 /// `M` is the message type expected: [`super::HostMessage`] on the device,
-/// [`super::DeviceMessage`] on the host.
+/// [`super::DeviceMessage`] on the host. `LINE` is the longest text line taken ([`MAX_LINE`] for
+/// commands; a host reading a device's replies uses [`MAX_REPLY_LINE`]).
 #[derive(Clone, Debug)]
-pub struct Decoder<M> {
+pub struct Decoder<M, const LINE: usize = MAX_LINE> {
     frame: [u8; MAX_ENCODED],
     frame_len: usize,
     frame_overflow: bool,
-    line: [u8; MAX_LINE],
+    /// Every byte of the frame so far is printable text (or a line end before the first
+    /// printable one): a line end now would make it a typed line. Its printable bytes are kept
+    /// in `line` meanwhile.
+    frame_text: bool,
+    /// The frame holds at least one printable byte.
+    frame_printable: bool,
+    line: [u8; LINE],
     line_len: usize,
     line_overflow: bool,
     line_not_text: bool,
@@ -299,13 +349,13 @@ pub struct Decoder<M> {
     _message: PhantomData<fn() -> M>,
 }
 
-impl<M> Default for Decoder<M> {
+impl<M, const LINE: usize> Default for Decoder<M, LINE> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl<M> Decoder<M> {
+impl<M, const LINE: usize> Decoder<M, LINE> {
     /// An empty decoder in text mode.
     #[must_use]
     pub const fn new() -> Self {
@@ -313,7 +363,9 @@ impl<M> Decoder<M> {
             frame: [0; MAX_ENCODED],
             frame_len: 0,
             frame_overflow: false,
-            line: [0; MAX_LINE],
+            frame_text: true,
+            frame_printable: false,
+            line: [0; LINE],
             line_len: 0,
             line_overflow: false,
             line_not_text: false,
@@ -324,10 +376,16 @@ impl<M> Decoder<M> {
 
     /// Forgets any partial frame or line and returns to text mode.
     pub fn reset(&mut self) {
-        self.frame_len = 0;
-        self.frame_overflow = false;
+        self.reset_frame();
         self.reset_line();
         self.mode = Mode::Text;
+    }
+
+    fn reset_frame(&mut self) {
+        self.frame_len = 0;
+        self.frame_overflow = false;
+        self.frame_text = true;
+        self.frame_printable = false;
     }
 
     fn reset_line(&mut self) {
@@ -341,9 +399,36 @@ impl<M> Decoder<M> {
     pub fn is_mid_message(&self) -> bool {
         self.frame_len > 0 || self.frame_overflow || self.line_len > 0 || self.line_overflow
     }
+
+    /// Whether the decoder is in binary mode (after a zero byte), where only
+    /// [`expire`](Self::expire) or a typed line brings it back to text.
+    #[must_use]
+    pub fn is_binary(&self) -> bool {
+        self.mode == Mode::Frame
+    }
+
+    /// Tells the decoder the line has been silent long enough that no frame can still be on its
+    /// way (the owner keeps the clock): an unfinished frame is dropped and reported as
+    /// [`DecodeError::FrameTimeout`], and text mode resumes. A partial text line is kept (a person
+    /// may type slowly). Returns `None` when nothing was dropped.
+    pub fn expire(&mut self) -> Option<DecodeError> {
+        if self.mode != Mode::Frame {
+            return None;
+        }
+        let dropped = self.frame_len > 0 || self.frame_overflow;
+        self.reset_frame();
+        self.reset_line();
+        self.mode = Mode::Text;
+        dropped.then_some(DecodeError::FrameTimeout)
+    }
 }
 
-impl<M: DeserializeOwned> Decoder<M> {
+/// Printable ASCII or tab: what a text line may hold.
+const fn is_text_byte(b: u8) -> bool {
+    b == b'\t' || (b >= 0x20 && b < 0x7F)
+}
+
+impl<M: DeserializeOwned, const LINE: usize> Decoder<M, LINE> {
     /// Takes one byte; returns what it completed, if anything.
     pub fn push(&mut self, byte: u8) -> Option<Received<'_, M>> {
         match self.mode {
@@ -366,9 +451,8 @@ impl<M: DeserializeOwned> Decoder<M> {
             0 => {
                 // A frame starts; a partial line before it was noise.
                 self.reset_line();
+                self.reset_frame();
                 self.mode = Mode::Frame;
-                self.frame_len = 0;
-                self.frame_overflow = false;
                 None
             }
             b'\n' | b'\r' => {
@@ -389,10 +473,10 @@ impl<M: DeserializeOwned> Decoder<M> {
                 }
             }
             b => {
-                if !(b == b'\t' || (0x20..0x7F).contains(&b)) {
+                if !is_text_byte(b) {
                     self.line_not_text = true;
                 }
-                if self.line_len < MAX_LINE {
+                if self.line_len < LINE {
                     self.line[self.line_len] = b;
                     self.line_len += 1;
                 } else {
@@ -404,23 +488,51 @@ impl<M: DeserializeOwned> Decoder<M> {
     }
 
     fn push_frame(&mut self, byte: u8) -> Option<Received<'_, M>> {
-        if byte != 0 {
-            if self.frame_len < MAX_ENCODED {
-                self.frame[self.frame_len] = byte;
-                self.frame_len += 1;
-            } else {
-                self.frame_overflow = true;
+        match byte {
+            0 => self.end_frame(),
+            b'\n' | b'\r' if self.frame_text && self.frame_printable => self.frame_as_line(),
+            b => {
+                if self.frame_text {
+                    if is_text_byte(b) {
+                        // Kept as a line too, in case a line end makes it one.
+                        self.frame_printable = true;
+                        self.push_line_byte(b);
+                    } else if !matches!(b, b'\n' | b'\r') {
+                        // A line end before any printable byte is an empty line typed after
+                        // the zero; anything else is binary.
+                        self.frame_text = false;
+                        self.reset_line();
+                    }
+                }
+                if self.frame_len < MAX_ENCODED {
+                    self.frame[self.frame_len] = b;
+                    self.frame_len += 1;
+                } else {
+                    self.frame_overflow = true;
+                }
+                None
             }
-            return None;
         }
+    }
+
+    fn push_line_byte(&mut self, b: u8) {
+        if self.line_len < LINE {
+            self.line[self.line_len] = b;
+            self.line_len += 1;
+        } else {
+            self.line_overflow = true;
+        }
+    }
+
+    /// A zero: the frame so far is complete, and the next one begins (binary mode stays).
+    fn end_frame(&mut self) -> Option<Received<'_, M>> {
         let (len, overflow) = (self.frame_len, self.frame_overflow);
-        self.frame_len = 0;
-        self.frame_overflow = false;
+        self.reset_frame();
+        self.reset_line();
         if len == 0 && !overflow {
             // `00 00`: the closing zero of one frame and the opening zero of the next.
             return None;
         }
-        self.mode = Mode::Text;
         if overflow {
             return Some(Received::Error(DecodeError::FrameTooLong));
         }
@@ -430,6 +542,22 @@ impl<M: DeserializeOwned> Decoder<M> {
             Ok(m) => Received::Message(m),
             Err(e) => Received::Error(e),
         })
+    }
+
+    /// A line end after only text since the last zero: a person typing after a stray zero, or
+    /// a device's reply after one of its frames.
+    fn frame_as_line(&mut self) -> Option<Received<'_, M>> {
+        let (len, overflow) = (self.line_len, self.line_overflow);
+        self.reset_frame();
+        self.reset_line();
+        self.mode = Mode::Text;
+        if overflow {
+            return Some(Received::Error(DecodeError::LineTooLong));
+        }
+        // Every byte was checked printable ASCII on the way in.
+        core::str::from_utf8(&self.line[..len])
+            .ok()
+            .map(Received::Line)
     }
 }
 

@@ -9,7 +9,7 @@
 //! | position | `i16` | 0.1 mm (cm × 100) | ±3.27 m, the arm reaches 0.5 m |
 //! | length | `u16` | 0.1 mm | 0–6.5 m |
 //! | pulse width | `u16` | µs | a servo takes 500–2500 µs; one LEDC step is 1.22 µs |
-//! | duration | `u16` | ms | up to 65 s |
+//! | duration | `u16` | ms | up to 60 s ([`super::config::MAX_DURATION_MS`]; longer is refused) |
 //!
 //! Enum variants are numbered in declaration order (postcard writes the index as a varint), so new
 //! variants go at the end and existing ones never move: the pinned-byte tests in `proto::tests`
@@ -305,6 +305,8 @@ pub enum Reason {
     InvalidConfig,
     /// The configuration could not be stored; nothing changed.
     StorageFailed,
+    /// The move's duration is longer than [`super::config::MAX_DURATION_MS`].
+    DurationTooLong,
 }
 
 impl Reason {
@@ -322,6 +324,7 @@ impl Reason {
             Self::Detached => "detached",
             Self::InvalidConfig => "invalid_config",
             Self::StorageFailed => "storage_failed",
+            Self::DurationTooLong => "duration_too_long",
         }
     }
 }
@@ -350,6 +353,11 @@ impl core::fmt::Display for Reason {
             Self::Detached => f.write_str("servos are detached; send attach (M17) or home (G28)"),
             Self::InvalidConfig => f.write_str("configuration is not usable"),
             Self::StorageFailed => f.write_str("configuration could not be stored"),
+            Self::DurationTooLong => write!(
+                f,
+                "move duration is longer than {} ms",
+                super::config::MAX_DURATION_MS
+            ),
         }
     }
 }

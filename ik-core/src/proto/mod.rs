@@ -28,7 +28,8 @@
 //! # Text commands on the same port
 //!
 //! [`Decoder`] separates the two: text is printable ASCII ending in `\n` or `\r`; a zero byte
-//! starts a binary frame and the next zero ends it (details in [`frame`]). The commands are in
+//! starts binary frames, each zero ending one and beginning the next, until a typed line or
+//! [`FRAME_SILENCE_MS`] of silence returns to text (details in [`frame`]). The commands are in
 //! [`text`].
 //!
 //! ```
@@ -57,8 +58,8 @@ mod tests;
 
 pub use config::{ConfigError, DeviceConfig};
 pub use frame::{
-    DecodeError, Decoder, EncodeError, MAX_BODY, MAX_ENCODED, MAX_FRAME, MAX_LINE, MAX_MESSAGE,
-    Received, crc32, decode, decode_body, encode,
+    DecodeError, Decoder, EncodeError, FRAME_SILENCE_MS, MAX_BODY, MAX_ENCODED, MAX_FRAME,
+    MAX_LINE, MAX_MESSAGE, MAX_REPLY_LINE, Received, crc32, decode, decode_body, encode,
 };
 pub use message::{
     Chip, ConfigItem, DeviceInfo, DeviceMessage, Flags, Geometry, HostMessage, JointConfig, Pitch,

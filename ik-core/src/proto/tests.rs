@@ -485,6 +485,7 @@ fn arb_reason() -> impl Strategy<Value = Reason> {
         Just(Reason::Detached),
         Just(Reason::InvalidConfig),
         Just(Reason::StorageFailed),
+        Just(Reason::DurationTooLong),
     ]
 }
 
@@ -657,14 +658,38 @@ fn decoder_errors_and_resync() {
     let mut s = hb[1..].to_vec();
     s.extend_from_slice(&hb);
     assert_eq!(events(&s), ["msg Heartbeat { seq: 7 }"]);
-    // A frame that lost its trailing zero is ended by the next one's leading zero; that next
-    // frame is lost (read as noise), the one after is fine.
+    // A frame that lost its trailing zero is ended by the next one's leading zero; every zero
+    // ends one frame and begins the next, so the frames after it all arrive.
     let mut s = hb[..hb.len() - 1].to_vec();
     s.extend_from_slice(&frame(&HostMessage::Heartbeat { seq: 8 }));
     s.extend_from_slice(&frame(&HostMessage::Heartbeat { seq: 9 }));
     assert_eq!(
         events(&s),
-        ["msg Heartbeat { seq: 7 }", "msg Heartbeat { seq: 9 }"]
+        [
+            "msg Heartbeat { seq: 7 }",
+            "msg Heartbeat { seq: 8 }",
+            "msg Heartbeat { seq: 9 }"
+        ]
+    );
+    // A frame cut short (its tail and closing zero lost) costs itself only: one error, then the
+    // next frame, not the one after it.
+    let mut s = hb[..hb.len() - 4].to_vec();
+    s.extend_from_slice(&frame(&HostMessage::Heartbeat { seq: 8 }));
+    s.extend_from_slice(&frame(&HostMessage::Heartbeat { seq: 9 }));
+    assert_eq!(
+        events(&s),
+        [
+            "error Cobs",
+            "msg Heartbeat { seq: 8 }",
+            "msg Heartbeat { seq: 9 }"
+        ]
+    );
+    // Frames sent back to back with a single zero between them also decode.
+    let mut s = hb.clone();
+    s.extend_from_slice(&frame(&HostMessage::Heartbeat { seq: 8 })[1..]);
+    assert_eq!(
+        events(&s),
+        ["msg Heartbeat { seq: 7 }", "msg Heartbeat { seq: 8 }"]
     );
     // Two frames run together with one zero lost between them: one CRC error.
     let mut s = hb[..hb.len() - 1].to_vec();
@@ -745,6 +770,93 @@ fn text_lines() {
     s.extend_from_slice(&frame(&HostMessage::Home { seq: 1 }));
     assert_eq!(events(&s), ["msg Home { seq: 1 }"]);
     assert!(DecodeError::LineNotText.is_text() && !DecodeError::Crc.is_text());
+    // Text after a frame is still text.
+    let mut s = frame(&HostMessage::Home { seq: 1 });
+    s.extend_from_slice(b"M114\r\nG28\n");
+    assert_eq!(events(&s), ["msg Home { seq: 1 }", "line M114", "line G28"]);
+}
+
+#[test]
+fn a_stray_zero_does_not_deafen_the_console() {
+    // Ctrl-@ in a terminal, then a command typed: answered at once.
+    assert_eq!(events(b"\0M114\r\n"), ["line M114"]);
+    // Ctrl-@ then Enter, then a command.
+    assert_eq!(events(b"\0\r\nM114\r\nG28\r"), ["line M114", "line G28"]);
+    // Zeros sprinkled through typing.
+    assert_eq!(events(b"M1\x0014\r\n\0\0G28\n"), ["line 14", "line G28"]);
+    // An overlong typed line after a zero is refused as a line, and the next one is served.
+    let mut s = std::vec![0u8];
+    s.extend(std::iter::repeat_n(b'x', MAX_LINE + 1));
+    s.extend_from_slice(b"\nM0\n");
+    assert_eq!(events(&s), ["error LineTooLong", "line M0"]);
+}
+
+#[test]
+fn silence_ends_an_unfinished_frame() {
+    let mut decoder = Decoder::<HostMessage>::new();
+    assert_eq!(decoder.expire(), None, "text mode: nothing to drop");
+    // Noise with a zero, then binary bytes that never end.
+    decoder.feed(b"\x13\x00\x81\x02\xFF", |r| panic!("{r:?}"));
+    assert!(decoder.is_binary() && decoder.is_mid_message());
+    assert_eq!(decoder.expire(), Some(DecodeError::FrameTimeout));
+    assert!(!decoder.is_binary() && !decoder.is_mid_message());
+    // Text is served again, and so are frames.
+    let mut got = Vec::new();
+    decoder.feed(b"M114\n", |r| got.push(std::format!("{r:?}")));
+    decoder.feed(&frame(&HostMessage::Home { seq: 3 }), |r| {
+        got.push(std::format!("{r:?}"));
+    });
+    assert_eq!(got, ["Line(\"M114\")", "Message(Home { seq: 3 })"]);
+    // After a complete frame the decoder waits in binary mode; silence returns it to text with
+    // nothing dropped.
+    assert!(decoder.is_binary());
+    assert_eq!(decoder.expire(), None);
+    assert!(!decoder.is_binary());
+    // A partial typed line survives the expiry (a person typing slowly).
+    decoder.feed(b"G2", |r| panic!("{r:?}"));
+    assert_eq!(decoder.expire(), None);
+    let mut line = None;
+    decoder.feed(b"8\r", |r| line = Some(std::format!("{r:?}")));
+    assert_eq!(line.as_deref(), Some("Line(\"G28\")"));
+}
+
+#[test]
+fn no_real_frame_passes_for_a_typed_line() {
+    // Every frame's bytes before any line end hold a non-printable byte: fed whole, byte by
+    // byte, each decodes as itself and never as a line, whatever precedes it.
+    let (host, device) = all_messages();
+    for (_, m) in &host {
+        let f = frame(m);
+        let cases: [Vec<u8>; 4] = [
+            f.clone(),
+            [&[0u8][..], &f[1..]].concat(),
+            [&b"M114\r\n"[..], &f].concat(),
+            [&b"\0M114\r\n"[..], &f].concat(),
+        ];
+        for s in cases {
+            let mut got = Vec::new();
+            let mut decoder = Decoder::<HostMessage>::new();
+            decoder.feed(&s, |r| match r {
+                Received::Message(x) => got.push(x),
+                Received::Line(l) => assert_eq!(l, "M114", "{m:?} read as a line"),
+                Received::Error(e) => panic!("{m:?} in {s:02X?}: {e}"),
+            });
+            assert_eq!(got, [*m], "{m:?} in {s:02X?}");
+        }
+    }
+    for (_, m) in &device {
+        let f = frame(m);
+        let mut decoder = Decoder::<DeviceMessage>::new();
+        let mut got = Vec::new();
+        decoder.feed(&f, |r| {
+            if let Received::Message(x) = r {
+                got.push(x);
+            } else {
+                panic!("{m:?}: {r:?}");
+            }
+        });
+        assert_eq!(got, [*m]);
+    }
 }
 
 #[test]
@@ -839,9 +951,37 @@ fn config_rules() {
         Err(E::Servo { joint: elbow })
     );
     assert_eq!(joint(|j| j.max_us = 30_000), Err(E::Servo { joint: elbow }));
+    assert!(
+        matches!(
+            joint(|j| j.pulse_at_zero_us = 1600),
+            Err(E::Arm(crate::ArmError::LimitBeyondServo(
+                crate::servo::ServoError::PulseOutOfRange { joint, .. }
+            ))) if joint == elbow
+        ),
+        "{:?}",
+        joint(|j| j.pulse_at_zero_us = 1600)
+    );
+    // A range wider than a full turn is refused for that reason, not another (`M250 J4 K1
+    // L-200 U200`: the servo's 1 µs/° would fit it).
+    let wide = joint(|j| {
+        j.us_per_deg_milli = 1;
+        j.min_cdeg = -20_000;
+        j.max_cdeg = 20_000;
+    });
+    let Err(E::Arm(crate::ArmError::InvalidLimit {
+        joint: j, problem, ..
+    })) = wide
+    else {
+        panic!("{wide:?}");
+    };
     assert_eq!(
-        joint(|j| j.pulse_at_zero_us = 1600),
-        Err(E::LimitBeyondServo { joint: elbow })
+        (j, problem),
+        (elbow, crate::arm::LimitProblem::WiderThanTurn)
+    );
+    let text = std::format!("{:#}", wide.unwrap_err());
+    assert!(
+        text.contains("more than a full turn") && text.is_ascii(),
+        "{text}"
     );
     assert_eq!(
         joint(|j| j.max_speed_dps = 0),
@@ -862,9 +1002,23 @@ fn config_rules() {
         }),
         Err(E::UnknownJoint { joint: 6 })
     );
-    let mut g = c.geometry;
-    g.l2 = 0;
-    assert_eq!(c.with_item(&ConfigItem::Geometry(g)), Err(E::Geometry));
+    let geometry = |f: fn(&mut Geometry)| {
+        let mut g = c.geometry;
+        f(&mut g);
+        c.with_item(&ConfigItem::Geometry(g))
+    };
+    for (bad, name) in [
+        (geometry(|g| g.l2 = 0), "l2"),
+        (geometry(|g| g.l1 = 9), "l1"),
+        (geometry(|g| g.l3 = 50_001), "l3"),
+        (geometry(|g| g.base_height = 50_001), "base_height"),
+    ] {
+        assert!(
+            matches!(bad, Err(E::Arm(crate::ArmError::InvalidLength { name: n, .. })) if n == name),
+            "{name}: {bad:?}"
+        );
+    }
+    assert!(geometry(|g| g.l1 = 10).is_ok() && geometry(|g| g.l3 = 50_000).is_ok());
     let w = |timeout_ms| {
         c.with_item(&ConfigItem::Watchdog(WatchdogConfig {
             timeout_ms,
@@ -872,8 +1026,9 @@ fn config_rules() {
         }))
     };
     assert_eq!(w(10), Err(E::Watchdog));
-    assert!(w(0).is_ok() && w(40).is_ok());
-    for e in [E::Geometry, E::Watchdog, E::UnknownJoint { joint: 9 }] {
+    assert_eq!(w(60_001), Err(E::Watchdog));
+    assert!(w(0).is_ok() && w(40).is_ok() && w(60_000).is_ok());
+    for e in [E::Watchdog, E::UnknownJoint { joint: 9 }] {
         assert!(!e.to_string().is_empty());
     }
     assert_eq!(c.items().len(), 8);

@@ -23,6 +23,18 @@
 
 use core::fmt;
 
+use super::config::{MAX_DURATION_MS, MAX_SPEED_LIMIT_DPS, MIN_SPEED_DPS};
+
+/// What a speed (`F`, `V`) may be, as the errors and `help` say it.
+pub const SPEED_RANGE: &str = "1 to 600 deg/s";
+
+/// What a duration (`T`) may be, as the errors and `help` say it.
+pub const DURATION_RANGE: &str = "0 to 60000 ms";
+
+// The words above and the numbers they describe stay in step.
+const _: () =
+    assert!(MIN_SPEED_DPS == 1 && MAX_SPEED_LIMIT_DPS == 600 && MAX_DURATION_MS == 60_000);
+
 /// The lines the device prints for `help`.
 pub const HELP: &[&str] = &[
     "G0 X<cm> Y<cm> Z<cm> [P<pitch deg>] [F<deg/s>]  move tip (IK; no P = auto pitch)",
@@ -33,6 +45,8 @@ pub const HELP: &[&str] = &[
     "M250 J<0-5> [L<min> U<max> H<home> P<park> deg] [Z<us at 0> K<us/deg> D<0|1>]",
     "     [A<min us> B<max us>] [V<deg/s>]  set joint config",
     "M251 [T<ms, 0=off>] [D<0 hold|1 detach>]  set watchdog",
+    "bounds: F and V 1-600 deg/s, T up to 60000 ms (M251 T 0 or 40-60000)",
+    "a 0x00 byte starts a binary frame; typed text is read again at the next line end",
 ];
 
 /// One parsed text command.
@@ -194,7 +208,12 @@ pub enum TextError {
     /// A parameter this command needs.
     Missing(char),
     /// A parameter's number is outside what it can be.
-    OutOfRange(char),
+    OutOfRange {
+        /// The parameter.
+        letter: char,
+        /// What it may be, in words ("1 to 600 deg/s").
+        range: &'static str,
+    },
     /// A move that names no coordinate or joint.
     NothingToMove,
 }
@@ -213,7 +232,7 @@ impl fmt::Display for TextError {
             Self::Duplicate(c) => write!(f, "{c} given twice"),
             Self::Unexpected(c) => write!(f, "this command takes no {c}"),
             Self::Missing(c) => write!(f, "this command needs {c}"),
-            Self::OutOfRange(c) => write!(f, "{c} is out of range"),
+            Self::OutOfRange { letter, range } => write!(f, "{letter} must be {range}"),
             Self::NothingToMove => f.write_str("give at least one coordinate or joint"),
         }
     }
@@ -276,33 +295,59 @@ impl Words {
         Ok(())
     }
 
-    fn positive(&self, letter: char) -> Result<Option<f32>, TextError> {
+    /// A speed (°/s) within [`SPEED_RANGE`].
+    fn speed(&self, letter: char) -> Result<Option<f32>, TextError> {
         match self.get(letter) {
-            Some(v) if v <= 0.0 => Err(TextError::OutOfRange(letter)),
+            Some(v)
+                if !(f32::from(MIN_SPEED_DPS)..=f32::from(MAX_SPEED_LIMIT_DPS)).contains(&v) =>
+            {
+                Err(TextError::OutOfRange {
+                    letter,
+                    range: SPEED_RANGE,
+                })
+            }
             v => Ok(v),
         }
     }
 
-    fn integer(&self, letter: char, min: f32, max: f32) -> Result<Option<i32>, TextError> {
+    /// A duration (ms) within [`DURATION_RANGE`].
+    fn duration_ms(&self, letter: char) -> Result<Option<u16>, TextError> {
+        Ok(self
+            .integer(letter, 0.0, f32::from(MAX_DURATION_MS), DURATION_RANGE)?
+            .map(|v| v as u16))
+    }
+
+    fn integer(
+        &self,
+        letter: char,
+        min: f32,
+        max: f32,
+        range: &'static str,
+    ) -> Result<Option<i32>, TextError> {
         match self.get(letter) {
             None => Ok(None),
             Some(v) if v >= min && v <= max && v == (v as i32) as f32 => Ok(Some(v as i32)),
-            Some(_) => Err(TextError::OutOfRange(letter)),
+            Some(_) => Err(TextError::OutOfRange { letter, range }),
         }
     }
 
     fn flag(&self, letter: char) -> Result<Option<bool>, TextError> {
-        Ok(self.integer(letter, 0.0, 1.0)?.map(|v| v == 1))
+        Ok(self.integer(letter, 0.0, 1.0, "0 or 1")?.map(|v| v == 1))
     }
 
     /// Scaled and rounded into `i16`, or out of range.
-    fn scaled_i16(&self, letter: char, scale: f32) -> Result<Option<i16>, TextError> {
+    fn scaled_i16(
+        &self,
+        letter: char,
+        scale: f32,
+        range: &'static str,
+    ) -> Result<Option<i16>, TextError> {
         match self.get(letter) {
             None => Ok(None),
             Some(v) => {
                 let s = v * scale;
                 if s.abs() > 32_767.0 {
-                    return Err(TextError::OutOfRange(letter));
+                    return Err(TextError::OutOfRange { letter, range });
                 }
                 let r = if s >= 0.0 { s + 0.5 } else { s - 0.5 };
                 Ok(Some(r as i16))
@@ -311,13 +356,18 @@ impl Words {
     }
 
     /// Scaled and rounded into `u16`, or out of range.
-    fn scaled_u16(&self, letter: char, scale: f32) -> Result<Option<u16>, TextError> {
+    fn scaled_u16(
+        &self,
+        letter: char,
+        scale: f32,
+        range: &'static str,
+    ) -> Result<Option<u16>, TextError> {
         match self.get(letter) {
             None => Ok(None),
             Some(v) => {
                 let s = v * scale;
                 if !(0.0..=65_535.0).contains(&s) {
-                    return Err(TextError::OutOfRange(letter));
+                    return Err(TextError::OutOfRange { letter, range });
                 }
                 Ok(Some((s + 0.5) as u16))
             }
@@ -389,7 +439,7 @@ pub fn parse(line: &str) -> Result<Option<Command>, TextError> {
                 y,
                 z,
                 pitch: words.get('P'),
-                speed: words.positive('F')?,
+                speed: words.speed('F')?,
             }
         }
         (b'G', Some(1)) | (b'J', None) => {
@@ -400,8 +450,8 @@ pub fn parse(line: &str) -> Result<Option<Command>, TextError> {
             }
             Command::MoveJoints {
                 joints,
-                duration_ms: words.integer('T', 0.0, 65_535.0)?.map(|v| v as u16),
-                speed: words.positive('F')?,
+                duration_ms: words.duration_ms('T')?,
+                speed: words.speed('F')?,
             }
         }
         (b'G', Some(28)) => no_params(&words, Command::Home)?,
@@ -416,26 +466,28 @@ pub fn parse(line: &str) -> Result<Option<Command>, TextError> {
         (b'M', Some(250)) => {
             words.only("JLUHPZKDABV")?;
             let joint = words
-                .integer('J', 0.0, 5.0)?
+                .integer('J', 0.0, 5.0, "0 (base) to 5 (gripper)")?
                 .ok_or(TextError::Missing('J'))? as u8;
+            let angle = "-327.67 to 327.67 deg";
+            let pulse = "0 to 65535 us";
             let settings = JointSettings {
-                min_cdeg: words.scaled_i16('L', 100.0)?,
-                max_cdeg: words.scaled_i16('U', 100.0)?,
-                home_cdeg: words.scaled_i16('H', 100.0)?,
-                park_cdeg: words.scaled_i16('P', 100.0)?,
-                pulse_at_zero_us: words.scaled_i16('Z', 1.0)?,
-                us_per_deg_milli: words.scaled_u16('K', 1000.0)?,
+                min_cdeg: words.scaled_i16('L', 100.0, angle)?,
+                max_cdeg: words.scaled_i16('U', 100.0, angle)?,
+                home_cdeg: words.scaled_i16('H', 100.0, angle)?,
+                park_cdeg: words.scaled_i16('P', 100.0, angle)?,
+                pulse_at_zero_us: words.scaled_i16('Z', 1.0, "-32767 to 32767 us")?,
+                us_per_deg_milli: words.scaled_u16('K', 1000.0, "0 to 65.535 us/deg")?,
                 reversed: words.flag('D')?,
-                min_us: words.scaled_u16('A', 1.0)?,
-                max_us: words.scaled_u16('B', 1.0)?,
-                max_speed_dps: words.scaled_u16('V', 1.0)?,
+                min_us: words.scaled_u16('A', 1.0, pulse)?,
+                max_us: words.scaled_u16('B', 1.0, pulse)?,
+                max_speed_dps: words.speed('V')?.map(|v| (v + 0.5) as u16),
             };
             Command::SetJoint { joint, settings }
         }
         (b'M', Some(251)) => {
             words.only("TD")?;
             Command::SetWatchdog {
-                timeout_ms: words.integer('T', 0.0, 65_535.0)?.map(|v| v as u16),
+                timeout_ms: words.duration_ms('T')?,
                 detach: words.flag('D')?,
             }
         }
@@ -452,6 +504,7 @@ fn no_params(words: &Words, command: Command) -> Result<Command, TextError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::string::ToString;
 
     fn ok(line: &str) -> Command {
         parse(line).unwrap().unwrap()
@@ -574,13 +627,52 @@ mod tests {
         assert_eq!(err("G0 X1 B2"), TextError::Unexpected('B'));
         assert_eq!(err("G0 P-45"), TextError::NothingToMove);
         assert_eq!(err("G1 T100"), TextError::NothingToMove);
-        assert_eq!(err("G0 X1 F0"), TextError::OutOfRange('F'));
+        let out_of_range = |line: &str, letter: char| {
+            assert!(
+                matches!(err(line), TextError::OutOfRange { letter: l, .. } if l == letter),
+                "{line}: {:?}",
+                parse(line)
+            );
+        };
+        out_of_range("G0 X1 F0", 'F');
+        out_of_range("G1 B10 F0.000001", 'F');
+        out_of_range("G1 B10 F0.99", 'F');
+        out_of_range("G1 B10 F600.5", 'F');
+        out_of_range("G1 B10 T60001", 'T');
+        out_of_range("M251 T60001", 'T');
+        assert!(matches!(
+            ok("G1 B10 F1"),
+            Command::MoveJoints {
+                speed: Some(1.0),
+                ..
+            }
+        ));
+        assert!(matches!(
+            ok("G1 B10 F600"),
+            Command::MoveJoints {
+                speed: Some(600.0),
+                ..
+            }
+        ));
+        assert!(matches!(
+            ok("G1 B10 T60000"),
+            Command::MoveJoints {
+                duration_ms: Some(60_000),
+                ..
+            }
+        ));
+        assert_eq!(
+            err("G1 B10 F0.000001").to_string(),
+            "F must be 1 to 600 deg/s"
+        );
+        assert_eq!(err("G1 B1 T70000").to_string(), "T must be 0 to 60000 ms");
         assert_eq!(err("G28 X1"), TextError::Unexpected('X'));
         assert_eq!(err("M250 L1"), TextError::Missing('J'));
-        assert_eq!(err("M250 J6"), TextError::OutOfRange('J'));
-        assert_eq!(err("M250 J1.5"), TextError::OutOfRange('J'));
-        assert_eq!(err("M250 J1 L400"), TextError::OutOfRange('L'));
-        assert_eq!(err("M251 D2"), TextError::OutOfRange('D'));
+        out_of_range("M250 J6", 'J');
+        out_of_range("M250 J1.5", 'J');
+        out_of_range("M250 J1 L400", 'L');
+        out_of_range("M250 J1 V700", 'V');
+        out_of_range("M251 D2", 'D');
         assert!(matches!(err("G0 X1 *"), TextError::ExpectedLetter(_)));
         // Forty nines overflow f32 to infinity, which is refused.
         let huge = "G0 X9999999999999999999999999999999999999999";
