@@ -220,6 +220,11 @@ fn other_arm() -> Arm {
     arm.limits[5] = JointLimit::from_degrees(20.0, 110.0);
     arm.gripper = 60f32.to_radians();
     arm.home = Joints::from_degrees([0.0, 90.0, 0.0, 0.0]);
+    // Each servo centred on its joint's range, so the limits lie within its travel.
+    for (channel, limit) in arm.calibration.channels.iter_mut().zip(arm.limits) {
+        let middle_deg = (limit.min + limit.max).to_degrees() / 2.0;
+        channel.pulse_at_zero_us = 1500.0 - channel.us_per_deg * middle_deg;
+    }
     arm.validate().expect("the test arm is valid");
     arm
 }
