@@ -179,60 +179,15 @@ impl fmt::Display for DecodeError {
 
 impl core::error::Error for DecodeError {}
 
-/// COBS-encodes `data` into `out`, returning the encoded length.
+/// COBS-encodes `data` into `out` (the `cobs` crate), returning the encoded length.
 fn cobs_encode(data: &[u8], out: &mut [u8]) -> Result<usize, EncodeError> {
-    if out.len() < data.len() + data.len() / 254 + 1 {
-        return Err(EncodeError::BufferTooSmall);
-    }
-    let mut code_at = 0;
-    let mut code: u8 = 1;
-    let mut w = 1;
-    for &b in data {
-        if b == 0 {
-            out[code_at] = code;
-            code_at = w;
-            w += 1;
-            code = 1;
-        } else {
-            out[w] = b;
-            w += 1;
-            code += 1;
-            if code == 0xFF {
-                out[code_at] = code;
-                code_at = w;
-                w += 1;
-                code = 1;
-            }
-        }
-    }
-    out[code_at] = code;
-    Ok(w)
+    cobs::try_encode(data, out).map_err(|_| EncodeError::BufferTooSmall)
 }
 
-/// COBS-decodes `buf[..len]` in place (the output is never longer than the input), returning the
-/// decoded length.
+/// COBS-decodes `buf[..len]` in place (the `cobs` crate; the output is never longer than the
+/// input), returning the decoded length. `buf[..len]` holds no zero: the decoder split on them.
 fn cobs_decode_in_place(buf: &mut [u8], len: usize) -> Result<usize, DecodeError> {
-    let mut r = 0;
-    let mut w = 0;
-    while r < len {
-        let code = usize::from(buf[r]);
-        if code == 0 {
-            return Err(DecodeError::Cobs);
-        }
-        r += 1;
-        let end = r + code - 1;
-        if end > len {
-            return Err(DecodeError::Cobs);
-        }
-        buf.copy_within(r..end, w);
-        w += end - r;
-        r = end;
-        if code != 0xFF && r < len {
-            buf[w] = 0;
-            w += 1;
-        }
-    }
-    Ok(w)
+    cobs::decode_in_place(&mut buf[..len]).map_err(|_| DecodeError::Cobs)
 }
 
 /// Encodes `message` as one frame (both zeros included) into `out`, returning its length.
@@ -594,7 +549,9 @@ mod tests {
         for (i, b) in data.iter_mut().enumerate() {
             *b = (i % 255) as u8 + 1;
         }
-        for len in [0, 1, 253, 254, 255, 256, 508, 509, 600] {
+        // Not 0: the crate encodes an empty input as nothing (standard COBS writes one 0x01), and
+        // a frame body is never empty (version, message, CRC: at least 6 bytes).
+        for len in [1, 253, 254, 255, 256, 508, 509, 600] {
             roundtrip_cobs(&data[..len]);
         }
         data[300] = 0;
