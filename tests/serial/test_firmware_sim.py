@@ -10,133 +10,36 @@ It builds firmware-sim with cargo (respecting CARGO_TARGET_DIR), or uses the bin
 FIRMWARE_SIM. Each test class gets a fresh simulator.
 """
 
-import os
+import collections
 import random
 import statistics
-import subprocess
 import time
 import unittest
 
-import serial
-
 import reachlab_link as link
-
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-_binary = None
+import text_oracle
+from sim import Sim, parse_m114
 
 
-def sim_binary():
-    global _binary
-    if _binary:
-        return _binary
-    if os.environ.get("FIRMWARE_SIM"):
-        _binary = os.environ["FIRMWARE_SIM"]
-        return _binary
-    subprocess.run(
-        ["cargo", "build", "--quiet", "-p", "firmware", "--features", "sim",
-         "--bin", "firmware-sim"],
-        cwd=ROOT, check=True)
-    target = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
-    _binary = os.path.join(target, "debug", "firmware-sim")
-    return _binary
-
-
-class Sim:
-    """One firmware-sim process and a pyserial port on its pty."""
-
-    def __init__(self):
-        # stdin is a pipe: closing it (or this process dying) stops the simulator.
-        self.proc = subprocess.Popen(
-            [sim_binary()], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE)
-        first = self.proc.stdout.readline().decode()
-        if not first.startswith("PTY "):
-            raise RuntimeError("firmware-sim said %r" % first)
-        self.path = first.split(" ", 1)[1].strip()
-        self.port = serial.Serial(self.path, 115200, timeout=0.002)
-        self.decoder = link.StreamDecoder()
-        self.lines, self.messages, self.errors = [], [], []
-
-    def close(self):
-        self.port.close()
-        self.proc.stdin.close()
-        rc = self.proc.wait(timeout=5)
-        self.proc.stderr.close()
-        self.proc.stdout.close()
-        return rc
-
-    def pump(self):
-        """Reads whatever arrived; returns the number of events."""
-        # Wait briefly for one byte, then take everything already there: a plain read(4096)
-        # would sit out the whole timeout and make every timestamp late.
-        data = self.port.read(1)
-        if data:
-            data += self.port.read(self.port.in_waiting)
-        n = 0
-        for kind, value in self.decoder.feed(data):
-            n += 1
-            {"line": self.lines, "message": self.messages, "error": self.errors}[kind].append(
-                (time.monotonic(), value))
-        return n
-
-    # ---- text ----
-
-    def command(self, line, timeout=2.0):
-        """Sends one text line; returns the reply lines up to and including ok / error:."""
-        self.pump()
-        self.lines.clear()
-        self.port.write(line.encode() + b"\r\n")
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            self.pump()
-            replies = [v for _, v in self.lines]
-            if replies and (replies[-1] == "ok" or replies[-1].startswith("error:")):
-                return replies
-        raise AssertionError("no reply to %r (got %r)" % (line, [v for _, v in self.lines]))
-
-    def wait_text_idle(self, timeout=5.0):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            report = self.command("M114")
-            if "state:idle" in report[0]:
-                return report
-            time.sleep(0.1)
-        raise AssertionError("never idle")
-
-    # ---- binary ----
-
-    def send(self, frame):
-        self.port.write(frame)
-
-    def run(self, seconds, heartbeat_seq=None):
-        """Reads for `seconds`, feeding the watchdog every 100 ms when given a seq to use."""
-        end = time.monotonic() + seconds
-        next_beat = 0.0
-        while time.monotonic() < end:
-            if heartbeat_seq is not None and time.monotonic() >= next_beat:
-                self.send(link.heartbeat(heartbeat_seq))
-                next_beat = time.monotonic() + 0.1
-            self.pump()
-
-    def of(self, kind):
-        return [(t, m) for t, m in self.messages if m["type"] == kind]
-
-    def statuses(self):
-        return [m for _, m in self.of("Status")]
-
-    def wait_for(self, predicate, timeout=3.0, heartbeat_seq=None):
-        end = time.monotonic() + timeout
-        next_beat = 0.0
-        while time.monotonic() < end:
-            if heartbeat_seq is not None and time.monotonic() >= next_beat:
-                self.send(link.heartbeat(heartbeat_seq))
-                next_beat = time.monotonic() + 0.1
-            self.pump()
-            for t, m in self.messages:
-                if predicate(m):
-                    return t, m
-        raise AssertionError("timed out; last messages %r" % [m for _, m in self.messages[-3:]])
+def mutated_lines(rng, n):
+    """Valid commands with one or two characters replaced, inserted or deleted: lines near the
+    grammar, some still valid, most not."""
+    valid = ["G1 B10", "J S45 T300", "G28", "M114", "M115", "G0 X10 Y0 Z30", "M251 T500",
+             "G1 B-5 F60", "j e10 w-10", "M17", "M503", "?", "help"]
+    alphabet = "GMJgmjBSEWRGTFXYZP0123456789.-+ ;?"
+    out = []
+    for _ in range(n):
+        s = list(rng.choice(valid))
+        for _ in range(rng.randint(1, 2)):
+            op, i = rng.randrange(3), rng.randrange(len(s) + 1)
+            if op == 0 and s:
+                s[min(i, len(s) - 1)] = rng.choice(alphabet)
+            elif op == 1:
+                s.insert(i, rng.choice(alphabet))
+            elif s:
+                del s[min(i, len(s) - 1)]
+        out.append("".join(s))
+    return out
 
 
 class PinnedBytes(unittest.TestCase):
@@ -204,22 +107,91 @@ class TextCommands(unittest.TestCase):
         self.sim.wait_text_idle()
 
     def test_garbage_gets_error_never_silence(self):
+        """Random and mutated lines: each gets exactly the answer text_oracle predicts, nothing
+        is left unread, a refused line moves nothing, and the console still serves afterwards."""
+        sim = self.sim
         rng = random.Random(4)
-        cases = ["blah", "G0 X", "G0 X1 X2", "M999", "G0 Y1e9", "  ;;; ", "\x7f\x7f"]
+        cases = ["blah", "G0 X", "G0 X1 X2", "M999", "G0 Y1e9", "  ;;; ", "\x7f\x7f", ""]
         cases += ["".join(chr(rng.randrange(0x21, 0x7F)) for _ in range(rng.randrange(1, 40)))
                   for _ in range(30)]
+        cases += mutated_lines(random.Random(8), 60)
+        counts = collections.Counter()
         for line in cases:
-            if line.strip().startswith(";"):
-                continue
-            reply = self.sim.command(line)
-            self.assertTrue(reply[-1].startswith("error:") or reply[-1] == "ok",
-                            "%r -> %r" % (line, reply))
+            expect = text_oracle.outcome(line)
+            counts[expect[0]] += 1
+            before = sim.report()
+            self.assertEqual(before["state"], "idle", before)
+            what = "%r (expected %s)" % (line, expect)
+            if expect[0] == "silent":
+                sim.port.write(line.encode() + b"\r\n")
+                self.assertEqual(sim.quiet(), [], what)
+            else:
+                reply = sim.command(line)
+                self.assertEqual(sim.quiet(), [], "%s: more after %r" % (what, reply))
+                if expect[0] == "error":
+                    self.assertEqual(len(reply), 1, "%s -> %r" % (what, reply))
+                    self.assertTrue(reply[0].startswith("error: "), "%s -> %r" % (what, reply))
+                elif expect[0] == "help":
+                    self.assertEqual(reply[-1], "ok", what)
+                    self.assertEqual(reply[:-1], self.help_lines(), what)
+                elif expect[0] == "ok":
+                    lines = expect[2].get("lines", 0)
+                    self.assertEqual(len(reply), lines + 1, "%s -> %r" % (what, reply))
+                    self.assertEqual(reply[-1], "ok", "%s -> %r" % (what, reply))
+                else:  # "device": ok, or one refusal
+                    self.assertTrue(reply == ["ok"] or (len(reply) == 1 and reply[0].startswith(
+                        "error: ")), "%s -> %r" % (what, reply))
+                    if reply != ["ok"]:
+                        expect = ("error", reply[0])
+            if expect[0] in ("silent", "error", "help"):
+                after = sim.report()
+                for key in ("joints", "pulses_us", "state"):
+                    self.assertEqual(after[key], before[key], "%s moved the arm" % what)
+            else:
+                self.restore(expect)
+        # Every kind of outcome was exercised.
+        self.assertGreaterEqual(counts["error"], 60, counts)
+        self.assertGreaterEqual(counts["ok"], 8, counts)
+        self.assertGreaterEqual(counts["silent"], 2, counts)
         # Non-ASCII bytes and an overlong line.
-        self.sim.lines.clear()
-        self.sim.port.write(b"\xff\xfe\xc3\xa9\r\n")
-        self.assertEqual(self.sim.command("x" * 200),
-                         ["error: line longer than 96 characters"])
-        self.assertEqual(self.sim.command("M114")[-1], "ok", "still answering")
+        sim.port.write(b"\xff\xfe\xc3\xa9\r\n")
+        reply = sim.wait_reply("non-ASCII bytes")
+        self.assertEqual(len(reply), 1, reply)
+        self.assertTrue(reply[0].startswith("error: "), reply)
+        self.assertEqual(sim.quiet(), [])
+        self.assertEqual(sim.command("x" * 200), ["error: line longer than 96 characters"])
+        self.assertEqual(sim.quiet(), [])
+        # Still served: a report, and a move that happens.
+        self.assertEqual(sim.report()["joints"], text_oracle.HOME)
+        self.assertEqual(sim.command("G1 B10 T200"), ["ok"])
+        self.assertIn("B:10.00", sim.wait_text_idle()[0])
+        self.assertEqual(sim.command("G28"), ["ok"])
+        self.assertEqual(sim.wait_text_idle()[0].split(" state")[0],
+                         "X:0.00 Y:0.00 Z:47.50 P:90.00 B:0.00 S:90.00 E:0.00 W:0.00 R:0.00 "
+                         "G:90.00")
+        print("\n  %d lines: %s" % (len(cases), dict(counts)))
+
+    def help_lines(self):
+        if not hasattr(self, "_help"):
+            TextCommands._help = self.sim.command("help")[:-1]
+        return self._help
+
+    def restore(self, expect):
+        """After an accepted line: check what it did, then back to home, idle, factory config."""
+        sim = self.sim
+        name = expect[1]
+        if name == "move_joints":
+            report = parse_m114(sim.wait_text_idle(timeout=15))
+            for got, want in zip(report["joints"], expect[2]["joints"]):
+                self.assertAlmostEqual(got, want, delta=0.006, msg=(report, expect))
+        if name in ("set_watchdog", "set_joint", "factory"):
+            self.assertEqual(sim.command("M502"), ["ok"])
+        if name in ("stop", "estop", "detach", "attach", "move_joints", "move_to", "home",
+                    "set_joint", "factory"):
+            self.assertEqual(sim.command("G28"), ["ok"])
+        report = parse_m114(sim.wait_text_idle(timeout=15))
+        self.assertEqual(report["joints"], text_oracle.HOME, report)
+        self.assertEqual(sim.quiet(), [])
 
     def test_help(self):
         reply = self.sim.command("help")

@@ -412,7 +412,8 @@ pub fn parse(line: &str) -> Result<Option<Command>, TextError> {
     let code: Option<u16> = if number.is_empty() {
         None
     } else {
-        number.parse().ok()
+        // A number too large for any command (`J70000`) is no command, not a missing number.
+        Some(number.parse().map_err(|_| unknown())?)
     };
     let known = matches!(
         (first, code),
@@ -621,6 +622,12 @@ mod tests {
         assert!(matches!(err("M"), TextError::UnknownCommand(_)));
         assert!(matches!(err("1234"), TextError::UnknownCommand(_)));
         assert!(matches!(err("G0-5"), TextError::UnknownCommand(_)));
+        assert!(matches!(err("J70000 B1"), TextError::UnknownCommand(w) if w.as_str() == "J70000"));
+        assert!(matches!(err("J5 B1"), TextError::UnknownCommand(_)));
+        assert!(matches!(
+            err("G99999999999 X1"),
+            TextError::UnknownCommand(_)
+        ));
         assert_eq!(err("G0 X"), TextError::MissingNumber('X'));
         assert_eq!(err("G0 X1.2.3"), TextError::BadNumber('X'));
         assert_eq!(err("G0 X1 X2"), TextError::Duplicate('X'));
