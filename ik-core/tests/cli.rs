@@ -178,6 +178,12 @@ fn bad_arguments_exit_2() {
         &["fk", "0", "inf", "0", "0"],
         &["fk", "0", "90", "0"],
         &["stats", TABLE1, "--tolerance", "-1"],
+        // Absurd numbers are refused as arguments, not computed with.
+        &["solve", "1e30", "0", "30"],
+        &["solve", "10", "-10000.5", "30"],
+        &["solve", "10", "0", "30", "--pitch", "1e30"],
+        &["solve", "10", "0", "30", "--prefer", "-400"],
+        &["fk", "0", "400", "0", "0"],
     ] {
         let o = reachlab(args);
         assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));
@@ -544,6 +550,429 @@ fn help_has_examples() {
     assert!(stdout(&o).contains("reachlab solve 10 0 30"));
     let o = reachlab(&["solve", "--help"]);
     assert!(stdout(&o).contains("--csv"), "{}", stdout(&o));
+}
+
+/// The arm file `reachlab arm` prints.
+fn paper_arm_file() -> String {
+    let o = reachlab(&["arm"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    stdout(&o)
+}
+
+/// What the library says about an arm file: `Ok` or the `ArmError` text.
+fn library_verdict(json: &str) -> Result<Arm, String> {
+    let file: ik_core::arm::ArmFile = serde_json::from_str(json).expect("well-formed arm JSON");
+    Arm::try_from(file).map_err(|e| e.to_string())
+}
+
+#[test]
+fn arm_file_saved_by_notepad_loads() {
+    // Notepad: a UTF-8 byte-order mark and CRLF line ends.
+    let good = paper_arm_file();
+    let notepad = format!("\u{feff}{}", good.replace('\n', "\r\n"));
+    let path = scratch("notepad-arm.json", &notepad);
+    let p = path.to_str().unwrap();
+    let o = reachlab(&["--arm", p, "arm"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(stdout(&o), good, "the same arm comes back");
+    let with = reachlab(&["--arm", p, "solve", "10", "0", "30", "--json"]);
+    assert_eq!(code(&with), 0, "{}", stderr(&with));
+    assert_eq!(
+        stdout(&with),
+        stdout(&reachlab(&["solve", "10", "0", "30", "--json"]))
+    );
+    // A byte-order mark anywhere but the start is still an error, with its position.
+    let path = scratch(
+        "inner-bom-arm.json",
+        &good.replacen("\"l1_cm\"", "\u{feff}\"l1_cm\"", 1),
+    );
+    let o = reachlab(&["--arm", path.to_str().unwrap(), "--json", "arm"]);
+    assert_eq!(code(&o), 2);
+    let v = json(&o);
+    assert_eq!(v["code"], "bad_arm_file");
+    assert!(v["line"].as_u64().unwrap() > 1, "{v}");
+}
+
+#[test]
+fn arm_file_over_1_mb_is_refused_before_parsing() {
+    let good = paper_arm_file();
+    // Valid JSON, padded with spaces past 1 MB: refused for its size alone.
+    let big = format!("{good}{}", " ".repeat(1_000_001 - good.len()));
+    assert_eq!(big.len(), 1_000_001);
+    let path = scratch("big-arm.json", &big);
+    let o = reachlab(&[
+        "--arm",
+        path.to_str().unwrap(),
+        "--json",
+        "fk",
+        "0",
+        "90",
+        "0",
+        "0",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["code"], "bad_arm_file");
+    let msg = v["error"].as_str().unwrap();
+    assert!(
+        msg.contains("larger than 1 MB") && msg.contains("big-arm.json"),
+        "{msg}"
+    );
+    assert!(v.get("tip_cm").is_none(), "nothing computed: {v}");
+    // One byte less is read, parsed and used.
+    let path = scratch("padded-arm.json", &big[..1_000_000]);
+    let o = reachlab(&["--arm", path.to_str().unwrap(), "fk", "0", "90", "0", "0"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    // A 10 MB string inside the file is not echoed back.
+    let path = scratch(
+        "huge-string-arm.json",
+        &format!("{{\"{}\": 1}}", "x".repeat(10_000_000)),
+    );
+    let o = reachlab(&["--arm", path.to_str().unwrap(), "arm"]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).len() < 400,
+        "{} bytes of stderr",
+        stderr(&o).len()
+    );
+}
+
+#[test]
+fn malformed_arm_json_keeps_line_and_column() {
+    let good = paper_arm_file();
+    // Line 3 of the pretty-printed file loses its comma.
+    let lines: Vec<&str> = good.lines().collect();
+    assert!(lines[2].ends_with(','), "{}", lines[2]);
+    let mut broken: Vec<String> = lines.iter().map(|l| (*l).to_owned()).collect();
+    broken[2].pop();
+    let path = scratch("no-comma-arm.json", &(broken.join("\n") + "\n"));
+    let o = reachlab(&["--arm", path.to_str().unwrap(), "--json", "arm"]);
+    assert_eq!(code(&o), 2);
+    let v = json(&o);
+    assert_eq!(v["code"], "bad_arm_file");
+    assert_eq!(v["line"], 4, "the parser stops at the next key: {v}");
+    assert_eq!(v["column"], 3, "{v}");
+    let msg = v["error"].as_str().unwrap();
+    assert!(msg.contains("at line 4 column 3"), "{msg}");
+    assert!(stderr(&o).contains("at line 4 column 3"), "{}", stderr(&o));
+    // A long unknown key is quoted only in part, and the position survives.
+    let key = "k".repeat(100_000);
+    let path = scratch("long-key-arm.json", &format!("{{\n  \"{key}\": 1\n}}\n"));
+    let o = reachlab(&["--arm", path.to_str().unwrap(), "--json", "arm"]);
+    assert_eq!(code(&o), 2);
+    let v = json(&o);
+    let msg = v["error"].as_str().unwrap();
+    assert!(msg.len() < 600, "{} bytes", msg.len());
+    assert!(
+        msg.contains("unknown field") && msg.contains("at line 2 column"),
+        "{msg}"
+    );
+    // Not UTF-8: says so, with the offset.
+    let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("latin1-arm.json");
+    std::fs::write(&path, b"{\"l1_cm\": 12.0, \"name\": \"bras \xe9\"}").unwrap();
+    let o = reachlab(&["--arm", path.to_str().unwrap(), "arm"]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).contains("not UTF-8") && stderr(&o).contains("offset 30"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn absurd_arm_lengths_are_refused_with_the_length_reason() {
+    let good = paper_arm_file();
+    assert!(good.contains("\"l1_cm\": 12.0") && good.contains("\"l2_cm\": 12.0"));
+    let cases = [
+        (
+            "huge-links-arm.json",
+            good.replace("\"l1_cm\": 12.0", "\"l1_cm\": 3e38"),
+            "l1",
+        ),
+        (
+            "tiny-links-arm.json",
+            good.replace("\"l2_cm\": 12.0", "\"l2_cm\": 1e-25"),
+            "l2",
+        ),
+        (
+            "high-base-arm.json",
+            good.replace("\"base_height_cm\": 11.0", "\"base_height_cm\": 501.0"),
+            "base_height",
+        ),
+    ];
+    for (name, contents, length) in cases {
+        assert_ne!(contents, good, "{name}");
+        // The library refuses it, naming the length (needs `Arm::validate`'s 0.1–500 cm bounds).
+        let reason = library_verdict(&contents).expect_err(name);
+        assert!(
+            reason.contains(length) && reason.contains("cm"),
+            "{name}: {reason}"
+        );
+        let path = scratch(name, &contents);
+        let p = path.to_str().unwrap();
+        for args in [
+            &["fk", "0", "90", "0", "0"][..],
+            &["solve", "10", "0", "30"],
+            &["urdf"],
+        ] {
+            let o = reachlab(&[&["--arm", p][..], args].concat());
+            assert_eq!(code(&o), 2, "{name} {args:?}: {}", stdout(&o));
+            assert!(
+                stdout(&o).is_empty(),
+                "{name} {args:?}: nothing computed: {}",
+                stdout(&o)
+            );
+            let err = stderr(&o);
+            assert!(
+                err.contains(name) && err.contains(&reason),
+                "{name} {args:?}: {err}"
+            );
+        }
+        let o = reachlab(&["--arm", p, "--json", "fk", "0", "90", "0", "0"]);
+        let v = json(&o);
+        assert_eq!(v["code"], "bad_arm_file");
+        assert!(v["error"].as_str().unwrap().contains(&reason), "{v}");
+        assert!(
+            v.get("line").is_none(),
+            "a validation error has no parser position: {v}"
+        );
+    }
+}
+
+#[test]
+fn arm_file_with_equal_min_and_max_limits_loads() {
+    let mut file: Value = serde_json::from_str(&paper_arm_file()).unwrap();
+    // Wrist roll fixed at 0°, and the base fixed at 0°.
+    for joint in ["wrist_roll", "base"] {
+        file[joint]["min_deg"] = 0.0.into();
+        file[joint]["max_deg"] = 0.0.into();
+        file[joint]["home_deg"] = 0.0.into();
+    }
+    let path = scratch("fixed-joints-arm.json", &file.to_string());
+    let p = path.to_str().unwrap();
+    let o = reachlab(&["--arm", p, "solve", "10", "0", "30", "--json"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(nums(&json(&o)["joints_deg"])[0], 0.0);
+    // Off the base's only direction: the base limit is the reason.
+    let o = reachlab(&["--arm", p, "solve", "0", "10", "30", "--json"]);
+    assert_eq!(code(&o), 2);
+    let v = json(&o);
+    assert_eq!(v["code"], "joint_limit", "{v}");
+    assert!(v["error"].as_str().unwrap().contains("base"), "{v}");
+}
+
+#[test]
+fn stats_refuses_implausible_coordinates_and_summarises_the_rest() {
+    let text = std::fs::read_to_string(TABLE1).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.insert(4, "11,2e19,0,30,0,0,27");
+    lines.insert(6, "12,0,0,30,0,-10000.01,27");
+    lines.insert(8, "13,0,0,30,0,0,1e40");
+    let path = scratch("table1-absurd.csv", &(lines.join("\n") + "\n"));
+    for json_out in [true, false] {
+        let mut args = vec!["stats", path.to_str().unwrap()];
+        if json_out {
+            args.push("--json");
+        }
+        let o = reachlab(&args);
+        assert_eq!(
+            code(&o),
+            1,
+            "malformed rows make the exit code 1: {}",
+            stderr(&o)
+        );
+        let err = stderr(&o);
+        for needle in [
+            "line 5: target_x_cm = \"2e19\" is beyond ±10000 cm",
+            "line 7: actual_y_cm = \"-10000.01\" is beyond ±10000 cm",
+            "line 9: actual_z_cm = \"1e40\" is too large",
+            "3 malformed row(s) skipped",
+        ] {
+            assert!(err.contains(needle), "{needle:?} missing from\n{err}");
+        }
+        let out = stdout(&o);
+        for bad in ["null", "NaN", "nan", "inf"] {
+            assert!(!out.contains(bad), "{bad} in\n{out}");
+        }
+        if json_out {
+            let v = json(&o);
+            assert_eq!(v["overall"]["n"], 10, "the ten good rows still count");
+            assert!((v["overall"]["mean_cm"].as_f64().unwrap() - 6.23).abs() < 0.005);
+            assert!((v["overall"]["max_cm"].as_f64().unwrap() - 9.49).abs() < 0.005);
+            let skipped = v["skipped"].as_array().unwrap();
+            let at: Vec<u64> = skipped
+                .iter()
+                .map(|s| s["line"].as_u64().unwrap())
+                .collect();
+            assert_eq!(at, [5, 7, 9]);
+        } else {
+            let overall = out.lines().find(|l| l.starts_with("overall")).unwrap();
+            assert_eq!(
+                overall,
+                "overall      10      6.23      3.19      9.49     10.0%"
+            );
+        }
+    }
+}
+
+#[test]
+fn stats_reads_a_byte_order_mark_and_crlf() {
+    let plain = reachlab(&["stats", TABLE1, "--json"]);
+    assert_eq!(code(&plain), 0);
+    let text = std::fs::read_to_string(TABLE1).unwrap();
+    let excel = format!("\u{feff}{}", text.replace('\n', "\r\n"));
+    let path = scratch("table1-excel.csv", &excel);
+    let o = reachlab(&["stats", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(stdout(&o), stdout(&plain));
+    let o = reachlab_stdin(&["stats", "-"], &excel);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(stdout(&o), stdout(&reachlab(&["stats", TABLE1])));
+}
+
+#[test]
+fn stats_refuses_moderate_max_below_vertical_max() {
+    let o = reachlab(&[
+        "stats",
+        TABLE1,
+        "--vertical-max",
+        "5",
+        "--moderate-max",
+        "4",
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(stdout(&o).is_empty(), "{}", stdout(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("--moderate-max 4 cm is below --vertical-max 5 cm"),
+        "{err}"
+    );
+    let o = reachlab(&["stats", TABLE1, "--json", "--moderate-max", "0.2"]);
+    assert_eq!(code(&o), 2);
+    assert_eq!(json(&o)["code"], "bad_arguments");
+    // Equal thresholds leave the moderate class empty, and are accepted.
+    let o = reachlab(&[
+        "stats",
+        TABLE1,
+        "--json",
+        "--vertical-max",
+        "5",
+        "--moderate-max",
+        "5",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["by_class"]["moderate"]["n"], 0);
+    assert_eq!(v["by_class"]["vertical"]["n"], 3);
+}
+
+#[test]
+fn stats_prints_the_per_class_table_iv_figures() {
+    let o = reachlab(&["stats", TABLE1]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    let summary: Vec<&str> = out
+        .lines()
+        .skip_while(|l| !l.starts_with("Summary"))
+        .take(6)
+        .collect();
+    assert_eq!(
+        summary,
+        [
+            "Summary (sample std, n - 1; success = error <= 1.00 cm)",
+            "class         n   mean cm    std cm    max cm   success",
+            "overall      10      6.23      3.19      9.49     10.0%",
+            "vertical      2      1.50      2.12      3.00     50.0%",
+            "moderate      3      5.00      1.03      6.16      0.0%",
+            "extended      5      8.86      0.55      9.49      0.0%",
+        ],
+        "{out}"
+    );
+    // The same in JSON, against the exact errors (√ of the squared distances of Table I).
+    let v = json(&reachlab(&["stats", TABLE1, "--json"]));
+    let classes: [(&str, &[f64]); 3] = [
+        ("vertical", &[0.0, 9.0]),
+        ("moderate", &[18.0, 21.0, 38.0]),
+        ("extended", &[65.0, 85.0, 80.0, 90.0, 74.0]),
+    ];
+    for (class, squares) in classes {
+        let e: Vec<f64> = squares.iter().map(|s| s.sqrt()).collect();
+        let n = e.len() as f64;
+        let mean = e.iter().sum::<f64>() / n;
+        let std = (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let max = e.iter().copied().fold(0.0, f64::max);
+        let s = &v["by_class"][class];
+        assert_eq!(s["n"], e.len(), "{class}");
+        for (key, want) in [("mean_cm", mean), ("std_cm", std), ("max_cm", max)] {
+            let got = s[key].as_f64().unwrap();
+            assert!((got - want).abs() < 1e-5, "{class} {key}: {got} vs {want}");
+        }
+    }
+    assert_eq!(v["by_class"]["vertical"]["success_rate"], 0.5);
+}
+
+#[test]
+fn csv_batch_survives_bom_crlf_nan_and_absurd_numbers() {
+    let input = "\u{feff}x,y,z,pitch\r\n\
+                 10,0,30,\r\n\
+                 NaN,0,30,\r\n\
+                 1e30,0,30,\r\n\
+                 10,-inf,30,\r\n\
+                 10,0,1e40,\r\n\
+                 10,0,30,1e30\r\n\
+                 10,0,30,nan\r\n\
+                 5,-10,30,\r\n";
+    let path = scratch("hostile-batch.csv", input);
+    let o = reachlab(&["solve", "--csv", path.to_str().unwrap()]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 1 + 8, "one output row per input row:\n{out}");
+    // The good rows come out exactly as from a clean file.
+    let clean = reachlab_stdin(&["solve", "--csv", "-"], "x,y,z\n10,0,30\n5,-10,30\n");
+    assert_eq!(code(&clean), 0);
+    let clean: Vec<String> = stdout(&clean).lines().map(str::to_owned).collect();
+    assert_eq!(lines[0], clean[0]);
+    assert_eq!(lines[1], clean[1]);
+    assert_eq!(
+        lines[8], clean[2],
+        "the row after the bad ones is still solved"
+    );
+    let reasons = [
+        (3, "x = \"NaN\" is not a finite number"),
+        (4, "x = \"1e30\" is beyond ±10000 cm"),
+        (5, "y = \"-inf\" is not a finite number"),
+        (6, "z = \"1e40\" is too large"),
+        (7, "pitch = \"1e30\" is beyond ±360°"),
+        (8, "pitch = \"nan\" is not a finite number"),
+    ];
+    let err = stderr(&o);
+    for (k, (line, reason)) in reasons.iter().enumerate() {
+        let r = split_csv(lines[2 + k]);
+        assert_eq!(r.len(), 16, "{r:?}");
+        assert!(r[..15].iter().all(String::is_empty), "{r:?}");
+        let want = format!("line {line}: {reason}");
+        assert!(r[15].starts_with(&want), "{want:?} vs {:?}", r[15]);
+        assert!(err.contains(&want), "{want:?} not on stderr:\n{err}");
+    }
+    assert!(err.contains("6 malformed row(s)"), "{err}");
+    // JSON: the same rows, each with its code.
+    let o = reachlab(&["solve", "--csv", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 1);
+    let v = json(&o);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 8);
+    assert_eq!(v["malformed_rows"], 6);
+    let lines_seen: Vec<u64> = rows.iter().map(|r| r["line"].as_u64().unwrap()).collect();
+    assert_eq!(lines_seen, [2, 3, 4, 5, 6, 7, 8, 9]);
+    for r in &rows[1..7] {
+        assert_eq!(r["code"], "malformed_row", "{r}");
+        assert!(r["joints_deg"].is_null());
+    }
+    for r in [&rows[0], &rows[7]] {
+        assert!(r["error"].is_null(), "{r}");
+        assert_eq!(nums(&r["joints_deg"]).len(), 4);
+    }
 }
 
 /// RFC 4180 fields of one line (enough for the output checked here).

@@ -4,7 +4,10 @@
 mod common;
 
 use common::{assert_close_deg, assert_close3, table1, within_limits};
-use ik_core::{Arm, Branch, IkError, Joint, Joints, PitchPolicy, Reach, Solver, Target};
+use ik_core::{
+    Arm, Branch, Calibration, IkError, Joint, JointLimit, Joints, PitchPolicy, Reach, ServoChannel,
+    Solver, Target,
+};
 use proptest::prelude::*;
 
 /// Random joints within the paper arm's limits.
@@ -129,6 +132,206 @@ proptest! {
             // (inverse.rs, NUDGES), while a sweep sample passes the limit check anywhere within
             // its slack (1e-3 rad, `arm::LIMIT_SLACK`) beyond it; near a straight elbow that
             // joint slack is worth more pitch. 0.25° covers both and is half the sweep's step.
+            prop_assert!(gap <= sweep_gap + 0.25, "auto gap {gap}° > sweep gap {sweep_gap}°");
+            assert_close3(arm.tip(&s.joints), [x, y, z], 1e-4);
+        }
+    }
+}
+
+/// One joint of a random arm: a sub-range (°) of `natural` at least `min_width` wide, and a servo
+/// that covers it: 500–2500 µs over a travel of 180° to 270°, mounted either way round, the range
+/// placed anywhere inside the servo's travel.
+fn joint_on_servo(
+    natural: (f32, f32),
+    min_width: f32,
+) -> impl Strategy<Value = (JointLimit, ServoChannel)> {
+    let (lo, hi) = natural;
+    let widest = (hi - lo).min(180.0);
+    (
+        min_width..=widest,
+        0.0f32..=1.0,
+        180.0f32..=270.0,
+        0.0f32..=1.0,
+        any::<bool>(),
+    )
+        .prop_map(move |(width, at, travel, offset, reversed)| {
+            let min = lo + at * (hi - lo - width);
+            let max = min + width;
+            let us_per_deg = 2000.0 / travel;
+            // Where the range's lower pulse sits in 500–2500 µs (a hair inside, for rounding).
+            let spare = 2000.0 - us_per_deg * width;
+            let start = 500.0 + 0.01 + offset * (spare - 0.02).max(0.0);
+            let pulse_at_zero_us = if reversed {
+                start + us_per_deg * max
+            } else {
+                start - us_per_deg * min
+            };
+            (
+                JointLimit::from_degrees(min, max),
+                ServoChannel {
+                    pulse_at_zero_us,
+                    us_per_deg,
+                    reversed,
+                    min_us: 500.0,
+                    max_us: 2500.0,
+                },
+            )
+        })
+}
+
+/// A random arm that `Arm::validate` accepts: links 3–30 cm, base height 0–20 cm, each joint's
+/// limits a random sub-range on a servo calibrated to cover it, home and held angles within the
+/// limits.
+fn random_arm() -> impl Strategy<Value = Arm> {
+    let lengths = (0.0f32..=20.0, 3.0f32..=30.0, 3.0f32..=30.0, 3.0f32..=30.0);
+    let joints = (
+        joint_on_servo((-180.0, 180.0), 60.0),
+        joint_on_servo((-20.0, 200.0), 60.0),
+        joint_on_servo((-160.0, 160.0), 60.0),
+        joint_on_servo((-160.0, 160.0), 60.0),
+        joint_on_servo((-180.0, 180.0), 0.0),
+        joint_on_servo((0.0, 180.0), 0.0),
+    );
+    (lengths, joints, proptest::array::uniform6(0.0f32..=1.0)).prop_map(
+        |((d0, l1, l2, l3), (j0, j1, j2, j3, j4, j5), home)| {
+            let js = [j0, j1, j2, j3, j4, j5];
+            let limits = js.map(|(l, _)| l);
+            let at = |i: usize| limits[i].min + home[i] * (limits[i].max - limits[i].min);
+            let arm = Arm {
+                base_height: d0,
+                l1,
+                l2,
+                l3,
+                limits,
+                calibration: Calibration {
+                    channels: js.map(|(_, s)| s),
+                },
+                home: Joints::new(at(0), at(1), at(2), at(3)),
+                wrist_roll: at(4),
+                gripper: at(5),
+            };
+            arm.validate()
+                .unwrap_or_else(|e| panic!("the strategy made an invalid arm ({e}): {arm:?}"));
+            arm
+        },
+    )
+}
+
+/// A random valid arm, a pose within its limits whose tip is off the base axis, its tip and pitch.
+fn reachable_on_random_arm() -> impl Strategy<Value = (Arm, [f32; 3], f32, Joints)> {
+    random_arm()
+        .prop_flat_map(|arm| {
+            let l = arm.limits;
+            (
+                Just(arm),
+                (
+                    l[0].min..=l[0].max,
+                    l[1].min..=l[1].max,
+                    l[2].min..=l[2].max,
+                    l[3].min..=l[3].max,
+                ),
+            )
+        })
+        .prop_map(|(arm, (a, b, c, d))| {
+            let j = Joints::new(a, b, c, d);
+            (arm, arm.tip(&j), arm.tool_pitch(&j), j)
+        })
+        .prop_filter(
+            "tip on the base axis leaves yaw undefined",
+            |(_, t, _, _)| t[0].hypot(t[1]) > 1e-2,
+        )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 5_000, ..ProptestConfig::default() })]
+
+    /// FK∘IK with the pose's own pitch, on random arms.
+    #[test]
+    fn random_arms_fixed_pitch_round_trip((arm, tip, pitch, _) in reachable_on_random_arm()) {
+        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+        let s = arm.solve(t).unwrap_or_else(|e| panic!("{arm:?} {tip:?} pitch {pitch}: {e}"));
+        prop_assert!(within_limits(&arm, &s.joints));
+        assert_close3(arm.tip(&s.joints), tip, 1e-4);
+        prop_assert!((arm.tool_pitch(&s.joints) - pitch).abs() < 1e-4);
+    }
+
+    /// FK∘IK with auto pitch, on random arms: every reachable target solves, within the limits and
+    /// the servos' pulse ranges.
+    #[test]
+    fn random_arms_auto_pitch_round_trip((arm, tip, _, _) in reachable_on_random_arm()) {
+        let s = arm.solve(Target::new(tip[0], tip[1], tip[2]))
+            .unwrap_or_else(|e| panic!("{arm:?} {tip:?}: {e}"));
+        prop_assert!(within_limits(&arm, &s.joints));
+        assert_close3(arm.tip(&s.joints), tip, 1e-4);
+        prop_assert!((arm.tool_pitch(&s.joints) - s.pitch).abs() < 1e-4);
+        prop_assert!(arm.pulses_us(&s.joints).is_ok(), "{:?}", arm.pulses_us(&s.joints));
+    }
+
+    /// Every listed branch reaches the target, on random arms.
+    #[test]
+    fn random_arms_every_branch_reaches((arm, tip, pitch, _) in reachable_on_random_arm()) {
+        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+        let all = arm.solutions(t).unwrap();
+        let mut in_limits = 0;
+        for (c, b) in all.iter().zip(Branch::ALL) {
+            prop_assert_eq!(c.solution.branch, b);
+            assert_close3(arm.tip(&c.solution.joints), tip, 1e-4);
+            prop_assert_eq!(c.in_limits(), within_limits(&arm, &c.solution.joints));
+            in_limits += c.in_limits() as usize;
+        }
+        prop_assert!(in_limits >= 1);
+    }
+
+    /// Solving from the pose just reached keeps it, on random arms.
+    #[test]
+    fn random_arms_nearest_previous_keeps_branch((arm, tip, pitch, j) in reachable_on_random_arm()) {
+        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+        let s = arm.solve_near(t, &j).unwrap();
+        prop_assert!(s.joints.distance_squared(j) < 1e-4, "{:?} vs {:?}", s.joints, j);
+        assert_close3(arm.tip(&s.joints), tip, 1e-4);
+    }
+
+    /// Any input on any valid arm: an answer with finite joints, or a reason.
+    #[test]
+    fn random_arms_never_panic(
+        arm in random_arm(),
+        x in any::<f32>(), y in any::<f32>(), z in any::<f32>(), p in any::<f32>(),
+    ) {
+        for pitch in [PitchPolicy::Fixed(p), PitchPolicy::Auto { preferred: p }, PitchPolicy::auto()] {
+            match arm.solve(Target { x, y, z, pitch }) {
+                Ok(s) => prop_assert!(s.joints.is_finite()),
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+            }
+            let _ = arm.solutions(Target { x, y, z, pitch });
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// Auto pitch is complete and optimal on random arms too (as
+    /// `auto_pitch_is_the_nearest_in_limits`, targets spread over each arm's reach).
+    #[test]
+    fn random_arms_auto_pitch_is_the_nearest_in_limits(
+        arm in random_arm(),
+        u in -1.0f32..1.0, v in -1.0f32..1.0, w in -1.0f32..1.0, pref in -180.0f32..180.0,
+    ) {
+        let reach = arm.max_reach();
+        let (x, y, z) = (u * reach, v * reach, arm.base_height + w * reach);
+        let policy = PitchPolicy::auto_preferring_degrees(pref);
+        let auto = arm.solve(Target::new(x, y, z).with_pitch(policy));
+        let mut best_sweep: Option<f32> = None;
+        for i in 0..720 {
+            let p = -180.0 + 0.5 * i as f32;
+            if arm.solve(Target::new(x, y, z).with_pitch(PitchPolicy::fixed_degrees(p))).is_ok() {
+                let gap = ((p - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
+                best_sweep = Some(best_sweep.map_or(gap, |b: f32| b.min(gap)));
+            }
+        }
+        if let Some(sweep_gap) = best_sweep {
+            let s = auto.unwrap_or_else(|e| panic!("{arm:?} ({x}, {y}, {z}) pref {pref}: sweep reaches, auto says {e}"));
+            let gap = ((s.pitch.to_degrees() - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
             prop_assert!(gap <= sweep_gap + 0.25, "auto gap {gap}° > sweep gap {sweep_gap}°");
             assert_close3(arm.tip(&s.joints), [x, y, z], 1e-4);
         }

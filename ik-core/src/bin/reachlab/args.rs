@@ -73,7 +73,9 @@ x,y,z and optionally pitch (x_cm, y_cm, z_cm, pitch_deg are accepted too). An em
 takes --pitch; `auto` means auto pitch. One output row per input row, on stdout:
   x,y,z,pitch_deg,j1_deg,j2_deg,j3_deg,j4_deg,s1_us,...,s6_us,branch,error
 Unreachable targets are data: their numbers are empty and `error` says why. Malformed rows are
-reported as `line N: ...` on stderr and in `error`, and make the exit code 1.
+reported as `line N: ...` on stderr and in `error`, and make the exit code 1: a field that is not
+a number (NaN and inf included), a coordinate beyond +-10000 cm or a pitch beyond +-360 deg.
+A UTF-8 byte-order mark and CRLF line ends are fine.
 
 Negative numbers are fine as arguments (solve 5 -10 30); write -0.5 rather than -.5.
 
@@ -104,7 +106,9 @@ maximum and success rate overall and by class (a Table IV-style summary).
 Success means an error at or under --tolerance (default 1.0 cm; the paper does not define it).
 Reach classes (the paper names them but gives no thresholds): vertical up to --vertical-max
 (default 0.5 cm), moderate up to --moderate-max (default 8 cm), extended beyond.
-Malformed rows are reported as `line N: ...` on stderr, skipped, and make the exit code 1.
+Malformed rows are reported as `line N: ...` on stderr, skipped, and make the exit code 1: a
+field that is not a number (NaN and inf included) or a coordinate beyond +-10000 cm. The
+summaries cover the other rows. A UTF-8 byte-order mark and CRLF line ends are fine.
 
 Examples:
   reachlab stats tests/data/table1-target-vs-actual.csv
@@ -124,6 +128,9 @@ const ARM_HELP: &str = "\
 Lengths in cm, angles in degrees. Each joint has min_deg, max_deg, home_deg (for wrist roll
 and gripper: the angle held during IK) and its servo calibration:
 pulse_us = pulse_at_zero_us + (reversed ? -1 : 1) * us_per_deg * angle_deg.
+The file is checked as the page and the firmware check it (lengths 0.1-500 cm, limits within
++-327 deg and the servo's pulse range, ...); a refusal names the number and what would do.
+Files over 1 MB are refused unread; a UTF-8 byte-order mark (Notepad) is fine.
 
 Examples:
   reachlab arm > my-arm.json
@@ -136,7 +143,7 @@ pub struct SolveArgs {
     #[arg(
         value_name = "X",
         allow_negative_numbers = true,
-        value_parser = finite_number,
+        value_parser = coordinate,
         required_unless_present = "csv",
         conflicts_with = "csv"
     )]
@@ -146,7 +153,7 @@ pub struct SolveArgs {
     #[arg(
         value_name = "Y",
         allow_negative_numbers = true,
-        value_parser = finite_number,
+        value_parser = coordinate,
         required_unless_present = "csv",
         conflicts_with = "csv"
     )]
@@ -156,7 +163,7 @@ pub struct SolveArgs {
     #[arg(
         value_name = "Z",
         allow_negative_numbers = true,
-        value_parser = finite_number,
+        value_parser = coordinate,
         required_unless_present = "csv",
         conflicts_with = "csv"
     )]
@@ -177,7 +184,7 @@ pub struct SolveArgs {
         long,
         value_name = "DEG",
         allow_negative_numbers = true,
-        value_parser = finite_number
+        value_parser = angle
     )]
     pub prefer: Option<f32>,
 
@@ -190,16 +197,16 @@ pub struct SolveArgs {
 #[derive(Debug, Args)]
 pub struct FkArgs {
     /// Base yaw (degrees); 0 faces +x, positive turns toward +y.
-    #[arg(value_name = "J1", allow_negative_numbers = true, value_parser = finite_number)]
+    #[arg(value_name = "J1", allow_negative_numbers = true, value_parser = angle)]
     pub j1: f32,
     /// Shoulder (degrees): the upper arm's elevation, 90 upright.
-    #[arg(value_name = "J2", allow_negative_numbers = true, value_parser = finite_number)]
+    #[arg(value_name = "J2", allow_negative_numbers = true, value_parser = angle)]
     pub j2: f32,
     /// Elbow (degrees): relative to the upper arm, 0 straight, positive up.
-    #[arg(value_name = "J3", allow_negative_numbers = true, value_parser = finite_number)]
+    #[arg(value_name = "J3", allow_negative_numbers = true, value_parser = angle)]
     pub j3: f32,
     /// Wrist pitch (degrees): relative to the forearm, 0 straight, positive up.
-    #[arg(value_name = "J4", allow_negative_numbers = true, value_parser = finite_number)]
+    #[arg(value_name = "J4", allow_negative_numbers = true, value_parser = angle)]
     pub j4: f32,
 }
 
@@ -247,6 +254,32 @@ pub fn finite_number(s: &str) -> Result<f32, String> {
     }
 }
 
+/// A coordinate (cm): finite and within the CSV readers' ±10 000 cm.
+pub fn coordinate(s: &str) -> Result<f32, String> {
+    let v = finite_number(s)?;
+    let max = crate::csv::MAX_COORDINATE_CM;
+    if v.abs() <= max {
+        Ok(v)
+    } else {
+        Err(format!(
+            "`{s}` is beyond ±{max:.0} cm, not a plausible coordinate; give centimetres"
+        ))
+    }
+}
+
+/// An angle (°): finite and within a full turn either way.
+pub fn angle(s: &str) -> Result<f32, String> {
+    let v = finite_number(s)?;
+    let max = crate::csv::MAX_PITCH_DEG;
+    if v.abs() <= max {
+        Ok(v)
+    } else {
+        Err(format!(
+            "`{s}` is beyond ±{max:.0}°; give an angle in degrees within a full turn"
+        ))
+    }
+}
+
 fn non_negative(s: &str) -> Result<f32, String> {
     let v = finite_number(s)?;
     if v >= 0.0 {
@@ -263,7 +296,7 @@ pub fn pitch_arg(s: &str) -> Result<PitchArg, String> {
     if s.trim().eq_ignore_ascii_case("auto") {
         Ok(PitchArg::Auto)
     } else {
-        finite_number(s)
+        angle(s)
             .map(PitchArg::Fixed)
             .map_err(|e| format!("{e}, or `auto`"))
     }

@@ -3,6 +3,8 @@
 
 mod args;
 mod arm;
+#[cfg(test)]
+mod campaign;
 mod csv;
 mod fk;
 mod output;

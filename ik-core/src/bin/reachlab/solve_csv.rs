@@ -5,7 +5,9 @@ use std::path::Path;
 use ik_core::{Arm, PitchPolicy, Solver, Target};
 use serde::Serialize;
 
-use crate::csv::{header_names, number, numbered_lines, quote, read_input, split_record};
+use crate::csv::{
+    coordinate, header_names, numbered_lines, pitch_degrees, quote, read_input, shown, split_record,
+};
 use crate::output::{EXIT_OK, EXIT_PARTIAL, Failure, Out, fixed, warn};
 use crate::solve::{SolveError, Solved, solve_one};
 
@@ -14,7 +16,8 @@ pub const OUTPUT_HEADER: &str = "x,y,z,pitch_deg,j1_deg,j2_deg,j3_deg,j4_deg,\
 s1_us,s2_us,s3_us,s4_us,s5_us,s6_us,branch,error";
 
 /// Where each input column is.
-struct Columns {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Columns {
     count: usize,
     x: usize,
     y: usize,
@@ -35,13 +38,15 @@ fn columns(no: usize, line: &str) -> Result<Columns, String> {
             "pitch" | "pitch_deg" => 3,
             other => {
                 return Err(format!(
-                    "line {no} (header): unknown column {other:?}; {HEADER_HINT}"
+                    "line {no} (header): unknown column {}; {HEADER_HINT}",
+                    shown(other)
                 ));
             }
         };
         if slots[slot].replace(i).is_some() {
             return Err(format!(
-                "line {no} (header): column {name:?} appears twice; {HEADER_HINT}"
+                "line {no} (header): column {} appears twice; {HEADER_HINT}",
+                shown(name)
             ));
         }
     }
@@ -54,14 +59,15 @@ fn columns(no: usize, line: &str) -> Result<Columns, String> {
             pitch,
         }),
         _ => Err(format!(
-            "line {no} (header): {:?} lacks x, y or z; {HEADER_HINT}",
-            line.trim()
+            "line {no} (header): {} lacks x, y or z; {HEADER_HINT}",
+            shown(line.trim())
         )),
     }
 }
 
 /// One input row's outcome.
-enum Row {
+#[derive(Clone, Debug)]
+pub enum Row {
     Solved([f32; 3], Solved),
     Unreachable([f32; 3], SolveError),
     Malformed(String),
@@ -81,24 +87,22 @@ fn parse_row(line: &str, cols: &Columns, default: PitchPolicy) -> Result<Target,
             fields.len()
         ));
     }
-    let x = number("x", &fields[cols.x])?;
-    let y = number("y", &fields[cols.y])?;
-    let z = number("z", &fields[cols.z])?;
+    let x = coordinate("x", &fields[cols.x])?;
+    let y = coordinate("y", &fields[cols.y])?;
+    let z = coordinate("z", &fields[cols.z])?;
     let pitch = match cols.pitch.map(|i| fields[i].as_str()) {
         None | Some("") => default,
         Some(p) if p.eq_ignore_ascii_case("auto") => match default {
             PitchPolicy::Auto { .. } => default,
             PitchPolicy::Fixed(_) => PitchPolicy::auto(),
         },
-        Some(p) => PitchPolicy::fixed_degrees(
-            number("pitch", p).map_err(|e| format!("{e} of degrees, or `auto`"))?,
-        ),
+        Some(p) => PitchPolicy::fixed_degrees(pitch_degrees("pitch", p)?),
     };
     Ok(Target::new(x, y, z).with_pitch(pitch))
 }
 
 #[derive(Serialize)]
-struct JsonRow {
+pub struct JsonRow {
     line: usize,
     target_cm: Option<[f32; 3]>,
     pitch_deg: Option<f32>,
@@ -116,10 +120,9 @@ struct JsonBatch {
     malformed_rows: usize,
 }
 
-/// `reachlab solve --csv`.
-pub fn run(arm: &Arm, path: &Path, default: PitchPolicy, json: bool) -> Result<u8, Failure> {
-    let text = read_input(path)?;
-    let mut lines = numbered_lines(&text);
+/// The header of a CSV input: where the columns are, and the data lines after it.
+pub fn header(text: &str) -> Result<(Columns, impl Iterator<Item = (usize, &str)>), Failure> {
+    let mut lines = numbered_lines(text);
     let Some((first_no, first)) = lines.next() else {
         return Err(Failure::new(
             "bad_header",
@@ -127,6 +130,31 @@ pub fn run(arm: &Arm, path: &Path, default: PitchPolicy, json: bool) -> Result<u
         ));
     };
     let cols = columns(first_no, first).map_err(|e| Failure::new("bad_header", e))?;
+    Ok((cols, lines))
+}
+
+/// What becomes of data line `no`: solved, unreachable (with the reason), or malformed (with the
+/// line number and the reason).
+pub fn outcome(
+    solver: &Solver,
+    no: usize,
+    line: &str,
+    cols: &Columns,
+    default: PitchPolicy,
+) -> Row {
+    match parse_row(line, cols, default) {
+        Ok(t) => match solve_one(solver, t) {
+            Ok(s) => Row::Solved([t.x, t.y, t.z], s),
+            Err(e) => Row::Unreachable([t.x, t.y, t.z], e),
+        },
+        Err(e) => Row::Malformed(format!("line {no}: {e}")),
+    }
+}
+
+/// `reachlab solve --csv`.
+pub fn run(arm: &Arm, path: &Path, default: PitchPolicy, json: bool) -> Result<u8, Failure> {
+    let text = read_input(path)?;
+    let (cols, lines) = header(&text)?;
 
     let solver = Solver::new(arm);
     let mut out = Out::new();
@@ -136,18 +164,11 @@ pub fn run(arm: &Arm, path: &Path, default: PitchPolicy, json: bool) -> Result<u
         out.line(OUTPUT_HEADER)?;
     }
     for (no, line) in lines {
-        let row = match parse_row(line, &cols, default) {
-            Ok(t) => match solve_one(&solver, t) {
-                Ok(s) => Row::Solved([t.x, t.y, t.z], s),
-                Err(e) => Row::Unreachable([t.x, t.y, t.z], e),
-            },
-            Err(e) => {
-                malformed += 1;
-                let msg = format!("line {no}: {e}");
-                warn(&msg);
-                Row::Malformed(msg)
-            }
-        };
+        let row = outcome(&solver, no, line, &cols, default);
+        if let Row::Malformed(msg) = &row {
+            malformed += 1;
+            warn(msg);
+        }
         if json {
             json_rows.push(json_row(no, row));
         } else {
@@ -171,7 +192,8 @@ pub fn run(arm: &Arm, path: &Path, default: PitchPolicy, json: bool) -> Result<u
     }
 }
 
-fn csv_row(row: &Row) -> String {
+/// One output CSV row.
+pub fn csv_row(row: &Row) -> String {
     match row {
         Row::Solved(t, s) => {
             let j = s.solution.joints.to_degrees();
@@ -206,7 +228,8 @@ fn csv_row(row: &Row) -> String {
     }
 }
 
-fn json_row(line: usize, row: Row) -> JsonRow {
+/// One row of the JSON output.
+pub fn json_row(line: usize, row: Row) -> JsonRow {
     let empty = JsonRow {
         line,
         target_cm: None,

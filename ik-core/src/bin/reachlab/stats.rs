@@ -1,12 +1,14 @@
 //! `reachlab stats FILE.csv`: the paper's Table II (error per target) and a Table IV-style summary.
 
+use std::fmt::Write as _;
+
 use ik_core::metrics::{
-    Accumulator, ReachClass, ReachClasses, Summary, euclidean_error, horizontal_reach,
+    Accumulator, ReachClass, ReachClasses, Summary, euclidean_error_f64, horizontal_reach,
 };
 use serde::Serialize;
 
 use crate::args::StatsArgs;
-use crate::csv::{header_names, number, numbered_lines, read_input, split_record};
+use crate::csv::{coordinate, header_names, numbered_lines, read_input, shown, split_record};
 use crate::output::{EXIT_OK, EXIT_PARTIAL, Failure, Out, warn, xyz};
 
 /// The columns, in the paper's order.
@@ -21,13 +23,22 @@ const COLUMNS: [&str; 7] = [
 ];
 
 /// One measured row.
-struct Measured {
-    no: u64,
-    target: [f32; 3],
-    actual: [f32; 3],
-    reach: f32,
-    class: ReachClass,
-    error: f32,
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measured {
+    /// 1-based line number in the input.
+    pub line: usize,
+    /// The row's `no` field.
+    pub no: u64,
+    /// Target (cm).
+    pub target: [f32; 3],
+    /// Measured tip (cm).
+    pub actual: [f32; 3],
+    /// Horizontal reach of the target (cm).
+    pub reach: f32,
+    /// Its reach class.
+    pub class: ReachClass,
+    /// Positioning error (cm), in f64 so that it is finite for any accepted row.
+    pub error: f64,
 }
 
 /// Column index of each of [`COLUMNS`], from the header.
@@ -38,12 +49,14 @@ fn columns(no: usize, line: &str) -> Result<[usize; 7], String> {
     for (i, name) in names.iter().enumerate() {
         let Some(k) = COLUMNS.iter().position(|c| c == name) else {
             return Err(format!(
-                "line {no} (header): unknown column {name:?}; {hint}"
+                "line {no} (header): unknown column {}; {hint}",
+                shown(name)
             ));
         };
         if idx[k] != usize::MAX {
             return Err(format!(
-                "line {no} (header): column {name:?} appears twice; {hint}"
+                "line {no} (header): column {} appears twice; {hint}",
+                shown(name)
             ));
         }
         idx[k] = i;
@@ -57,7 +70,13 @@ fn columns(no: usize, line: &str) -> Result<[usize; 7], String> {
     Ok(idx)
 }
 
-fn parse_row(line: &str, idx: &[usize; 7], classes: &ReachClasses) -> Result<Measured, String> {
+/// One data row, or why not (without the line number).
+pub fn parse_row(
+    line_no: usize,
+    line: &str,
+    idx: &[usize; 7],
+    classes: &ReachClasses,
+) -> Result<Measured, String> {
     let fields = split_record(line)?;
     if fields.len() != COLUMNS.len() {
         return Err(format!(
@@ -69,21 +88,22 @@ fn parse_row(line: &str, idx: &[usize; 7], classes: &ReachClasses) -> Result<Mea
     let no_text = &fields[idx[0]];
     let no = no_text
         .parse::<u64>()
-        .map_err(|_| format!("no = {no_text:?} is not a row number (0, 1, 2, …)"))?;
+        .map_err(|_| format!("no = {} is not a row number (0, 1, 2, …)", shown(no_text)))?;
     let mut v = [0.0f32; 6];
     for (k, slot) in v.iter_mut().enumerate() {
-        *slot = number(COLUMNS[k + 1], &fields[idx[k + 1]])?;
+        *slot = coordinate(COLUMNS[k + 1], &fields[idx[k + 1]])?;
     }
     let target = [v[0], v[1], v[2]];
     let actual = [v[3], v[4], v[5]];
     let reach = horizontal_reach(target);
     Ok(Measured {
+        line: line_no,
         no,
         target,
         actual,
         reach,
         class: classes.classify(reach),
-        error: euclidean_error(target, actual),
+        error: euclidean_error_f64(target, actual),
     })
 }
 
@@ -94,17 +114,17 @@ struct RowJson {
     actual_cm: [f32; 3],
     horizontal_reach_cm: f32,
     class: &'static str,
-    error_cm: f32,
+    error_cm: f64,
 }
 
 #[derive(Serialize)]
 struct SummaryJson {
     n: usize,
-    mean_cm: f32,
-    std_cm: f32,
-    max_cm: f32,
+    mean_cm: f64,
+    std_cm: f64,
+    max_cm: f64,
     successes: usize,
-    success_rate: f32,
+    success_rate: f64,
 }
 
 impl From<Summary> for SummaryJson {
@@ -133,14 +153,18 @@ struct ClassesJson {
     moderate_max_cm: f32,
 }
 
-#[derive(Serialize)]
-struct SkippedJson {
-    line: usize,
-    error: String,
+/// A row left out, with its line number and why.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SkippedJson {
+    /// 1-based line number.
+    pub line: usize,
+    /// `line N: …`.
+    pub error: String,
 }
 
+/// The JSON output.
 #[derive(Serialize)]
-struct StatsJson {
+pub struct StatsJson {
     rows: Vec<RowJson>,
     overall: SummaryJson,
     by_class: ByClassJson,
@@ -150,8 +174,24 @@ struct StatsJson {
     skipped: Vec<SkippedJson>,
 }
 
-/// `reachlab stats`.
-pub fn run(args: &StatsArgs, json: bool) -> Result<u8, Failure> {
+/// What `stats` computes from its input: the rows, the rows skipped and the summaries.
+pub struct Report {
+    /// The good rows, in input order.
+    pub rows: Vec<Measured>,
+    /// The malformed rows.
+    pub skipped: Vec<SkippedJson>,
+    /// Over every good row.
+    pub overall: Summary,
+    /// Per reach class, in [`ReachClass::ALL`] order.
+    pub by_class: [Summary; 3],
+    /// The classes used.
+    pub classes: ReachClasses,
+    /// The success tolerance (cm).
+    pub tolerance: f32,
+}
+
+/// The thresholds of `args`, or why they cannot work.
+pub fn classes(args: &StatsArgs) -> Result<ReachClasses, Failure> {
     if args.moderate_max < args.vertical_max {
         return Err(Failure::new(
             "bad_arguments",
@@ -161,18 +201,26 @@ pub fn run(args: &StatsArgs, json: bool) -> Result<u8, Failure> {
             ),
         ));
     }
-    let classes = ReachClasses {
+    Ok(ReachClasses {
         vertical_max_cm: args.vertical_max,
         moderate_max_cm: args.moderate_max,
-    };
-    let text = read_input(&args.file)?;
-    let mut lines = numbered_lines(&text);
+    })
+}
+
+/// Reads the whole table from `text` (named `name` in messages): every good row summarised, every
+/// malformed one reported with its line number; only a missing or bad header fails.
+pub fn compute(
+    text: &str,
+    name: &str,
+    classes: ReachClasses,
+    tolerance: f32,
+) -> Result<Report, Failure> {
+    let mut lines = numbered_lines(text);
     let Some((first_no, first)) = lines.next() else {
         return Err(Failure::new(
             "bad_header",
             format!(
-                "{} is empty; the first line must be the header {}",
-                args.file.display(),
+                "{name} is empty; the first line must be the header {}",
                 COLUMNS.join(",")
             ),
         ));
@@ -182,76 +230,92 @@ pub fn run(args: &StatsArgs, json: bool) -> Result<u8, Failure> {
     let mut rows = Vec::new();
     let mut skipped = Vec::new();
     for (no, line) in lines {
-        match parse_row(line, &idx, &classes) {
+        match parse_row(no, line, &idx, &classes) {
             Ok(m) => rows.push(m),
-            Err(e) => {
-                warn(format_args!("line {no}: {e}"));
-                skipped.push(SkippedJson {
-                    line: no,
-                    error: format!("line {no}: {e}"),
-                });
-            }
+            Err(e) => skipped.push(SkippedJson {
+                line: no,
+                error: format!("line {no}: {e}"),
+            }),
         }
     }
 
-    let mut overall = Accumulator::new(args.tolerance);
-    let mut by_class = [Accumulator::new(args.tolerance); 3];
+    let mut overall = Accumulator::new(tolerance);
+    let mut by_class = [Accumulator::new(tolerance); 3];
     for r in &rows {
         overall.push(r.error);
         by_class[class_index(r.class)].push(r.error);
     }
-    let overall = overall.summary();
-    let by_class = by_class.map(|a| a.summary());
+    Ok(Report {
+        rows,
+        skipped,
+        overall: overall.summary(),
+        by_class: by_class.map(|a| a.summary()),
+        classes,
+        tolerance,
+    })
+}
 
-    let skipped_rows = skipped.len();
+/// `reachlab stats`.
+pub fn run(args: &StatsArgs, json: bool) -> Result<u8, Failure> {
+    let classes = classes(args)?;
+    let text = read_input(&args.file)?;
+    let report = compute(
+        &text,
+        &args.file.display().to_string(),
+        classes,
+        args.tolerance,
+    )?;
+    for s in &report.skipped {
+        warn(&s.error);
+    }
     let mut out = Out::new();
     if json {
-        let [vertical, moderate, extended] = by_class.map(SummaryJson::from);
-        out.json(&StatsJson {
-            rows: rows
-                .iter()
-                .map(|r| RowJson {
-                    no: r.no,
-                    target_cm: r.target,
-                    actual_cm: r.actual,
-                    horizontal_reach_cm: r.reach,
-                    class: r.class.name(),
-                    error_cm: r.error,
-                })
-                .collect(),
-            overall: overall.into(),
-            by_class: ByClassJson {
-                vertical,
-                moderate,
-                extended,
-            },
-            tolerance_cm: args.tolerance,
-            std: "sample",
-            reach_classes: ClassesJson {
-                vertical_max_cm: classes.vertical_max_cm,
-                moderate_max_cm: classes.moderate_max_cm,
-            },
-            skipped,
-        })?;
+        out.json(&to_json(&report))?;
     } else {
-        write_text(
-            &mut out,
-            &rows,
-            &overall,
-            &by_class,
-            &classes,
-            args.tolerance,
-        )?;
+        out.raw(&text_report(&report))?;
     }
     out.finish()?;
+    let skipped_rows = report.skipped.len();
     if skipped_rows > 0 {
         warn(format_args!(
             "reachlab: {skipped_rows} malformed row(s) skipped; the statistics cover the other {} row(s)",
-            rows.len()
+            report.rows.len()
         ));
         Ok(EXIT_PARTIAL)
     } else {
         Ok(EXIT_OK)
+    }
+}
+
+/// The JSON output of a report.
+pub fn to_json(report: &Report) -> StatsJson {
+    let [vertical, moderate, extended] = report.by_class.map(SummaryJson::from);
+    StatsJson {
+        rows: report
+            .rows
+            .iter()
+            .map(|r| RowJson {
+                no: r.no,
+                target_cm: r.target,
+                actual_cm: r.actual,
+                horizontal_reach_cm: r.reach,
+                class: r.class.name(),
+                error_cm: r.error,
+            })
+            .collect(),
+        overall: report.overall.into(),
+        by_class: ByClassJson {
+            vertical,
+            moderate,
+            extended,
+        },
+        tolerance_cm: report.tolerance,
+        std: "sample",
+        reach_classes: ClassesJson {
+            vertical_max_cm: report.classes.vertical_max_cm,
+            moderate_max_cm: report.classes.moderate_max_cm,
+        },
+        skipped: report.skipped.clone(),
     }
 }
 
@@ -263,21 +327,35 @@ fn class_index(c: ReachClass) -> usize {
     }
 }
 
-fn write_text(
-    out: &mut Out,
-    rows: &[Measured],
-    overall: &Summary,
-    by_class: &[Summary; 3],
-    classes: &ReachClasses,
-    tolerance: f32,
-) -> Result<(), Failure> {
-    out.line("Positioning error per target: e = |actual - target| (eq. 10, as in Table II)")?;
-    out.line(format_args!(
+/// The text output of a report: the per-row table, then the summaries.
+pub fn text_report(report: &Report) -> String {
+    let mut t = String::new();
+    // Writing to a String cannot fail.
+    let _ = write_text(&mut t, report);
+    t
+}
+
+fn write_text(out: &mut String, report: &Report) -> std::fmt::Result {
+    let Report {
+        rows,
+        overall,
+        by_class,
+        classes,
+        tolerance,
+        ..
+    } = report;
+    writeln!(
+        out,
+        "Positioning error per target: e = |actual - target| (eq. 10, as in Table II)"
+    )?;
+    writeln!(
+        out,
         "{:>4}  {:<24} {:<24} {:>9}  {:<9} {:>8}",
         "no", "target (cm)", "actual (cm)", "reach cm", "class", "error cm"
-    ))?;
+    )?;
     for r in rows {
-        out.line(format_args!(
+        writeln!(
+            out,
             "{:>4}  {:<24} {:<24} {:>9.2}  {:<9} {:>8.2}",
             r.no,
             format!("({})", xyz(r.target, 2)),
@@ -285,19 +363,21 @@ fn write_text(
             r.reach,
             r.class.name(),
             r.error
-        ))?;
+        )?;
     }
     if rows.is_empty() {
-        out.line("  (no data rows)")?;
+        writeln!(out, "  (no data rows)")?;
     }
-    out.line("")?;
-    out.line(format_args!(
+    writeln!(out)?;
+    writeln!(
+        out,
         "Summary (sample std, n - 1; success = error <= {tolerance:.2} cm)"
-    ))?;
-    out.line(format_args!(
+    )?;
+    writeln!(
+        out,
         "{:<10} {:>4} {:>9} {:>9} {:>9} {:>9}",
         "class", "n", "mean cm", "std cm", "max cm", "success"
-    ))?;
+    )?;
     let line = |name: &str, s: &Summary| {
         format!(
             "{:<10} {:>4} {:>9.2} {:>9.2} {:>9.2} {:>8.1}%",
@@ -309,14 +389,14 @@ fn write_text(
             100.0 * s.success_rate
         )
     };
-    out.line(line("overall", overall))?;
+    writeln!(out, "{}", line("overall", overall))?;
     for (c, s) in ReachClass::ALL.iter().zip(by_class.iter()) {
-        out.line(line(c.name(), s))?;
+        writeln!(out, "{}", line(c.name(), s))?;
     }
-    out.line("")?;
-    out.line(format_args!(
+    writeln!(out)?;
+    writeln!(
+        out,
         "Reach class by the target's horizontal reach sqrt(x^2 + y^2): vertical <= {:.2} cm < moderate <= {:.2} cm < extended.",
         classes.vertical_max_cm, classes.moderate_max_cm
-    ))?;
-    Ok(())
+    )
 }
