@@ -173,10 +173,14 @@ impl fmt::Display for ArmError {
                 } else {
                     MIN_LENGTH_CM
                 };
-                write!(
-                    f,
-                    "arm length {name} = {value} cm is not usable; give {lowest} to {MAX_LENGTH_CM} cm"
-                )
+                f.write_fmt(format_args!("arm length {name} = "))?;
+                // 3e38 and 1e-25 as written, not as forty digits.
+                if value != 0.0 && !(1e-3..1e6).contains(&value.abs()) {
+                    write!(f, "{value:e}")?;
+                } else {
+                    write!(f, "{value}")?;
+                }
+                write!(f, " cm is not usable; give {lowest} to {MAX_LENGTH_CM} cm")
             }
             Self::InvalidLimit {
                 joint,
@@ -414,3 +418,67 @@ fn limit_problem(l: JointLimit) -> Option<LimitProblem> {
 mod file;
 #[cfg(feature = "serde")]
 pub use file::{ArmFile, JointFile, ServoFile};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::format;
+
+    #[test]
+    fn each_refusal_names_its_cause() {
+        let mut arm = Arm::paper();
+        arm.l1 = 3e38;
+        assert_eq!(
+            format!("{}", arm.validate().unwrap_err()),
+            "arm length l1 = 3e38 cm is not usable; give 0.1 to 500 cm"
+        );
+        arm.l1 = 1e-25;
+        assert!(format!("{}", arm.validate().unwrap_err()).contains("l1 = 1e-25 cm"));
+        let mut arm = Arm::paper();
+        arm.base_height = -1.0;
+        assert!(format!("{}", arm.validate().unwrap_err()).contains("give 0 to 500 cm"));
+        // Wider than a turn: that reason, in degrees, or in ASCII for the console.
+        let mut arm = Arm::paper();
+        arm.limits[4] = JointLimit::from_degrees(-200.0, 200.0);
+        arm.calibration.channels[4].us_per_deg = 1.0;
+        let e = arm.validate().unwrap_err();
+        assert_eq!(
+            format!("{e}"),
+            "wrist roll limits -200.0° to 200.0° span 400.0°, more than a full turn; narrow them to at most 360°"
+        );
+        assert_eq!(
+            format!("{e:#}"),
+            "wrist roll limits -200.0 deg to 200.0 deg span 400.0 deg, more than a full turn; narrow them to at most 360 deg"
+        );
+        // Beyond what the wire carries.
+        arm.limits[4] = JointLimit::from_degrees(100.0, 330.0);
+        arm.calibration.channels[4].pulse_at_zero_us = 1500.0 - 215.0;
+        let e = arm.validate().unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ArmError::InvalidLimit {
+                    problem: LimitProblem::TooLarge,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        // A limit the servo cannot reach.
+        let mut arm = Arm::paper();
+        arm.limits[0] = JointLimit::from_degrees(-100.0, 90.0);
+        let e = arm.validate().unwrap_err();
+        assert!(matches!(e, ArmError::LimitBeyondServo(_)), "{e}");
+        assert!(format!("{e:#}").is_ascii());
+        // A servo beyond the wire's numbers.
+        let mut arm = Arm::paper();
+        arm.calibration.channels[2].max_us = 20_001.0;
+        assert_eq!(
+            arm.validate(),
+            Err(ArmError::InvalidServo {
+                joint: Joint::Elbow
+            })
+        );
+        assert_eq!(Arm::paper().validate(), Ok(()));
+    }
+}
