@@ -534,6 +534,34 @@ fn joint_limit_names_the_joint() {
 }
 
 #[test]
+fn a_base_no_branch_can_reach_is_the_reason_whatever_the_other_joints_need() {
+    // The base held at 30°: the target straight ahead needs 0° (or 180° reaching over), which
+    // no pitch changes. The wrist would also break its limit on the least-bad pose, and by more
+    // radians, but it is not what blocks the target.
+    let mut arm = Arm::paper();
+    arm.limits[0] = JointLimit::from_degrees(30.0, 30.0);
+    arm.calibration.channels[0] = ServoChannel::standard(1500.0);
+    arm.home = Joints::from_degrees([30.0, 90.0, 0.0, 0.0]);
+    arm.validate().unwrap();
+    for pitch in [PitchPolicy::auto(), PitchPolicy::fixed_degrees(-45.0)] {
+        match arm.solve(Target::new(20.0, 0.0, 15.0).with_pitch(pitch)) {
+            Err(IkError::JointLimit { joint, angle, .. }) => {
+                assert_eq!(joint, Joint::Base, "{pitch:?}");
+                assert_close_deg(angle, 0.0, 1e-3);
+            }
+            other => panic!("{pitch:?}: {other:?}"),
+        }
+    }
+    // A target the held base faces still solves.
+    let facing = Target::new(
+        20.0 * 30f32.to_radians().cos(),
+        20.0 * 30f32.to_radians().sin(),
+        15.0,
+    );
+    assert!(arm.solve(facing).is_ok());
+}
+
+#[test]
 fn batch_matches_scalar() {
     let arm = Arm::paper();
     let solver = Solver::new(&arm);

@@ -352,9 +352,25 @@ impl Solver {
         {
             return Ok(s);
         }
-        // Nothing fits: report the joint that the least-violating pose breaks the most.
-        let least_bad = Branch::ALL
-            .map(|b| self.branch_joints(&p, &pair, b))
+        // Nothing fits. The base yaw follows from the target's direction alone, so when every
+        // branch needs the base outside its range, no pitch can help: that is the reason.
+        let poses = Branch::ALL.map(|b| self.branch_joints(&p, &pair, b));
+        let base = self.arm.limit(Joint::Base);
+        if poses.iter().all(|j| !base.contains(j.base)) {
+            let nearest = poses
+                .iter()
+                .min_by(|a, b| base.excess(a.base).total_cmp(&base.excess(b.base)))
+                .copied()
+                .unwrap_or(*previous);
+            return Err(IkError::JointLimit {
+                joint: Joint::Base,
+                angle: nearest.base,
+                min: base.min,
+                max: base.max,
+            });
+        }
+        // Otherwise report the joint that the least-violating pose breaks the most.
+        let least_bad = poses
             .into_iter()
             .min_by(|a, b| self.excess(a).total_cmp(&self.excess(b)))
             .unwrap_or(*previous);
