@@ -2,10 +2,10 @@
 //! means, and the arm as the JSON file that `reachlab --arm FILE` reads.
 //!
 //! Plain data, tested on the host; `ui::arm` only wires it to the page. Every check is
-//! ik-core's own: [`Arm::validate`] for the lengths and limits, each servo's pulse range for the
-//! limits (a hobby servo cannot be driven past its travel, and the firmware refuses such an arm),
-//! and, for a file, the CLI's reading of the JSON ([`json`]). A value that fails leaves the last
-//! good arm in use.
+//! ik-core's own: [`Arm::validate`] for the lengths, the limits and each servo's pulse range for
+//! the limits (a hobby servo cannot be driven past its travel; the CLI and the firmware refuse
+//! such an arm the same way), and, for a file, the CLI's reading of the JSON ([`json`]). A value
+//! that fails leaves the last good arm in use.
 //!
 //! Units at the interface are the file's: centimetres and degrees.
 
@@ -32,6 +32,10 @@ pub const STORAGE_KEY: &str = "reachlab.arm";
 
 /// The name the exported file downloads as.
 pub const FILE_NAME: &str = "arm.json";
+
+/// The largest arm file the page reads (bytes): 1 MB. An exported arm is under 2 KB; a larger
+/// file is refused before it is read, so a stray video or log never reaches the parser.
+pub const MAX_FILE_BYTES: usize = 1_000_000;
 
 /// Slider ends for the base height (cm).
 const BASE_HEIGHT_SLIDER: (f32, f32) = (0.0, 30.0);
@@ -259,33 +263,13 @@ pub fn short(value: f32) -> String {
     }
 }
 
-/// Why an arm cannot be used, in ik-core's words.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Reason {
-    /// [`Arm::validate`] refused it.
-    Arm(ArmError),
-    /// A joint limit maps outside its servo's pulse range.
-    Servo(ServoError),
-}
-
-impl fmt::Display for Reason {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Arm(e) => e.fmt(f),
-            Self::Servo(e) => e.fmt(f),
-        }
-    }
-}
-
-impl core::error::Error for Reason {}
-
 /// A form that does not make a usable arm: why, and on which line.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EditError {
     /// Where to show it; `None` when it is about a part of the arm the panel does not edit.
     pub row: Option<Row>,
-    /// ik-core's reason.
-    pub reason: Reason,
+    /// ik-core's reason, from [`Arm::validate`].
+    pub reason: ArmError,
 }
 
 impl fmt::Display for EditError {
@@ -309,42 +293,22 @@ fn row_of(error: &ArmError) -> Option<Row> {
         },
         ArmError::InvalidLimit { joint, .. }
         | ArmError::InvalidServo { joint }
-        | ArmError::HomeOutsideLimits { joint } => joint_row(joint),
+        | ArmError::HomeOutsideLimits { joint }
+        | ArmError::LimitBeyondServo(
+            ServoError::NotFinite { joint } | ServoError::PulseOutOfRange { joint, .. },
+        ) => joint_row(joint),
         _ => None,
     }
 }
 
-/// Checks that every joint's limits map inside its servo's pulse range.
-///
-/// # Errors
-/// The first joint whose limit the servo cannot take, as ik-core's [`ServoError`].
-pub fn check_servos(arm: &Arm) -> Result<(), ServoError> {
-    for joint in Joint::ALL {
-        let channel = &arm.calibration.channels[joint.index()];
-        let limit = arm.limit(joint);
-        channel.pulse_us(joint, limit.min)?;
-        channel.pulse_us(joint, limit.max)?;
-    }
-    Ok(())
-}
-
-/// Validates `arm` the way the panel does: ik-core's rules, then the servos' ranges.
+/// Validates `arm` the way the panel does: ik-core's rules ([`Arm::validate`]).
 ///
 /// # Errors
 /// The first problem, with the line it belongs to.
 pub fn check(arm: &Arm) -> Result<(), EditError> {
     arm.validate().map_err(|e| EditError {
         row: row_of(&e),
-        reason: Reason::Arm(e),
-    })?;
-    check_servos(arm).map_err(|e| EditError {
-        row: match e {
-            ServoError::NotFinite { joint } | ServoError::PulseOutOfRange { joint, .. } => {
-                JOINTS.contains(&joint).then_some(Row::Joint(joint))
-            }
-            _ => None,
-        },
-        reason: Reason::Servo(e),
+        reason: e,
     })
 }
 
@@ -422,23 +386,26 @@ impl ArmForm {
 /// A file the page cannot use as an arm.
 #[derive(Clone, Debug, PartialEq)]
 pub enum FileError {
+    /// Over [`MAX_FILE_BYTES`]: its size in bytes. Not read.
+    TooLarge(f64),
     /// Not JSON, or not the CLI's arm file: serde's kind of reason, with the line and column.
     Syntax(json::SyntaxError),
     /// An arm file whose arm ik-core refuses.
     Arm(ArmError),
-    /// A usable arm whose limits a servo cannot reach.
-    Servo(ServoError),
 }
 
 impl fmt::Display for FileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            Self::TooLarge(bytes) => write!(
+                f,
+                "it is {bytes} bytes, larger than the 1 MB ({MAX_FILE_BYTES} bytes) an arm file may be; an exported arm is under 2 KB"
+            ),
             Self::Syntax(e) => write!(
                 f,
                 "not an arm file: {e}; export an arm from this panel, or run `reachlab arm`, for a complete example to edit"
             ),
             Self::Arm(e) => write!(f, "not a usable arm: {e}"),
-            Self::Servo(e) => write!(f, "not a usable arm for its servos: {e}"),
         }
     }
 }
@@ -453,16 +420,36 @@ pub fn to_file(arm: &Arm) -> String {
     text
 }
 
-/// Reads an arm file as `reachlab --arm FILE` does (the JSON into ik-core's [`ArmFile`], then
-/// ik-core's validation), then checks the servos' ranges.
+/// Refuses a file of `bytes` bytes over [`MAX_FILE_BYTES`], before it is read.
+///
+/// # Errors
+/// [`FileError::TooLarge`].
+pub fn check_size(bytes: f64) -> Result<(), FileError> {
+    // NaN compares false: a size that is not a number is refused too.
+    if bytes <= MAX_FILE_BYTES as f64 {
+        Ok(())
+    } else {
+        Err(FileError::TooLarge(bytes))
+    }
+}
+
+/// A file's name as a message quotes it: its first line, at most [`json::QUOTE_CHARS`]
+/// characters.
+#[must_use]
+pub fn quoted_name(name: &str) -> String {
+    json::excerpt(name, json::QUOTE_CHARS)
+}
+
+/// Reads an arm file as `reachlab --arm FILE` does: the JSON into ik-core's [`ArmFile`], then
+/// ik-core's validation. A text over [`MAX_FILE_BYTES`] is refused unread; a UTF-8 byte order
+/// mark before the JSON is skipped.
 ///
 /// # Errors
 /// [`FileError`] with the reason.
 pub fn from_file(text: &str) -> Result<Arm, FileError> {
+    check_size(text.len() as f64)?;
     let file = json::read(text).map_err(FileError::Syntax)?;
-    let arm = Arm::try_from(file).map_err(FileError::Arm)?;
-    check_servos(&arm).map_err(FileError::Servo)?;
-    Ok(arm)
+    Arm::try_from(file).map_err(FileError::Arm)
 }
 
 /// The arm the page opens with, from what the browser saved (`None`: nothing saved), and why a
@@ -535,7 +522,7 @@ mod tests {
             assert_eq!(e.row, Some(Row::L2), "{text:?}");
             assert!(matches!(
                 e.reason,
-                Reason::Arm(ArmError::InvalidLength { name: "l2", .. })
+                ArmError::InvalidLength { name: "l2", .. }
             ));
             // ik-core's own words.
             let mut want = Arm::paper();
@@ -557,10 +544,11 @@ mod tests {
         form.enter(Field::Max(Joint::Elbow), "10");
         let e = form.arm().unwrap_err();
         assert_eq!(e.row, Some(Row::Joint(Joint::Elbow)));
-        assert!(
-            e.to_string().starts_with("elbow limits 40.0° to 10.0°"),
-            "{e}"
-        );
+        // ik-core's own words.
+        let mut want = Arm::paper();
+        want.limits[Joint::Elbow.index()] = JointLimit::from_degrees(40.0, 10.0);
+        assert_eq!(e.to_string(), want.validate().unwrap_err().to_string());
+        assert!(e.to_string().contains("40.0°"), "{e}");
         form.enter(Field::Min(Joint::Elbow), "");
         assert_eq!(form.arm().unwrap_err().row, Some(Row::Joint(Joint::Elbow)));
     }
@@ -571,7 +559,7 @@ mod tests {
         form.enter(Field::Max(Joint::Base), "120");
         let e = form.arm().unwrap_err();
         assert_eq!(e.row, Some(Row::Joint(Joint::Base)));
-        let Reason::Servo(servo) = e.reason else {
+        let ArmError::LimitBeyondServo(servo) = e.reason else {
             panic!("not a servo reason: {e}");
         };
         let want = Arm::paper().calibration.channels[0]
@@ -660,11 +648,56 @@ mod tests {
         value["base"]["max_deg"] = serde_json::json!(135.0);
         assert!(matches!(
             from_file(&value.to_string()),
-            Err(FileError::Servo(ServoError::PulseOutOfRange {
-                joint: Joint::Base,
-                ..
-            }))
+            Err(FileError::Arm(ArmError::LimitBeyondServo(
+                ServoError::PulseOutOfRange {
+                    joint: Joint::Base,
+                    ..
+                }
+            )))
         ));
+    }
+
+    #[test]
+    fn a_file_over_1_mb_is_refused_unread_and_a_notepad_file_is_read() {
+        let text = to_file(&Arm::paper());
+        assert_eq!(check_size(text.len() as f64), Ok(()));
+        assert_eq!(check_size(MAX_FILE_BYTES as f64), Ok(()));
+        assert_eq!(
+            check_size(1_000_001.0),
+            Err(FileError::TooLarge(1_000_001.0))
+        );
+        assert!(check_size(f64::NAN).is_err());
+        // A good file padded past the limit: refused for its size alone.
+        let padded = format!("{text}{}", " ".repeat(MAX_FILE_BYTES + 1 - text.len()));
+        assert_eq!(
+            from_file(&padded),
+            Err(FileError::TooLarge(padded.len() as f64))
+        );
+        assert_eq!(from_file(&padded[..MAX_FILE_BYTES]), Ok(Arm::paper()));
+        let e = FileError::TooLarge(10_485_760.0).to_string();
+        assert_eq!(
+            e,
+            "it is 10485760 bytes, larger than the 1 MB (1000000 bytes) an arm file may be; an exported arm is under 2 KB"
+        );
+        assert_eq!(from_file(&format!("\u{feff}{text}")), Ok(Arm::paper()));
+    }
+
+    #[test]
+    fn a_refused_file_is_quoted_one_short_line_at_most() {
+        let long = "y".repeat(500_000);
+        let text = to_file(&Arm::paper()).replacen("12.5", &format!("\"{long}\""), 1);
+        let e = from_file(&text).unwrap_err().to_string();
+        assert!(e.len() < 400, "{}", &e[..400]);
+        assert!(e.contains(&format!("\"{}…\"", "y".repeat(80))), "{e}");
+        assert_eq!(quoted_name("arm.json"), "arm.json");
+        assert_eq!(
+            quoted_name(&"n".repeat(200)),
+            format!("{}…", "n".repeat(80))
+        );
+        assert_eq!(quoted_name("a\nb.json"), "a…");
+        // The notice about a saved copy quotes no more.
+        let notice = restore_notice(&restore(Some(&text)).1.unwrap());
+        assert!(notice.len() < 600, "{notice}");
     }
 
     #[test]

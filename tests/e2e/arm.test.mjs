@@ -72,17 +72,72 @@ async function assertBoxes(page, file, what) {
   }
 }
 
-/** Imports a file through the panel's file input and waits for its verdict. */
+/**
+ * Imports a file through the panel's file input and waits for its verdict: a message other than
+ * the one shown before (each import in these specs gets a different one).
+ */
 async function importFile(page, name, text) {
+  const before = await page.textContent("#arm-message");
   await page.setInputFiles("#arm-import", { name, mimeType: "application/json", buffer: Buffer.from(text) });
-  await page.waitForFunction(() => document.querySelector("#arm-message")?.dataset.tone !== "none", null, {
-    timeout: 10_000,
-  });
+  await page.waitForFunction(
+    (before) => {
+      const message = document.querySelector("#arm-message");
+      return message?.dataset.tone !== "none" && message.textContent !== before;
+    },
+    before,
+    { timeout: 10_000 },
+  );
   await settle(page);
   return {
     tone: await page.getAttribute("#arm-message", "data-tone"),
     text: (await page.textContent("#arm-message")).trim(),
   };
+}
+
+/**
+ * Puts the edited arm in use (and so in storage), so that "unchanged" after a refused import is
+ * not the paper's arm by default; returns a check that the arm in use, the boxes and the saved
+ * copy are still that arm.
+ */
+async function editedArmInUse(page) {
+  await page.fill("#arm-l1", edited.l1_cm);
+  await settle(page);
+  assert.equal(await saved(page), edited.file);
+  assertShows(await read(page), edited.case);
+  const shown = await read(page);
+  return async (what) => {
+    assert.deepEqual(await read(page), shown, `${what}: the readouts keep the arm in use`);
+    await assertBoxes(page, JSON.parse(edited.file), what);
+    assert.equal(await saved(page), edited.file, `${what}: the saved arm is unchanged`);
+  };
+}
+
+/** The paper's arm file with `json` as the upper arm's value. */
+function withL1(json) {
+  const file = panel.paper_file.replace(/"l1_cm": [^,\n]+/, `"l1_cm": ${json}`);
+  assert.notEqual(file, panel.paper_file);
+  return file;
+}
+
+/** Waits (bounded) until the device's reported lengths (`#device-arm`) are the arm file's. */
+async function assertDeviceLengths(page, file, what) {
+  const want = [file.base_height_cm, file.l1_cm, file.l2_cm, file.l3_cm];
+  const lengths = () =>
+    page.evaluate(() => {
+      const shown = document.querySelector("#device-arm")?.textContent ?? "";
+      return ["d0", "L1", "L2", "L3"].map((k) => Number(new RegExp(`${k} (\\S+)`).exec(shown)?.[1]));
+    });
+  const t0 = Date.now();
+  let got = await lengths();
+  while (!got.every((g, k) => Math.abs(g - want[k]) <= BOX_TOLERANCE)) {
+    if (Date.now() - t0 > 15_000) {
+      assert.fail(
+        `${what}: the device reports d0, L1, L2, L3 = ${JSON.stringify(got)} cm, the arm is ${JSON.stringify(want)}`,
+      );
+    }
+    await page.waitForTimeout(50);
+    got = await lengths();
+  }
 }
 
 describe("arm panel", () => {
@@ -276,6 +331,84 @@ describe("arm panel", () => {
     await page.close();
   });
 
+  it("refuses a file over 1 MB before reading it, keeps the arm, and imports a Notepad file next", async () => {
+    const { page, problems } = await open();
+    const unchanged = await editedArmInUse(page);
+    // A 10 MB file whose one value is a 10 MB string: refused for its size, the string unread.
+    const huge = withL1(`"${"x".repeat(10_000_000)}"`);
+    assert.ok(huge.length > 10_000_000, "the 10 MB string is in the file");
+    // A good arm file padded to one byte over 1 MB: refused for its size alone, so the size is
+    // checked before the text is parsed.
+    const padded = panel.paper_file + " ".repeat(1_000_001 - Buffer.byteLength(panel.paper_file));
+    for (const [name, text] of [
+      ["huge.json", huge],
+      ["padded.json", padded],
+    ]) {
+      const verdict = await importFile(page, name, text);
+      assert.equal(verdict.tone, "problem", verdict.text.slice(0, 200));
+      assert.match(
+        verdict.text,
+        new RegExp(
+          `^Could not import ${name.replace(".", "\\.")}: it is ${Buffer.byteLength(text)} bytes, larger than the 1 MB`,
+        ),
+      );
+      assert.match(verdict.text, /The arm is unchanged\.$/);
+      assert.ok(verdict.text.length < 300, `a sentence, not the file: ${verdict.text.length} characters`);
+      await unchanged(name);
+    }
+    // Notepad's UTF-8 puts a byte order mark first: the file imports.
+    const bom = Buffer.concat([Buffer.from([0xef, 0xbb, 0xbf]), Buffer.from(panel.paper_file)]);
+    await page.setInputFiles("#arm-import", { name: "notepad.json", mimeType: "application/json", buffer: bom });
+    await page.waitForFunction(() => /notepad/.test(document.querySelector("#arm-message")?.textContent), null, {
+      timeout: 10_000,
+    });
+    await settle(page);
+    assert.equal((await page.textContent("#arm-message")).trim(), "Imported notepad.json.");
+    assert.equal(await page.getAttribute("#arm-message", "data-tone"), "done");
+    await assertBoxes(page, paperFile, "after the Notepad file");
+    assertShows(await read(page), caseNamed("default"));
+    assert.equal(await saved(page), panel.paper_file, "the imported arm is saved");
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("quotes at most one short line of anything from a refused file", async () => {
+    const { page, problems } = await open();
+    const unchanged = await editedArmInUse(page);
+    const longest = (text, char) =>
+      Math.max(0, ...(text.match(new RegExp(`${char}+`, "g")) ?? []).map((run) => run.length));
+    // A 900 KB string where a number belongs (under the size limit, so it is parsed).
+    const value = withL1(`"${"x".repeat(900_000)}"`);
+    // An unknown key of two lines, the second 500 KB long.
+    const key = panel.paper_file.replace('"l1_cm"', JSON.stringify(`${"k".repeat(30)}\n${"z".repeat(500_000)}`));
+    // A file name of 200 characters.
+    const longName = `${"n".repeat(195)}.json`;
+    for (const [name, text, why] of [
+      ["value.json", value, /invalid type: string "x+…", expected f32/],
+      ["key.json", key, /unknown field `k{30}…`/],
+      [longName, "{", /EOF while parsing/],
+    ]) {
+      const verdict = await importFile(page, name, text);
+      assert.equal(verdict.tone, "problem");
+      assert.match(verdict.text, why, verdict.text.slice(0, 300));
+      assert.match(verdict.text, /^Could not import .+: not an arm file: .+ at line \d+ column \d+/);
+      assert.match(verdict.text, /The arm is unchanged\.$/);
+      assert.ok(!verdict.text.includes("\n"), `one line: ${JSON.stringify(verdict.text.slice(0, 300))}`);
+      assert.ok(verdict.text.length < 600, `${name.slice(0, 20)}: ${verdict.text.length} characters`);
+      for (const char of ["x", "z", "n"]) {
+        assert.ok(longest(verdict.text, char) <= 80, `at most 80 characters of the file's "${char}…" shown`);
+      }
+      assert.equal(longest(verdict.text, "z"), 0, "nothing of the key's second line");
+      await unchanged(name.slice(0, 20));
+    }
+    const verdict = await importFile(page, "arm.json", panel.paper_file);
+    assert.equal(verdict.text, "Imported arm.json.");
+    assert.equal(await saved(page), panel.paper_file);
+    assertShows(await read(page), caseNamed("default"));
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
   it("shows the tip's distance to the target, also for the pose kept when out of reach", async () => {
     const { page } = await open();
     assertNumber(await page.textContent("#tip-distance"), 2, 0, CM_TOLERANCE, "reached");
@@ -305,6 +438,15 @@ describe("arm panel", () => {
       { timeout: 15_000 },
     );
     assert.equal((await page.textContent("#link-message")).trim(), "", "the device took the arm");
+    // The pulses alone do not show that the device has the edited arm (joints solved on it map to
+    // the same pulses whatever lengths the device holds): its own configuration does, as it reports
+    // it for a get-config after the set-config frames.
+    assert.notEqual(Number(edited.l1_cm), paperFile.l1_cm, "the edit changes L1");
+    await assertDeviceLengths(page, JSON.parse(edited.file), "after connecting");
+    // A change while connected goes to the device too.
+    await page.fill("#arm-l1", String(paperFile.l1_cm));
+    await settle(page);
+    await assertDeviceLengths(page, paperFile, "after L1 went back");
     await page.click("#link-disconnect");
     assert.deepEqual(problems, []);
     await page.close();

@@ -13,6 +13,7 @@ import tty from "node:tty";
 import { after, before, describe, it } from "node:test";
 
 import { launch, loadFixture, pageUrl, requireEnv } from "./lib/browser.mjs";
+import { settle } from "./lib/page.mjs";
 import { decodePng } from "./lib/png.mjs";
 
 // The device reports whole microseconds, of joints sent in centidegrees: within 1 µs of ik-core.
@@ -79,20 +80,55 @@ async function waitForPulses(page, want, what) {
   assert.fail(`${what}: device reports ${JSON.stringify(got)} µs, ik-core says ${JSON.stringify(want)}`);
 }
 
+/** The pulses the page solved for its target (µs, as `#servo-N` shows them: 0.1 µs). */
+const pagePulses = (page) =>
+  page.evaluate(() => [1, 2, 3, 4, 5, 6].map((n) => Number(document.querySelector(`#servo-${n}`)?.textContent)));
+
+/** How many set-joints frames have had their first servo frame back (`#link-apply[data-applied]`). */
+const appliedFrames = (page) => page.evaluate(() => Number(document.querySelector("#link-apply")?.dataset.applied));
+
+// The device's whole microseconds against the page's pulses shown to 0.1 µs.
+const PAGE_US_TOLERANCE = DEVICE_US_TOLERANCE + 0.05 + 1e-3;
+
 /**
- * Target → first servo frame (ms), over `n` target changes: nudges X back and forth and reads the
- * panel's figure after each. Returns { mean, max }.
+ * Target → first servo frame (ms), over `n` target changes: nudges X back and forth. After each
+ * change it waits (bounded) until the panel counts one more set-joints frame answered by a servo
+ * frame and the device reports the pulses the page solved for the new target, and only then reads
+ * the panel's figure, which is therefore this change's own. A change that never reached the servo
+ * fails here. Returns { mean, max, samples }.
  */
 async function applyLatency(page, x, n = 10) {
   const samples = [];
+  const poses = [];
   for (let i = 0; i < n; i++) {
-    await page.fill("#target-x", String(Number(x) + (i % 2 ? 0 : 0.5)));
-    await page.waitForTimeout(120);
+    const before = await appliedFrames(page);
+    const to = String(Number(x) + (i % 2 ? 0 : 0.5));
+    await page.fill("#target-x", to);
+    await settle(page);
+    const want = await pagePulses(page);
+    poses.push(want);
+    const t0 = Date.now();
+    for (;;) {
+      const [got, count] = [await devicePulses(page), await appliedFrames(page)];
+      if (count > before && within(got, want, PAGE_US_TOLERANCE)) break;
+      if (Date.now() - t0 > SETTLE_MS) {
+        assert.fail(
+          `target change ${i + 1} of ${n} (X = ${to} cm) never reached the servo: ` +
+            `${count - before} set-joints frames answered since, device reports ${JSON.stringify(got)} µs, ` +
+            `the page solved ${JSON.stringify(want)}`,
+        );
+      }
+      await page.waitForTimeout(20);
+    }
     samples.push(Number(await text(page, "#link-apply")));
   }
+  // The nudge moves some servo by more than the tolerance, so the device still holding the
+  // previous pose could not pass for having reached this one.
+  const moved = Math.max(...poses[0].map((p, k) => Math.abs(p - poses[1][k])));
+  assert.ok(moved > 2 * PAGE_US_TOLERANCE, `a 0.5 cm nudge moves a servo by ${moved} µs, too little to tell apart`);
   await page.fill("#target-x", x);
   const mean = samples.reduce((a, b) => a + b, 0) / n;
-  return { mean: Math.round(mean * 10) / 10, max: Math.max(...samples) };
+  return { mean: Math.round(mean * 10) / 10, max: Math.max(...samples), samples };
 }
 
 async function connect(page) {
@@ -157,9 +193,12 @@ describe("the hardware link: virtual arm", () => {
       targetToServoFrameMs: apply,
       settledMs: settled,
     };
-    // Timing is reported (diagnostic below), not asserted: the machine is shared. A servo frame must
-    // have come back for every change, though.
-    assert.ok(Number.isFinite(apply.max) && apply.max >= 0, "every target change reached a servo frame");
+    // Timing is reported (diagnostic below), not asserted: the machine is shared. Every change
+    // reached the servo (applyLatency waited for each), with its own figure.
+    assert.ok(
+      apply.samples.length === 10 && apply.samples.every((ms) => Number.isFinite(ms) && ms >= 0),
+      `every target change reached a servo frame: ${JSON.stringify(apply.samples)} ms`,
+    );
     t.diagnostic(`virtual arm: ${JSON.stringify(figures)}`);
     assert.ok(figures.setJointsBytes >= 20 && figures.setJointsBytes <= 40, "a set-joints frame's size");
     assert.ok(Number(await text(page, "#link-acks")) > 0);

@@ -11,13 +11,46 @@
 //!   (unknown, duplicate or missing fields, a wrong type, trailing text) with the reason, line and
 //!   column. The host tests check both against serde_json itself.
 //!
-//! One difference: serde also reads a struct from a JSON array of its fields in order; no one
-//! writes an arm file that way, and this module does not read one.
+//! Two differences: serde also reads a struct from a JSON array of its fields in order (no one
+//! writes an arm file that way, and this module does not read one); and this module skips a
+//! UTF-8 byte order mark before the JSON, which Windows' Notepad writes and serde_json refuses.
+//! A string from the file that a message quotes (an unknown key, a string where a number belongs)
+//! is cut to its first line and [`QUOTE_CHARS`] characters ([`excerpt`]): a file may hold
+//! megabytes in one string.
 
 use core::fmt;
 use std::fmt::Write as _;
 
 use ik_core::arm::{ArmFile, JointFile, ServoFile};
+
+/// The most characters of a string from the file that a message quotes.
+pub const QUOTE_CHARS: usize = 80;
+
+/// The byte order mark, U+FEFF, that some editors put at the start of a UTF-8 file.
+const BOM: char = '\u{feff}';
+
+/// Whether `c` ends what a message quotes: a control character (a line break, a tab), a line or
+/// paragraph separator, or a bidirectional control, which would reorder the rest of the message.
+fn ends_quote(c: char) -> bool {
+    c.is_control()
+        || matches!(
+            c,
+            '\u{2028}' | '\u{2029}' | '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}'
+        )
+}
+
+/// `text` cut to what a message may show of it: up to its first control character (a line
+/// break, a tab, a bidirectional control) and at most `max` characters, with an ellipsis where
+/// anything was left out.
+#[must_use]
+pub fn excerpt(text: &str, max: usize) -> String {
+    let line = text.split(ends_quote).next().unwrap_or_default();
+    let mut out: String = line.chars().take(max).collect();
+    if out.len() < text.len() {
+        out.push('…');
+    }
+    out
+}
 
 /// Text that is not an arm file, and where it stops being one.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -308,7 +341,7 @@ impl<'a> Parser<'a> {
         let kind = match self.peek() {
             None => return self.eof("a value"),
             Some(b'"') => match self.string() {
-                Ok(s) => format!("string {s:?}"),
+                Ok(s) => format!("string {:?}", excerpt(&s, QUOTE_CHARS)),
                 Err(e) => return e,
             },
             Some(b'{') => "map".to_owned(),
@@ -379,7 +412,8 @@ impl<'a> Parser<'a> {
                 return Err(self.error_at(
                     at,
                     format!(
-                        "unknown field `{key}`, expected one of {}",
+                        "unknown field `{}`, expected one of {}",
+                        excerpt(&key, QUOTE_CHARS),
                         expected.join(", ")
                     ),
                 ));
@@ -467,11 +501,14 @@ impl<'a> Parser<'a> {
     }
 }
 
-/// Reads an arm file. The arm in it is not checked here: `Arm::try_from` does that.
+/// Reads an arm file, after a byte order mark if it starts with one. The arm in it is not
+/// checked here: `Arm::try_from` does that.
 ///
 /// # Errors
-/// [`SyntaxError`] when the text is not JSON, or not an arm file.
+/// [`SyntaxError`] when the text is not JSON, or not an arm file. Its line and column count
+/// from after the byte order mark.
 pub fn read(text: &str) -> Result<ArmFile, SyntaxError> {
+    let text = text.strip_prefix(BOM).unwrap_or(text);
     let mut p = Parser { text, at: 0 };
     let mut n = [0.0; 4];
     let mut joints = [None; 6];
@@ -646,6 +683,63 @@ mod tests {
             e.to_string(),
             "invalid type: string \"12\", expected f32 at line 1 column 11"
         );
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let file = ArmFile::from(&arms()[1]);
+        let pretty = write(&file);
+        for text in [pretty.clone(), pretty.replace('\n', "\r\n")] {
+            assert_eq!(read(&format!("\u{feff}{text}")), Ok(file));
+            // serde_json refuses it; without the mark it reads the same file.
+            assert!(serde_json::from_str::<ArmFile>(&format!("\u{feff}{text}")).is_err());
+            assert_eq!(serde_json::from_str::<ArmFile>(&text).unwrap(), file);
+        }
+        // Only one, and only first.
+        assert!(read(&format!("\u{feff}\u{feff}{pretty}")).is_err());
+        assert!(read(&format!(" \u{feff}{pretty}")).is_err());
+        // Where a problem is, counted from after the mark.
+        let e = read("\u{feff}{\"l1_cm\": \"12\"}").unwrap_err();
+        assert_eq!((e.line, e.column), (1, 11));
+    }
+
+    #[test]
+    fn messages_quote_one_short_line_of_the_file() {
+        let pretty = write(&ArmFile::from(&Arm::paper()));
+        // A 10 MB string where a number belongs.
+        let long = "x".repeat(10_000_000);
+        let text = pretty.replacen("\"l1_cm\": 12.0", &format!("\"l1_cm\": \"{long}\""), 1);
+        let e = read(&text).unwrap_err();
+        let shown = format!("\"{}…\"", "x".repeat(QUOTE_CHARS));
+        assert_eq!(
+            e.message,
+            format!("invalid type: string {shown}, expected f32")
+        );
+        // serde_json's message, but for the length.
+        let serde = serde_json::from_str::<ArmFile>(&text)
+            .unwrap_err()
+            .to_string();
+        assert!(serde.len() > long.len());
+        // An unknown key of two lines: the first, and an ellipsis.
+        let text = pretty.replacen("\"l1_cm\"", &format!("\"first\\nsecond{long}\""), 1);
+        let e = read(&text).unwrap_err();
+        assert!(
+            e.message
+                .starts_with("unknown field `first…`, expected one of `base_height_cm`"),
+            "{}",
+            &e.message[..200]
+        );
+        assert!(e.message.len() < 300);
+        // A short one-line value is quoted whole, as serde_json does.
+        let e = read("{\"l1_cm\": \"twelve\"}").unwrap_err();
+        assert_eq!(e.message, "invalid type: string \"twelve\", expected f32");
+        assert_eq!(excerpt("abc", 3), "abc");
+        assert_eq!(excerpt("abcd", 3), "abc…");
+        assert_eq!(excerpt("ab\tc", 3), "ab…");
+        assert_eq!(excerpt("ab\u{2028}c", 3), "ab…");
+        assert_eq!(excerpt("a\u{202e}lave", 9), "a…");
+        assert_eq!(excerpt("éé", 1), "é…");
+        assert_eq!(excerpt("", 3), "");
     }
 
     #[test]

@@ -9,14 +9,16 @@
 //! got no answer within [`DROP_AFTER_MS`] as dropped, and keeps the device's hello and last
 //! status. Given a configuration to keep the device at ([`LinkCore::set_config`]; the page does
 //! so for its virtual arm, which follows the arm panel), it sends each item that differs from
-//! what it sent last as a set-config frame, ahead of any set-joints frame of the same tick.
+//! what it sent last as a set-config frame, ahead of any set-joints frame of the same tick. It
+//! asks for the device's configuration (get-config) once the device answers, and again after
+//! every set-config it sends, and keeps what the device reports ([`LinkCore::device_config`]).
 
 use std::collections::VecDeque;
 use std::fmt;
 
 use ik_core::proto::{
-    self, Decoder, DeviceConfig, DeviceInfo, DeviceMessage, HostMessage, Reason, Received, Seq,
-    Status, WireJoints,
+    self, ConfigItem, Decoder, DeviceConfig, DeviceInfo, DeviceMessage, HostMessage, Reason,
+    Received, Seq, Status, WireJoints,
 };
 
 /// Silence after which a heartbeat is sent (ms); well inside the device's 500 ms watchdog.
@@ -76,6 +78,8 @@ pub struct Health {
     /// From sending the last set-joints frame to the first device status carrying its sequence
     /// number, i.e. the first servo frame driven by it (ms).
     pub apply_ms: Option<f64>,
+    /// Set-joints frames whose first servo frame came back (each one gave an `apply_ms`).
+    pub applied: u32,
     /// Frames and bytes sent.
     pub frames_sent: u32,
     /// Bytes sent, all frames.
@@ -100,6 +104,8 @@ struct InFlight {
     joints: Option<WireJoints>,
     /// A set-config frame.
     config: bool,
+    /// A get-config frame: its ack ends the device's report.
+    reads_config: bool,
 }
 
 /// The host's half of a session. See the [module docs](self).
@@ -129,6 +135,12 @@ pub struct LinkCore {
     config_sent: Option<DeviceConfig>,
     /// Why the device refused a set-config frame, until [`LinkCore::take_config_refusal`].
     config_refused: Option<Reason>,
+    /// A get-config is due: after the hello, and after set-config frames.
+    ask_config: bool,
+    /// The items of a get-config answer so far, applied to the last report.
+    config_report: Option<DeviceConfig>,
+    /// The configuration the device last reported in full.
+    device_config: Option<DeviceConfig>,
 }
 
 impl LinkCore {
@@ -156,6 +168,9 @@ impl LinkCore {
             config_wanted: None,
             config_sent: None,
             config_refused: None,
+            ask_config: true,
+            config_report: None,
+            device_config: None,
         }
     }
 
@@ -191,6 +206,12 @@ impl LinkCore {
     #[must_use]
     pub fn status(&self) -> Option<Status> {
         self.status
+    }
+
+    /// The configuration the device last reported for a get-config.
+    #[must_use]
+    pub fn device_config(&self) -> Option<DeviceConfig> {
+        self.device_config
     }
 
     /// Link health.
@@ -248,6 +269,11 @@ impl LinkCore {
                         // New limits: joints refused under the old ones may be fine now.
                         self.refused = None;
                     }
+                    if f.reads_config
+                        && let Some(report) = self.config_report.take()
+                    {
+                        self.device_config = Some(report);
+                    }
                 }
             }
             DeviceMessage::Nack { seq, reason } => {
@@ -255,6 +281,9 @@ impl LinkCore {
                     self.health.nacks += 1;
                     self.health.latency_ms = Some(now_ms - f.sent_ms);
                     self.health.last_nack = Some(reason);
+                    if f.reads_config {
+                        self.config_report = None;
+                    }
                     if f.config {
                         self.config_refused = Some(reason);
                     } else if !matches!(reason, Reason::Busy) {
@@ -270,11 +299,17 @@ impl LinkCore {
                     && status.seq == seq
                 {
                     self.health.apply_ms = Some(now_ms - sent);
+                    self.health.applied += 1;
                     self.applying = None;
                 }
                 self.status = Some(status);
             }
-            DeviceMessage::Config(_) => {}
+            DeviceMessage::Config(item) => {
+                let report = self
+                    .config_report
+                    .get_or_insert(self.device_config.unwrap_or_default());
+                apply_item(report, &item);
+            }
         }
         Ok(())
     }
@@ -332,6 +367,18 @@ impl LinkCore {
             self.health.dropped += 1;
         }
         self.send_config(now_ms, &mut out);
+        if self.ask_config {
+            self.ask_config = false;
+            let seq = self.seq();
+            self.frame(&HostMessage::GetConfig { seq }, now_ms, &mut out);
+            self.in_flight.push_back(InFlight {
+                seq,
+                sent_ms: now_ms,
+                joints: None,
+                config: false,
+                reads_config: true,
+            });
+        }
         if let Some(joints) = self.wanted {
             let changed = self.sent.is_none_or(|(s, _)| s != joints);
             let retry = self.accepted != Some(joints)
@@ -353,6 +400,7 @@ impl LinkCore {
                     sent_ms: now_ms,
                     joints: Some(joints),
                     config: false,
+                    reads_config: false,
                 });
                 self.applying = Some((seq, now_ms));
                 return Ok(out);
@@ -366,6 +414,7 @@ impl LinkCore {
                 sent_ms: now_ms,
                 joints: None,
                 config: false,
+                reads_config: false,
             });
         }
         Ok(out)
@@ -383,14 +432,29 @@ impl LinkCore {
             }
             let seq = self.seq();
             self.frame(&HostMessage::SetConfig { seq, item }, now_ms, out);
+            self.ask_config = true;
             self.in_flight.push_back(InFlight {
                 seq,
                 sent_ms: now_ms,
                 joints: None,
                 config: true,
+                reads_config: false,
             });
         }
         self.config_sent = Some(wanted);
+    }
+}
+
+/// `item` written into `config`, unchecked: a report is what the device holds, checked or not.
+fn apply_item(config: &mut DeviceConfig, item: &ConfigItem) {
+    match *item {
+        ConfigItem::Joint { joint, config: c } => {
+            if let Some(slot) = config.joints.get_mut(usize::from(joint)) {
+                *slot = c;
+            }
+        }
+        ConfigItem::Geometry(g) => config.geometry = g,
+        ConfigItem::Watchdog(w) => config.watchdog = w,
     }
 }
 
@@ -570,6 +634,8 @@ mod tests {
         b.link.set_config(Some(narrow));
         b.run(2500);
         assert_eq!(b.arm.config(), &narrow);
+        // What the device reports for the get-config that followed.
+        assert_eq!(b.link.device_config(), Some(narrow));
         let acks = b.link.health().acks;
         // Unchanged: nothing more is sent but heartbeats.
         b.run(200);
@@ -579,10 +645,11 @@ mod tests {
         b.link.set_config(Some(wider));
         let out = b.link.poll(f64::from(b.now)).unwrap();
         let frames = out.iter().filter(|&&byte| byte == 0).count() / 2;
-        assert_eq!(frames, 1, "one set-config frame");
+        assert_eq!(frames, 2, "one set-config frame, then a get-config");
         b.arm.receive(&out);
         b.run(100);
         assert_eq!(b.arm.config(), &wider);
+        assert_eq!(b.link.device_config(), Some(wider));
         assert!(b.link.health().acks > acks);
         assert_eq!(b.link.take_config_refusal(), None);
     }
@@ -611,11 +678,66 @@ mod tests {
         let mut b = Bench::new();
         b.run(2500);
         assert_eq!(b.arm.config(), &DeviceConfig::paper());
+        // It is asked for, once, all the same.
+        assert_eq!(b.link.device_config(), Some(DeviceConfig::paper()));
         assert_eq!(
             b.arm.storage().writes(),
             0,
             "the device's flash was not written"
         );
+    }
+
+    #[test]
+    fn each_target_change_is_answered_by_its_own_servo_frame() {
+        let mut b = Bench::new();
+        b.run(2500);
+        let mut t = target();
+        b.link.set_wanted(Some(t));
+        b.run(3000);
+        let applied = b.link.health().applied;
+        assert!(applied > 0);
+        for k in 1..=5 {
+            t[0] += 50;
+            b.link.set_wanted(Some(t));
+            b.run(200);
+            assert_eq!(b.link.health().applied, applied + k);
+        }
+        // Nothing changes: heartbeats only, no more applied frames.
+        b.run(1000);
+        assert_eq!(b.link.health().applied, applied + 5);
+    }
+
+    #[test]
+    fn a_device_config_report_takes_every_item_and_a_refusal_drops_it() {
+        let mut link = LinkCore::new(0.0);
+        let narrow = narrow_base(10.0);
+        let hello = DeviceInfo {
+            protocol: proto::VERSION,
+            firmware: [0, 1, 0],
+            chip: Chip::Virtual,
+            geometry: DeviceConfig::paper().geometry,
+            tick_hz: 50,
+        };
+        link.receive(&encoded(&DeviceMessage::Hello(hello)), 0.0)
+            .unwrap();
+        let out = link.poll(1.0).unwrap();
+        assert!(!out.is_empty(), "the get-config went out");
+        let seq = link.in_flight.back().unwrap().seq;
+        assert!(link.in_flight.back().unwrap().reads_config);
+        for item in narrow.items() {
+            link.receive(&encoded(&DeviceMessage::Config(item)), 2.0)
+                .unwrap();
+            assert_eq!(link.device_config(), None, "not before the ack");
+        }
+        link.receive(&encoded(&DeviceMessage::Ack { seq }), 3.0)
+            .unwrap();
+        assert_eq!(link.device_config(), Some(narrow));
+    }
+
+    fn encoded(m: &DeviceMessage) -> Vec<u8> {
+        let mut buf = [0u8; proto::MAX_FRAME];
+        let n = proto::encode(m, &mut buf).unwrap();
+        buf[..n].to_vec()
     }
 
     #[test]

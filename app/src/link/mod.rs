@@ -114,6 +114,8 @@ pub struct LinkView {
     pub message: Option<String>,
     /// The device's last text line.
     pub line: Option<String>,
+    /// The configuration the device last reported (get-config): its arm, as it holds it.
+    pub config: Option<DeviceConfig>,
 }
 
 impl LinkView {
@@ -177,6 +179,7 @@ impl Link {
             v.hello = None;
             v.status = None;
             v.health = Health::default();
+            v.config = None;
         });
         let weak: Weak<Inner> = Rc::downgrade(&inner);
         let timer = Interval::new(TICK_MS, move || {
@@ -254,6 +257,7 @@ impl Link {
             Phase::Connecting
         };
         let (hello, status, health) = (core.hello(), core.status(), core.health());
+        let config = core.device_config();
         let line = core.last_line().map(str::to_owned);
         drop(core);
         self.inner.view.update(|v| {
@@ -262,6 +266,7 @@ impl Link {
             v.status = status;
             v.health = health;
             v.line = line;
+            v.config = config;
             if let Some(reason) = refusal {
                 v.message = Some(format!(
                     "the device refused the arm panel's arm ({reason}); it keeps its own limits"

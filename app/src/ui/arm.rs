@@ -234,15 +234,19 @@ pub fn ArmPanel(
         };
         // Cleared, so that choosing the same file again (after fixing it) reads it again.
         input.set_value("");
-        let name = file.name();
+        let name = arm_edit::quoted_name(&file.name());
         wasm_bindgen_futures::spawn_local(async move {
-            let text = wasm_bindgen_futures::JsFuture::from(file.text())
-                .await
-                .ok()
-                .and_then(|t| t.as_string());
-            let read = match text {
-                Some(text) => arm_edit::from_file(&text).map_err(|e| e.to_string()),
-                None => Err("the browser could not read it".to_owned()),
+            let read = match arm_edit::check_size(file.size()) {
+                // Too large to read at all: refused before a byte of it is in memory.
+                Err(e) => Err(e.to_string()),
+                Ok(()) => match wasm_bindgen_futures::JsFuture::from(file.text())
+                    .await
+                    .ok()
+                    .and_then(|t| t.as_string())
+                {
+                    Some(text) => arm_edit::from_file(&text).map_err(|e| e.to_string()),
+                    None => Err("the browser could not read it".to_owned()),
+                },
             };
             match read {
                 Ok(next) => replace(next, Some(format!("Imported {name}."))),

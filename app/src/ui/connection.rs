@@ -13,6 +13,7 @@ use ik_core::proto::config::DEFAULT_MAX_SPEED_DPS;
 use ik_core::proto::{Chip, DeviceConfig};
 use leptos::prelude::*;
 
+use crate::arm_edit::short;
 use crate::link::serial::{self, NO_WEB_SERIAL, WebSerial};
 use crate::link::virtual_arm::VirtualArm;
 use crate::link::{Link, LinkView, Phase, wire_joints};
@@ -241,6 +242,25 @@ pub fn ConnectionPanel(
                             )
                     }}
                 </dd>
+                <dt>"Arm on the device (cm)"</dt>
+                <dd id="device-arm">
+                    {move || {
+                        view.with(|v| v.config)
+                            .map_or_else(
+                                || DASH.to_owned(),
+                                |c| {
+                                    let a = c.to_arm();
+                                    format!(
+                                        "d0 {} · L1 {} · L2 {} · L3 {}",
+                                        short(a.base_height),
+                                        short(a.l1),
+                                        short(a.l2),
+                                        short(a.l3),
+                                    )
+                                },
+                            )
+                    }}
+                </dd>
                 <dt>"State"</dt>
                 <dd id="device-state">
                     {move || status().map_or(DASH, |s| s.state.name())}
@@ -248,7 +268,9 @@ pub fn ConnectionPanel(
                 <dt>"Round trip (ms)"</dt>
                 <dd id="link-latency">{move || ms(health().latency_ms)}</dd>
                 <dt>"Target → servo frame (ms)"</dt>
-                <dd id="link-apply">{move || ms(health().apply_ms)}</dd>
+                <dd id="link-apply" data-applied=move || health().applied>
+                    {move || ms(health().apply_ms)}
+                </dd>
                 <dt>"Acks / nacks / dropped"</dt>
                 <dd>
                     <span id="link-acks">{move || health().acks}</span>
