@@ -5,8 +5,10 @@ Starts firmware-sim, waits out its soft start (a status saying idle), then strea
 frames (stream mode, a unique sequence number each, an in-limit pose that moves smoothly) at
 --rate-hz for --seconds, damaging some on the way:
 
-  flipped  1-3 random bits flipped anywhere in the frame, its two 0x00 delimiters included
-  cut      the frame truncated: its closing 0x00 lost, and maybe more
+  flipped       1-3 random bits flipped anywhere in the frame, its two 0x00 delimiters included
+  cut           the frame truncated: its closing 0x00 lost and more
+  unterminated  (a cut that took only the closing 0x00) the frame is intact: the next frame's
+                opening 0x00 closes it, so it must be acked like a good one
 
 The last frame is always good. It then keeps the watchdog fed with heartbeats until the arm
 settles and reports: frames sent good / flipped / cut, damaged frames accepted (an ack carrying a
@@ -57,8 +59,13 @@ def pose_cdeg(t):
     return [round(d * 100) for d in deg]
 
 
+# Frames whose bytes were damaged: none may be acked. The others ("good", and "unterminated":
+# only the closing zero lost) must all be.
+DAMAGED = ("flipped", "cut")
+
+
 def damage(rng, good, flip_percent, cut_percent):
-    """(kind, bytes, detail) for one frame: "good", "flipped" or "cut"."""
+    """(kind, bytes, detail) for one frame: "good", "unterminated", "flipped" or "cut"."""
     r = rng.random() * 100
     if r < flip_percent:
         bits = rng.sample(range(len(good) * 8), rng.randint(1, 3))
@@ -73,6 +80,10 @@ def damage(rng, good, flip_percent, cut_percent):
                                        "delimiters": delims}
     if r < flip_percent + cut_percent:
         keep = rng.randrange(2, len(good))  # the opening zero and at least one byte more
+        if keep == len(good) - 1:
+            # Only the closing zero lost: the frame itself is intact, and the next frame's
+            # opening zero closes it, so it must be acked like a good one.
+            return "unterminated", good[:keep], {"kept": keep, "of": len(good)}
         return "cut", good[:keep], {"kept": keep, "of": len(good)}
     return "good", good, None
 
@@ -185,11 +196,11 @@ def summarise(frames, sim, before, final, start, stream_end, rc, params):
             nacked.setdefault(idx, m["reason"])
 
     kinds = [f[1] for f in frames]
-    counts = {k: kinds.count(k) for k in ("good", "flipped", "cut")}
-    damaged_accepted = [frames[i][0] for i in sorted(acked) if kinds[i] != "good"]
+    counts = {k: kinds.count(k) for k in ("good", "unterminated", "flipped", "cut")}
+    damaged_accepted = [frames[i][0] for i in sorted(acked) if kinds[i] in DAMAGED]
     unacked = []
     for i, f in enumerate(frames):
-        if f[1] == "good" and i not in acked:
+        if f[1] not in DAMAGED and i not in acked:
             prev = frames[i - 1] if i > 0 else None
             unacked.append({
                 "seq": f[0],
@@ -222,9 +233,10 @@ def summarise(frames, sim, before, final, start, stream_end, rc, params):
     if damaged_accepted:
         failures.append("%d damaged frames accepted (seq %s)"
                         % (len(damaged_accepted), damaged_accepted[:20]))
+    intact = counts["good"] + counts["unterminated"]
     if unacked:
-        failures.append("%d of %d good frames not acked (seq %s)"
-                        % (len(unacked), counts["good"], [u["seq"] for u in unacked][:20]))
+        failures.append("%d of %d intact frames not acked (seq %s)"
+                        % (len(unacked), intact, [u["seq"] for u in unacked][:20]))
     if not pose["ok"]:
         failures.append("final pose is not the last good command: %s" % pose)
     if rc != 0:
@@ -236,7 +248,7 @@ def summarise(frames, sim, before, final, start, stream_end, rc, params):
         "frames": {"sent": len(frames), **counts},
         "damaged_accepted": len(damaged_accepted),
         "damaged_accepted_seqs": damaged_accepted,
-        "good_acked": counts["good"] - len(unacked),
+        "good_acked": intact - len(unacked),
         "good_unacked": unacked,
         "nacks": len(nacked),
         "nack_reasons": sorted(set(nacked.values())),
@@ -268,10 +280,10 @@ def describe(r):
     out = [
         "soak: %.1f s at %g Hz, %g%% flipped, %g%% cut, seed %s"
         % (r["stream_seconds"], p["rate_hz"], p["flip_percent"], p["cut_percent"], p["seed"]),
-        "  frames sent       %d: %d good, %d flipped, %d cut"
-        % (f["sent"], f["good"], f["flipped"], f["cut"]),
+        "  frames sent       %d: %d good, %d unterminated (intact), %d flipped, %d cut"
+        % (f["sent"], f["good"], f["unterminated"], f["flipped"], f["cut"]),
         "  damaged accepted  %d" % r["damaged_accepted"],
-        "  good acked        %d of %d" % (r["good_acked"], f["good"]),
+        "  intact acked      %d of %d" % (r["good_acked"], f["good"] + f["unterminated"]),
     ]
     for u in r["good_unacked"]:
         a = u["after"]
