@@ -160,6 +160,7 @@ pub const fn gpio_for(joint: Joint) -> u8 {
 
 /// Why a pulse width could not be turned into an LEDC duty value.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum DutyError {
     /// The pulse width was NaN or infinite.
     NonFinitePulse,

@@ -164,7 +164,7 @@ mod board {
 fn main() -> ! {
     use board::Link;
     use esp_hal::{
-        gpio::{AnyPin, DriveMode, Pin},
+        gpio::{AnyPin, DriveMode},
         ledc::{
             LSGlobalClkSource, Ledc, LowSpeed,
             channel::{self, ChannelHW, ChannelIFace},
@@ -177,27 +177,6 @@ fn main() -> ! {
     use firmware::{Controller, DUTY_BITS, Options, PINS, PWM_FREQUENCY_HZ, ServoOutput};
 
     let peripherals = esp_hal::init(esp_hal::Config::default());
-
-    // The typed GPIO singletons for each entry of `PINS`, in the same order;
-    // the loop below asserts that the numbers agree.
-    #[cfg(feature = "esp32c3")]
-    let servo_pins: [AnyPin<'static>; 6] = [
-        peripherals.GPIO3.degrade(),
-        peripherals.GPIO4.degrade(),
-        peripherals.GPIO5.degrade(),
-        peripherals.GPIO6.degrade(),
-        peripherals.GPIO7.degrade(),
-        peripherals.GPIO10.degrade(),
-    ];
-    #[cfg(all(feature = "esp32", not(feature = "esp32c3")))]
-    let servo_pins: [AnyPin<'static>; 6] = [
-        peripherals.GPIO13.degrade(),
-        peripherals.GPIO25.degrade(),
-        peripherals.GPIO26.degrade(),
-        peripherals.GPIO27.degrade(),
-        peripherals.GPIO32.degrade(),
-        peripherals.GPIO33.degrade(),
-    ];
 
     let mut ledc = Ledc::new(peripherals.LEDC);
     ledc.set_global_slow_clock(LSGlobalClkSource::APBClk);
@@ -214,25 +193,24 @@ fn main() -> ! {
         })
         .expect("LEDC timer accepts 50 Hz at 14 bits");
 
-    let [pin0, pin1, pin2, pin3, pin4, pin5] = servo_pins;
-    let mut channels = [
-        (channel::Number::Channel0, pin0),
-        (channel::Number::Channel1, pin1),
-        (channel::Number::Channel2, pin2),
-        (channel::Number::Channel3, pin3),
-        (channel::Number::Channel4, pin4),
-        (channel::Number::Channel5, pin5),
-    ]
-    .map(|(number, pin)| {
-        let gpio = pin.number();
-        (gpio, ledc.channel::<LowSpeed>(number, pin))
+    // LEDC channel n drives the GPIO of row n of `firmware::PINS`, the one servo pin table.
+    let numbers = [
+        channel::Number::Channel0,
+        channel::Number::Channel1,
+        channel::Number::Channel2,
+        channel::Number::Channel3,
+        channel::Number::Channel4,
+        channel::Number::Channel5,
+    ];
+    let mut channels = core::array::from_fn::<_, 6, _>(|row| {
+        // SAFETY: one instance per pin: `PINS` names six distinct GPIOs that exist on this chip,
+        // outside the serial link's and the flash's (lib.rs tests both tables), and this image
+        // never takes the typed `peripherals.GPIOn` of any of them.
+        let pin = unsafe { AnyPin::steal(PINS[row].gpio) };
+        ledc.channel::<LowSpeed>(numbers[row], pin)
     });
 
-    for (servo, (gpio, channel)) in PINS.iter().zip(channels.iter_mut()) {
-        assert_eq!(
-            *gpio, servo.gpio,
-            "servo_pins out of step with firmware::PINS"
-        );
+    for channel in &mut channels {
         // Duty 0: the output stays low, no pulses, until the soft start attaches the servo.
         channel
             .configure(channel::config::Config {
@@ -283,7 +261,7 @@ fn main() -> ! {
         if now >= next_tick {
             // The controller's clock: milliseconds since boot, wrapping after 49 days.
             controller.tick(now.duration_since_epoch().as_millis() as u32);
-            for ((_, channel), pulse_us) in channels.iter_mut().zip(controller.pulses_us()) {
+            for (channel, pulse_us) in channels.iter_mut().zip(controller.pulses_us()) {
                 // pulse_us / 20000 µs × 2^14 steps (1.22 µs each); 0 µs keeps the line low.
                 // The controller only gives pulses in the servo's range, which always fit.
                 let duty = output.duty(pulse_us).unwrap_or(0);

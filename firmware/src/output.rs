@@ -69,9 +69,9 @@ impl<const N: usize> OutQueue<N> {
         &self.buf[self.start..self.end]
     }
 
-    /// Drops the first `n` waiting bytes (all of them if fewer wait).
-    pub fn consume(&mut self, n: usize) {
-        self.start += n.min(self.len());
+    /// Drops the first `count` waiting bytes (all of them if fewer wait).
+    pub fn consume(&mut self, count: usize) {
+        self.start += count.min(self.len());
         if self.start == self.end {
             self.start = 0;
             self.end = 0;
@@ -80,10 +80,10 @@ impl<const N: usize> OutQueue<N> {
 
     /// Moves up to `out.len()` waiting bytes into `out`; returns how many.
     pub fn read(&mut self, out: &mut [u8]) -> usize {
-        let n = out.len().min(self.len());
-        out[..n].copy_from_slice(&self.buf[self.start..self.start + n]);
-        self.consume(n);
-        n
+        let count = out.len().min(self.len());
+        out[..count].copy_from_slice(&self.buf[self.start..self.start + count]);
+        self.consume(count);
+        count
     }
 }
 
@@ -117,10 +117,10 @@ impl<const N: usize> Line<N> {
 }
 
 impl<const N: usize> fmt::Write for Line<N> {
-    fn write_str(&mut self, s: &str) -> fmt::Result {
-        let n = s.len().min(N - self.len);
-        self.buf[self.len..self.len + n].copy_from_slice(&s.as_bytes()[..n]);
-        self.len += n;
+    fn write_str(&mut self, text: &str) -> fmt::Result {
+        let taken = text.len().min(N - self.len);
+        self.buf[self.len..self.len + taken].copy_from_slice(&text.as_bytes()[..taken]);
+        self.len += taken;
         Ok(())
     }
 }

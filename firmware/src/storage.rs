@@ -174,8 +174,8 @@ pub fn decode_record(bytes: &[u8]) -> Result<DeviceConfig, RecordError> {
 /// The [`RecordError`] that disqualifies it.
 pub fn load_config(storage: &mut impl Storage) -> Result<DeviceConfig, RecordError> {
     let mut buf = [0u8; MAX_RECORD];
-    let n = storage.load(&mut buf).map_err(RecordError::Storage)?;
-    decode_record(&buf[..n.min(MAX_RECORD)])
+    let len = storage.load(&mut buf).map_err(RecordError::Storage)?;
+    decode_record(&buf[..len.min(MAX_RECORD)])
 }
 
 /// Encodes and stores `config`.
@@ -184,8 +184,8 @@ pub fn load_config(storage: &mut impl Storage) -> Result<DeviceConfig, RecordErr
 /// [`StorageError`] from the medium.
 pub fn store_config(storage: &mut impl Storage, config: &DeviceConfig) -> Result<(), StorageError> {
     let mut buf = [0u8; MAX_RECORD];
-    let n = encode_record(config, &mut buf).map_err(|_| StorageError::TooLarge)?;
-    storage.store(&buf[..n])
+    let len = encode_record(config, &mut buf).map_err(|_| StorageError::TooLarge)?;
+    storage.store(&buf[..len])
 }
 
 /// A record kept in RAM: for tests, the simulator and the page's virtual arm.
@@ -219,11 +219,11 @@ impl MemoryStorage {
     /// Holding `bytes` (cut to [`MAX_RECORD`]), as if written earlier.
     #[must_use]
     pub fn with_bytes(bytes: &[u8]) -> Self {
-        let mut s = Self::new();
-        let n = bytes.len().min(MAX_RECORD);
-        s.data[..n].copy_from_slice(&bytes[..n]);
-        s.len = n;
-        s
+        let mut storage = Self::new();
+        let len = bytes.len().min(MAX_RECORD);
+        storage.data[..len].copy_from_slice(&bytes[..len]);
+        storage.len = len;
+        storage
     }
 
     /// The stored bytes.
@@ -241,9 +241,9 @@ impl MemoryStorage {
 
 impl Storage for MemoryStorage {
     fn load(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
-        let n = self.len.min(buf.len());
-        buf[..n].copy_from_slice(&self.data[..n]);
-        Ok(n)
+        let len = self.len.min(buf.len());
+        buf[..len].copy_from_slice(&self.data[..len]);
+        Ok(len)
     }
 
     fn store(&mut self, record: &[u8]) -> Result<(), StorageError> {

@@ -5,9 +5,14 @@ use std::vec::Vec;
 
 use proptest::prelude::*;
 
+use super::machine::{factory_motion, joints4};
 use super::*;
-use crate::storage::MemoryStorage;
-use ik_core::proto::{DeviceMessage, JointConfig};
+use crate::storage::{self, MemoryStorage};
+use ik_core::math::to_deg;
+use ik_core::proto::{
+    ConfigItem, DeviceMessage, JointConfig, Pitch, Reason, WatchdogAction, WatchdogConfig,
+};
+use ik_core::{Joint, Target};
 
 /// A controller, a clock and a reader of what it says.
 struct Rig {
@@ -219,6 +224,22 @@ fn soft_start_attaches_hand_first_then_idles_at_home() {
     for p in r.pulses() {
         // 500 µs + 90° × 11.111 µs/° = 1499.99 µs
         assert!((p - 1500.0).abs() < 0.05, "{p}");
+    }
+}
+
+#[test]
+fn a_detach_before_the_first_tick_keeps_the_outputs_off() {
+    for detach in [&b"M18\n"[..], b"M112\n"] {
+        let mut r = Rig::new();
+        r.c.receive(detach);
+        r.run_ms(3_000);
+        assert_eq!(r.c.state(), State::Detached);
+        assert_eq!(r.c.attached(), [false; 6], "{detach:?}");
+        assert_eq!(r.pulses(), [0.0; 6]);
+        // Attach then soft-starts as after any detach.
+        r.c.receive(b"M17\n");
+        r.run_until_idle();
+        assert_eq!(r.c.attached(), [true; 6]);
     }
 }
 

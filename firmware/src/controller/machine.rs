@@ -1,0 +1,440 @@
+//! The arm behind both front ends: its state, limits, on-device IK, motion, outputs and stored
+//! configuration. [`Machine::execute`] handles every [`Command`] once, however it arrived.
+
+use ik_core::motion::{Limits, Motion, Plan};
+use ik_core::proto::{
+    ConfigError, ConfigItem, DeviceConfig, Flags, Reason, State, WatchdogAction, WatchdogConfig,
+};
+use ik_core::{Arm, Joint, Joints, ServoError, Solver, Target};
+
+use super::command::{Command, ConfigChange};
+use super::reply::{Done, Outcome, Refusal};
+use super::soft_start::SoftStart;
+use crate::storage::{self, Storage};
+
+/// The arm and its configuration record.
+pub(super) struct Machine<S> {
+    storage: S,
+    config: DeviceConfig,
+    /// What `config` describes, and its solver.
+    arm: Arm,
+    solver: Solver,
+    motion: Motion,
+    state: State,
+    soft_start: SoftStart,
+    /// Pulse width per servo (µs), base first; 0 where the output is off.
+    pulses_us: [f32; 6],
+    /// The factory configuration is in use: nothing stored loaded, nothing stored since.
+    factory_defaults: bool,
+    /// The last store failed.
+    storage_failed: bool,
+}
+
+/// The four IK joints of a six-joint pose.
+pub(super) fn joints4(angles: &[f32; 6]) -> Joints {
+    Joints::new(angles[0], angles[1], angles[2], angles[3])
+}
+
+fn motion_limits(config: &DeviceConfig) -> Limits {
+    Limits::from_speeds(config.max_speeds())
+}
+
+/// The factory configuration's motion at its park pose.
+pub(super) fn factory_motion() -> Motion {
+    let paper = DeviceConfig::paper();
+    Motion::new(
+        paper.park(),
+        motion_limits(&paper),
+        ik_core::motion::TICK_HZ,
+    )
+    .expect("the factory configuration is valid (checked by `factory_config_is_valid`)")
+}
+
+impl<S: Storage> Machine<S> {
+    /// Loads the configuration from `storage` (factory defaults if it holds none usable); the
+    /// arm rests in its park pose, every output off, the soft start waiting for the first tick.
+    pub(super) fn power_up(mut storage: S) -> Self {
+        let (config, factory_defaults) = match storage::load_config(&mut storage) {
+            Ok(config) => (config, false),
+            Err(_) => (DeviceConfig::paper(), true),
+        };
+        let arm = config.to_arm();
+        // A loaded configuration was validated, so its speeds and park pose make a valid motion;
+        // the factory one is checked by a test.
+        let motion = Motion::new(
+            config.park(),
+            motion_limits(&config),
+            ik_core::motion::TICK_HZ,
+        )
+        .unwrap_or_else(|_| factory_motion());
+        Self {
+            storage,
+            config,
+            solver: Solver::new(&arm),
+            arm,
+            motion,
+            state: State::Starting,
+            soft_start: SoftStart::new(),
+            pulses_us: [0.0; 6],
+            factory_defaults,
+            storage_failed: false,
+        }
+    }
+
+    // ---- what it reports --------------------------------------------------------------------
+
+    pub(super) const fn state(&self) -> State {
+        self.state
+    }
+
+    pub(super) const fn config(&self) -> &DeviceConfig {
+        &self.config
+    }
+
+    pub(super) const fn arm(&self) -> &Arm {
+        &self.arm
+    }
+
+    pub(super) const fn storage(&self) -> &S {
+        &self.storage
+    }
+
+    /// Commanded joint angles this tick (rad).
+    pub(super) fn joints(&self) -> [f32; 6] {
+        self.motion.position()
+    }
+
+    /// Where the joints are heading (rad).
+    pub(super) fn target(&self) -> [f32; 6] {
+        self.motion.target()
+    }
+
+    pub(super) fn attached(&self) -> [bool; 6] {
+        self.soft_start.attached()
+    }
+
+    pub(super) const fn pulses_us(&self) -> [f32; 6] {
+        self.pulses_us
+    }
+
+    /// The pulses to the nearest microsecond, as the status and `M114` show them.
+    pub(super) fn rounded_pulses_us(&self) -> [u16; 6] {
+        self.pulses_us.map(|us| (us + 0.5) as u16)
+    }
+
+    pub(super) const fn factory_defaults(&self) -> bool {
+        self.factory_defaults
+    }
+
+    /// [`Flags::CONFIG_DEFAULTS`] and [`Flags::STORAGE_ERROR`], as they stand.
+    pub(super) const fn flags(&self) -> u8 {
+        (if self.factory_defaults {
+            Flags::CONFIG_DEFAULTS
+        } else {
+            0
+        }) | (if self.storage_failed {
+            Flags::STORAGE_ERROR
+        } else {
+            0
+        })
+    }
+
+    // ---- time -------------------------------------------------------------------------------
+
+    /// The first tick: the power-up soft start begins, unless a detach came first (then the
+    /// outputs stay off until an attach or home).
+    pub(super) fn begin_soft_start(&mut self, now_ms: u32) {
+        if self.state == State::Starting {
+            self.soft_start.begin(now_ms);
+        }
+    }
+
+    /// One tick: the soft start, the motion, the state it leaves, the pulses.
+    pub(super) fn tick(&mut self, now_ms: u32) {
+        if self.soft_start.step(now_ms) && self.state == State::Starting {
+            let _ = self
+                .motion
+                .set_target(self.config.home(), SoftStart::plan());
+        }
+        self.motion.tick();
+        let settled = self.motion.is_settled();
+        match self.state {
+            State::Moving if settled => self.state = State::Idle,
+            State::Starting if settled && !self.soft_start.is_running() => {
+                self.state = State::Idle;
+            }
+            _ => {}
+        }
+        self.update_pulses();
+    }
+
+    fn update_pulses(&mut self) {
+        let angles = self.motion.position();
+        let attached = self.soft_start.attached();
+        for joint in Joint::ALL {
+            let index = joint.index();
+            self.pulses_us[index] = if attached[index] {
+                let channel = &self.arm.calibration.channels[index];
+                // Limits were checked to map inside the pulse range; clamp anyway so rounding
+                // at a limit can never reach the servo as an out-of-range pulse.
+                match channel.pulse_us(joint, angles[index]) {
+                    Ok(us) => us,
+                    Err(ServoError::PulseOutOfRange { pulse_us, .. }) if pulse_us.is_finite() => {
+                        pulse_us.clamp(channel.min_us, channel.max_us)
+                    }
+                    // No usable pulse: the servo keeps the last one.
+                    Err(_) => self.pulses_us[index],
+                }
+            } else {
+                0.0
+            };
+        }
+    }
+
+    // ---- the watchdog's actions ---------------------------------------------------------------
+
+    /// A valid frame after the watchdog held the arm: it resumes.
+    pub(super) fn resume_from_hold(&mut self) {
+        if self.state == State::Holding {
+            self.state = if self.motion.is_settled() {
+                State::Idle
+            } else {
+                State::Moving
+            };
+        }
+    }
+
+    /// The watchdog fired: hold or detach, as configured. Returns whether that changed anything.
+    pub(super) fn watchdog_fired(&mut self) -> bool {
+        match self.config.watchdog.action {
+            WatchdogAction::Hold if matches!(self.state, State::Idle | State::Moving) => {
+                self.motion.hold();
+                self.state = State::Holding;
+                true
+            }
+            WatchdogAction::Detach if self.state != State::Detached => {
+                self.detach();
+                true
+            }
+            _ => false,
+        }
+    }
+
+    // ---- commands -----------------------------------------------------------------------------
+
+    /// Handles one command, from either front end; a refusal changes nothing.
+    pub(super) fn execute(&mut self, command: Command, now_ms: u32) -> Outcome {
+        match command {
+            Command::MoveJoints { joints, plan } => {
+                let mut target = self.motion.target();
+                for (angle, given) in target.iter_mut().zip(joints) {
+                    if let Some(given) = given {
+                        *angle = given;
+                    }
+                }
+                self.move_joints(target, plan)?;
+            }
+            Command::MoveTo {
+                x,
+                y,
+                z,
+                pitch,
+                plan,
+            } => {
+                let here = self.arm.tip(&joints4(&self.motion.target()));
+                let target = Target::new(
+                    x.unwrap_or(here[0]),
+                    y.unwrap_or(here[1]),
+                    z.unwrap_or(here[2]),
+                )
+                .with_pitch(pitch);
+                self.move_to(target, plan)?;
+            }
+            Command::Home => self.home(now_ms)?,
+            Command::Stop => self.stop(),
+            Command::Attach => self.attach(now_ms),
+            Command::Detach => self.detach(),
+            Command::Configure(change) => self.configure(change)?,
+            Command::Heartbeat => {}
+            Command::Report(report) => return Ok(Done::Report(report)),
+        }
+        Ok(Done::Accepted)
+    }
+
+    /// Whether moves are accepted now.
+    fn can_move(&self) -> Result<(), Refusal> {
+        match self.state {
+            State::Starting => Err(Refusal::Reason(Reason::Busy)),
+            State::Stopped => Err(Refusal::Reason(Reason::Stopped)),
+            State::Detached => Err(Refusal::Reason(Reason::Detached)),
+            State::Idle | State::Moving | State::Holding => Ok(()),
+        }
+    }
+
+    fn start_moving(&mut self, target: [f32; 6], plan: Plan) -> Result<(), Refusal> {
+        // Finite, in-limit targets and validated plans: `set_target` cannot refuse these, but if
+        // it did, nothing moves and the host hears about it.
+        self.motion
+            .set_target(target, plan)
+            .map_err(|_| Refusal::Reason(Reason::InvalidConfig))?;
+        if !self.motion.is_settled() {
+            self.state = State::Moving;
+        } else if self.state == State::Holding {
+            self.state = State::Idle;
+        }
+        Ok(())
+    }
+
+    /// Checks every joint against its limit; returns the target clamped exactly into range.
+    fn check_limits(&self, target: [f32; 6]) -> Result<[f32; 6], Refusal> {
+        let mut out = target;
+        for joint in Joint::ALL {
+            let index = joint.index();
+            let limit = self.arm.limits[index];
+            if !limit.contains(target[index]) {
+                let configured = self.config.joints[index];
+                return Err(Refusal::JointLimit {
+                    joint: index as u8,
+                    min_cdeg: configured.min_cdeg,
+                    max_cdeg: configured.max_cdeg,
+                });
+            }
+            out[index] = target[index].clamp(limit.min, limit.max);
+        }
+        Ok(out)
+    }
+
+    fn move_joints(&mut self, target: [f32; 6], plan: Plan) -> Result<(), Refusal> {
+        self.can_move()?;
+        let target = self.check_limits(target)?;
+        self.start_moving(target, plan)
+    }
+
+    /// Solves on the device and moves; wrist roll and gripper keep their targets.
+    fn move_to(&mut self, target: Target, plan: Plan) -> Result<(), Refusal> {
+        self.can_move()?;
+        let current = self.motion.target();
+        let solution = self
+            .solver
+            .solve_near(target, &joints4(&current))
+            .map_err(Refusal::Ik)?;
+        let solved = solution.joints.to_array();
+        let next = [
+            solved[0], solved[1], solved[2], solved[3], current[4], current[5],
+        ];
+        let next = self.check_limits(next)?;
+        self.start_moving(next, plan)
+    }
+
+    fn home(&mut self, now_ms: u32) -> Result<(), Refusal> {
+        match self.state {
+            State::Detached => {
+                self.begin_attach(now_ms, true);
+                Ok(())
+            }
+            State::Starting => Ok(()),
+            _ => {
+                self.state = State::Idle;
+                self.start_moving(self.config.home(), Plan::together())
+            }
+        }
+    }
+
+    fn stop(&mut self) {
+        self.motion.hold();
+        self.soft_start.skip_home();
+        if self.state != State::Detached {
+            self.state = State::Stopped;
+        }
+    }
+
+    fn attach(&mut self, now_ms: u32) {
+        match self.state {
+            State::Detached => self.begin_attach(now_ms, false),
+            State::Stopped | State::Holding => {
+                self.state = if self.soft_start.is_running() {
+                    State::Starting
+                } else {
+                    State::Idle
+                };
+            }
+            _ => {}
+        }
+    }
+
+    /// Soft start from the last commanded pose.
+    fn begin_attach(&mut self, now_ms: u32, then_home: bool) {
+        self.motion.hold();
+        self.soft_start.restart(now_ms, then_home);
+        self.state = State::Starting;
+    }
+
+    fn detach(&mut self) {
+        self.motion.hold();
+        self.soft_start.power_off();
+        self.state = State::Detached;
+        self.pulses_us = [0.0; 6];
+    }
+
+    /// The configuration `change` asks for, validated, stored, and in force.
+    fn configure(&mut self, change: ConfigChange) -> Result<(), Refusal> {
+        let current = self.config;
+        let next = match change {
+            ConfigChange::Item(item) => current.with_item(&item),
+            ConfigChange::Joint { joint, settings } => {
+                match current.joints.get(usize::from(joint)) {
+                    Some(config) => current.with_item(&ConfigItem::Joint {
+                        joint,
+                        config: settings.apply(*config),
+                    }),
+                    None => Err(ConfigError::UnknownJoint { joint }),
+                }
+            }
+            ConfigChange::Watchdog { timeout_ms, detach } => {
+                let watchdog = current.watchdog;
+                current.with_item(&ConfigItem::Watchdog(WatchdogConfig {
+                    timeout_ms: timeout_ms.unwrap_or(watchdog.timeout_ms),
+                    action: match detach {
+                        Some(true) => WatchdogAction::Detach,
+                        Some(false) => WatchdogAction::Hold,
+                        None => watchdog.action,
+                    },
+                }))
+            }
+            ConfigChange::FactoryReset => Ok(DeviceConfig::paper()),
+        }
+        .map_err(Refusal::Config)?;
+        self.set_config(next)
+    }
+
+    fn set_config(&mut self, next: DeviceConfig) -> Result<(), Refusal> {
+        next.validate().map_err(Refusal::Config)?;
+        if storage::store_config(&mut self.storage, &next).is_err() {
+            self.storage_failed = true;
+            return Err(Refusal::Reason(Reason::StorageFailed));
+        }
+        self.storage_failed = false;
+        self.factory_defaults = false;
+        self.config = next;
+        self.arm = next.to_arm();
+        self.solver = Solver::new(&self.arm);
+        let _ = self.motion.set_limits(motion_limits(&next));
+        // Bring a target outside the new limits back inside them.
+        let target = self.motion.target();
+        let mut clamped = target;
+        for (angle, limit) in clamped.iter_mut().zip(self.arm.limits) {
+            *angle = angle.clamp(limit.min, limit.max);
+        }
+        if clamped != target {
+            if self.state == State::Detached {
+                let _ = self.motion.reset(clamped);
+            } else {
+                let _ = self.motion.set_target(clamped, Plan::together());
+                if matches!(self.state, State::Idle | State::Holding) {
+                    self.state = State::Moving;
+                }
+            }
+        }
+        Ok(())
+    }
+}
