@@ -15,7 +15,8 @@ use std::rc::Rc;
 
 use ik_core::{Arm, Joints};
 
-use super::scene::{Camera, EnvelopeDot, Scene, srgb};
+use super::camera::Camera;
+use super::scene::{EnvelopeDot, Scene, srgb};
 
 /// Width of the reference image (px).
 pub const WIDTH: u32 = 320;
@@ -158,11 +159,10 @@ mod tests {
 
     /// Where `p` lands in normalised device coordinates (x, y in −1..1 when in view).
     fn ndc(p: [f32; 3]) -> [f32; 3] {
-        let m = CAMERA.view_proj(WIDTH as f32 / HEIGHT as f32);
-        let v: [f32; 4] = core::array::from_fn(|row| {
-            m[0][row] * p[0] + m[1][row] * p[1] + m[2][row] * p[2] + m[3][row]
-        });
-        [v[0] / v[3], v[1] / v[3], v[2] / v[3]]
+        CAMERA
+            .view_proj(WIDTH as f32 / HEIGHT as f32)
+            .project_point3(p.into())
+            .to_array()
     }
 
     #[test]

@@ -30,7 +30,7 @@ fn vs_main(v: VertexIn) -> VertexOut {
     var out: VertexOut;
     var p = v.position;
     var n = v.normal;
-    // A corner of a camera-facing dot (scene.rs, DOT_MARKER): spread it, and leave it unlit.
+    // A corner of a camera-facing dot (shader.rs, DOT_MARKER): spread it, and leave it unlit.
     if (n.z > 1.5) {
         p = p + (n.x * globals.right.xyz + n.y * globals.up.xyz) * globals.right.w;
         n = vec3<f32>(0.0, 0.0, 0.0);
