@@ -25,12 +25,13 @@ pub mod workspace;
 
 pub use arm::{Arm, ArmError, JointLimit};
 pub use error::IkError;
-pub use joints::{Joint, Joints};
+pub use joints::{Joint, Joints, Pose};
 pub use kinematics::batch::{JointColumns, LengthMismatch, Status};
 pub use kinematics::forward::{Chain, Frame};
 pub use kinematics::inverse::Solver;
 pub use kinematics::target::{
-    Branch, Candidate, Elbow, PitchPolicy, Reach, Solution, Solutions, Target,
+    Branch, Candidate, Elbow, MAX_COORDINATE_CM, MAX_PITCH_DEG, PitchPolicy, Reach, Solution,
+    Solutions, Target,
 };
 pub use servo::{Calibration, ServoChannel, ServoError};
 pub use workspace::{EnvelopeGrid, MapSizeMismatch, PlaneGrid, PlaneMap, Sensitivity};

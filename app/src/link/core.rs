@@ -110,7 +110,8 @@ struct InFlight {
 
 /// The host's half of a session. See the [module docs](self).
 pub struct LinkCore {
-    decoder: Decoder<DeviceMessage>,
+    /// The device's replies may be longer than the commands it takes.
+    decoder: Decoder<DeviceMessage, { proto::MAX_REPLY_LINE }>,
     phase: Phase,
     next_seq: Seq,
     wanted: Option<WireJoints>,
@@ -738,6 +739,38 @@ mod tests {
         let mut buf = [0u8; proto::MAX_FRAME];
         let n = proto::encode(m, &mut buf).unwrap();
         buf[..n].to_vec()
+    }
+
+    #[test]
+    fn a_reply_line_longer_than_a_command_arrives_whole() {
+        let mut link = LinkCore::new(0.0);
+        // Longer than a command line (MAX_LINE), as a device's explaining replies may be.
+        let long = format!("error: {}", "x".repeat(143));
+        assert_eq!(long.len(), 150);
+        assert!(long.len() > proto::MAX_LINE);
+        link.receive(format!("{long}\r\n").as_bytes(), 0.0).unwrap();
+        assert_eq!(link.last_line(), Some(long.as_str()));
+        // The longest reply the protocol allows, too; one byte more is dropped, not cut.
+        let longest = "y".repeat(proto::MAX_REPLY_LINE);
+        link.receive(format!("{longest}\n").as_bytes(), 1.0)
+            .unwrap();
+        assert_eq!(link.last_line(), Some(longest.as_str()));
+        link.receive(format!("{longest}z\n").as_bytes(), 2.0)
+            .unwrap();
+        assert_eq!(link.last_line(), Some(longest.as_str()));
+        // A frame after them still arrives, and a line after that.
+        let hello = DeviceInfo {
+            protocol: proto::VERSION,
+            firmware: [0, 1, 0],
+            chip: Chip::Virtual,
+            geometry: DeviceConfig::paper().geometry,
+            tick_hz: 50,
+        };
+        link.receive(&encoded(&DeviceMessage::Hello(hello)), 3.0)
+            .unwrap();
+        assert!(link.is_ready());
+        link.receive(b"ok\n", 4.0).unwrap();
+        assert_eq!(link.last_line(), Some("ok"));
     }
 
     #[test]

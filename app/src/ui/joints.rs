@@ -1,11 +1,12 @@
 //! Joint mode: four sliders (°, within each joint's limits) that drive forward kinematics
-//! directly, and the tip they put the tool at.
+//! directly, and the tip they put the tool at. Each has a number box; a box's text that is not a
+//! number within the joint's limits is refused with the reason under it, and the joint stays.
 
-use ik_core::Arm;
 use ik_core::math::to_deg;
+use ik_core::{Arm, Joint};
 use leptos::prelude::*;
 
-use crate::state::{fixed, joints_from_sliders, parse_number};
+use crate::state::{fixed, joint_entry, joints_from_sliders, parse_number};
 
 /// Slider id and label per active joint, base first.
 const SLIDERS: [(&str, &str); 4] = [
@@ -31,38 +32,90 @@ pub fn JointSliders(
         .iter()
         .enumerate()
         .map(|(i, &(id, label))| {
+            let joint = Joint::ALL[i];
             let range = move || {
                 arm.with(|a| {
                     let limit = a.limits[i];
                     (to_deg(limit.min), to_deg(limit.max))
                 })
             };
-            let write = move |ev| {
-                let v = parse_number(&event_target_value(&ev));
-                let (lo, hi) = range();
-                if v.is_finite() && lo <= hi {
-                    set_degrees.update(|d| d[i] = v.clamp(lo, hi));
-                }
-            };
             // The angle the arm is at: the slider's, inside the arm's current limits (narrowing a
-            // limit in the arm panel moves the joint with it).
-            let shown = move || {
+            // limit in the arm panel moves the joint with it). A memo, so that one joint's change
+            // leaves the other boxes alone.
+            let shown = Memo::new(move |_| {
                 let d = degrees.get()[i];
                 let (lo, hi) = range();
                 if lo <= hi { d.clamp(lo, hi) } else { d }
+            });
+            let box_ref = NodeRef::<leptos::html::Input>::new();
+            // Why the box's text is not in use, while it is not.
+            let (refused, set_refused) = signal(None::<String>);
+            // The box follows the angle when something else changes it (its slider, the arm,
+            // switching to joint mode), never after its own typing, which would eat a "-" or a
+            // "3." being typed. Whatever it then shows is in use, so no reason stays under it.
+            let typed = StoredValue::new(false);
+            Effect::new(move |_| {
+                let text = fixed(shown.get(), 1);
+                if typed.get_value() {
+                    typed.set_value(false);
+                } else {
+                    if let Some(input) = box_ref.get() {
+                        input.set_value(&text);
+                    }
+                    set_refused.set(None);
+                }
+            });
+            let on_box = move |ev| {
+                let text = event_target_value(&ev);
+                match arm.with(|a| joint_entry(a, joint, &text)) {
+                    Ok(v) => {
+                        set_refused.set(None);
+                        if v != shown.get_untracked() {
+                            typed.set_value(true);
+                            set_degrees.update(|d| d[i] = v);
+                        }
+                    }
+                    Err(why) => {
+                        set_refused.set(Some(why.message(
+                            crate::state::NumberBox::Joint(joint),
+                            shown.get_untracked(),
+                        )));
+                    }
+                }
             };
+            // A slider cannot leave its own ends; they are the limits rounded to 0.1°, so its
+            // value is only brought inside them.
+            let on_slider = move |ev| {
+                let v = parse_number(&event_target_value(&ev));
+                let (lo, hi) = range();
+                if v.is_finite() && lo <= hi {
+                    let v = v.clamp(lo, hi);
+                    set_degrees.update(|d| d[i] = v);
+                    // Also when the angle did not change: the box may hold a refused text.
+                    if let Some(input) = box_ref.get_untracked() {
+                        input.set_value(&fixed(v, 1));
+                    }
+                    set_refused.set(None);
+                }
+            };
+            let error_id = format!("{id}-box-error");
             view! {
                 <div class="field has-slider">
                     <label for=id>{label}</label>
                     <input
+                        node_ref=box_ref
                         id=format!("{id}-box")
                         type="number"
                         step="1"
                         min=move || format!("{:.0}", range().0)
                         max=move || format!("{:.0}", range().1)
                         aria-label=format!("{label} box")
-                        prop:value=move || fixed(shown(), 1)
-                        on:input=write
+                        aria-invalid=move || {
+                            if refused.with(Option::is_some) { "true" } else { "false" }
+                        }
+                        aria-describedby=error_id.clone()
+                        value=fixed(shown.get_untracked(), 1)
+                        on:input=on_box
                     />
                     <input
                         id=id
@@ -71,9 +124,17 @@ pub fn JointSliders(
                         step="0.5"
                         min=move || format!("{:.1}", range().0)
                         max=move || format!("{:.1}", range().1)
-                        prop:value=move || shown().to_string()
-                        on:input=write
+                        prop:value=move || shown.get().to_string()
+                        on:input=on_slider
                     />
+                    <p
+                        class="field-error arm-error"
+                        id=error_id
+                        role="alert"
+                        style="overflow-wrap: anywhere"
+                    >
+                        {move || refused.get().unwrap_or_default()}
+                    </p>
                 </div>
             }
         })

@@ -1,7 +1,8 @@
 //! The page's Leptos components.
 //!
 //! [`App`] owns the signals: the arm (edited in the arm panel), one per form control, a memo for
-//! the parsed [`Request`] and one for what ik-core makes of it on the arm ([`Solved`]). Children
+//! the checked form ([`Form`]: each box's last good value and why a box is refused), one for the
+//! [`Request`] in use and one for what ik-core makes of it on the arm ([`Solved`]). Children
 //! get only what they need: the form gets write halves, the readouts get the [`Readout`] as a
 //! read-only [`Signal`], and everything drawn or solved follows the arm as a read-only signal.
 
@@ -17,7 +18,7 @@ pub mod connection;
 use leptos::prelude::*;
 
 use crate::defaults;
-use crate::state::{PitchMode, Readout, Request, Solved, parse_number};
+use crate::state::{Form, PitchMode, Readout, Request, Solved, Typed};
 
 pub use arm::{ArmPanel, saved_arm};
 pub use joints::JointSliders;
@@ -42,13 +43,30 @@ pub fn App() -> impl IntoView {
     let (mode, set_mode) = signal(PitchMode::Auto);
     let (pitch, set_pitch) = signal(defaults::PITCH_DEG.to_string());
 
-    let request = Memo::new(move |_| Request {
-        x: x.with(|s| parse_number(s)),
-        y: y.with(|s| parse_number(s)),
-        z: z.with(|s| parse_number(s)),
-        mode: mode.get(),
-        pitch_deg: pitch.with(|s| parse_number(s)),
+    // A refused box keeps its last good value: the memo sees its previous form.
+    let form = Memo::new(move |previous: Option<&Form>| {
+        let mode = mode.get();
+        x.with(|x| {
+            y.with(|y| {
+                z.with(|z| {
+                    pitch.with(|pitch| {
+                        Form::next(
+                            previous,
+                            &Typed {
+                                x,
+                                y,
+                                z,
+                                mode,
+                                pitch,
+                            },
+                        )
+                    })
+                })
+            })
+        })
     });
+    // Only a change of the request in use solves again (a refused keystroke moves nothing).
+    let request = Memo::new(move |_| form.with(|f| f.request));
     // The memo sees its previous value, which is how an unreachable target keeps the last pose
     // (on the same arm: a changed arm solves afresh).
     let solved = Memo::new(move |previous: Option<&Solved>| {
@@ -131,6 +149,7 @@ pub fn App() -> impl IntoView {
                 <TargetForm
                     setters=setters
                     values=values
+                    form=form
                     off=Signal::derive(move || drive.get() == Drive::Joints)
                     mode=mode
                     readout=readout

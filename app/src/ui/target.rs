@@ -2,7 +2,7 @@
 
 use leptos::prelude::*;
 
-use crate::state::{PitchMode, Readout};
+use crate::state::{Form, NumberBox, PitchMode, Readout, pitch_note};
 
 /// The write halves of the form's signals; each box writes its raw text.
 #[derive(Clone, Copy)]
@@ -19,9 +19,10 @@ pub struct TargetSetters {
     pub pitch: WriteSignal<String>,
 }
 
-/// One labelled number box, with a range slider under it when `range` is given; both show
-/// `value` and write their text into `write` on every input event, so either moves the other
-/// (the box is never rewritten by its own typing).
+/// One labelled number box, with a range slider under it when `range` is given; both write their
+/// text into `write` on every input event, so either moves the other (the box is never rewritten
+/// by its own typing). The box shows `value`, the text; the slider `used`, the value in use, which
+/// a refused text leaves where it was. The box is described by the element `{id}-error`.
 #[component]
 fn NumberField(
     /// The input's id (and the label's `for`); the slider's id is this plus `-range`.
@@ -31,6 +32,9 @@ fn NumberField(
     /// The current text.
     #[prop(into)]
     value: Signal<String>,
+    /// The value in use, as the slider shows it.
+    #[prop(into)]
+    used: Signal<String>,
     /// Where the text goes.
     write: WriteSignal<String>,
     /// The slider's ends, if it has one.
@@ -56,7 +60,7 @@ fn NumberField(
                 max=max.to_string()
                 step=step.to_string()
                 aria-label=format!("{label} slider")
-                prop:value=move || value.get()
+                prop:value=move || used.get()
                 disabled=move || disabled.get()
                 on:input=move |ev| write.set(event_target_value(&ev))
             />
@@ -86,6 +90,7 @@ fn NumberField(
                 step=step.to_string()
                 value=value.get_untracked()
                 aria-invalid=move || if invalid.get() { "true" } else { "false" }
+                aria-describedby=format!("{id}-error")
                 disabled=move || disabled.get()
                 on:input=move |ev| {
                     typed.set_value(true);
@@ -110,13 +115,36 @@ pub struct TargetValues {
     pub pitch: Signal<String>,
 }
 
-/// The target form. Marks x, y, z invalid (red) while the target cannot be reached.
+/// The sentence under a box while its text is refused (`{id}-error`), empty otherwise; across
+/// the whole row of its grid.
+fn box_error(
+    id: &'static str,
+    message: impl Fn() -> Option<String> + Send + Sync + 'static,
+) -> impl IntoView {
+    view! {
+        <p
+            class="field-error arm-error"
+            id=format!("{id}-error")
+            role="alert"
+            style="grid-column: 1 / -1; overflow-wrap: anywhere"
+        >
+            {move || message().unwrap_or_default()}
+        </p>
+    }
+}
+
+/// The target form. Marks x, y, z invalid (red) while the target cannot be reached, and each box
+/// whose text is refused (not a number, or beyond ±10 000 cm or ±360°), with the reason under it;
+/// a refused box keeps its last good value in use.
 #[component]
 pub fn TargetForm(
     /// Write halves of the form's signals.
     setters: TargetSetters,
     /// What the boxes show.
     values: TargetValues,
+    /// The form, checked: the request in use and what each box refused.
+    #[prop(into)]
+    form: Signal<Form>,
     /// Whether the joint sliders drive the arm instead (the form is then off).
     #[prop(into)]
     off: Signal<bool>,
@@ -129,6 +157,32 @@ pub fn TargetForm(
 ) -> impl IntoView {
     let unreachable = Signal::derive(move || readout.with(|r| !r.is_reachable()));
     let auto = Signal::derive(move || mode.get() == PitchMode::Auto);
+    let refused = move |i: usize| form.with(|f| f.refused[i].is_some());
+    let invalid = move |i: usize| Signal::derive(move || refused(i) || unreachable.get());
+    let used = move |i: usize| {
+        Signal::derive(move || {
+            form.with(|f| {
+                let r = &f.request;
+                [r.x, r.y, r.z, r.pitch_deg][i].to_string()
+            })
+        })
+    };
+    let message = move |which: NumberBox| move || form.with(|f| f.message(which));
+    // The pitch box speaks only while a fixed pitch is asked for (it is off under auto).
+    let pitch_message = move || {
+        if auto.get() {
+            None
+        } else {
+            form.with(|f| f.message(NumberBox::Pitch))
+        }
+    };
+    let pitch_used = move || {
+        if auto.get() {
+            None
+        } else {
+            form.with(|f| pitch_note(f.request.pitch_deg))
+        }
+    };
     view! {
         <form class="target" class:unreachable=unreachable on:submit=|ev| ev.prevent_default()>
             <fieldset class="xyz">
@@ -137,29 +191,35 @@ pub fn TargetForm(
                     id="target-x"
                     label="Target X (cm)"
                     value=values.x
+                    used=used(0)
                     write=setters.x
                     range=(-45.0, 45.0)
-                    invalid=unreachable
+                    invalid=invalid(0)
                     disabled=off
                 />
                 <NumberField
                     id="target-y"
                     label="Target Y (cm)"
                     value=values.y
+                    used=used(1)
                     write=setters.y
                     range=(-45.0, 45.0)
-                    invalid=unreachable
+                    invalid=invalid(1)
                     disabled=off
                 />
                 <NumberField
                     id="target-z"
                     label="Target Z (cm)"
                     value=values.z
+                    used=used(2)
                     write=setters.z
                     range=(-5.0, 50.0)
-                    invalid=unreachable
+                    invalid=invalid(2)
                     disabled=off
                 />
+                {box_error("target-x", message(NumberBox::X))}
+                {box_error("target-y", message(NumberBox::Y))}
+                {box_error("target-z", message(NumberBox::Z))}
             </fieldset>
             <fieldset class="pitch">
                 <legend>"Tool pitch"</legend>
@@ -182,14 +242,19 @@ pub fn TargetForm(
                     id="pitch-deg"
                     label="Tool pitch (°)"
                     value=values.pitch
+                    used=used(3)
                     range=(-90.0, 90.0)
                     write=setters.pitch
                     invalid=Signal::derive(move || {
-                        !auto.get() && readout.with(|r| !r.is_reachable())
+                        !auto.get() && (refused(3) || readout.with(|r| !r.is_reachable()))
                     })
                     disabled=Signal::derive(move || auto.get() || off.get())
                     step=5.0
                 />
+                {box_error("pitch-deg", pitch_message)}
+                <p class="hint" id="pitch-deg-note" hidden=move || pitch_used().is_none()>
+                    {move || pitch_used().unwrap_or_default()}
+                </p>
                 <p class="hint">
                     "Auto takes the reaching pitch nearest straight down. −90° points the tool straight down, 0° straight out."
                 </p>

@@ -5,6 +5,14 @@ use core::fmt;
 use crate::joints::Joints;
 use crate::math::{FRAC_PI_2, deg};
 
+/// Largest target coordinate a person's input may give (cm), either way: 100 m. The CLI's
+/// arguments and CSV rows and the page's boxes refuse anything beyond as a slip of the keyboard or
+/// a unit mix-up (its square would overflow), before it reaches the solver.
+pub const MAX_COORDINATE_CM: f32 = 10_000.0;
+
+/// Largest tool pitch or joint angle a person's input may give (°), either way: a full turn.
+pub const MAX_PITCH_DEG: f32 = 360.0;
+
 /// How the tool pitch — the one free choice left once the tip position is fixed — is chosen.
 ///
 /// Tool pitch is the hand's (L3's) elevation above the horizontal, in the vertical plane through
