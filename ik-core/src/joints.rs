@@ -139,3 +139,120 @@ impl Joints {
         d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3
     }
 }
+
+/// All six joint angles (rad): the four active joints that IK solves ([`Joints`]) and the wrist
+/// roll and gripper it holds. Motion, the servo calibration, the wire conversion, the page and
+/// the firmware all pass poses as this one type; [`Pose::to_array`] gives them in
+/// [`Joint::ALL`] order for per-joint loops.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Pose {
+    /// The four active joints.
+    pub joints: Joints,
+    /// Wrist roll (rad), about the tool axis.
+    pub wrist_roll: f32,
+    /// Gripper (rad).
+    pub gripper: f32,
+}
+
+impl Pose {
+    /// A pose from its active joints and the two held ones (rad).
+    #[must_use]
+    pub const fn new(joints: Joints, wrist_roll: f32, gripper: f32) -> Self {
+        Self {
+            joints,
+            wrist_roll,
+            gripper,
+        }
+    }
+
+    /// Six angles (rad) in [`Joint::ALL`] order.
+    #[must_use]
+    pub const fn from_array(a: [f32; 6]) -> Self {
+        Self::new(Joints::new(a[0], a[1], a[2], a[3]), a[4], a[5])
+    }
+
+    /// Six angles (°) in [`Joint::ALL`] order.
+    #[must_use]
+    pub fn from_degrees(d: [f32; 6]) -> Self {
+        Self::from_array(d.map(deg))
+    }
+
+    /// The six angles (rad) in [`Joint::ALL`] order.
+    #[must_use]
+    pub const fn to_array(self) -> [f32; 6] {
+        let j = self.joints;
+        [
+            j.base,
+            j.shoulder,
+            j.elbow,
+            j.wrist_pitch,
+            self.wrist_roll,
+            self.gripper,
+        ]
+    }
+
+    /// The six angles (°) in [`Joint::ALL`] order.
+    #[must_use]
+    pub fn to_degrees(self) -> [f32; 6] {
+        self.to_array().map(to_deg)
+    }
+
+    /// One joint's angle (rad).
+    #[must_use]
+    pub const fn get(self, joint: Joint) -> f32 {
+        self.to_array()[joint.index()]
+    }
+
+    /// This pose with one joint at `angle` (rad).
+    #[must_use]
+    pub const fn with(self, joint: Joint, angle: f32) -> Self {
+        let mut a = self.to_array();
+        a[joint.index()] = angle;
+        Self::from_array(a)
+    }
+
+    /// This pose with new active joints (an IK solution), the wrist roll and gripper kept.
+    #[must_use]
+    pub const fn with_joints(self, joints: Joints) -> Self {
+        Self { joints, ..self }
+    }
+
+    /// Whether all six angles are finite.
+    #[must_use]
+    pub fn is_finite(self) -> bool {
+        self.to_array().iter().all(|a| a.is_finite())
+    }
+}
+
+impl From<[f32; 6]> for Pose {
+    fn from(a: [f32; 6]) -> Self {
+        Self::from_array(a)
+    }
+}
+
+impl From<Pose> for [f32; 6] {
+    fn from(p: Pose) -> Self {
+        p.to_array()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pose_orders_its_joints_as_joint_all() {
+        let p = Pose::from_degrees([10.0, 20.0, 30.0, 40.0, 50.0, 60.0]);
+        for (i, joint) in Joint::ALL.iter().enumerate() {
+            assert!((to_deg(p.get(*joint)) - 10.0 * (i + 1) as f32).abs() < 1e-4);
+        }
+        assert_eq!(p.joints.to_degrees()[3], p.to_degrees()[3]);
+        let moved = p.with(Joint::Gripper, 0.5).with_joints(Joints::default());
+        assert_eq!(moved.gripper, 0.5);
+        assert_eq!(moved.wrist_roll, p.wrist_roll);
+        assert_eq!(moved.joints, Joints::default());
+        assert_eq!(Pose::from(p.to_array()), p);
+        assert!(!p.with(Joint::Elbow, f32::NAN).is_finite());
+    }
+}
