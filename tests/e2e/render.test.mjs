@@ -1,7 +1,8 @@
 // The renderer against stored reference images, on both backends: the page's `renderReference`
 // hook (app/src/render/reference.rs) draws a fixed scene into an offscreen texture and reads it
 // back; the pixels are compared with tests/e2e/reference/<backend>.png within lib/compare.mjs's
-// tolerance. The actual image and a diff image go to REACHLAB_SCREENSHOTS on every run.
+// tolerance (per channel; pixelmatch draws the diff). PNGs are read and written with pngjs
+// (lib/png.mjs). The actual image and a diff image go to REACHLAB_SCREENSHOTS on every run.
 //
 // Refresh the references with REACHLAB_UPDATE_REFERENCE=1 (see README.md), then look at them.
 

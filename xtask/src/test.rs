@@ -171,7 +171,7 @@ const STEPS: &[Step] = &[
     },
     Step {
         name: "npm",
-        about: "npm ci in tests/e2e (playwright-core only, no browser download)",
+        about: "npm ci in tests/e2e (playwright-core, pngjs, pixelmatch; no browser download)",
         run: npm_ci,
     },
     Step {
