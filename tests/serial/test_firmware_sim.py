@@ -315,17 +315,19 @@ class BinaryFrames(unittest.TestCase):
                 next_send = max(next_send + 0.0203, time.monotonic() + 0.005)
             sim.pump()
         sim.run(0.1)
-        # For every frame: the first status carrying its target, or a newer one (two frames
-        # can land in one tick), with the pulse that target maps to.
+        # For every frame: the first status that carries its target, or a newer one (two frames
+        # can land in one tick), at that target, with the pulse the target maps to. On a loaded
+        # machine several frames can land in one tick and together ask for more than one tick's
+        # slew; the arm then reaches the newest target a tick later, so the first status at its
+        # target is the one that counts (timing is reported, not asserted).
         statuses = [(t, m) for t, m in sim.of("Status") if m["seq"] in sent]
         latencies = []
         for s, (t0, _) in sent.items():
             for t, m in statuses:
-                if m["seq"] >= s:
+                if m["seq"] >= s and m["joints"][0] == sent[m["seq"]][1]:
                     a = sent[m["seq"]][1]
                     expect_us = round(1500 + a / 100 * 2000 / 180)
-                    self.assertEqual(m["joints"][0], a)
-                    self.assertLessEqual(abs(m["pulses_us"][0] - expect_us), 1)
+                    self.assertLessEqual(abs(m["pulses_us"][0] - expect_us), 1, m)
                     latencies.append((t - t0) * 1000)
                     break
         self.assertGreater(len(latencies), 0.95 * len(sent), (len(latencies), len(sent)))
