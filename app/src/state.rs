@@ -6,8 +6,8 @@
 use core::fmt;
 
 use ik_core::math::{deg, to_deg};
-use ik_core::motion::{Limits, Motion, Plan, TICK_HZ};
-use ik_core::{Arm, Branch, IkError, Joint, Joints, PitchPolicy, ServoError, Target};
+use ik_core::motion::{DEFAULT_SPEED_DPS, Limits, Motion, Plan, TICK_HZ};
+use ik_core::{Arm, Branch, IkError, Joint, Joints, PitchPolicy, Pose, ServoError, Target};
 
 use crate::defaults;
 
@@ -381,21 +381,28 @@ impl Request {
     }
 }
 
-/// A solved pose, in the units the page shows.
+/// A target reached: the pose and what follows from it. Radians inside; the readouts show
+/// degrees, the link sends centidegrees.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
-    /// The joints (rad), for solving the next target near this one and for drawing.
-    pub joints: Joints,
-    /// Base, shoulder, elbow, wrist pitch (°).
-    pub joints_deg: [f32; 4],
+pub struct Reached {
+    /// All six joints (rad): the solution with the arm's held wrist roll and gripper.
+    pub pose: Pose,
     /// The six servo pulse widths (µs), base first.
     pub pulses_us: [f32; 6],
     /// The solution branch.
     pub branch: Branch,
-    /// The tool pitch reached (°).
-    pub pitch_deg: f32,
+    /// The tool pitch reached (rad).
+    pub pitch: f32,
     /// Where forward kinematics puts the tool tip for these joints (cm): the round trip.
     pub tip_cm: [f32; 3],
+}
+
+impl Reached {
+    /// The four active joints (rad), for solving the next target near this one and for drawing.
+    #[must_use]
+    pub const fn joints(&self) -> Joints {
+        self.pose.joints
+    }
 }
 
 /// Why the current request has no pose.
@@ -434,7 +441,7 @@ impl fmt::Display for Problem {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Readout {
     /// The last reachable request's pose; `None` until one has been reached.
-    pub pose: Option<Pose>,
+    pub pose: Option<Reached>,
     /// Why the current request has no pose; `None` when `pose` is its pose.
     pub problem: Option<Problem>,
 }
@@ -448,7 +455,7 @@ impl Readout {
     #[must_use]
     pub fn next(previous: Option<&Readout>, arm: &Arm, request: &Request) -> Self {
         let last = previous.and_then(|r| r.pose);
-        let near = last.map_or(arm.home, |p| p.joints);
+        let near = last.map_or(arm.home, |p| p.joints());
         match solve_near(arm, request, &near) {
             Ok(pose) => Self {
                 pose: Some(pose),
@@ -497,7 +504,7 @@ impl Solved {
 /// box does not hold a number. About zero when the pose reaches the target; for a stale pose,
 /// how far the arm falls short.
 #[must_use]
-pub fn distance_to_target(pose: &Pose, request: &Request) -> Option<f32> {
+pub fn distance_to_target(pose: &Reached, request: &Request) -> Option<f32> {
     let target = [request.x, request.y, request.z];
     if !target.iter().all(|v| v.is_finite()) {
         return None;
@@ -510,7 +517,7 @@ pub fn distance_to_target(pose: &Pose, request: &Request) -> Option<f32> {
 ///
 /// # Errors
 /// The [`Problem`] when ik-core finds no pose or a servo cannot take it.
-pub fn solve(arm: &Arm, request: &Request) -> Result<Pose, Problem> {
+pub fn solve(arm: &Arm, request: &Request) -> Result<Reached, Problem> {
     solve_near(arm, request, &arm.home)
 }
 
@@ -518,28 +525,22 @@ pub fn solve(arm: &Arm, request: &Request) -> Result<Pose, Problem> {
 ///
 /// # Errors
 /// The [`Problem`] when ik-core finds no pose or a servo cannot take it.
-pub fn solve_near(arm: &Arm, request: &Request, near: &Joints) -> Result<Pose, Problem> {
+pub fn solve_near(arm: &Arm, request: &Request, near: &Joints) -> Result<Reached, Problem> {
     let solution = arm
         .solve_near(request.target(), near)
         .map_err(Problem::Ik)?;
     let pulses_us = arm.pulses_us(&solution.joints).map_err(Problem::Servo)?;
-    Ok(Pose {
-        joints: solution.joints,
-        joints_deg: solution.joints.to_degrees(),
+    Ok(Reached {
+        pose: arm.held(solution.joints),
         pulses_us,
         branch: solution.branch,
-        pitch_deg: to_deg(solution.pitch),
+        pitch: solution.pitch,
         tip_cm: arm.tip(&solution.joints),
     })
 }
 
-/// The firmware's default top speed for every joint (°/s): `ik_core::proto::config::
-/// DEFAULT_MAX_SPEED_DPS`, repeated here so that the page does not link the wire protocol (a
-/// test checks the two agree).
-pub const SPEED_DPS: f32 = 90.0;
-
-/// The arm on screen: ik-core's [`Motion`] at the firmware's speeds, ticked at the servo frame
-/// rate however often the browser draws.
+/// The arm on screen: ik-core's [`Motion`] at the firmware's default speed, ticked at the servo
+/// frame rate however often the browser draws.
 #[derive(Clone, Debug)]
 pub struct Animator {
     motion: Motion,
@@ -548,17 +549,12 @@ pub struct Animator {
 }
 
 impl Animator {
-    /// An arm standing still at `joints` with the wrist roll and gripper at `rest`.
+    /// An arm standing still at `pose`.
     #[must_use]
-    pub fn new(joints: &Joints, rest: [f32; 2]) -> Self {
-        let motion = Motion::new(
-            six(joints, rest),
-            Limits::uniform_degrees(SPEED_DPS),
-            TICK_HZ,
-        )
-        .unwrap_or_else(|_| {
-            Motion::new([0.0; 6], Limits::uniform_degrees(SPEED_DPS), TICK_HZ)
-                .expect("constant limits are valid")
+    pub fn new(pose: Pose) -> Self {
+        let limits = Limits::uniform_degrees(f32::from(DEFAULT_SPEED_DPS));
+        let motion = Motion::new(pose, limits, TICK_HZ).unwrap_or_else(|_| {
+            Motion::new(Pose::default(), limits, TICK_HZ).expect("constant limits are valid")
         });
         Self {
             motion,
@@ -566,17 +562,19 @@ impl Animator {
         }
     }
 
-    /// Heads for `joints`, all joints arriving together (as the firmware moves to a pose).
+    /// Heads for `joints` (the wrist roll and gripper stay), all joints arriving together (as
+    /// the firmware moves to a pose).
     pub fn aim(&mut self, joints: &Joints) {
-        let rest = self.rest();
+        let goal = self.motion.target().with_joints(*joints);
         // Refused only for non-finite joints, which ik-core never returns; the arm then stays.
-        let _ = self.motion.set_target(six(joints, rest), Plan::together());
+        let _ = self.motion.set_target(goal, Plan::together());
     }
 
     /// Puts the arm at `joints` at once (joint mode drives the pose directly).
     pub fn jump(&mut self, joints: &Joints) {
-        let rest = self.rest();
-        let _ = self.motion.reset(six(joints, rest));
+        let _ = self
+            .motion
+            .reset(self.motion.position().with_joints(*joints));
         self.pending = 0.0;
     }
 
@@ -606,27 +604,21 @@ impl Animator {
 
     /// Where the arm is now.
     #[must_use]
-    pub fn joints(&self) -> Joints {
-        let p = self.motion.position();
-        Joints::new(p[0], p[1], p[2], p[3])
+    pub fn pose(&self) -> Pose {
+        self.motion.position()
     }
 
-    /// Where the arm is heading.
+    /// Where the arm's active joints are now.
+    #[must_use]
+    pub fn joints(&self) -> Joints {
+        self.motion.position().joints
+    }
+
+    /// Where the arm's active joints are heading.
     #[must_use]
     pub fn goal(&self) -> Joints {
-        let p = self.motion.target();
-        Joints::new(p[0], p[1], p[2], p[3])
+        self.motion.target().joints
     }
-
-    fn rest(&self) -> [f32; 2] {
-        let p = self.motion.position();
-        [p[4], p[5]]
-    }
-}
-
-fn six(joints: &Joints, rest: [f32; 2]) -> [f32; 6] {
-    let a = joints.to_array();
-    [a[0], a[1], a[2], a[3], rest[0], rest[1]]
 }
 
 /// Joint-mode sliders (°) as joints, each clamped into its limit.
@@ -860,9 +852,9 @@ mod tests {
         req.mode = PitchMode::Fixed;
         req.pitch_deg = 290.0;
         let wrapped = solve(&arm, &req).unwrap();
-        assert!((wrapped.pitch_deg - pitch_used_deg(290.0)).abs() < 1e-3);
+        assert!((to_deg(wrapped.pitch) - pitch_used_deg(290.0)).abs() < 1e-3);
         req.pitch_deg = -70.0;
-        assert!((solve(&arm, &req).unwrap().pitch_deg - wrapped.pitch_deg).abs() < 1e-3);
+        assert!((solve(&arm, &req).unwrap().pitch - wrapped.pitch).abs() < 1e-5);
         // And an unreachable wrapped pitch is reported as the angle the note names.
         req.pitch_deg = -270.0;
         let Err(Problem::Ik(IkError::PitchInfeasible { pitch, .. })) =
@@ -917,7 +909,7 @@ mod tests {
         req.mode = PitchMode::Fixed;
         req.pitch_deg = -90.0;
         let pose = solve(&Arm::paper(), &req).unwrap();
-        assert!((pose.pitch_deg + 90.0).abs() < 1e-3);
+        assert!((to_deg(pose.pitch) + 90.0).abs() < 1e-3);
         // Straight up cannot reach a point on the table in front of the base.
         req.pitch_deg = 90.0;
         let problem = solve(&Arm::paper(), &req).unwrap_err();
@@ -933,17 +925,9 @@ mod tests {
     }
 
     #[test]
-    fn speed_is_the_firmwares_default() {
-        assert_eq!(
-            SPEED_DPS,
-            f32::from(ik_core::proto::config::DEFAULT_MAX_SPEED_DPS)
-        );
-    }
-
-    #[test]
     fn animator_arrives_at_the_speed_limit() {
         let arm = Arm::paper();
-        let mut a = Animator::new(&arm.home, [0.0, 0.0]);
+        let mut a = Animator::new(arm.home_pose());
         let goal = Joints::from_degrees([45.0, 60.0, -30.0, -60.0]);
         a.aim(&goal);
         assert!(!a.is_settled());
@@ -954,7 +938,7 @@ mod tests {
             .zip(arm.home.to_degrees())
             .map(|(g, h)| (g - h).abs())
             .fold(0.0f32, f32::max);
-        let seconds = longest / SPEED_DPS;
+        let seconds = longest / f32::from(DEFAULT_SPEED_DPS);
         let mut t = 0.0;
         let mut moved = false;
         while t < seconds - 0.05 {
@@ -1011,7 +995,7 @@ mod tests {
         let other = Solved::next(Some(&same), &longer, &moved);
         assert_eq!(other.arm, longer);
         let want = longer.solve(moved.target()).unwrap();
-        assert_eq!(other.readout.pose.unwrap().joints, want.joints);
+        assert_eq!(other.readout.pose.unwrap().joints(), want.joints);
         // Out of its reach: no pose from the other arm is kept.
         let far = request(60.0, 0.0, 5.0);
         let lost = Solved::next(Some(&other), &paper, &far);

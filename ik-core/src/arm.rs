@@ -3,7 +3,7 @@
 use core::fmt;
 
 pub use crate::joints::Joint;
-use crate::joints::Joints;
+use crate::joints::{Joints, Pose};
 use crate::math::{deg, to_deg};
 use crate::servo::Calibration;
 
@@ -347,51 +347,52 @@ impl Arm {
         Ok(())
     }
 
-    /// The first joint of `joints` outside its limits, as a [`crate::IkError::JointLimit`].
-    #[must_use]
-    pub fn check_limits(&self, joints: &Joints) -> Option<crate::IkError> {
-        let a = joints.to_array();
-        for joint in [
-            Joint::Base,
-            Joint::Shoulder,
-            Joint::Elbow,
-            Joint::WristPitch,
-        ] {
+    /// The one limit check, for every way a pose arrives (IK, a joint move, the wire, the
+    /// page): every joint of `pose` inside its range, within [`LIMIT_SLACK`]. Returns the pose
+    /// moved exactly onto the range (a joint the solver placed a hair past a limit lands on it,
+    /// so its servo gets the end pulse), or the first joint outside as
+    /// [`crate::IkError::JointLimit`].
+    ///
+    /// # Errors
+    /// [`crate::IkError::JointLimit`] naming the joint, the angle and its range.
+    pub fn check_limits(&self, pose: &Pose) -> Result<Pose, crate::IkError> {
+        let mut angles = pose.to_array();
+        for joint in Joint::ALL {
             let l = self.limit(joint);
-            let angle = a[joint.index()];
-            if !l.contains(angle) {
-                return Some(crate::IkError::JointLimit {
+            let angle = &mut angles[joint.index()];
+            if !l.contains(*angle) {
+                return Err(crate::IkError::JointLimit {
                     joint,
-                    angle,
+                    angle: *angle,
                     min: l.min,
                     max: l.max,
                 });
             }
+            *angle = angle.clamp(l.min, l.max);
         }
-        None
+        Ok(Pose::from_array(angles))
     }
 
-    /// Servo pulse widths (µs) for a pose, with wrist roll and gripper at the held angles.
+    /// The home pose with all six joints: the four active ones and the held wrist roll and
+    /// gripper.
+    #[must_use]
+    pub const fn home_pose(&self) -> Pose {
+        Pose::new(self.home, self.wrist_roll, self.gripper)
+    }
+
+    /// An IK solution's pose: its four joints with the wrist roll and gripper held during IK.
+    #[must_use]
+    pub const fn held(&self, joints: Joints) -> Pose {
+        self.home_pose().with_joints(joints)
+    }
+
+    /// Servo pulse widths (µs) for an IK solution's joints, with wrist roll and gripper at the
+    /// held angles ([`Arm::held`]); for any other pose, `self.calibration.pulses_us(pose)`.
     ///
     /// # Errors
     /// [`crate::servo::ServoError`] when an angle maps outside a servo's pulse range.
     pub fn pulses_us(&self, joints: &Joints) -> Result<[f32; 6], crate::servo::ServoError> {
-        self.pulses_us_with(joints, self.wrist_roll, self.gripper)
-    }
-
-    /// Servo pulse widths (µs) for a pose and given wrist roll and gripper angles (rad).
-    ///
-    /// # Errors
-    /// [`crate::servo::ServoError`] when an angle maps outside a servo's pulse range.
-    pub fn pulses_us_with(
-        &self,
-        joints: &Joints,
-        wrist_roll: f32,
-        gripper: f32,
-    ) -> Result<[f32; 6], crate::servo::ServoError> {
-        let j = joints.to_array();
-        self.calibration
-            .pulses_us([j[0], j[1], j[2], j[3], wrist_roll, gripper])
+        self.calibration.pulses_us(self.held(*joints))
     }
 }
 

@@ -4,7 +4,8 @@
 //! the arm and the one drawn on screen follow the same path, tick for tick. Pure, deterministic
 //! `f32` arithmetic, no allocation.
 //!
-//! Six channels in [`crate::Joint::ALL`] order, angles in radians, speeds in rad/s. Each
+//! Poses are [`Pose`]s (six joints in [`crate::Joint::ALL`] order), angles in radians, speeds in
+//! rad/s; per-joint limits are arrays in that order. Each
 //! [`Motion::tick`] advances by `1 / tick_hz` seconds ([`TICK_HZ`], the servo frame rate, unless
 //! told otherwise). Two ways to move, chosen per target by a [`Plan`]:
 //!
@@ -31,11 +32,20 @@
 
 use core::fmt;
 
-use crate::joints::Joint;
+use crate::joints::{Joint, Pose};
 use crate::math::{PI, sqrt};
 
-/// The servo frame rate (Hz): one tick per 20 ms pulse.
+/// The servo frame rate (Hz): one tick per 20 ms pulse. The firmware ticks at it, the page
+/// animates at it, and the wire's status streams at it.
 pub const TICK_HZ: f32 = 50.0;
+
+/// The speed limit every joint gets unless configured otherwise (°/s).
+///
+/// A typical hobby servo turns 60° in 0.1–0.2 s unloaded (300–600 °/s). 90 °/s — a full 180°
+/// sweep in 2 s — is slow enough that a loaded arm follows without overshoot and a student can
+/// react, fast enough to feel responsive when streaming from the page. The firmware's factory
+/// configuration and the page's animation both use it.
+pub const DEFAULT_SPEED_DPS: u16 = 90;
 
 /// Relative slack on the last step: a joint within `step · (1 + SNAP)` of its target lands on it,
 /// so that rounding in a sum of equal steps never costs an extra, microscopic tick.
@@ -203,15 +213,16 @@ impl fmt::Display for MotionError {
 
 impl core::error::Error for MotionError {}
 
-fn check_finite(angles: &[f32; 6]) -> Result<(), MotionError> {
+fn check_finite(pose: Pose) -> Result<(), MotionError> {
+    let angles = pose.to_array();
     match Joint::ALL.iter().find(|j| !angles[j.index()].is_finite()) {
         Some(&joint) => Err(MotionError::NotFinite { joint }),
         None => Ok(()),
     }
 }
 
-fn widen(a: [f32; 6]) -> [f64; 6] {
-    a.map(f64::from)
+fn widen(pose: Pose) -> [f64; 6] {
+    pose.to_array().map(f64::from)
 }
 
 fn narrow(a: [f64; 6]) -> [f32; 6] {
@@ -277,8 +288,8 @@ impl Motion {
     ///
     /// # Errors
     /// [`MotionError`] for a non-finite position, invalid limits or tick rate.
-    pub fn new(position: [f32; 6], limits: Limits, tick_hz: f32) -> Result<Self, MotionError> {
-        check_finite(&position)?;
+    pub fn new(position: Pose, limits: Limits, tick_hz: f32) -> Result<Self, MotionError> {
+        check_finite(position)?;
         limits.validate()?;
         if !(tick_hz.is_finite() && tick_hz > 0.0) {
             return Err(MotionError::InvalidRate);
@@ -313,8 +324,8 @@ impl Motion {
 
     /// Where the joints are now (rad).
     #[must_use]
-    pub fn position(&self) -> [f32; 6] {
-        narrow(self.position)
+    pub fn position(&self) -> Pose {
+        Pose::from_array(narrow(self.position))
     }
 
     /// Joint velocities over the last tick (rad/s).
@@ -325,8 +336,8 @@ impl Motion {
 
     /// Where the joints are going (rad).
     #[must_use]
-    pub fn target(&self) -> [f32; 6] {
-        narrow(self.target)
+    pub fn target(&self) -> Pose {
+        Pose::from_array(narrow(self.target))
     }
 
     /// The plan of the current move.
@@ -345,8 +356,8 @@ impl Motion {
     ///
     /// # Errors
     /// [`MotionError::NotFinite`] or [`MotionError::InvalidPlan`]; the motion is unchanged.
-    pub fn set_target(&mut self, target: [f32; 6], plan: Plan) -> Result<(), MotionError> {
-        check_finite(&target)?;
+    pub fn set_target(&mut self, target: Pose, plan: Plan) -> Result<(), MotionError> {
+        check_finite(target)?;
         plan.validate()?;
         self.target = widen(target);
         self.plan = plan;
@@ -368,8 +379,8 @@ impl Motion {
     ///
     /// # Errors
     /// [`MotionError::NotFinite`]; the motion is unchanged.
-    pub fn reset(&mut self, position: [f32; 6]) -> Result<(), MotionError> {
-        check_finite(&position)?;
+    pub fn reset(&mut self, position: Pose) -> Result<(), MotionError> {
+        check_finite(position)?;
         self.position = widen(position);
         self.hold();
         Ok(())
@@ -425,8 +436,8 @@ impl Motion {
         };
     }
 
-    /// Advances one tick and returns the new joint angles (rad).
-    pub fn tick(&mut self) -> [f32; 6] {
+    /// Advances one tick and returns the new pose (rad).
+    pub fn tick(&mut self) -> Pose {
         if self.plan.together {
             self.tick_line();
         } else {
@@ -486,13 +497,13 @@ mod tests {
 
     /// Runs to the target, checking the guarantees every tick; returns the ticks taken.
     fn run_checked(m: &mut Motion, max_ticks: usize) -> usize {
-        let start = m.position();
-        let target = m.target();
+        let start = m.position().to_array();
+        let target = m.target().to_array();
         let limits = *m.limits();
         let cap = m.plan().speed_cap;
         for n in 1..=max_ticks {
-            let before = m.position();
-            let after = m.tick();
+            let before = m.position().to_array();
+            let after = m.tick().to_array();
             for i in 0..6 {
                 assert!(after[i].is_finite());
                 let step = (after[i] - before[i]).abs();
@@ -513,7 +524,7 @@ mod tests {
                 assert!(toward >= -1e-9, "joint {i} moved away");
             }
             if m.is_settled() {
-                assert_eq!(m.position(), target);
+                assert_eq!(m.position().to_array(), target);
                 return n;
             }
         }
@@ -522,11 +533,17 @@ mod tests {
 
     #[test]
     fn chase_moves_at_the_limit_and_lands_exactly() {
-        let mut m = Motion::new([0.0; 6], Limits::uniform_degrees(90.0), TICK_HZ).unwrap();
+        let mut m = Motion::new(
+            Pose::from_array([0.0; 6]),
+            Limits::uniform_degrees(90.0),
+            TICK_HZ,
+        )
+        .unwrap();
         let target = [10.0 * DEG, -20.0 * DEG, 0.0, 90.0 * DEG, 0.5 * DEG, 0.0];
-        m.set_target(target, Plan::chase()).unwrap();
+        m.set_target(Pose::from_array(target), Plan::chase())
+            .unwrap();
         // 90°/s at 50 Hz is 1.8° per tick: 90° takes 50 ticks.
-        let p = m.tick();
+        let p = m.tick().to_array();
         assert!((p[0] - 1.8 * DEG).abs() < 1e-6);
         assert_eq!(p[4], 0.5 * DEG, "a short move lands in one tick");
         let n = run_checked(&mut m, 100);
@@ -535,12 +552,18 @@ mod tests {
 
     #[test]
     fn together_arrives_on_one_tick() {
-        let mut m = Motion::new([0.0; 6], Limits::uniform_degrees(90.0), TICK_HZ).unwrap();
+        let mut m = Motion::new(
+            Pose::from_array([0.0; 6]),
+            Limits::uniform_degrees(90.0),
+            TICK_HZ,
+        )
+        .unwrap();
         let target = [90.0 * DEG, -45.0 * DEG, 9.0 * DEG, 0.0, 0.0, 30.0 * DEG];
-        m.set_target(target, Plan::together()).unwrap();
+        m.set_target(Pose::from_array(target), Plan::together())
+            .unwrap();
         let mut ticks = 0;
         while !m.is_settled() {
-            let p = m.tick();
+            let p = m.tick().to_array();
             ticks += 1;
             std::eprintln!(
                 "{ticks} progress {} rate {} cap {}",
@@ -556,27 +579,41 @@ mod tests {
         }
         std::eprintln!("progress {} rate {} cap {}", m.progress, m.rate, m.rate_cap);
         assert_eq!(ticks, 50);
-        assert_eq!(m.position(), target);
+        assert_eq!(m.position().to_array(), target);
     }
 
     #[test]
     fn min_duration_and_speed_cap_slow_it_down() {
-        let mut m = Motion::new([0.0; 6], Limits::uniform_degrees(90.0), TICK_HZ).unwrap();
+        let mut m = Motion::new(
+            Pose::from_array([0.0; 6]),
+            Limits::uniform_degrees(90.0),
+            TICK_HZ,
+        )
+        .unwrap();
         let target = [9.0 * DEG, 0.0, 0.0, 0.0, 0.0, 0.0];
-        m.set_target(target, Plan::together().with_min_duration(2.0))
-            .unwrap();
+        m.set_target(
+            Pose::from_array(target),
+            Plan::together().with_min_duration(2.0),
+        )
+        .unwrap();
         assert_eq!(run_checked(&mut m, 200), 100);
-        m.set_target([0.0; 6], Plan::chase().with_speed_cap(9.0 * DEG))
-            .unwrap();
+        m.set_target(
+            Pose::from_array([0.0; 6]),
+            Plan::chase().with_speed_cap(9.0 * DEG),
+        )
+        .unwrap();
         assert_eq!(run_checked(&mut m, 200), 50);
     }
 
     #[test]
     fn acceleration_ramps_and_brakes() {
         let limits = Limits::uniform_degrees(90.0).with_accel([180.0 * DEG; 6]);
-        let mut m = Motion::new([0.0; 6], limits, TICK_HZ).unwrap();
-        m.set_target([90.0 * DEG, 0.0, 0.0, 0.0, 0.0, 0.0], Plan::chase())
-            .unwrap();
+        let mut m = Motion::new(Pose::from_array([0.0; 6]), limits, TICK_HZ).unwrap();
+        m.set_target(
+            Pose::from_array([90.0 * DEG, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            Plan::chase(),
+        )
+        .unwrap();
         let mut last_v = 0.0f32;
         let mut peak = 0.0f32;
         for _ in 0..400 {
@@ -601,33 +638,45 @@ mod tests {
 
     #[test]
     fn hold_reset_and_bad_input() {
-        let mut m = Motion::new([0.0; 6], Limits::uniform_degrees(90.0), TICK_HZ).unwrap();
-        m.set_target([1.0; 6], Plan::chase()).unwrap();
+        let mut m = Motion::new(
+            Pose::from_array([0.0; 6]),
+            Limits::uniform_degrees(90.0),
+            TICK_HZ,
+        )
+        .unwrap();
+        m.set_target(Pose::from_array([1.0; 6]), Plan::chase())
+            .unwrap();
         m.tick();
         m.hold();
-        let here = m.position();
+        let here = m.position().to_array();
         m.tick();
-        assert_eq!(m.position(), here);
+        assert_eq!(m.position().to_array(), here);
         assert!(m.is_settled());
 
         let before = m;
         let mut nan = [0.0; 6];
         nan[3] = f32::NAN;
         assert_eq!(
-            m.set_target(nan, Plan::chase()),
+            m.set_target(Pose::from_array(nan), Plan::chase()),
             Err(MotionError::NotFinite {
                 joint: Joint::WristPitch
             })
         );
         assert_eq!(
-            m.set_target([0.0; 6], Plan::together().with_min_duration(f32::NAN)),
+            m.set_target(
+                Pose::from_array([0.0; 6]),
+                Plan::together().with_min_duration(f32::NAN)
+            ),
             Err(MotionError::InvalidPlan)
         );
         assert_eq!(
-            m.set_target([0.0; 6], Plan::chase().with_speed_cap(0.0)),
+            m.set_target(
+                Pose::from_array([0.0; 6]),
+                Plan::chase().with_speed_cap(0.0)
+            ),
             Err(MotionError::InvalidPlan)
         );
-        assert!(m.reset([f32::INFINITY; 6]).is_err());
+        assert!(m.reset(Pose::from_array([f32::INFINITY; 6])).is_err());
         assert_eq!(m, before, "refused input changes nothing");
 
         let mut bad = Limits::uniform_degrees(90.0);
@@ -638,13 +687,27 @@ mod tests {
                 joint: Joint::Elbow
             })
         );
-        assert!(Motion::new([0.0; 6], Limits::uniform_degrees(0.0), TICK_HZ).is_err());
-        assert!(Motion::new([0.0; 6], Limits::uniform_degrees(90.0), 0.0).is_err());
+        assert!(
+            Motion::new(
+                Pose::from_array([0.0; 6]),
+                Limits::uniform_degrees(0.0),
+                TICK_HZ
+            )
+            .is_err()
+        );
+        assert!(
+            Motion::new(
+                Pose::from_array([0.0; 6]),
+                Limits::uniform_degrees(90.0),
+                0.0
+            )
+            .is_err()
+        );
         let no_accel = Limits::uniform_degrees(90.0).with_accel([f32::NAN; 6]);
         assert!(no_accel.validate().is_err());
 
-        m.reset([0.5; 6]).unwrap();
-        assert_eq!(m.position(), [0.5; 6]);
+        m.reset(Pose::from_array([0.5; 6])).unwrap();
+        assert_eq!(m.position().to_array(), [0.5; 6]);
         assert!(m.is_settled());
     }
 
@@ -652,12 +715,15 @@ mod tests {
     fn deterministic() {
         let run = || {
             let limits = Limits::uniform_degrees(75.0).with_accel([3.0; 6]);
-            let mut m = Motion::new([0.1; 6], limits, TICK_HZ).unwrap();
-            m.set_target([1.0, -1.0, 0.3, 0.0, 2.0, -0.2], Plan::together())
-                .unwrap();
+            let mut m = Motion::new(Pose::from_array([0.1; 6]), limits, TICK_HZ).unwrap();
+            m.set_target(
+                Pose::from_array([1.0, -1.0, 0.3, 0.0, 2.0, -0.2]),
+                Plan::together(),
+            )
+            .unwrap();
             let mut trace = [[0.0f32; 6]; 64];
             for t in &mut trace {
-                *t = m.tick();
+                *t = m.tick().to_array();
             }
             trace
         };
@@ -711,13 +777,13 @@ mod tests {
             duration in 0.0f32..3.0,
             cap in proptest::option::of(0.1f32..10.0),
         ) {
-            let mut m = Motion::new(start, limits, TICK_HZ).unwrap();
+            let mut m = Motion::new(Pose::from_array(start), limits, TICK_HZ).unwrap();
             let mut plan = if together { Plan::together() } else { Plan::chase() };
             plan = plan.with_min_duration(duration);
             if let Some(c) = cap {
                 plan = plan.with_speed_cap(c);
             }
-            m.set_target(target, plan).unwrap();
+            m.set_target(Pose::from_array(target), plan).unwrap();
             let n = bound(start, target, &limits, &plan);
             run_checked(&mut m, n);
         }
@@ -729,13 +795,13 @@ mod tests {
             limits in limits(),
             hops in proptest::collection::vec(1usize..30, 6),
         ) {
-            let mut m = Motion::new(start, limits, TICK_HZ).unwrap();
+            let mut m = Motion::new(Pose::from_array(start), limits, TICK_HZ).unwrap();
             for ((target, together), ticks) in targets.iter().zip(hops) {
                 let plan = if *together { Plan::together() } else { Plan::chase() };
-                m.set_target(*target, plan).unwrap();
+                m.set_target(Pose::from_array(*target), plan).unwrap();
                 for _ in 0..ticks {
-                    let before = m.position();
-                    let after = m.tick();
+                    let before = m.position().to_array();
+                    let after = m.tick().to_array();
                     for i in 0..6 {
                         let step = (after[i] - before[i]).abs();
                         prop_assert!(step <= limits.max_speed[i] * m.dt() * (1.0 + 1e-4) + 1e-6);

@@ -13,7 +13,7 @@
 
 use core::fmt;
 
-use crate::joints::Joint;
+use crate::joints::{Joint, Pose};
 use crate::math::{deg, to_deg};
 
 /// How one servo channel turns joint angles into pulse widths.
@@ -174,11 +174,12 @@ impl Calibration {
         }
     }
 
-    /// Pulse widths (µs) for six joint angles (rad), base first.
+    /// Pulse widths (µs) for a pose, base first.
     ///
     /// # Errors
     /// The first channel whose angle is not finite or maps outside its pulse range.
-    pub fn pulses_us(&self, angles: [f32; 6]) -> Result<[f32; 6], ServoError> {
+    pub fn pulses_us(&self, pose: Pose) -> Result<[f32; 6], ServoError> {
+        let angles = pose.to_array();
         let mut out = [0.0; 6];
         for (i, joint) in Joint::ALL.iter().enumerate() {
             out[i] = self.channels[i].pulse_us(*joint, angles[i])?;
@@ -186,16 +187,16 @@ impl Calibration {
         Ok(out)
     }
 
-    /// Joint angles (rad) commanded by six pulse widths (µs), base first.
+    /// The pose (rad) six pulse widths (µs, base first) command.
     ///
     /// # Errors
     /// The first channel whose pulse is not finite or outside its range.
-    pub fn angles(&self, pulses_us: [f32; 6]) -> Result<[f32; 6], ServoError> {
+    pub fn pose(&self, pulses_us: [f32; 6]) -> Result<Pose, ServoError> {
         let mut out = [0.0; 6];
         for (i, joint) in Joint::ALL.iter().enumerate() {
             out[i] = self.channels[i].angle(*joint, pulses_us[i])?;
         }
-        Ok(out)
+        Ok(Pose::from_array(out))
     }
 }
 
@@ -231,7 +232,7 @@ mod tests {
     fn paper_home_is_all_mid_pulses() {
         let c = Calibration::paper();
         let home = [0.0, deg(90.0), 0.0, 0.0, 0.0, deg(90.0)];
-        let p = c.pulses_us(home).unwrap();
+        let p = c.pulses_us(Pose::from_array(home)).unwrap();
         for (i, us) in p.iter().enumerate() {
             assert!((us - 1500.0).abs() < 1e-3, "channel {i}: {us}");
         }

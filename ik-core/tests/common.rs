@@ -42,5 +42,5 @@ pub fn table1() -> Vec<([f32; 3], [f32; 3])> {
 
 /// Whether every active joint is within the arm's limits.
 pub fn within_limits(arm: &Arm, j: &Joints) -> bool {
-    arm.check_limits(j).is_none()
+    arm.check_limits(&arm.held(*j)).is_ok()
 }

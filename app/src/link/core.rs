@@ -459,21 +459,6 @@ fn apply_item(config: &mut DeviceConfig, item: &ConfigItem) {
     }
 }
 
-/// The page's pose as wire joints: four solved joints (°) plus the arm's held wrist roll and
-/// gripper (rad), all in centidegrees.
-#[must_use]
-pub fn wire_joints(joints_deg: [f32; 4], wrist_roll_rad: f32, gripper_rad: f32) -> WireJoints {
-    let cdeg = |deg: f32| proto::config::rad_to_cdeg(deg.to_radians());
-    [
-        cdeg(joints_deg[0]),
-        cdeg(joints_deg[1]),
-        cdeg(joints_deg[2]),
-        cdeg(joints_deg[3]),
-        proto::config::rad_to_cdeg(wrist_roll_rad),
-        proto::config::rad_to_cdeg(gripper_rad),
-    ]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -523,7 +508,7 @@ mod tests {
     fn target() -> WireJoints {
         let arm = ik_core::Arm::paper();
         let s = arm.solve(ik_core::Target::new(20.0, 5.0, 10.0)).unwrap();
-        wire_joints(s.joints.to_degrees(), arm.wrist_roll, arm.gripper)
+        proto::config::pose_to_wire(arm.held(s.joints))
     }
 
     #[test]

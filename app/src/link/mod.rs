@@ -22,7 +22,7 @@ use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::closure::Closure;
 
-pub use self::core::{Health, LinkCore, LinkFault, wire_joints};
+pub use self::core::{Health, LinkCore, LinkFault};
 
 /// Control and streaming period (ms): 50 Hz, one servo frame.
 pub const TICK_MS: i32 = 20;

@@ -9,14 +9,14 @@
 //! keeps the configuration in its flash; the page never writes it.
 
 use ik_core::Arm;
-use ik_core::proto::config::DEFAULT_MAX_SPEED_DPS;
+use ik_core::proto::config::{DEFAULT_MAX_SPEED_DPS, pose_to_wire};
 use ik_core::proto::{Chip, DeviceConfig};
 use leptos::prelude::*;
 
 use crate::arm_edit::short;
 use crate::link::serial::{self, NO_WEB_SERIAL, WebSerial};
 use crate::link::virtual_arm::VirtualArm;
-use crate::link::{Link, LinkView, Phase, wire_joints};
+use crate::link::{Link, LinkView, Phase};
 use crate::state::Readout;
 use crate::ui::DASH;
 
@@ -62,10 +62,7 @@ pub fn ConnectionPanel(
     #[prop(into)]
     arm: ReadSignal<Arm>,
 ) -> impl IntoView {
-    let wanted = Signal::derive(move || {
-        let (roll, grip) = arm.with(|a| (a.wrist_roll, a.gripper));
-        readout.with(|r| r.pose.map(|p| wire_joints(p.joints_deg, roll, grip)))
-    });
+    let wanted = Signal::derive(move || readout.with(|r| r.pose.map(|p| pose_to_wire(p.pose))));
     // The firmware's defaults for what the arm does not describe (speeds, watchdog).
     let virtual_config = Signal::derive(move || {
         let watchdog = DeviceConfig::paper().watchdog;

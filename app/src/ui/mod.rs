@@ -93,7 +93,7 @@ pub fn App() -> impl IntoView {
                     if which == Drive::Joints {
                         // Start the sliders where the arm is, so switching modes does not jump.
                         if let Some(p) = readout.get_untracked().pose {
-                            set_joint_deg.set(p.joints_deg);
+                            set_joint_deg.set(p.joints().to_degrees());
                         }
                     }
                     set_drive.set(which);

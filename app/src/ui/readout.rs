@@ -6,7 +6,7 @@ use ik_core::{Arm, Joint};
 use leptos::prelude::*;
 
 use super::DASH;
-use crate::state::{Pose, Readout, Request, distance_to_target, fixed};
+use crate::state::{Reached, Readout, Request, distance_to_target, fixed};
 
 /// The four active joints: element id and label.
 const JOINT_ROWS: [(&str, &str); 4] = [
@@ -17,7 +17,7 @@ const JOINT_ROWS: [(&str, &str); 4] = [
 ];
 
 /// Text for one field of the pose, or [`DASH`] before any pose exists.
-fn pose_text(readout: Signal<Readout>, f: impl Fn(&Pose) -> String) -> String {
+fn pose_text(readout: Signal<Readout>, f: impl Fn(&Reached) -> String) -> String {
     readout.with(|r| r.pose.as_ref().map_or_else(|| DASH.to_owned(), f))
 }
 
@@ -47,7 +47,7 @@ pub fn JointTable(
                     r.pose.map_or(50.0, |p| {
                         // A zero-width range (min = max) puts the mark in the middle.
                         let share = if hi > lo {
-                            (p.joints_deg[i] - lo) / (hi - lo)
+                            (to_deg(p.joints().to_array()[i]) - lo) / (hi - lo)
                         } else {
                             0.5
                         };
@@ -63,7 +63,7 @@ pub fn JointTable(
                 <tr>
                     <th scope="row">{label}</th>
                     <td class="num">
-                        <span id=id>{move || pose_text(readout, |p| fixed(p.joints_deg[i], 2))}</span>
+                        <span id=id>{move || pose_text(readout, |p| fixed(to_deg(p.joints().to_array()[i]), 2))}</span>
                         <span class="unit">"°"</span>
                     </td>
                     <td class="gauge-cell" aria-hidden="true">
@@ -155,7 +155,7 @@ pub fn Summary(
             <div>
                 <dt>"Tool pitch"</dt>
                 <dd>
-                    <span id="tool-pitch">{move || pose_text(readout, |p| fixed(p.pitch_deg, 2))}</span>
+                    <span id="tool-pitch">{move || pose_text(readout, |p| fixed(to_deg(p.pitch), 2))}</span>
                     <span class="unit">"°"</span>
                 </dd>
             </div>

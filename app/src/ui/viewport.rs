@@ -112,7 +112,7 @@ pub fn Viewport(
         renderer: None,
         arm: opening,
         camera: Camera::preset(View::Home),
-        animator: Animator::new(&opening.home, [opening.wrist_roll, opening.gripper]),
+        animator: Animator::new(opening.home_pose()),
         target: None,
         reachable: true,
         device: None,
@@ -200,10 +200,10 @@ pub fn Viewport(
                     // Unreachable: the arm stays where it is (the readout's pose is the old one).
                     if let (Some(pose), true) = (readout.pose, readout.is_reachable()) {
                         if l.placed {
-                            l.animator.aim(&pose.joints);
+                            l.animator.aim(&pose.joints());
                         } else {
                             // The page opens with the arm already on its first target.
-                            l.animator.jump(&pose.joints);
+                            l.animator.jump(&pose.joints());
                             l.placed = true;
                         }
                     }

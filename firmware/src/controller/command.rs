@@ -9,7 +9,7 @@
 use ik_core::PitchPolicy;
 use ik_core::math::deg;
 use ik_core::motion::Plan;
-use ik_core::proto::config::{MAX_DURATION_MS, cdeg_to_rad, tenth_mm_to_cm};
+use ik_core::proto::config::{MAX_DURATION_MS, cdeg_to_rad, tenth_mm_to_cm, wire_to_pose};
 use ik_core::proto::text::{self, JointSettings};
 use ik_core::proto::{ConfigItem, HostMessage, Pitch, Reason};
 
@@ -100,7 +100,7 @@ pub(super) fn from_frame(message: HostMessage) -> Result<Command, Refusal> {
             duration_ms,
             ..
         } => Command::MoveJoints {
-            joints: joints.map(|cdeg| Some(cdeg_to_rad(cdeg))),
+            joints: wire_to_pose(joints).to_array().map(Some),
             plan: duration_plan(duration_ms)?,
         },
         HostMessage::MoveTo {

@@ -5,7 +5,7 @@ use ik_core::motion::{Limits, Motion, Plan};
 use ik_core::proto::{
     ConfigError, ConfigItem, DeviceConfig, Flags, Reason, State, WatchdogAction, WatchdogConfig,
 };
-use ik_core::{Arm, Joint, Joints, ServoError, Solver, Target};
+use ik_core::{Arm, IkError, Joint, Pose, ServoError, Solver, Target};
 
 use super::command::{Command, ConfigChange};
 use super::reply::{Done, Outcome, Refusal};
@@ -28,11 +28,6 @@ pub(super) struct Machine<S> {
     factory_defaults: bool,
     /// The last store failed.
     storage_failed: bool,
-}
-
-/// The four IK joints of a six-joint pose.
-pub(super) fn joints4(angles: &[f32; 6]) -> Joints {
-    Joints::new(angles[0], angles[1], angles[2], angles[3])
 }
 
 fn motion_limits(config: &DeviceConfig) -> Limits {
@@ -99,13 +94,13 @@ impl<S: Storage> Machine<S> {
         &self.storage
     }
 
-    /// Commanded joint angles this tick (rad).
-    pub(super) fn joints(&self) -> [f32; 6] {
+    /// The commanded pose this tick.
+    pub(super) fn pose(&self) -> Pose {
         self.motion.position()
     }
 
-    /// Where the joints are heading (rad).
-    pub(super) fn target(&self) -> [f32; 6] {
+    /// The pose the joints are heading for.
+    pub(super) fn target(&self) -> Pose {
         self.motion.target()
     }
 
@@ -169,7 +164,7 @@ impl<S: Storage> Machine<S> {
     }
 
     fn update_pulses(&mut self) {
-        let angles = self.motion.position();
+        let angles = self.motion.position().to_array();
         let attached = self.soft_start.attached();
         for joint in Joint::ALL {
             let index = joint.index();
@@ -227,9 +222,9 @@ impl<S: Storage> Machine<S> {
         match command {
             Command::MoveJoints { joints, plan } => {
                 let mut target = self.motion.target();
-                for (angle, given) in target.iter_mut().zip(joints) {
-                    if let Some(given) = given {
-                        *angle = given;
+                for (joint, given) in Joint::ALL.into_iter().zip(joints) {
+                    if let Some(angle) = given {
+                        target = target.with(joint, angle);
                     }
                 }
                 self.move_joints(target, plan)?;
@@ -241,7 +236,7 @@ impl<S: Storage> Machine<S> {
                 pitch,
                 plan,
             } => {
-                let here = self.arm.tip(&joints4(&self.motion.target()));
+                let here = self.arm.tip(&self.motion.target().joints);
                 let target = Target::new(
                     x.unwrap_or(here[0]),
                     y.unwrap_or(here[1]),
@@ -271,7 +266,7 @@ impl<S: Storage> Machine<S> {
         }
     }
 
-    fn start_moving(&mut self, target: [f32; 6], plan: Plan) -> Result<(), Refusal> {
+    fn start_moving(&mut self, target: Pose, plan: Plan) -> Result<(), Refusal> {
         // Finite, in-limit targets and validated plans: `set_target` cannot refuse these, but if
         // it did, nothing moves and the host hears about it.
         self.motion
@@ -285,26 +280,22 @@ impl<S: Storage> Machine<S> {
         Ok(())
     }
 
-    /// Checks every joint against its limit; returns the target clamped exactly into range.
-    fn check_limits(&self, target: [f32; 6]) -> Result<[f32; 6], Refusal> {
-        let mut out = target;
-        for joint in Joint::ALL {
-            let index = joint.index();
-            let limit = self.arm.limits[index];
-            if !limit.contains(target[index]) {
-                let configured = self.config.joints[index];
-                return Err(Refusal::JointLimit {
-                    joint: index as u8,
+    /// ik-core's limit check ([`Arm::check_limits`]); a refusal names the configured range.
+    fn check_limits(&self, target: Pose) -> Result<Pose, Refusal> {
+        self.arm.check_limits(&target).map_err(|e| match e {
+            IkError::JointLimit { joint, .. } => {
+                let configured = self.config.joints[joint.index()];
+                Refusal::JointLimit {
+                    joint: joint.index() as u8,
                     min_cdeg: configured.min_cdeg,
                     max_cdeg: configured.max_cdeg,
-                });
+                }
             }
-            out[index] = target[index].clamp(limit.min, limit.max);
-        }
-        Ok(out)
+            other => Refusal::Ik(other),
+        })
     }
 
-    fn move_joints(&mut self, target: [f32; 6], plan: Plan) -> Result<(), Refusal> {
+    fn move_joints(&mut self, target: Pose, plan: Plan) -> Result<(), Refusal> {
         self.can_move()?;
         let target = self.check_limits(target)?;
         self.start_moving(target, plan)
@@ -316,13 +307,9 @@ impl<S: Storage> Machine<S> {
         let current = self.motion.target();
         let solution = self
             .solver
-            .solve_near(target, &joints4(&current))
+            .solve_near(target, &current.joints)
             .map_err(Refusal::Ik)?;
-        let solved = solution.joints.to_array();
-        let next = [
-            solved[0], solved[1], solved[2], solved[3], current[4], current[5],
-        ];
-        let next = self.check_limits(next)?;
+        let next = self.check_limits(current.with_joints(solution.joints))?;
         self.start_moving(next, plan)
     }
 
@@ -420,11 +407,12 @@ impl<S: Storage> Machine<S> {
         self.solver = Solver::new(&self.arm);
         let _ = self.motion.set_limits(motion_limits(&next));
         // Bring a target outside the new limits back inside them.
-        let target = self.motion.target();
+        let target = self.motion.target().to_array();
         let mut clamped = target;
         for (angle, limit) in clamped.iter_mut().zip(self.arm.limits) {
             *angle = angle.clamp(limit.min, limit.max);
         }
+        let (target, clamped) = (Pose::from_array(target), Pose::from_array(clamped));
         if clamped != target {
             if self.state == State::Detached {
                 let _ = self.motion.reset(clamped);

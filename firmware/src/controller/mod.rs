@@ -66,12 +66,12 @@
 //!   [`Flags::CONFIG_DEFAULTS`]; a failed store is refused and flagged
 //!   [`Flags::STORAGE_ERROR`]. Text refusals are ASCII (`{:#}`: "deg", "us").
 
-use ik_core::Arm;
-use ik_core::proto::config::rad_to_cdeg;
+use ik_core::proto::config::pose_to_wire;
 use ik_core::proto::{
     self, Chip, DecodeError, Decoder, DeviceConfig, DeviceInfo, FRAME_SILENCE_MS, Flags,
     HostMessage, Received, State, Status, text,
 };
+use ik_core::{Arm, Pose};
 
 use crate::storage::Storage;
 
@@ -277,7 +277,7 @@ impl<S: Storage> Controller<S> {
             seq: self.session.target_seq(),
             state: self.machine.state(),
             flags: self.flags(),
-            joints: self.machine.joints().map(rad_to_cdeg),
+            joints: pose_to_wire(self.machine.pose()),
             pulses_us: self.machine.rounded_pulses_us(),
             rx_errors: self.rx_errors,
         }
@@ -289,15 +289,15 @@ impl<S: Storage> Controller<S> {
         self.machine.state()
     }
 
-    /// Commanded joint angles this tick (rad), base first.
+    /// The commanded pose this tick.
     #[must_use]
-    pub fn joints(&self) -> [f32; 6] {
-        self.machine.joints()
+    pub fn pose(&self) -> Pose {
+        self.machine.pose()
     }
 
-    /// Where the joints are heading (rad), base first.
+    /// The pose the joints are heading for.
     #[must_use]
-    pub fn target(&self) -> [f32; 6] {
+    pub fn target(&self) -> Pose {
         self.machine.target()
     }
 

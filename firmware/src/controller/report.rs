@@ -8,7 +8,6 @@ use ik_core::Joint;
 use ik_core::math::to_deg;
 use ik_core::proto::{self, Chip, DeviceConfig, DeviceMessage, WatchdogAction, text};
 
-use super::machine::joints4;
 use super::reply::Outbox;
 use super::{Controller, FIRMWARE_VERSION, TICK_HZ};
 use crate::storage::Storage;
@@ -83,10 +82,10 @@ impl<S: Storage> Controller<S> {
     fn position_lines(&mut self) {
         let flags = self.flags().0;
         let machine = &self.machine;
-        let joints = machine.joints();
-        let tip = machine.arm().tip(&joints4(&joints));
-        let pitch = to_deg(machine.arm().tool_pitch(&joints4(&joints)));
-        let degrees = joints.map(to_deg);
+        let pose = machine.pose();
+        let tip = machine.arm().tip(&pose.joints);
+        let pitch = to_deg(machine.arm().tool_pitch(&pose.joints));
+        let degrees = pose.to_degrees();
         self.out.line_fmt(format_args!(
             "X:{} Y:{} Z:{} P:{} B:{} S:{} E:{} W:{} R:{} G:{} state:{}",
             Num(tip[0]),

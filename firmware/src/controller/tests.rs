@@ -5,7 +5,7 @@ use std::vec::Vec;
 
 use proptest::prelude::*;
 
-use super::machine::{factory_motion, joints4};
+use super::machine::factory_motion;
 use super::*;
 use crate::storage::{self, MemoryStorage};
 use ik_core::math::to_deg;
@@ -255,7 +255,7 @@ fn soft_start_moves_slowly_from_park_to_home() {
     while r.c.state() != State::Idle {
         r.tick();
         ticks += 1;
-        let s = to_deg(r.c.joints()[1]);
+        let s = to_deg(r.c.pose().to_array()[1]);
         if let Some(prev) = last {
             let step: f32 = s - prev;
             assert!(step.abs() <= SOFT_START_SPEED_DPS / 50.0 + 1e-3, "{step}");
@@ -265,7 +265,7 @@ fn soft_start_moves_slowly_from_park_to_home() {
     }
     // 60° at 30 °/s after 1.25 s of attaching.
     assert!(ticks >= (2000 + 1250) / 20, "{ticks}");
-    assert!((to_deg(r.c.joints()[1]) - 90.0).abs() < 1e-3);
+    assert!((to_deg(r.c.pose().to_array()[1]) - 90.0).abs() < 1e-3);
 }
 
 #[test]
@@ -358,12 +358,12 @@ fn move_to_solves_on_the_device() {
         r.c.arm()
             .solve_near(Target::new(10.0, 0.0, 30.0), &r.c.arm().home)
             .unwrap();
-    let t = r.c.target();
-    for (a, b) in t[..4].iter().zip(expect.joints.to_array()) {
+    let t = r.c.target().joints.to_array();
+    for (a, b) in t.iter().zip(expect.joints.to_array()) {
         assert!((a - b).abs() < 1e-5);
     }
     r.run_ms(3000);
-    let tip = r.c.arm().tip(&joints4(&r.c.joints()));
+    let tip = r.c.arm().tip(&r.c.pose().joints);
     assert!(
         (tip[0] - 10.0).abs() < 1e-3 && (tip[2] - 30.0).abs() < 1e-3,
         "{tip:?}"
@@ -422,9 +422,9 @@ fn stop_latches_until_home_or_attach() {
     r.run_ms(100);
     r.send(HostMessage::Stop { seq: 9 });
     assert_eq!(r.hear().acks().last(), Some(&9));
-    let held = r.c.joints();
+    let held = r.c.pose().to_array();
     r.run_ms(200);
-    assert_eq!(r.c.joints(), held);
+    assert_eq!(r.c.pose().to_array(), held);
     assert_eq!(r.c.state(), State::Stopped);
     r.set_joints(HOME_CDEG, None);
     assert_eq!(r.hear().nacks(), [Reason::Stopped]);
@@ -443,7 +443,7 @@ fn detach_turns_outputs_off_and_attach_soft_starts() {
     let mut r = Rig::ready();
     r.set_joints([3000, 9000, 0, 0, 0, 9000], None);
     r.run_ms(1000);
-    let pose = r.c.joints();
+    let pose = r.c.pose().to_array();
     r.send(HostMessage::Detach { seq: 3 });
     r.tick();
     assert_eq!(r.pulses(), [0.0; 6]);
@@ -455,7 +455,11 @@ fn detach_turns_outputs_off_and_attach_soft_starts() {
     assert_eq!(r.c.state(), State::Starting);
     assert_eq!(r.c.attached().iter().filter(|a| **a).count(), 1);
     r.run_until_idle();
-    assert_eq!(r.c.joints(), pose, "attach resumes the last pose, no move");
+    assert_eq!(
+        r.c.pose().to_array(),
+        pose,
+        "attach resumes the last pose, no move"
+    );
     assert!(r.pulses().iter().all(|p| *p > 0.0));
     // Home from detached: soft start, then home.
     r.send(HostMessage::Detach { seq: 5 });
@@ -479,9 +483,9 @@ fn watchdog_holds_when_a_streaming_host_goes_silent() {
     r.run_ms(60);
     assert_eq!(r.c.state(), State::Holding);
     assert!(r.c.status().flags.contains(Flags::WATCHDOG));
-    let held = r.c.joints();
+    let held = r.c.pose().to_array();
     r.run_ms(1000);
-    assert_eq!(r.c.joints(), held);
+    assert_eq!(r.c.pose().to_array(), held);
     assert!(r.pulses().iter().all(|p| *p > 0.0), "still powered");
     // The host comes back: streaming resumes.
     r.set_joints([9000, 9000, 0, 0, 0, 9000], None);
@@ -535,7 +539,7 @@ fn heartbeats_keep_the_watchdog_fed_and_text_users_have_none() {
     assert_eq!(r.line("G1 B20"), ["ok"]);
     r.run_ms(5000);
     assert_eq!(r.c.state(), State::Idle);
-    assert!((to_deg(r.c.joints()[0]) - 20.0).abs() < 1e-3);
+    assert!((to_deg(r.c.pose().to_array()[0]) - 20.0).abs() < 1e-3);
 }
 
 #[test]
@@ -615,7 +619,7 @@ fn text_commands() {
     );
     assert_eq!(r.line("  g1 b-10 t500 ; comment"), ["ok"]);
     r.run_ms(1000);
-    assert!((to_deg(r.c.joints()[0]) + 10.0).abs() < 1e-3);
+    assert!((to_deg(r.c.pose().to_array()[0]) + 10.0).abs() < 1e-3);
 
     let e = r.line("G0 X60 Y0 Z11");
     assert_eq!(e.len(), 1);
@@ -753,7 +757,7 @@ fn limits_tightened_under_the_arm_bring_it_inside() {
     });
     assert_eq!(r.hear().acks().last(), Some(&2));
     r.run_ms(2000);
-    assert!((to_deg(r.c.joints()[0]) - 40.0).abs() < 1e-3);
+    assert!((to_deg(r.c.pose().to_array()[0]) - 40.0).abs() < 1e-3);
 }
 
 #[test]
@@ -938,7 +942,7 @@ proptest! {
                     let ch = arm.calibration.channels[i];
                     prop_assert!(*p == 0.0 || (*p >= ch.min_us && *p <= ch.max_us));
                 }
-                for (i, a) in r.c.joints().iter().enumerate() {
+                for (i, a) in r.c.pose().to_array().iter().enumerate() {
                     prop_assert!(arm.limits[i].contains(*a));
                 }
             }

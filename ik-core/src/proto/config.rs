@@ -8,18 +8,16 @@ use core::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use super::message::{ConfigItem, Geometry, JointConfig, WatchdogAction, WatchdogConfig};
+use super::message::{
+    ConfigItem, Geometry, JointConfig, WatchdogAction, WatchdogConfig, WireJoints,
+};
 use crate::arm::{Arm, ArmError, JointLimit};
-use crate::joints::{Joint, Joints};
+use crate::joints::{Joint, Pose};
 use crate::math::PI;
 use crate::servo::{Calibration, ServoChannel};
 
-/// The speed limit a joint gets unless configured otherwise (°/s).
-///
-/// A typical hobby servo turns 60° in 0.1–0.2 s unloaded (300–600 °/s). 90 °/s — a full 180°
-/// sweep in 2 s — is slow enough that a loaded arm follows without overshoot and a student can
-/// react, fast enough to feel responsive when streaming from the page.
-pub const DEFAULT_MAX_SPEED_DPS: u16 = 90;
+/// The speed limit a joint gets unless configured otherwise (°/s): [`crate::motion::DEFAULT_SPEED_DPS`].
+pub const DEFAULT_MAX_SPEED_DPS: u16 = crate::motion::DEFAULT_SPEED_DPS;
 
 /// Lowest speed a configuration or a command may set (°/s).
 pub const MIN_SPEED_DPS: u16 = 1;
@@ -246,7 +244,7 @@ impl DeviceConfig {
     /// home.
     #[must_use]
     pub fn from_arm(arm: &Arm, max_speed_dps: u16, watchdog: WatchdogConfig) -> Self {
-        let home = home_angles(arm);
+        let home = arm.home_pose().to_array();
         let joints = Joint::ALL.map(|joint| {
             let i = joint.index();
             let limit = arm.limits[i];
@@ -283,7 +281,7 @@ impl DeviceConfig {
     #[must_use]
     pub fn to_arm(&self) -> Arm {
         let j = &self.joints;
-        let home = j.map(|c| cdeg_to_rad(c.home_cdeg));
+        let home = self.home();
         let len = |v: u16| f32::from(v) / 100.0;
         Arm {
             base_height: len(self.geometry.base_height),
@@ -294,9 +292,9 @@ impl DeviceConfig {
             calibration: Calibration {
                 channels: j.map(|c| c.servo()),
             },
-            home: Joints::new(home[0], home[1], home[2], home[3]),
-            wrist_roll: home[4],
-            gripper: home[5],
+            home: home.joints,
+            wrist_roll: home.wrist_roll,
+            gripper: home.gripper,
         }
     }
 
@@ -356,16 +354,16 @@ impl DeviceConfig {
         ]
     }
 
-    /// Home angles (rad), base first.
+    /// The home pose.
     #[must_use]
-    pub fn home(&self) -> [f32; 6] {
-        self.joints.map(|c| cdeg_to_rad(c.home_cdeg))
+    pub fn home(&self) -> Pose {
+        wire_to_pose(self.joints.map(|c| c.home_cdeg))
     }
 
-    /// Park angles (rad), base first.
+    /// The park pose.
     #[must_use]
-    pub fn park(&self) -> [f32; 6] {
-        self.joints.map(|c| cdeg_to_rad(c.park_cdeg))
+    pub fn park(&self) -> Pose {
+        wire_to_pose(self.joints.map(|c| c.park_cdeg))
     }
 
     /// Speed limits (rad/s), base first.
@@ -375,8 +373,14 @@ impl DeviceConfig {
     }
 }
 
-/// An arm's home pose as six angles: the four active joints, then the held roll and gripper.
-fn home_angles(arm: &Arm) -> [f32; 6] {
-    let h = arm.home.to_array();
-    [h[0], h[1], h[2], h[3], arm.wrist_roll, arm.gripper]
+/// A pose on the wire: six centidegrees, base first (each [`rad_to_cdeg`]).
+#[must_use]
+pub fn pose_to_wire(pose: Pose) -> WireJoints {
+    pose.to_array().map(rad_to_cdeg)
+}
+
+/// Six wire centidegrees as a pose (each [`cdeg_to_rad`]).
+#[must_use]
+pub fn wire_to_pose(joints: WireJoints) -> Pose {
+    Pose::from_array(joints.map(cdeg_to_rad))
 }

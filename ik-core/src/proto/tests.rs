@@ -910,10 +910,9 @@ fn paper_config_matches_the_paper_arm() {
     for k in 0..=180 {
         let a = (k as f32 - 90.0).to_radians();
         let j = crate::Joints::new(a, (k as f32).to_radians(), a, a);
-        let ours = arm.pulses_us_with(&j, a, (k as f32).to_radians()).unwrap();
-        let theirs = paper
-            .pulses_us_with(&j, a, (k as f32).to_radians())
-            .unwrap();
+        let pose = crate::Pose::new(j, a, (k as f32).to_radians());
+        let ours = arm.calibration.pulses_us(pose).unwrap();
+        let theirs = paper.calibration.pulses_us(pose).unwrap();
         for (x, y) in ours.iter().zip(theirs) {
             assert!((x - y).abs() < 0.05, "{x} vs {y}");
         }

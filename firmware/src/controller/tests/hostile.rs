@@ -21,8 +21,8 @@ use super::*;
 /// What must not change when a command is refused.
 #[derive(Debug, PartialEq)]
 struct Snapshot {
-    target: [f32; 6],
-    joints: [f32; 6],
+    target: Pose,
+    pose: Pose,
     attached: [bool; 6],
     state: State,
     config: DeviceConfig,
@@ -33,7 +33,7 @@ impl Rig {
     fn snapshot(&self) -> Snapshot {
         Snapshot {
             target: self.c.target(),
-            joints: self.c.joints(),
+            pose: self.c.pose(),
             attached: self.c.attached(),
             state: self.c.state(),
             config: *self.c.config(),
@@ -152,7 +152,7 @@ fn a_cut_frame_costs_only_itself() {
         let heard = r.hear();
         assert_eq!(heard.acks(), [seq], "kept {keep} bytes of the cut frame");
         assert_ne!(r.c.target(), target);
-        assert!((to_deg(r.c.target()[0]) + 10.0).abs() < 1e-3);
+        assert!((to_deg(r.c.target().to_array()[0]) + 10.0).abs() < 1e-3);
         r.run_ms_fed(100);
         // Back to the starting target for the next round.
         r.set_joints(HOME_CDEG, None);
@@ -185,7 +185,7 @@ fn absurd_speeds_and_durations_are_refused_and_nothing_moves() {
     // The bounds themselves are accepted.
     assert_eq!(r.line("G1 B10 F1 T60000"), ["ok"]);
     r.tick();
-    assert!((to_deg(r.c.target()[0]) - 10.0).abs() < 1e-3);
+    assert!((to_deg(r.c.target().to_array()[0]) - 10.0).abs() < 1e-3);
     assert_eq!(r.line("M0"), ["ok"]);
 
     // Binary: a duration over a minute gets a nack, and the next frame is served.

@@ -28,8 +28,8 @@ struct FkJson {
 
 /// A note on the first joint outside its range, if any.
 fn limit_note(arm: &Arm, joints: &Joints) -> Option<String> {
-    match arm.check_limits(joints) {
-        Some(IkError::JointLimit {
+    match arm.check_limits(&arm.held(*joints)) {
+        Err(IkError::JointLimit {
             joint,
             angle,
             min,
@@ -40,8 +40,8 @@ fn limit_note(arm: &Arm, joints: &Joints) -> Option<String> {
             min.to_degrees(),
             max.to_degrees()
         )),
-        Some(other) => Some(other.to_string()),
-        None => None,
+        Err(other) => Some(other.to_string()),
+        Ok(_) => None,
     }
 }
 

@@ -3,7 +3,7 @@
 use std::fmt;
 
 use ik_core::servo::ServoError;
-use ik_core::{Arm, IkError, Joint, Joints, PitchPolicy, Solution, Solver, Target};
+use ik_core::{Arm, IkError, Joint, PitchPolicy, Solution, Solver, Target};
 use serde::Serialize;
 
 use crate::args::{PitchArg, SolveArgs};
@@ -61,35 +61,18 @@ pub fn policy(pitch: PitchArg, prefer: Option<f32>) -> Result<PitchPolicy, Failu
     }
 }
 
-/// How far past a limit (rad) the solver may place a joint (`ik_core::arm::LIMIT_SLACK`).
-const SOLVER_LIMIT_SLACK: f32 = ik_core::arm::LIMIT_SLACK;
-
-/// The joints with any angle that lies past its limit by no more than the solver's slack moved
-/// onto the limit, so a pose solved exactly at a limit maps onto the servo's end pulse instead of
-/// shown a fraction of a microsecond beyond it. (Moves the tip by at most 1e-3 rad × the lever
-/// arm, < 0.04 cm, and only for poses the solver placed on a limit.)
-fn onto_limits(arm: &Arm, joints: &Joints) -> Joints {
-    let mut a = joints.to_array();
-    for (i, angle) in a.iter_mut().enumerate() {
-        let l = arm.limits[i];
-        if *angle < l.min && *angle >= l.min - SOLVER_LIMIT_SLACK {
-            *angle = l.min;
-        } else if *angle > l.max && *angle <= l.max + SOLVER_LIMIT_SLACK {
-            *angle = l.max;
-        }
-    }
-    Joints::new(a[0], a[1], a[2], a[3])
-}
-
 /// Solves one target from the home pose, exactly as `Arm::solve` does, and maps it to servos.
 pub fn solve_one(solver: &Solver, target: Target) -> Result<Solved, SolveError> {
     let arm = solver.arm();
     let solution = solver
         .solve_near(target, &arm.home)
         .map_err(SolveError::Ik)?;
-    let servo_us = arm
-        .pulses_us(&onto_limits(arm, &solution.joints))
-        .map_err(SolveError::Servo)?;
+    // A pose solved exactly at a limit may lie a hair past it (the solver's slack); the limit
+    // check moves it onto the limit, so the servo gets its end pulse rather than an error.
+    let pose = arm
+        .check_limits(&arm.held(solution.joints))
+        .map_err(SolveError::Ik)?;
+    let servo_us = arm.calibration.pulses_us(pose).map_err(SolveError::Servo)?;
     Ok(Solved {
         solution,
         servo_us,
