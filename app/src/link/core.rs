@@ -32,8 +32,9 @@ pub const HELLO_TIMEOUT_MS: f64 = 3000.0;
 /// A refused-but-retryable target (soft start still running) is sent again after this long (ms).
 pub const RETRY_MS: f64 = 100.0;
 /// Set-joints frames are at least this far apart (ms): a target that changes faster than the
-/// 50 Hz stream waits for the next tick. Just under 20 ms, for timer jitter.
-pub const MIN_GAP_MS: f64 = 18.0;
+/// stream ([`ik_core::motion::TICK_HZ`]) waits for the next tick. 2 ms under a tick, for timer
+/// jitter.
+pub const MIN_GAP_MS: f64 = 1000.0 / ik_core::motion::TICK_HZ as f64 - 2.0;
 
 /// Why a link stopped on its own.
 #[derive(Clone, Debug, PartialEq, Eq)]

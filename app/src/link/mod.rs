@@ -24,8 +24,8 @@ use wasm_bindgen::closure::Closure;
 
 pub use self::core::{Health, LinkCore, LinkFault};
 
-/// Control and streaming period (ms): 50 Hz, one servo frame.
-pub const TICK_MS: i32 = 20;
+/// Control and streaming period (ms): one servo frame at ik-core's [`ik_core::motion::TICK_HZ`].
+pub const TICK_MS: i32 = (1000.0 / ik_core::motion::TICK_HZ) as i32;
 
 /// What a transport reports.
 #[derive(Debug)]
