@@ -28,13 +28,14 @@ fn reachlab_stdin(args: &[&str], input: &str) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("reachlab runs");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    child.wait_with_output().unwrap()
+    // Written from another thread: reachlab answers rows while it reads, so a large input would
+    // fill the output pipe before all of it were written.
+    let mut stdin = child.stdin.take().unwrap();
+    let input = input.to_owned();
+    let writer = std::thread::spawn(move || stdin.write_all(input.as_bytes()));
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap().unwrap();
+    out
 }
 
 fn stdout(o: &Output) -> String {
@@ -975,23 +976,307 @@ fn csv_batch_survives_bom_crlf_nan_and_absurd_numbers() {
     }
 }
 
-/// RFC 4180 fields of one line (enough for the output checked here).
+/// The fields of one output line, read back with the `csv` crate.
 fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut field = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                chars.next();
-                field.push('"');
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut field)),
-            (c, _) => field.push(c),
-        }
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(line.as_bytes());
+    let mut record = csv::StringRecord::new();
+    assert!(
+        reader.read_record(&mut record).expect("CSV output parses"),
+        "no record in {line:?}"
+    );
+    record.iter().map(str::to_owned).collect()
+}
+
+/// The `solve --csv` JSON rows of `input` (from stdin): each row's line and `error` (or `None`).
+fn solve_json_lines(input: &str) -> (i32, Vec<(u64, Option<String>)>, Value) {
+    let o = reachlab_stdin(&["solve", "--csv", "-", "--json"], input);
+    let v = json(&o);
+    let rows = v["rows"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no rows: {v}"))
+        .iter()
+        .map(|r| {
+            (
+                r["line"].as_u64().unwrap(),
+                r["error"].as_str().map(str::to_owned),
+            )
+        })
+        .collect();
+    (code(&o), rows, v)
+}
+
+#[test]
+fn csv_quoted_fields_and_quoted_commas() {
+    // Quoted numbers are numbers (spaces inside the quotes trimmed); a quoted comma stays in its
+    // field: the row keeps four fields and `x` is refused as "1,5", not split into two.
+    let input = "x,y,z,pitch\n\
+                 \"10\",\"0\",\" 30 \",\"\"\n\
+                 \"1,5\",0,30,\n\
+                 \"20\",0,5,\"-90\"\n";
+    let o = reachlab_stdin(&["solve", "--csv", "-"], input);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 4, "{out}");
+    let clean = reachlab_stdin(
+        &["solve", "--csv", "-"],
+        "x,y,z,pitch\n10,0,30,\n20,0,5,-90\n",
+    );
+    let clean: Vec<String> = stdout(&clean).lines().map(str::to_owned).collect();
+    assert_eq!(lines[1], clean[1], "quoted numbers solve as plain ones");
+    assert_eq!(lines[3], clean[2]);
+    let r = split_csv(lines[2]);
+    assert_eq!(r.len(), 16, "{r:?}");
+    assert!(
+        r[15].starts_with("line 3: x = \"1,5\" is not a number"),
+        "{r:?}"
+    );
+    assert!(stderr(&o).contains("line 3: x = \"1,5\""), "{}", stderr(&o));
+
+    // The same for stats: quoted cells, and a quoted comma refused in its column.
+    let text = std::fs::read_to_string(TABLE1).unwrap();
+    let mut rows: Vec<String> = text.lines().map(str::to_owned).collect();
+    rows[1] = rows[1]
+        .split(',')
+        .map(|f| format!("\"{f}\""))
+        .collect::<Vec<_>>()
+        .join(",");
+    rows.insert(2, "11,\"0,5\",0,30,0,0,27".to_owned());
+    let path = scratch("table1-quoted.csv", &(rows.join("\n") + "\n"));
+    let o = reachlab(&["stats", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(
+        v["rows"],
+        json(&reachlab(&["stats", TABLE1, "--json"]))["rows"]
+    );
+    assert_eq!(v["skipped"][0]["line"], 3);
+    let e = v["skipped"][0]["error"].as_str().unwrap();
+    assert!(e.starts_with("line 3: target_x_cm = \"0,5\""), "{e}");
+}
+
+#[test]
+fn csv_quoted_line_breaks_keep_the_rows_first_line() {
+    let input = "x,y,z,pitch\n\
+                 10,0,\"30\n\
+                 \",\n\
+                 5,-10,30,\n\
+                 \"20\r\n\
+                 \",0,5,-90\n\
+                 0,0,47.5,\n";
+    let (exit, rows, v) = solve_json_lines(input);
+    assert_eq!(exit, 0, "{v}");
+    // A row is numbered by the line it starts on; the rows after it keep their own lines.
+    let lines: Vec<u64> = rows.iter().map(|r| r.0).collect();
+    assert_eq!(lines, [2, 4, 5, 7], "{v}");
+    assert!(rows.iter().all(|r| r.1.is_none()), "{v}");
+    assert_eq!(nums(&v["rows"][0]["target_cm"]), [10.0, 0.0, 30.0]);
+    assert_eq!(nums(&v["rows"][2]["target_cm"]), [20.0, 0.0, 5.0]);
+    // And in the CSV output, one line per row, the same answers as without the line breaks.
+    let o = reachlab_stdin(&["solve", "--csv", "-"], input);
+    assert_eq!(code(&o), 0);
+    let clean = reachlab_stdin(
+        &["solve", "--csv", "-"],
+        "x,y,z,pitch\n10,0,30,\n5,-10,30,\n20,0,5,-90\n0,0,47.5,\n",
+    );
+    assert_eq!(stdout(&o), stdout(&clean));
+}
+
+#[test]
+fn csv_a_stray_quote_costs_only_its_own_line() {
+    // The quote opened on line 3 is never closed: read strictly it would swallow every later
+    // row. As the row it makes is no valid row, line 3 alone is refused, and lines 4 to 6 are
+    // read as rows of their own.
+    let input = "x,y,z,pitch\n\
+                 10,0,30,\n\
+                 10,0,\"30,\n\
+                 5,-10,30,\n\
+                 \n\
+                 20,0,5,-90\n";
+    let (exit, rows, v) = solve_json_lines(input);
+    assert_eq!(exit, 1, "{v}");
+    let lines: Vec<u64> = rows.iter().map(|r| r.0).collect();
+    assert_eq!(lines, [2, 3, 4, 6], "{v}");
+    let e = rows[1].1.as_deref().unwrap();
+    assert!(e.starts_with("line 3: "), "{e}");
+    assert!(e.contains("lines 3–6") && e.contains("stray"), "{e}");
+    assert!(e.chars().count() < 600, "{e}");
+    assert!(rows[2].1.is_none() && rows[3].1.is_none(), "{v}");
+    assert_eq!(v["malformed_rows"], 1);
+    // Stats: the same.
+    let text = std::fs::read_to_string(TABLE1).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.insert(3, "11,0,0,\"30,0,0,27");
+    let path = scratch("table1-stray-quote.csv", &(lines.join("\n") + "\n"));
+    let o = reachlab(&["stats", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["overall"]["n"], 10, "every other row still counts: {v}");
+    assert!((v["overall"]["mean_cm"].as_f64().unwrap() - 6.23).abs() < 0.005);
+    let skipped = v["skipped"].as_array().unwrap();
+    assert_eq!(skipped.len(), 1, "{v}");
+    assert_eq!(skipped[0]["line"], 4);
+}
+
+#[test]
+fn csv_ragged_rows_are_reported_not_fatal() {
+    let input = "x,y,z,pitch\n\
+                 10,0,30\n\
+                 10,0,30,,\n\
+                 10,0,30,-90,7,8\n\
+                 5\n\
+                 5,-10,30,\n";
+    let o = reachlab_stdin(&["solve", "--csv", "-"], input);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 1 + 5, "{out}");
+    for (k, (line, found)) in [(2, 3), (3, 5), (4, 6), (5, 1)].iter().enumerate() {
+        let r = split_csv(lines[1 + k]);
+        assert_eq!(r.len(), 16, "{r:?}");
+        let want =
+            format!("line {line}: expected 4 fields like the header (x,y,z,pitch), found {found}");
+        assert_eq!(r[15], want);
+        assert!(stderr(&o).contains(&want), "{}", stderr(&o));
     }
-    out.push(field);
-    out
+    assert_eq!(split_csv(lines[5])[15], "", "the row after them is solved");
+    assert!(stderr(&o).contains("4 malformed row(s)"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"));
+
+    // Stats: a short and a long row skipped, the summary over the others.
+    let text = std::fs::read_to_string(TABLE1).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.insert(2, "11,0,0,30");
+    lines.insert(5, "12,0,0,30,0,0,27,99");
+    let path = scratch("table1-ragged.csv", &(lines.join("\n") + "\n"));
+    let o = reachlab(&["stats", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 1);
+    let v = json(&o);
+    assert_eq!(v["overall"]["n"], 10);
+    let skipped: Vec<(u64, &str)> = v["skipped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| (s["line"].as_u64().unwrap(), s["error"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        skipped,
+        [
+            (3, "line 3: expected 7 fields like the header, found 4"),
+            (6, "line 6: expected 7 fields like the header, found 8"),
+        ]
+    );
+}
+
+#[test]
+fn csv_columns_are_read_by_name_in_any_order() {
+    let plain = reachlab_stdin(
+        &["solve", "--csv", "-"],
+        "x,y,z,pitch\n10,0,30,\n20,0,5,-90\n5,-10,30,\n",
+    );
+    assert_eq!(code(&plain), 0);
+    for header_and_rows in [
+        "pitch,z,y,x\n,30,0,10\n-90,5,0,20\n,30,-10,5\n",
+        " Z_cm , PITCH_deg ,x_cm,Y_CM\n30,,10,0\n5,-90,20,0\n30,,5,-10\n",
+        "\"y\",\"x\",\"pitch\",\"z\"\n0,10,,30\n0,20,-90,5\n-10,5,,30\n",
+    ] {
+        let o = reachlab_stdin(&["solve", "--csv", "-"], header_and_rows);
+        assert_eq!(code(&o), 0, "{header_and_rows:?}: {}", stderr(&o));
+        assert_eq!(stdout(&o), stdout(&plain), "{header_and_rows:?}");
+    }
+    // Stats: Table I with its columns reversed gives the same tables.
+    let text = std::fs::read_to_string(TABLE1).unwrap();
+    let reversed: String = text
+        .lines()
+        .map(|l| {
+            let mut f: Vec<&str> = l.split(',').collect();
+            f.reverse();
+            f.join(",") + "\n"
+        })
+        .collect();
+    let path = scratch("table1-reversed.csv", &reversed);
+    let o = reachlab(&["stats", path.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(stdout(&o), stdout(&reachlab(&["stats", TABLE1])));
+}
+
+#[test]
+fn csv_a_field_that_is_not_utf8_costs_only_its_row() {
+    let mut input = b"x,y,z,pitch\n10,0,30,\n".to_vec();
+    input.extend(b"5,\xe9,30,\n");
+    input.extend(b"5,-10,30,\n");
+    let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("latin1-targets.csv");
+    std::fs::write(&path, &input).unwrap();
+    let o = reachlab(&["solve", "--csv", path.to_str().unwrap()]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 4, "{out}");
+    let r = split_csv(lines[2]);
+    assert!(
+        r[15].starts_with("line 3: column \"y\" = ") && r[15].contains("not UTF-8"),
+        "{r:?}"
+    );
+    assert_eq!(split_csv(lines[3])[15], "");
+}
+
+#[test]
+fn csv_a_row_over_1_mb_is_refused_and_the_rest_read() {
+    let mut input = String::from("x,y,z,pitch\n10,0,30,\n");
+    // A row of 2 MB, then a quoted field left open over 2 MB of rows.
+    input.push_str(&"7".repeat(2_000_000));
+    input.push_str(",0,30,\n5,-10,30,\n\"");
+    for _ in 0..200_000 {
+        input.push_str("20,0,5,-90\n");
+    }
+    let (exit, rows, v) = solve_json_lines(&input);
+    assert_eq!(exit, 1);
+    assert_eq!(rows.len(), 3 + 200_000, "one row per line");
+    assert_eq!(rows[0], (2, None));
+    assert_eq!(rows[1].0, 3);
+    let e = rows[1].1.as_deref().unwrap();
+    assert!(e.contains("longer than 1 MB"), "{e}");
+    assert!(e.len() < 600);
+    assert_eq!(rows[2], (4, None));
+    assert_eq!(rows[3].0, 5);
+    assert!(rows[3].1.as_deref().unwrap().contains("longer than 1 MB"));
+    assert_eq!(rows[4], (6, None), "the line after the open quote is read");
+    assert_eq!(rows.last().unwrap(), &(4 + 200_000, None));
+    assert_eq!(v["malformed_rows"], 2);
+}
+
+#[test]
+fn csv_rows_are_answered_while_stdin_is_still_open() {
+    // Streaming: answers come out before the input ends (nothing waits for the whole file).
+    let mut child = Command::new(env!("CARGO_BIN_EXE_reachlab"))
+        .args(["solve", "--csv", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("reachlab runs");
+    let mut stdin = child.stdin.take().unwrap();
+    let mut rows = String::from("x,y,z\n");
+    for _ in 0..2_000 {
+        rows.push_str("10,0,30\n");
+    }
+    stdin.write_all(rows.as_bytes()).unwrap();
+    stdin.flush().unwrap();
+    let mut out = child.stdout.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let mut first = [0u8; 64];
+        let n = std::io::Read::read(&mut out, &mut first).unwrap_or(0);
+        let _ = tx.send(first[..n].to_vec());
+        // Drain the rest so the child never blocks on a full pipe.
+        let _ = std::io::copy(&mut out, &mut std::io::sink());
+    });
+    let first = rx
+        .recv_timeout(std::time::Duration::from_secs(20))
+        .expect("output before stdin was closed");
+    assert!(first.starts_with(b"x,y,z,pitch_deg"), "{first:?}");
+    drop(stdin);
+    assert!(child.wait().unwrap().success());
 }

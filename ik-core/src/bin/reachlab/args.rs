@@ -69,13 +69,17 @@ for all six servos (base, shoulder, elbow, wrist pitch, wrist roll, gripper), in
 An unreachable target exits with code 2 and says why.
 
 CSV mode (--csv FILE, or --csv - for stdin): the first line is a header naming the columns
-x,y,z and optionally pitch (x_cm, y_cm, z_cm, pitch_deg are accepted too). An empty pitch
-takes --pitch; `auto` means auto pitch. One output row per input row, on stdout:
+x,y,z and optionally pitch, in any order (x_cm, y_cm, z_cm, pitch_deg are accepted too). An
+empty pitch takes --pitch; `auto` means auto pitch. One output row per input row, on stdout,
+each answered as it is read:
   x,y,z,pitch_deg,j1_deg,j2_deg,j3_deg,j4_deg,s1_us,...,s6_us,branch,error
 Unreachable targets are data: their numbers are empty and `error` says why. Malformed rows are
-reported as `line N: ...` on stderr and in `error`, and make the exit code 1: a field that is not
-a number (NaN and inf included), a coordinate beyond +-10000 cm or a pitch beyond +-360 deg.
-A UTF-8 byte-order mark and CRLF line ends are fine.
+reported as `line N: ...` on stderr and in `error`, and make the exit code 1: a row with more or
+fewer fields than the header, a field that is not a number (NaN and inf included), a coordinate
+beyond +-10000 cm, a pitch beyond +-360 deg, a row over 1 MB. Fields may be quoted (\"12.5\",
+with \"\" for a quote inside; a quoted field may hold a comma or a line break, and the row is
+numbered by its first line); a quote left open makes only its own line malformed. A UTF-8
+byte-order mark, CRLF line ends and blank lines are fine.
 
 Negative numbers are fine as arguments (solve 5 -10 30); write -0.5 rather than -.5.
 
@@ -106,9 +110,11 @@ maximum and success rate overall and by class (a Table IV-style summary).
 Success means an error at or under --tolerance (default 1.0 cm; the paper does not define it).
 Reach classes (the paper names them but gives no thresholds): vertical up to --vertical-max
 (default 0.5 cm), moderate up to --moderate-max (default 8 cm), extended beyond.
-Malformed rows are reported as `line N: ...` on stderr, skipped, and make the exit code 1: a
-field that is not a number (NaN and inf included) or a coordinate beyond +-10000 cm. The
-summaries cover the other rows. A UTF-8 byte-order mark and CRLF line ends are fine.
+The columns may come in any order. Malformed rows are reported as `line N: ...` on stderr,
+skipped, and make the exit code 1: a row with more or fewer fields than the header, a field that
+is not a number (NaN and inf included), a coordinate beyond +-10000 cm, a row over 1 MB. The
+summaries cover the other rows. Quoted fields, a UTF-8 byte-order mark, CRLF line ends and
+blank lines are fine.
 
 Examples:
   reachlab stats tests/data/table1-target-vs-actual.csv

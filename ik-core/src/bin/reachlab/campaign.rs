@@ -2,7 +2,8 @@
 //! valid inputs with one row (or one spot of the file) damaged, and pure noise. A refused input
 //! never panics and never costs a good row: with one row of a valid CSV damaged, every other row's
 //! result is identical to the undamaged file's, byte for byte, and the damaged row is answered
-//! with a reason (or, if still valid, solved). No output ever holds a NaN, an infinity or a JSON
+//! with a reason (or, if still valid, solved); a stray quote among the damage, which the `csv`
+//! crate would let run on over every later line, still costs only its own line. No output ever holds a NaN, an infinity or a JSON
 //! null where a number belongs, and an accepted arm file always describes an arm that validates.
 //!
 //! Deterministic (fixed seeds), so CI sees the same cases every run. The counts are printed:
@@ -21,7 +22,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use serde_json::Value;
 
-use crate::csv::decode_text;
+use crate::csv::Table;
 use crate::solve_csv::{self, Row};
 use crate::stats::{self, Report};
 
@@ -212,11 +213,6 @@ fn assemble(lines: &[String], d: Dress) -> String {
     s
 }
 
-/// The text as the CLI would see it, from bytes.
-fn decoded(text: &str) -> String {
-    decode_text(text.as_bytes().to_vec(), "campaign.csv").expect("UTF-8 by construction")
-}
-
 /// A number as a CSV cell, in one of the ways people write them.
 fn cell(range: std::ops::Range<f32>) -> impl Strategy<Value = String> {
     (range, 0usize..4).prop_map(|(v, style)| match style {
@@ -227,8 +223,14 @@ fn cell(range: std::ops::Range<f32>) -> impl Strategy<Value = String> {
     })
 }
 
-/// Numeric fields of an output row are empty or finite numbers; a message is a sentence.
+/// An output row is one line of 16 fields; its numeric fields are empty or finite numbers; a
+/// message is a sentence.
 fn check_csv_row(row: &str) -> Result<(), TestCaseError> {
+    prop_assert!(
+        row.ends_with('\n') && row.matches('\n').count() == 1,
+        "one line per row: {:?}",
+        row
+    );
     let fields = split_output(row);
     prop_assert_eq!(fields.len(), 16, "{}", row);
     for f in &fields[..14] {
@@ -247,25 +249,16 @@ fn check_csv_row(row: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// RFC 4180 fields of one output line.
+/// The fields of one output line, read back with the `csv` crate.
 fn split_output(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut field = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                chars.next();
-                field.push('"');
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut field)),
-            (c, _) => field.push(c),
-        }
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(line.as_bytes());
+    let mut record = csv::StringRecord::new();
+    match reader.read_record(&mut record) {
+        Ok(true) => record.iter().map(str::to_owned).collect(),
+        _ => Vec::new(),
     }
-    out.push(field);
-    out
 }
 
 /// No JSON null (which is how serde_json writes a NaN or an infinity) anywhere in `v`, except, with
@@ -295,15 +288,20 @@ fn no_bad_numbers(v: &Value, path: &str, top_level_absent: bool) -> Result<(), T
 // ---------------------------------------------------------------------------------------------
 // solve --csv
 
-/// The outcome of every data line, as the CSV output prints it, by line number.
-fn solve_all(solver: &Solver, text: &str) -> Result<BTreeMap<usize, (String, Row)>, String> {
-    let (cols, lines) = solve_csv::header(text).map_err(|f| f.message)?;
-    Ok(lines
-        .map(|(no, line)| {
-            let row = solve_csv::outcome(solver, no, line, &cols, PitchPolicy::auto());
-            (no, (solve_csv::csv_row(&row), row))
-        })
-        .collect())
+/// The outcome of every data line, as the CSV output prints it, by line number (each line
+/// answered at most once, in order).
+fn solve_all(solver: &Solver, text: &[u8]) -> Result<BTreeMap<usize, (String, Row)>, String> {
+    let table = Table::from_bytes(text, "campaign.csv");
+    let mut batch = solve_csv::Batch::new(table, PitchPolicy::auto()).map_err(|f| f.message)?;
+    let mut out = BTreeMap::new();
+    while let Some((no, row)) = batch.next(solver).map_err(|f| f.message)? {
+        assert!(
+            out.last_key_value().is_none_or(|(last, _)| *last < no),
+            "line {no} answered out of order"
+        );
+        out.insert(no, (solve_csv::csv_row(&row), row));
+    }
+    Ok(out)
 }
 
 fn target_line() -> impl Strategy<Value = String> {
@@ -323,9 +321,16 @@ struct SolveCounts {
     solved: Cell<u64>,
     unreachable: Cell<u64>,
     damaged_refused: Cell<u64>,
+    /// Refused as a stray quote: the row ran over several lines and was no valid row.
+    damaged_stray_quote: Cell<u64>,
     damaged_still_valid: Cell<u64>,
     damaged_blank: Cell<u64>,
     others_identical: Cell<u64>,
+}
+
+/// A refusal of a row that a stray quote ran on over later lines.
+fn is_stray_quote(message: &str) -> bool {
+    message.contains("the quote was taken as a stray one")
 }
 
 #[test]
@@ -344,12 +349,12 @@ fn solve_csv_damaged_row_costs_no_other_row() {
             bump(&c.cases);
             let mut lines = vec!["x,y,z,pitch".to_owned()];
             lines.extend(rows.iter().cloned());
-            let clean = solve_all(&solver, &decoded(&assemble(&lines, dress_plain())))
+            let clean = solve_all(&solver, assemble(&lines, dress_plain()).as_bytes())
                 .expect("the clean file has a good header");
             let k = 1 + which % rows.len();
             let damaged_line = apply(&lines[k], &d);
             lines[k] = damaged_line.clone();
-            let got = solve_all(&solver, &decoded(&assemble(&lines, dr)))
+            let got = solve_all(&solver, assemble(&lines, dr).as_bytes())
                 .expect("the header was not damaged");
             let no = k + 1;
             for (line, (text, row)) in &got {
@@ -386,7 +391,12 @@ fn solve_csv_damaged_row_costs_no_other_row() {
             bump(&c.others_identical);
             match got.get(&no) {
                 None => bump(&c.damaged_blank),
-                Some((_, Row::Malformed(_))) => bump(&c.damaged_refused),
+                Some((_, Row::Malformed(m))) => {
+                    bump(&c.damaged_refused);
+                    if is_stray_quote(m) {
+                        bump(&c.damaged_stray_quote);
+                    }
+                }
                 Some(_) => bump(&c.damaged_still_valid),
             }
             Ok(())
@@ -394,13 +404,14 @@ fn solve_csv_damaged_row_costs_no_other_row() {
         .unwrap();
     println!(
         "campaign solve --csv: {} files, {} rows answered ({} solved, {} unreachable with a \
-         reason), damaged row: {} refused with its line, {} still valid (solved or unreachable), {} blank; \
-         every other row identical in {} files",
+         reason), damaged row: {} refused with its line ({} of them a stray quote that ran on), {} \
+         still valid (solved or unreachable), {} blank; every other row identical in {} files",
         c.cases.get(),
         c.rows.get(),
         c.solved.get(),
         c.unreachable.get(),
         c.damaged_refused.get(),
+        c.damaged_stray_quote.get(),
         c.damaged_still_valid.get(),
         c.damaged_blank.get(),
         c.others_identical.get(),
@@ -408,6 +419,7 @@ fn solve_csv_damaged_row_costs_no_other_row() {
     assert_eq!(c.others_identical.get(), c.cases.get());
     assert!(c.damaged_refused.get() > c.cases.get() / 3);
     assert!(c.solved.get() > 0 && c.unreachable.get() > 0);
+    assert!(c.damaged_stray_quote.get() > 0, "stray quotes were tried");
 }
 
 fn dress_plain() -> Dress {
@@ -429,8 +441,9 @@ fn measured_line() -> impl Strategy<Value = String> {
         .prop_map(|(no, v)| format!("{no},{}", v.join(",")))
 }
 
-fn report(text: &str) -> Result<Report, String> {
-    stats::compute(text, "campaign.csv", ReachClasses::default(), 1.0).map_err(|f| f.message)
+fn report(text: &[u8]) -> Result<Report, String> {
+    let table = Table::from_bytes(text, "campaign.csv");
+    stats::compute(table, ReachClasses::default(), 1.0).map_err(|f| f.message)
 }
 
 /// The report's outputs hold no NaN, infinity or null, and its summaries are those of its rows.
@@ -481,6 +494,7 @@ struct StatsCounts {
     cases: Cell<u64>,
     rows: Cell<u64>,
     damaged_refused: Cell<u64>,
+    damaged_stray_quote: Cell<u64>,
     damaged_still_valid: Cell<u64>,
     damaged_blank: Cell<u64>,
     others_identical: Cell<u64>,
@@ -500,13 +514,13 @@ fn stats_damaged_row_costs_no_other_row_and_no_summary() {
             bump(&c.cases);
             let mut lines = vec![STATS_HEADER.to_owned()];
             lines.extend(rows.iter().cloned());
-            let clean = report(&decoded(&assemble(&lines, dress_plain()))).expect("good header");
+            let clean = report(assemble(&lines, dress_plain()).as_bytes()).expect("good header");
             prop_assert!(clean.skipped.is_empty());
             check_report(&clean)?;
             let k = 1 + which % rows.len();
             let damaged_line = apply(&lines[k], &d);
             lines[k] = damaged_line.clone();
-            let got = report(&decoded(&assemble(&lines, dr))).expect("header untouched");
+            let got = report(assemble(&lines, dr).as_bytes()).expect("header untouched");
             check_report(&got)?;
             let no = k + 1;
             let before: Vec<_> = clean.rows.iter().filter(|m| m.line != no).collect();
@@ -525,22 +539,28 @@ fn stats_damaged_row_costs_no_other_row_and_no_summary() {
             } else {
                 prop_assert_eq!(skipped, vec![no]);
                 bump(&c.damaged_refused);
+                if is_stray_quote(&got.skipped[0].error) {
+                    bump(&c.damaged_stray_quote);
+                }
             }
             Ok(())
         })
         .unwrap();
     println!(
-        "campaign stats: {} files, {} rows summarised, damaged row: {} refused with its line, {} \
-         still valid, {} blank; every other row identical and every summary finite in {} files",
+        "campaign stats: {} files, {} rows summarised, damaged row: {} refused with its line ({} \
+         of them a stray quote that ran on), {} still valid, {} blank; every other row identical \
+         and every summary finite in {} files",
         c.cases.get(),
         c.rows.get(),
         c.damaged_refused.get(),
+        c.damaged_stray_quote.get(),
         c.damaged_still_valid.get(),
         c.damaged_blank.get(),
         c.others_identical.get(),
     );
     assert_eq!(c.others_identical.get(), c.cases.get());
     assert!(c.damaged_refused.get() > c.cases.get() / 3);
+    assert!(c.damaged_stray_quote.get() > 0, "stray quotes were tried");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -587,11 +607,12 @@ fn csv_noise_never_panics_or_prints_a_bad_number() {
             bump(&files);
             let mut bytes = head.into_bytes();
             bytes.extend(body);
-            let Ok(text) = decode_text(bytes, "noise.csv") else {
+            // Not UTF-8 is no reason to refuse a file: only the rows with such bytes are refused.
+            if std::str::from_utf8(&bytes).is_err() {
                 bump(&not_utf8);
-                return Ok(());
-            };
-            match solve_all(&solver, &text) {
+            }
+            let text = bytes.as_slice();
+            match solve_all(&solver, text) {
                 Ok(out) => {
                     for (text, _) in out.values() {
                         check_csv_row(text)?;
@@ -604,7 +625,7 @@ fn csv_noise_never_panics_or_prints_a_bad_number() {
                     bump(&refused_headers);
                 }
             }
-            match report(&text) {
+            match report(text) {
                 Ok(r) => {
                     check_report(&r)?;
                     rows.set(rows.get() + r.rows.len() as u64 + r.skipped.len() as u64);

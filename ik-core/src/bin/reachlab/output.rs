@@ -88,6 +88,11 @@ impl Out {
         Ok(())
     }
 
+    /// Writes a value as JSON, with nothing after it (part of a larger document).
+    pub fn json_fragment(&mut self, value: &impl Serialize) -> Result<(), Failure> {
+        serde_json::to_writer(&mut self.inner, value).map_err(json_failure)
+    }
+
     /// Writes a value as indented JSON.
     pub fn json_pretty(&mut self, value: &impl Serialize) -> Result<(), Failure> {
         serde_json::to_writer_pretty(&mut self.inner, value).map_err(json_failure)?;
@@ -134,10 +139,21 @@ pub fn report(failure: &Failure, json: bool) {
 
 /// A number with `decimals` places, never as `-0.000` (a rounded-away sign only confuses).
 pub fn fixed(v: f32, decimals: usize) -> String {
-    let s = format!("{v:.decimals$}");
-    match s.strip_prefix('-') {
-        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_owned(),
-        _ => s,
+    let mut s = String::new();
+    write_fixed(&mut s, v, decimals);
+    s
+}
+
+/// [`fixed`], appended to `out`.
+pub fn write_fixed(out: &mut String, v: f32, decimals: usize) {
+    use std::fmt::Write as _;
+    let start = out.len();
+    // Writing to a String cannot fail.
+    let _ = write!(out, "{v:.decimals$}");
+    if let Some(rest) = out[start..].strip_prefix('-')
+        && rest.bytes().all(|b| b == b'0' || b == b'.')
+    {
+        out.remove(start);
     }
 }
 
@@ -171,5 +187,8 @@ mod tests {
         assert_eq!(fixed(-0.00001, 4), "0.0000");
         assert_eq!(fixed(-0.5, 1), "-0.5");
         assert_eq!(xyz([1.0, -2.0, -0.0], 1), "1.0, -2.0, 0.0");
+        let mut s = "x=".to_owned();
+        write_fixed(&mut s, -0.00001, 2);
+        assert_eq!(s, "x=0.00");
     }
 }

@@ -1,4 +1,6 @@
 //! `reachlab stats FILE.csv`: the paper's Table II (error per target) and a Table IV-style summary.
+//! The input is read a row at a time (the `csv` crate, through [`Table`]); only the rows' numbers
+//! are kept, for the table.
 
 use std::fmt::Write as _;
 
@@ -8,7 +10,7 @@ use ik_core::metrics::{
 use serde::Serialize;
 
 use crate::args::StatsArgs;
-use crate::csv::{coordinate, header_names, numbered_lines, read_input, shown, split_record};
+use crate::csv::{Fields, Table, coordinate, shown};
 use crate::output::{EXIT_OK, EXIT_PARTIAL, Failure, Out, warn, xyz};
 
 /// The columns, in the paper's order.
@@ -41,10 +43,9 @@ pub struct Measured {
     pub error: f64,
 }
 
-/// Column index of each of [`COLUMNS`], from the header.
-fn columns(no: usize, line: &str) -> Result<[usize; 7], String> {
+/// Column index of each of [`COLUMNS`], from the header's names (any order).
+fn columns(no: usize, names: &[String]) -> Result<[usize; 7], String> {
     let hint = format!("the header must be {}", COLUMNS.join(","));
-    let names = header_names(line).map_err(|e| format!("line {no} (header): {e}; {hint}"))?;
     let mut idx = [usize::MAX; 7];
     for (i, name) in names.iter().enumerate() {
         let Some(k) = COLUMNS.iter().position(|c| c == name) else {
@@ -70,14 +71,12 @@ fn columns(no: usize, line: &str) -> Result<[usize; 7], String> {
     Ok(idx)
 }
 
-/// One data row, or why not (without the line number).
-pub fn parse_row(
-    line_no: usize,
-    line: &str,
+/// One data row (its `line` left for the caller), or why not (without the line number).
+fn parse_row(
+    fields: &Fields<'_>,
     idx: &[usize; 7],
     classes: &ReachClasses,
 ) -> Result<Measured, String> {
-    let fields = split_record(line)?;
     if fields.len() != COLUMNS.len() {
         return Err(format!(
             "expected {} fields like the header, found {}",
@@ -85,19 +84,19 @@ pub fn parse_row(
             fields.len()
         ));
     }
-    let no_text = &fields[idx[0]];
+    let no_text = fields.get(idx[0])?;
     let no = no_text
         .parse::<u64>()
         .map_err(|_| format!("no = {} is not a row number (0, 1, 2, …)", shown(no_text)))?;
     let mut v = [0.0f32; 6];
     for (k, slot) in v.iter_mut().enumerate() {
-        *slot = coordinate(COLUMNS[k + 1], &fields[idx[k + 1]])?;
+        *slot = coordinate(COLUMNS[k + 1], fields.get(idx[k + 1])?)?;
     }
     let target = [v[0], v[1], v[2]];
     let actual = [v[3], v[4], v[5]];
     let reach = horizontal_reach(target);
     Ok(Measured {
-        line: line_no,
+        line: 0,
         no,
         target,
         actual,
@@ -207,43 +206,41 @@ pub fn classes(args: &StatsArgs) -> Result<ReachClasses, Failure> {
     })
 }
 
-/// Reads the whole table from `text` (named `name` in messages): every good row summarised, every
-/// malformed one reported with its line number; only a missing or bad header fails.
+/// Reads the whole table: every good row summarised, every malformed one reported with its line
+/// number; only a missing or bad header (or input that cannot be read) fails.
 pub fn compute(
-    text: &str,
-    name: &str,
+    mut table: Table<'_>,
     classes: ReachClasses,
     tolerance: f32,
 ) -> Result<Report, Failure> {
-    let mut lines = numbered_lines(text);
-    let Some((first_no, first)) = lines.next() else {
+    let Some(header) = table.header()? else {
         return Err(Failure::new(
             "bad_header",
             format!(
-                "{name} is empty; the first line must be the header {}",
+                "{} is empty; the first line must be the header {}",
+                table.name(),
                 COLUMNS.join(",")
             ),
         ));
     };
-    let idx = columns(first_no, first).map_err(|e| Failure::new("bad_header", e))?;
+    let idx = columns(header.line, &header.names).map_err(|e| Failure::new("bad_header", e))?;
 
     let mut rows = Vec::new();
     let mut skipped = Vec::new();
-    for (no, line) in lines {
-        match parse_row(no, line, &idx, &classes) {
-            Ok(m) => rows.push(m),
+    let mut overall = Accumulator::new(tolerance);
+    let mut by_class = [Accumulator::new(tolerance); 3];
+    while let Some((no, parsed)) = table.next_row(|f| parse_row(f, &idx, &classes))? {
+        match parsed {
+            Ok(m) => {
+                overall.push(m.error);
+                by_class[class_index(m.class)].push(m.error);
+                rows.push(Measured { line: no, ..m });
+            }
             Err(e) => skipped.push(SkippedJson {
                 line: no,
                 error: format!("line {no}: {e}"),
             }),
         }
-    }
-
-    let mut overall = Accumulator::new(tolerance);
-    let mut by_class = [Accumulator::new(tolerance); 3];
-    for r in &rows {
-        overall.push(r.error);
-        by_class[class_index(r.class)].push(r.error);
     }
     Ok(Report {
         rows,
@@ -258,13 +255,7 @@ pub fn compute(
 /// `reachlab stats`.
 pub fn run(args: &StatsArgs, json: bool) -> Result<u8, Failure> {
     let classes = classes(args)?;
-    let text = read_input(&args.file)?;
-    let report = compute(
-        &text,
-        &args.file.display().to_string(),
-        classes,
-        args.tolerance,
-    )?;
+    let report = compute(Table::open(&args.file)?, classes, args.tolerance)?;
     for s in &report.skipped {
         warn(&s.error);
     }
