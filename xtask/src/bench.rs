@@ -20,7 +20,8 @@ use anyhow::{Context, Result, bail};
 use serde_json::Value;
 
 use crate::serve::Server;
-use crate::{Workspace, cmd, dist, test};
+use crate::workspace::Workspace;
+use crate::{cmd, dist, test};
 
 /// Where the bench mounts each build: the same sub-path the browser tests use.
 const MOUNT: &str = "/reachlab/";
@@ -56,7 +57,7 @@ pub fn bench_command(ws: &Workspace, args: &[String]) -> Result<()> {
     let shipped = dist::dist(ws)?;
     test::ensure_chromium(ws)?;
     test::npm_ci(ws)?;
-    let tools = ws.root.join("tests").join("e2e").join("bench");
+    let tools = ws.e2e_dir().join("bench");
     npm_ci_in(&tools)?;
 
     let out = ws.target_dir.join("bench");
@@ -102,7 +103,7 @@ pub fn bench_command(ws: &Workspace, args: &[String]) -> Result<()> {
     let report_path = out.join("page.json");
     cmd::run(
         Command::new("node")
-            .current_dir(ws.root.join("tests").join("e2e"))
+            .current_dir(ws.e2e_dir())
             .arg("bench/page.bench.mjs")
             .env("REACHLAB_BENCH_BUILDS", builds.to_string())
             .env("REACHLAB_BENCH_OUT", &report_path)

@@ -19,7 +19,8 @@ use flate2::Compression;
 use flate2::write::GzEncoder;
 use wasm_bindgen_cli_support::Bindgen;
 
-use crate::{Workspace, cmd};
+use crate::cmd;
+use crate::workspace::Workspace;
 
 /// The browser target.
 pub const WASM_TARGET: &str = "wasm32-unknown-unknown";

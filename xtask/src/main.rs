@@ -15,12 +15,14 @@ mod dist;
 mod fixture;
 mod serve;
 mod test;
+mod workspace;
 
 use std::env;
-use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
+
+use crate::workspace::Workspace;
 
 /// The opening target of the page, shared with the app so the fixture checks what the page shows.
 #[path = "../../app/src/defaults.rs"]
@@ -38,42 +40,6 @@ commands:
                      wasm-opt, first frame, script per frame, the 10^6-sample workspace map
   help               this text
 ";
-
-/// Paths every command needs.
-#[derive(Clone, Debug)]
-pub struct Workspace {
-    /// The repository root (the workspace's directory).
-    pub root: PathBuf,
-    /// Cargo's target directory: `$CARGO_TARGET_DIR` or `<root>/target`.
-    pub target_dir: PathBuf,
-}
-
-impl Workspace {
-    fn locate() -> Result<Self> {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .parent()
-            .context("xtask's manifest has no parent directory")?
-            .to_path_buf();
-        let target_dir = match env::var_os("CARGO_TARGET_DIR") {
-            Some(dir) if !dir.is_empty() => {
-                let dir = PathBuf::from(dir);
-                if dir.is_absolute() {
-                    dir
-                } else {
-                    env::current_dir()?.join(dir)
-                }
-            }
-            _ => root.join("target"),
-        };
-        Ok(Self { root, target_dir })
-    }
-
-    /// `dist/` under the root.
-    #[must_use]
-    pub fn dist_dir(&self) -> PathBuf {
-        self.root.join("dist")
-    }
-}
 
 fn main() -> ExitCode {
     let args: Vec<String> = env::args().skip(1).collect();

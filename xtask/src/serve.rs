@@ -14,7 +14,8 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 
-use crate::{Workspace, dist};
+use crate::dist;
+use crate::workspace::Workspace;
 
 /// Longest request head accepted (bytes).
 const MAX_HEAD: usize = 16 * 1024;

@@ -10,7 +10,8 @@ use anyhow::{Context, Result, bail};
 
 use crate::dist::{self, RISCV_TARGET};
 use crate::serve::Server;
-use crate::{Workspace, cmd, fixture};
+use crate::workspace::Workspace;
+use crate::{cmd, fixture};
 
 /// Where Debian's chromium package puts the browser; the specs launch exactly this one.
 const CHROMIUM: &str = "/usr/bin/chromium";
@@ -324,14 +325,10 @@ fn serial(ws: &Workspace) -> Result<()> {
     )
 }
 
-fn e2e_dir(ws: &Workspace) -> std::path::PathBuf {
-    ws.root.join("tests").join("e2e")
-}
-
 pub(crate) fn npm_ci(ws: &Workspace) -> Result<()> {
     cmd::run(
         Command::new("npm")
-            .current_dir(e2e_dir(ws))
+            .current_dir(ws.e2e_dir())
             .args(["ci", "--no-audit", "--no-fund"])
             .env("PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD", "1"),
     )
@@ -342,7 +339,7 @@ pub(crate) fn npm_ci(ws: &Workspace) -> Result<()> {
 /// runs every `tests/e2e/*.test.mjs` with node's test runner.
 fn e2e(ws: &Workspace) -> Result<()> {
     let sim = build_sim(ws)?;
-    let dir = e2e_dir(ws);
+    let dir = ws.e2e_dir();
     let fixture_path = ws.target_dir.join("e2e").join("expected.json");
     fixture::write(&fixture_path)?;
     let screenshots = ws.target_dir.join("screenshots");
