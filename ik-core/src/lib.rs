@@ -17,6 +17,7 @@ pub mod kinematics;
 pub mod math;
 pub mod metrics;
 pub mod motion;
+pub mod opening;
 #[cfg(feature = "proto")]
 pub mod proto;
 pub mod servo;

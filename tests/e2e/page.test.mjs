@@ -55,7 +55,7 @@ describe("reachlab page", () => {
   it("opens on the default target with ik-core's joints and pulses", async () => {
     const { page, problems } = await open();
     const fixtureCase = caseNamed("default");
-    // The form opens with the very input the fixture solved (both read app/src/defaults.rs).
+    // The form opens with the very input the fixture solved (both read ik-core's `opening`).
     for (const axis of ["x", "y", "z"]) {
       assert.equal(await page.inputValue(`#target-${axis}`), fixtureCase.input[axis], `opening ${axis}`);
     }

@@ -13,10 +13,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use ik_core::math::{deg, to_deg};
+use ik_core::opening;
 use ik_core::{Arm, Joint, PitchPolicy, Target};
 use serde_json::{Value, json};
-
-use crate::page_defaults as defaults;
 
 /// One form input.
 struct Case {
@@ -31,7 +30,7 @@ struct Case {
 }
 
 fn cases() -> [Case; 8] {
-    let (x, y, z) = (defaults::X_CM, defaults::Y_CM, defaults::Z_CM);
+    let (x, y, z) = (opening::X_CM, opening::Y_CM, opening::Z_CM);
     [
         Case {
             name: "default",
@@ -130,7 +129,7 @@ fn solved(arm: &Arm, case: &Case) -> Result<Value> {
         "y": case.y.to_string(),
         "z": case.z.to_string(),
         "mode": if case.fixed_pitch_deg.is_some() { "fixed" } else { "auto" },
-        "pitch": case.fixed_pitch_deg.unwrap_or(defaults::PITCH_DEG).to_string(),
+        "pitch": case.fixed_pitch_deg.unwrap_or(opening::PITCH_DEG).to_string(),
     });
     let expected = match result {
         Ok(solution) => {
@@ -189,8 +188,8 @@ fn arm_panel() -> Result<Value> {
     // The upper arm dragged from 12 to 14 cm (the slider's step is half a centimetre).
     let mut longer = paper;
     longer.l1 = 14.0;
-    let (x, y, z) = (defaults::X_CM, defaults::Y_CM, defaults::Z_CM);
-    let opening = Case {
+    let (x, y, z) = (opening::X_CM, opening::Y_CM, opening::Z_CM);
+    let opening_case = Case {
         name: "longer-upper-arm",
         x,
         y,
@@ -221,7 +220,7 @@ fn arm_panel() -> Result<Value> {
         "edited": {
             "l1_cm": longer.l1.to_string(),
             "file": arm_file(&longer)?,
-            "case": solved(&longer, &opening)?,
+            "case": solved(&longer, &opening_case)?,
         },
         "refused": [
             { "box": "arm-l2", "text": "-3", "error": "arm-l2-error", "message": reason(&negative)? },

@@ -24,10 +24,6 @@ use anyhow::{Context, Result, bail};
 
 use crate::workspace::Workspace;
 
-/// The opening target of the page, shared with the app so the fixture checks what the page shows.
-#[path = "../../app/src/defaults.rs"]
-mod page_defaults;
-
 const USAGE: &str = "\
 usage: cargo xtask <command>
 
