@@ -1,36 +1,57 @@
-//! A small static file server for `dist/`: GET and HEAD, one thread per connection, no keep-alive.
+//! The static file server for `dist/`: tower-http's `ServeDir` on hyper, on one tokio thread.
 //!
-//! Enough for `cargo xtask serve` and the browser tests, which mount `dist/` under a sub-path to
-//! prove the page's URLs are relative. Paths are percent-decoded, then split into segments; `..`
-//! is refused and every file is canonicalised and checked to lie inside the root, so neither
-//! `../` nor a symlink serves anything outside `dist/`.
+//! `cargo xtask serve` runs it in the foreground at `/`; the browser tests and the bench run it on a
+//! background thread with `dist/` mounted under a sub-path, which proves the page's URLs are
+//! relative.
+//!
+//! `ServeDir` does the file serving: GET and HEAD (405 with `Allow` otherwise), content types from
+//! `mime_guess` (`application/wasm` for the wasm, which browsers need to compile it while it
+//! downloads), percent-decoding, refusing `..` and any other non-plain path segment, `index.html`
+//! for directories with a redirect to the trailing slash, conditional and range requests. What is
+//! ours: the mount prefix, a [`Backend`] that refuses files whose real path (symlinks resolved)
+//! lies outside the root, `Cache-Control: no-cache` so a rebuilt page is never served stale, and
+//! the request log.
+//!
+//! Why this stack: it replaced a hand-written HTTP/1.1 server. tower-http is what the Rust HTTP
+//! ecosystem uses to serve files; axum would only add routing for one mount. tiny_http was the
+//! lighter candidate (about 3.5 s of CPU to build against about 22.5 s for tokio + hyper +
+//! tower-http, measured on this project's two-core machine from an empty target directory), but it
+//! serves no files: path decoding, traversal checks, types and directory handling would have stayed
+//! home-made. The difference is about 10 s of wall time on a clean build of xtask.
 
-use std::fs;
-use std::io::{self, Read, Write};
-use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
+use std::convert::Infallible;
+use std::io;
+use std::net::{SocketAddr, TcpListener, ToSocketAddrs};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::thread;
-use std::time::Duration;
 
 use anyhow::{Context, Result};
+use http_body_util::Either;
+use hyper::body::Incoming;
+use hyper::header::{self, HeaderValue};
+use hyper::server::conn::http1;
+use hyper::service::service_fn;
+use hyper::{Request, Response, StatusCode, Uri};
+use hyper_util::rt::{TokioIo, TokioTimer};
+use tower_http::services::ServeDir;
+use tower_http::services::fs::{
+    Backend, DefaultServeDirFallback, ServeFileSystemResponseBody, TokioBackend,
+};
+use tower_service::Service as _;
 
 use crate::dist;
 use crate::workspace::Workspace;
 
-/// Longest request head accepted (bytes).
-const MAX_HEAD: usize = 16 * 1024;
-/// A client that sends nothing for this long is dropped.
-const READ_TIMEOUT: Duration = Duration::from_secs(10);
-
 /// `cargo xtask serve`: build, then serve `dist/` until interrupted.
 ///
 /// # Errors
-/// When the build fails or the port cannot be bound.
+/// When the build fails, the port cannot be bound or the server cannot start.
 pub fn serve_command(ws: &Workspace, port: u16) -> Result<()> {
     dist::dist(ws)?;
     let server = Server::bind(("127.0.0.1", port), &ws.dist_dir(), "/")?.logging(true);
     println!("Serving dist/ at {} (Ctrl-C to stop)", server.url()?);
-    server.run();
+    server.run()
 }
 
 /// A bound server, not yet accepting.
@@ -89,321 +110,316 @@ impl Server {
         Ok(format!("http://{}{}", self.local_addr()?, self.prefix))
     }
 
-    /// Accepts connections forever.
-    pub fn run(self) -> ! {
-        loop {
-            match self.listener.accept() {
-                Ok((stream, _)) => {
-                    let root = self.root.clone();
-                    let prefix = self.prefix.clone();
-                    let log = self.log;
-                    thread::spawn(move || {
-                        // A client that hangs up early is its own business.
-                        let _ = handle(stream, &root, &prefix, log);
-                    });
-                }
-                Err(e) => eprintln!("serve: accept failed: {e}"),
-            }
-        }
+    /// Serves on this thread until the process ends.
+    ///
+    /// # Errors
+    /// Only when the runtime or the listener cannot be set up.
+    pub fn run(self) -> Result<()> {
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .context("could not start the server's runtime")?;
+        runtime.block_on(self.accept())
     }
 
     /// Runs the server on a background thread for the rest of the process.
     pub fn spawn(self) {
-        thread::spawn(move || self.run());
-    }
-}
-
-fn handle(mut stream: TcpStream, root: &Path, prefix: &str, log: bool) -> io::Result<()> {
-    stream.set_read_timeout(Some(READ_TIMEOUT))?;
-    let mut head = Vec::new();
-    let mut buf = [0u8; 2048];
-    while !head.windows(4).any(|w| w == b"\r\n\r\n") {
-        let n = stream.read(&mut buf)?;
-        if n == 0 {
-            break;
-        }
-        head.extend_from_slice(&buf[..n]);
-        if head.len() > MAX_HEAD {
-            break;
-        }
-    }
-    let response = if head.len() > MAX_HEAD {
-        Response::error(431, "Request Header Fields Too Large")
-    } else {
-        let line = head.split(|&b| b == b'\r').next().unwrap_or_default();
-        let line = String::from_utf8_lossy(line);
-        let mut parts = line.split(' ');
-        match (parts.next(), parts.next(), parts.next()) {
-            (Some(method), Some(target), Some(version)) if version.starts_with("HTTP/1.") => {
-                let r = respond(method, target, root, prefix);
-                if log {
-                    eprintln!("{method} {target} -> {}", r.status);
-                }
-                r
+        thread::spawn(move || {
+            if let Err(error) = self.run() {
+                eprintln!("serve: {error:#}");
             }
-            _ => Response::error(400, "Bad Request"),
-        }
-    };
-    stream.write_all(&response.to_bytes())?;
-    stream.flush()
-}
-
-/// One response, body included (HEAD's is dropped in [`Response::to_bytes`]).
-#[derive(Debug)]
-pub struct Response {
-    /// Status code.
-    pub status: u16,
-    reason: &'static str,
-    /// Content type.
-    pub content_type: &'static str,
-    /// Extra header lines, without CRLF.
-    extra: Vec<String>,
-    /// Body bytes.
-    pub body: Vec<u8>,
-    head_only: bool,
-}
-
-impl Response {
-    fn error(status: u16, reason: &'static str) -> Self {
-        Self {
-            status,
-            reason,
-            content_type: "text/plain; charset=utf-8",
-            extra: Vec::new(),
-            body: format!("{status} {reason}\n").into_bytes(),
-            head_only: false,
-        }
+        });
     }
 
-    fn to_bytes(&self) -> Vec<u8> {
-        let mut out = format!(
-            "HTTP/1.1 {} {}\r\nContent-Type: {}\r\nContent-Length: {}\r\n\
-             Cache-Control: no-cache\r\nX-Content-Type-Options: nosniff\r\nConnection: close\r\n",
-            self.status,
-            self.reason,
-            self.content_type,
-            self.body.len()
+    async fn accept(self) -> Result<()> {
+        self.listener.set_nonblocking(true)?;
+        let listener = tokio::net::TcpListener::from_std(self.listener)?;
+        // `/sub/pkg` redirects to `/sub/pkg/`, not `/pkg/`.
+        let redirect_prefix = self.prefix.trim_end_matches('/').to_owned();
+        let inside = InsideRoot(Arc::new(self.root.clone()));
+        let site = Arc::new(Site {
+            files: ServeDir::with_backend(&self.root, inside).redirect_path_prefix(redirect_prefix),
+            prefix: self.prefix,
+            log: self.log,
+        });
+        loop {
+            let stream = match listener.accept().await {
+                Ok((stream, _)) => stream,
+                Err(e) => {
+                    eprintln!("serve: accept failed: {e}");
+                    continue;
+                }
+            };
+            let site = Arc::clone(&site);
+            tokio::spawn(async move {
+                let service = service_fn(move |req| {
+                    let site = Arc::clone(&site);
+                    async move { Ok::<_, Infallible>(site.answer(req).await) }
+                });
+                // A client that hangs up early is its own business.
+                let _ = http1::Builder::new()
+                    // The header read timeout (30 s) drops clients that send nothing.
+                    .timer(TokioTimer::new())
+                    .serve_connection(TokioIo::new(stream), service)
+                    .await;
+            });
+        }
+    }
+}
+
+type Body = Either<ServeFileSystemResponseBody, String>;
+
+/// What every connection shares.
+struct Site {
+    files: ServeDir<DefaultServeDirFallback, InsideRoot>,
+    /// `/` or `/sub/path/`.
+    prefix: String,
+    log: bool,
+}
+
+impl Site {
+    async fn answer(&self, req: Request<Incoming>) -> Response<Body> {
+        let (method, target) = (req.method().clone(), req.uri().clone());
+        let mut response = self.route(req).await;
+        let headers = response.headers_mut();
+        headers.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-cache"));
+        headers.insert(
+            header::X_CONTENT_TYPE_OPTIONS,
+            HeaderValue::from_static("nosniff"),
         );
-        for line in &self.extra {
-            out.push_str(line);
-            out.push_str("\r\n");
+        if self.log {
+            eprintln!("{method} {target} -> {}", response.status().as_u16());
         }
-        out.push_str("\r\n");
-        let mut bytes = out.into_bytes();
-        if !self.head_only {
-            bytes.extend_from_slice(&self.body);
+        response
+    }
+
+    /// Strips the mount prefix and hands the rest to `ServeDir`.
+    async fn route(&self, mut req: Request<Incoming>) -> Response<Body> {
+        let path = req.uri().path();
+        // `/sub` for a server mounted at `/sub/`: the page's relative URLs need the slash.
+        if format!("{path}/") == self.prefix {
+            return plain(StatusCode::TEMPORARY_REDIRECT, Some(&self.prefix));
         }
-        bytes
+        let Some(rest) = path.strip_prefix(&self.prefix[..self.prefix.len() - 1]) else {
+            return plain(StatusCode::NOT_FOUND, None);
+        };
+        if !rest.starts_with('/') {
+            // `/subway` under `/sub/`.
+            return plain(StatusCode::NOT_FOUND, None);
+        }
+        let inner = match req.uri().query() {
+            Some(query) => format!("{rest}?{query}"),
+            None => rest.to_owned(),
+        };
+        let Ok(inner) = inner.parse::<Uri>() else {
+            return plain(StatusCode::BAD_REQUEST, None);
+        };
+        *req.uri_mut() = inner;
+        // `call` answers a missing or unreadable file with 404 and any other I/O error with 500.
+        // (`ServeDir` is always ready: without a fallback there is nothing to wait for.)
+        match self.files.clone().call(req).await {
+            Ok(response) => response.map(Either::Left),
+            Err(never) => match never {},
+        }
     }
 }
 
-/// The response to `method target` for files under `root` (canonical) mounted at `prefix`.
-#[must_use]
-pub fn respond(method: &str, target: &str, root: &Path, prefix: &str) -> Response {
-    let head_only = match method {
-        "GET" => false,
-        "HEAD" => true,
-        _ => {
-            let mut r = Response::error(405, "Method Not Allowed");
-            r.extra.push("Allow: GET, HEAD".to_owned());
-            return r;
-        }
-    };
-    let path = target.split(['?', '#']).next().unwrap_or_default();
-    let mut response = resolve(path, root, prefix);
-    response.head_only = head_only;
+/// A short text response, with a `Location` for a redirect.
+fn plain(status: StatusCode, location: Option<&str>) -> Response<Body> {
+    let mut response = Response::new(Either::Right(format!("{status}\n")));
+    *response.status_mut() = status;
+    let headers = response.headers_mut();
+    headers.insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("text/plain; charset=utf-8"),
+    );
+    if let Some(location) = location.and_then(|l| HeaderValue::from_str(l).ok()) {
+        headers.insert(header::LOCATION, location);
+    }
     response
 }
 
-fn resolve(path: &str, root: &Path, prefix: &str) -> Response {
-    // `/sub` for a server mounted at `/sub/`: the page's relative URLs need the slash.
-    if format!("{path}/") == prefix {
-        return redirect(prefix);
-    }
-    let Some(rest) = path.strip_prefix(prefix) else {
-        return Response::error(404, "Not Found");
-    };
-    let Some(decoded) = percent_decode(rest) else {
-        return Response::error(400, "Bad Request");
-    };
-    let mut file = root.to_path_buf();
-    for segment in decoded.split('/') {
-        match segment {
-            "" | "." => {}
-            ".." => return Response::error(400, "Bad Request"),
-            s if s.contains(['\\', '\0']) => return Response::error(400, "Bad Request"),
-            s => file.push(s),
+/// The file system, less whatever lies outside the root once symlinks are resolved: `ServeDir`
+/// already refuses `..`, but follows a link that points elsewhere.
+#[derive(Clone, Debug)]
+struct InsideRoot(Arc<PathBuf>);
+
+impl InsideRoot {
+    async fn real_path(&self, path: PathBuf) -> io::Result<PathBuf> {
+        match tokio::fs::canonicalize(&path).await {
+            Ok(real) if real.starts_with(&*self.0) => Ok(real),
+            _ => Err(io::ErrorKind::NotFound.into()),
         }
-    }
-    if file.is_dir() {
-        if !path.ends_with('/') {
-            return redirect(&format!("{path}/"));
-        }
-        file.push("index.html");
-    }
-    // Symlinks could still point out of the root: compare the real paths.
-    let Ok(real) = file.canonicalize() else {
-        return Response::error(404, "Not Found");
-    };
-    if !real.starts_with(root) || !real.is_file() {
-        return Response::error(404, "Not Found");
-    }
-    match fs::read(&real) {
-        Ok(body) => Response {
-            status: 200,
-            reason: "OK",
-            content_type: mime_type(&real),
-            extra: Vec::new(),
-            body,
-            head_only: false,
-        },
-        Err(_) => Response::error(404, "Not Found"),
     }
 }
 
-fn redirect(location: &str) -> Response {
-    let mut r = Response::error(301, "Moved Permanently");
-    r.extra.push(format!("Location: {location}"));
-    r
-}
+impl Backend for InsideRoot {
+    type File = <TokioBackend as Backend>::File;
+    type Metadata = <TokioBackend as Backend>::Metadata;
+    type OpenFuture = std::pin::Pin<Box<dyn Future<Output = io::Result<Self::File>> + Send>>;
+    type MetadataFuture =
+        std::pin::Pin<Box<dyn Future<Output = io::Result<Self::Metadata>> + Send>>;
 
-/// Decodes `%XX` escapes; `None` for a broken escape or bytes that are not UTF-8.
-fn percent_decode(s: &str) -> Option<String> {
-    let bytes = s.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = bytes.get(i + 1..i + 3)?;
-            let hex = std::str::from_utf8(hex).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
+    fn open(&self, path: PathBuf) -> Self::OpenFuture {
+        let this = self.clone();
+        Box::pin(async move { TokioBackend.open(this.real_path(path).await?).await })
     }
-    String::from_utf8(out).ok()
-}
 
-/// Content type by extension. Browsers compile wasm streaming only when it is `application/wasm`,
-/// and load ES modules only with a JavaScript type.
-#[must_use]
-pub fn mime_type(path: &Path) -> &'static str {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("html" | "htm") => "text/html; charset=utf-8",
-        Some("js" | "mjs") => "text/javascript; charset=utf-8",
-        Some("wasm") => "application/wasm",
-        Some("css") => "text/css; charset=utf-8",
-        Some("svg") => "image/svg+xml",
-        Some("png") => "image/png",
-        Some("jpg" | "jpeg") => "image/jpeg",
-        Some("ico") => "image/x-icon",
-        Some("json" | "map") => "application/json",
-        Some("txt") => "text/plain; charset=utf-8",
-        Some("woff2") => "font/woff2",
-        _ => "application/octet-stream",
+    fn metadata(&self, path: PathBuf) -> Self::MetadataFuture {
+        let this = self.clone();
+        Box::pin(async move { TokioBackend.metadata(this.real_path(path).await?).await })
     }
 }
 
 #[cfg(test)]
 mod tests {
+    //! Black-box, over TCP: raw requests, so that `..` and odd escapes reach the server as sent.
+
+    use std::fs;
+    use std::io::{Read, Write};
+    use std::net::TcpStream;
+
     use super::*;
 
-    /// A throwaway site: index.html, pkg/app_bg.wasm, and a secret beside the root.
-    fn site() -> (PathBuf, PathBuf) {
-        let base = std::env::temp_dir().join(format!(
-            "xtask-serve-{}-{:?}",
-            std::process::id(),
-            thread::current().id()
-        ));
+    /// A throwaway site: index.html, pkg/app_bg.wasm, a file with a space, a symlink out of the
+    /// root, and a secret beside the root.
+    fn site(name: &str) -> (PathBuf, PathBuf) {
+        let base = std::env::temp_dir().join(format!("xtask-serve-{}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&base);
         let root = base.join("dist");
         fs::create_dir_all(root.join("pkg")).unwrap();
         fs::write(root.join("index.html"), "<!doctype html>").unwrap();
         fs::write(root.join("pkg/app_bg.wasm"), b"\0asm").unwrap();
+        fs::write(root.join("pkg/app.js"), "export {}").unwrap();
         fs::write(root.join("pkg/my file.js"), "x").unwrap();
         fs::write(base.join("secret.txt"), "no").unwrap();
-        (base, root.canonicalize().unwrap())
+        std::os::unix::fs::symlink(base.join("secret.txt"), root.join("link.txt")).unwrap();
+        std::os::unix::fs::symlink(root.join("pkg"), root.join("pkg-link")).unwrap();
+        (base, root)
+    }
+
+    /// Serves `root` under `prefix` on a free port; returns its address.
+    fn serve(root: &Path, prefix: &str) -> SocketAddr {
+        let server = Server::bind("127.0.0.1:0", root, prefix).unwrap();
+        let addr = server.local_addr().unwrap();
+        server.spawn();
+        addr
+    }
+
+    struct Reply {
+        status: u16,
+        head: String,
+        body: Vec<u8>,
+    }
+
+    impl Reply {
+        fn header(&self, name: &str) -> Option<&str> {
+            self.head.lines().find_map(|line| {
+                let (key, value) = line.split_once(':')?;
+                key.eq_ignore_ascii_case(name).then(|| value.trim())
+            })
+        }
+    }
+
+    fn request(addr: SocketAddr, method: &str, target: &str) -> Reply {
+        let mut stream = TcpStream::connect(addr).unwrap();
+        write!(
+            stream,
+            "{method} {target} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"
+        )
+        .unwrap();
+        let mut reply = Vec::new();
+        stream.read_to_end(&mut reply).unwrap();
+        let split = reply.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
+        let head = String::from_utf8(reply[..split].to_vec()).unwrap();
+        let status = head.split(' ').nth(1).unwrap().parse().unwrap();
+        Reply {
+            status,
+            head,
+            body: reply[split + 4..].to_vec(),
+        }
+    }
+
+    fn get(addr: SocketAddr, target: &str) -> Reply {
+        request(addr, "GET", target)
     }
 
     #[test]
     fn serves_files_with_types() {
-        let (base, root) = site();
-        let r = respond("GET", "/", &root, "/");
-        assert_eq!(
-            (r.status, r.content_type),
-            (200, "text/html; charset=utf-8")
-        );
-        let r = respond("GET", "/pkg/app_bg.wasm?v=1", &root, "/");
-        assert_eq!((r.status, r.content_type), (200, "application/wasm"));
+        let (base, root) = site("types");
+        let addr = serve(&root, "/");
+        let r = get(addr, "/");
+        assert_eq!(r.status, 200);
+        assert!(r.header("content-type").unwrap().starts_with("text/html"));
+        assert_eq!(r.body, b"<!doctype html>");
+        let r = get(addr, "/pkg/app_bg.wasm?v=1");
+        assert_eq!(r.status, 200);
+        assert_eq!(r.header("content-type"), Some("application/wasm"));
+        assert_eq!(r.header("cache-control"), Some("no-cache"));
         assert_eq!(r.body, b"\0asm");
-        assert_eq!(respond("GET", "/pkg/my%20file.js", &root, "/").status, 200);
-        assert_eq!(respond("GET", "/nope.js", &root, "/").status, 404);
+        let js = get(addr, "/pkg/app.js");
+        assert!(
+            js.header("content-type")
+                .unwrap()
+                .starts_with("text/javascript")
+        );
+        assert_eq!(get(addr, "/pkg/my%20file.js").status, 200);
+        assert_eq!(get(addr, "/nope.js").status, 404);
         fs::remove_dir_all(base).unwrap();
     }
 
     #[test]
     fn refuses_traversal() {
-        let (base, root) = site();
+        let (base, root) = site("traversal");
+        let addr = serve(&root, "/");
         for target in [
             "/../secret.txt",
             "/pkg/../../secret.txt",
             "/%2e%2e/secret.txt",
             "/pkg/..%2F..%2Fsecret.txt",
             "/..\\secret.txt",
+            "/%2Fetc%2Fpasswd",
+            "/link.txt",
+            "/%zz",
+            "/a%00b",
         ] {
-            let status = respond("GET", target, &root, "/").status;
-            assert!(status == 400 || status == 404, "{target}: {status}");
+            let r = get(addr, target);
+            assert!(r.status == 400 || r.status == 404, "{target}: {}", r.status);
+            assert!(!r.body.starts_with(b"no"), "{target} served the secret");
         }
-        assert_eq!(respond("GET", "/%zz", &root, "/").status, 400);
+        // A symlink that stays inside the root is fine.
+        assert_eq!(get(addr, "/pkg-link/app_bg.wasm").status, 200);
         fs::remove_dir_all(base).unwrap();
     }
 
     #[test]
     fn mounts_under_a_prefix() {
-        let (base, root) = site();
-        assert_eq!(respond("GET", "/sub/", &root, "/sub/").status, 200);
-        assert_eq!(
-            respond("GET", "/sub/pkg/app_bg.wasm", &root, "/sub/").status,
-            200
-        );
-        assert_eq!(
-            respond("GET", "/pkg/app_bg.wasm", &root, "/sub/").status,
-            404
-        );
-        let r = respond("GET", "/sub", &root, "/sub/");
-        assert_eq!(r.status, 301);
-        assert!(r.extra.contains(&"Location: /sub/".to_owned()));
-        assert_eq!(respond("GET", "/sub/pkg", &root, "/sub/").status, 301);
+        let (base, root) = site("prefix");
+        let addr = serve(&root, "/sub/");
+        assert_eq!(get(addr, "/sub/").body, b"<!doctype html>");
+        assert_eq!(get(addr, "/sub/pkg/app_bg.wasm").status, 200);
+        assert_eq!(get(addr, "/pkg/app_bg.wasm").status, 404);
+        assert_eq!(get(addr, "/subpkg/app_bg.wasm").status, 404);
+        assert_eq!(get(addr, "/sub/../sub/index.html").status, 404);
+        for (target, location) in [("/sub", "/sub/"), ("/sub/pkg", "/sub/pkg/")] {
+            let r = get(addr, target);
+            assert!((300..400).contains(&r.status), "{target}: {}", r.status);
+            assert_eq!(r.header("location"), Some(location), "{target}");
+        }
         fs::remove_dir_all(base).unwrap();
     }
 
     #[test]
     fn head_and_other_methods() {
-        let (base, root) = site();
-        let r = respond("HEAD", "/", &root, "/");
-        let bytes = r.to_bytes();
-        assert!(String::from_utf8_lossy(&bytes).contains("Content-Length: 15\r\n"));
-        assert!(bytes.ends_with(b"\r\n\r\n"));
-        assert_eq!(respond("POST", "/", &root, "/").status, 405);
-        fs::remove_dir_all(base).unwrap();
-    }
-
-    #[test]
-    fn answers_over_tcp() {
-        let (base, root) = site();
-        let server = Server::bind("127.0.0.1:0", &root, "/").unwrap();
-        let addr = server.local_addr().unwrap();
-        server.spawn();
-        let mut s = TcpStream::connect(addr).unwrap();
-        s.write_all(b"GET /pkg/app_bg.wasm HTTP/1.1\r\nHost: x\r\n\r\n")
-            .unwrap();
-        let mut reply = Vec::new();
-        s.read_to_end(&mut reply).unwrap();
-        let text = String::from_utf8_lossy(&reply);
-        assert!(text.starts_with("HTTP/1.1 200 OK\r\n"), "{text}");
-        assert!(text.contains("Content-Type: application/wasm\r\n"));
-        assert!(reply.ends_with(b"\0asm"));
+        let (base, root) = site("methods");
+        let addr = serve(&root, "/");
+        let r = request(addr, "HEAD", "/");
+        assert_eq!(r.status, 200);
+        assert_eq!(r.header("content-length"), Some("15"));
+        assert!(r.body.is_empty());
+        let r = request(addr, "POST", "/");
+        assert_eq!(r.status, 405);
+        assert!(r.header("allow").unwrap().contains("HEAD"));
         fs::remove_dir_all(base).unwrap();
     }
 }
