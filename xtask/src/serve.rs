@@ -13,11 +13,13 @@
 //! the request log.
 //!
 //! Why this stack: it replaced a hand-written HTTP/1.1 server. tower-http is what the Rust HTTP
-//! ecosystem uses to serve files; axum would only add routing for one mount. tiny_http was the
-//! lighter candidate (about 3.5 s of CPU to build against about 22.5 s for tokio + hyper +
-//! tower-http, measured on this project's two-core machine from an empty target directory), but it
-//! serves no files: path decoding, traversal checks, types and directory handling would have stayed
-//! home-made. The difference is about 10 s of wall time on a clean build of xtask.
+//! ecosystem serves files with, and it does all of the above; axum would only add routing for one
+//! mount. tiny_http was the lighter candidate (about 3.5 s of CPU to build, against about 22.5 s
+//! for tokio + hyper + tower-http, each alone from an empty target directory on this project's
+//! two-core machine), but it serves no files: decoding, traversal checks, types and directories
+//! would have stayed home-made. Measured on xtask itself from an empty target directory, three
+//! paired runs on that shared machine: 48-73 s (median 59 s) before, 73-109 s (median 86 s) with
+//! this stack, about 17 s more CPU. xtask is rarely built from scratch; we took that.
 
 use std::convert::Infallible;
 use std::io;
