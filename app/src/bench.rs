@@ -2,7 +2,7 @@
 //! a browser gets: the workspace envelope at a given size, and a Cartesian grid solved point by
 //! point for comparison. Exported to JavaScript; the page itself never calls them.
 
-use ik_core::{Arm, EnvelopeGrid, PitchPolicy, PlaneMap, Solver, Status};
+use ik_core::{Arm, BatchStatus, EnvelopeGrid, PitchPolicy, PlaneMap, Solver};
 use wasm_bindgen::prelude::wasm_bindgen;
 
 /// What one envelope measurement found.
@@ -25,7 +25,7 @@ pub fn envelope_run(size: [usize; 3], pitch: PitchPolicy, clock: impl Fn() -> f6
     let arm = Arm::paper();
     let solver = Solver::new(&arm);
     let grid = EnvelopeGrid::for_arm(&arm, size);
-    let mut status = vec![Status::Solved; grid.section_len()];
+    let mut status = vec![BatchStatus::Solved; grid.section_len()];
     let mut section = vec![0.0f32; grid.section_len()];
     let mut volume = vec![0.0f32; grid.len()];
     let t0 = clock();
@@ -83,7 +83,7 @@ pub fn cartesian_run(n: usize, pitch: PitchPolicy, clock: impl Fn() -> f64) -> (
         vec![0.0f32; total],
         vec![0.0f32; total],
     ];
-    let mut status = vec![Status::Solved; total];
+    let mut status = vec![BatchStatus::Solved; total];
     let [b, s, e, w] = &mut cols;
     let t0 = clock();
     let reachable = solver

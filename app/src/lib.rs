@@ -2,18 +2,19 @@
 //!
 //! Client-side rendered with Leptos and compiled to wasm; every number on the page comes from
 //! ik-core, the same library the firmware runs. [`state`] holds the page's state as plain data and
-//! is tested on the host, [`arm_edit`] the arm panel's fields, checks and file format; [`ui`] holds
-//! the components. Build and serve with `cargo xtask serve`.
+//! is tested on the host, [`arm_edit`] the arm panel's fields, checks and file format, [`stage`]
+//! what the 3D view shows and how it moves (drawn by [`render`]); [`ui`] holds the components.
+//! Build and serve with `cargo xtask serve`.
 
 #![warn(missing_docs)]
 
 pub mod arm_edit;
 pub mod bench;
 pub mod defaults;
-/// The hardware link: wire protocol over the virtual arm or Web Serial.
 pub mod link;
 pub mod maps;
 pub mod render;
+pub mod stage;
 pub mod state;
 pub mod ui;
 

@@ -5,7 +5,7 @@
 //! Plain data, tested on the host; `ui::workspace` only paints it.
 
 use ik_core::math::{PI, atan2};
-use ik_core::{Arm, EnvelopeGrid, PitchPolicy, PlaneGrid, PlaneMap, Solver, Status};
+use ik_core::{Arm, BatchStatus, EnvelopeGrid, PitchPolicy, PlaneGrid, PlaneMap, Solver};
 
 use crate::render::EnvelopeDot;
 
@@ -31,7 +31,7 @@ impl Section {
     /// Maps `grid` with `pitch`.
     #[must_use]
     pub fn compute(solver: &Solver, grid: PlaneGrid, pitch: PitchPolicy) -> Self {
-        let mut status = vec![Status::default(); grid.len()];
+        let mut status = vec![BatchStatus::default(); grid.len()];
         let mut values = vec![0.0; grid.len()];
         let reachable = solver
             .map_plane(
@@ -120,7 +120,7 @@ impl Envelope {
         let [nu, nz] = ENVELOPE_SECTION;
         let grid = EnvelopeGrid::for_arm(solver.arm(), [ENVELOPE_SLICES, nu, nz]);
         let n = grid.section_len();
-        let mut status = vec![Status::default(); n];
+        let mut status = vec![BatchStatus::default(); n];
         let mut values = vec![0.0f32; n];
         let reachable = solver
             .map_section(

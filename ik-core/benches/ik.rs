@@ -6,7 +6,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group};
-use ik_core::{Arm, Joints, PitchPolicy, Solver, Status, Target};
+use ik_core::{Arm, BatchStatus, Joints, PitchPolicy, Solver, Target};
 use k::prelude::*;
 
 const TARGETS: usize = 100_000;
@@ -229,14 +229,14 @@ fn bench(c: &mut Criterion) {
 /// Owned output columns for the batch.
 struct Columns {
     j: [Vec<f32>; 4],
-    status: Vec<Status>,
+    status: Vec<BatchStatus>,
 }
 
 impl Columns {
     fn new(n: usize) -> Self {
         Self {
             j: std::array::from_fn(|_| vec![0.0; n]),
-            status: vec![Status::Solved; n],
+            status: vec![BatchStatus::Solved; n],
         }
     }
     fn view(&mut self) -> ik_core::JointColumns<'_> {

@@ -27,7 +27,7 @@ pub mod workspace;
 pub use arm::{Arm, ArmError, JointLimit};
 pub use error::IkError;
 pub use joints::{Joint, Joints, Pose};
-pub use kinematics::batch::{JointColumns, LengthMismatch, Status};
+pub use kinematics::batch::{BatchStatus, JointColumns, LengthMismatch};
 pub use kinematics::forward::{Chain, Frame};
 pub use kinematics::inverse::Solver;
 pub use kinematics::target::{

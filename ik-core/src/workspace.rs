@@ -10,7 +10,7 @@
 
 use crate::arm::Arm;
 use crate::joints::Joints;
-use crate::kinematics::batch::Status;
+use crate::kinematics::batch::BatchStatus;
 use crate::kinematics::inverse::Solver;
 use crate::kinematics::target::{PitchPolicy, Target};
 use crate::math::{PI, sqrt};
@@ -145,7 +145,7 @@ impl PlaneGrid {
 #[derive(Debug)]
 pub struct PlaneMap<'a> {
     /// Whether (and why not) each point is reachable.
-    pub status: &'a mut [Status],
+    pub status: &'a mut [BatchStatus],
     /// Combined sensitivity (cm/°) where reachable; NaN elsewhere.
     pub sensitivity: &'a mut [f32],
 }
@@ -206,11 +206,11 @@ impl Solver {
                 ) {
                     Ok(s) => {
                         reachable += 1;
-                        out.status[idx] = Status::Solved;
+                        out.status[idx] = BatchStatus::Solved;
                         out.sensitivity[idx] = self.arm().sensitivity(&s.joints).combined;
                     }
                     Err(e) => {
-                        out.status[idx] = Status::from_error(&e);
+                        out.status[idx] = BatchStatus::from_error(&e);
                         out.sensitivity[idx] = f32::NAN;
                     }
                 }
@@ -283,7 +283,7 @@ mod tests {
         let arm = Arm::paper();
         let solver = Solver::new(&arm);
         let grid = PlaneGrid::vertical(deg(20.0), 40.0, 0.0, 50.0, [21, 11]);
-        let mut status = [Status::Solved; 231];
+        let mut status = [BatchStatus::Solved; 231];
         let mut sens = [0.0f32; 231];
         let n = solver
             .map_plane(
@@ -305,7 +305,7 @@ mod tests {
                 assert_eq!(sens[idx].is_nan(), !ok);
             }
         }
-        let mut short = [Status::Solved; 3];
+        let mut short = [BatchStatus::Solved; 3];
         let err = solver.map_plane(
             &grid,
             PitchPolicy::auto(),

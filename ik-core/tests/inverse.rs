@@ -602,7 +602,7 @@ fn batch_matches_scalar() {
         PitchPolicy::fixed_degrees(0.0),
     ] {
         let (mut b, mut s, mut e, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut st = vec![ik_core::Status::Solved; n];
+        let mut st = vec![ik_core::BatchStatus::Solved; n];
         let out = ik_core::JointColumns {
             base: &mut b,
             shoulder: &mut s,
@@ -615,7 +615,7 @@ fn batch_matches_scalar() {
         for i in 0..n {
             match arm.solve(Target::new(xs[i], ys[i], zs[i]).with_pitch(policy)) {
                 Ok(sol) => {
-                    assert_eq!(st[i], ik_core::Status::Solved, "{policy:?} target {i}");
+                    assert_eq!(st[i], ik_core::BatchStatus::Solved, "{policy:?} target {i}");
                     let got = Joints::new(b[i], s[i], e[i], w[i]);
                     // The kernel runs the scalar solver's arithmetic in the same order: bit for bit.
                     assert_eq!(got, sol.joints, "{policy:?} target {i}");
@@ -623,7 +623,7 @@ fn batch_matches_scalar() {
                 Err(err) => {
                     assert_eq!(
                         st[i],
-                        ik_core::Status::from_error(&err),
+                        ik_core::BatchStatus::from_error(&err),
                         "{policy:?} target {i}"
                     );
                     assert!(b[i].is_nan());
@@ -637,7 +637,7 @@ fn batch_matches_scalar() {
 fn batch_rejects_mismatched_columns() {
     let solver = Solver::new(&Arm::paper());
     let (mut b, mut s, mut e, mut w) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3], vec![0.0; 2]);
-    let mut st = vec![ik_core::Status::Solved; 3];
+    let mut st = vec![ik_core::BatchStatus::Solved; 3];
     let out = ik_core::JointColumns {
         base: &mut b,
         shoulder: &mut s,

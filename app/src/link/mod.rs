@@ -6,11 +6,11 @@
 //! ```
 //!
 //! A [`Transport`] moves bytes: [`virtual_arm`] runs the firmware's `Controller` in the page,
-//! [`serial`] uses Web Serial. [`Link`] drives the protocol ([`core::LinkCore`]) over one and
+//! [`serial`] uses Web Serial. [`Link`] drives the protocol ([`protocol::LinkCore`]) over one and
 //! publishes what the device reports as a [`LinkView`] signal, which the rest of the page (the
 //! 3D view's ghost arm, later) reads.
 
-pub mod core;
+pub mod protocol;
 pub mod serial;
 pub mod virtual_arm;
 
@@ -22,7 +22,7 @@ use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::closure::Closure;
 
-pub use self::core::{Health, LinkCore, LinkFault};
+pub use protocol::{Health, LinkCore, LinkFault};
 
 /// Control and streaming period (ms): one servo frame at ik-core's [`ik_core::motion::TICK_HZ`].
 pub const TICK_MS: i32 = (1000.0 / ik_core::motion::TICK_HZ) as i32;
@@ -89,7 +89,7 @@ impl Drop for Interval {
 
 /// Where a connection stands.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub enum Phase {
+pub enum LinkPhase {
     /// Not connected.
     #[default]
     Off,
@@ -103,7 +103,7 @@ pub enum Phase {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LinkView {
     /// Where the connection stands.
-    pub phase: Phase,
+    pub phase: LinkPhase,
     /// The device's hello.
     pub hello: Option<DeviceInfo>,
     /// The device's last status: its pose (joints, pulses) and state.
@@ -123,13 +123,13 @@ impl LinkView {
     #[must_use]
     pub fn device_joints(&self) -> Option<WireJoints> {
         self.status
-            .filter(|_| self.phase == Phase::Connected)
+            .filter(|_| self.phase == LinkPhase::Connected)
             .map(|s| s.joints)
     }
 }
 
 struct Inner {
-    core: RefCell<LinkCore>,
+    protocol: RefCell<LinkCore>,
     transport: RefCell<Option<Box<dyn Transport>>>,
     timer: RefCell<Option<Interval>>,
     /// Owns the effect that sends a changed target at once (not at the next tick).
@@ -157,7 +157,7 @@ impl Link {
         open: impl FnOnce(EventSink) -> Box<dyn Transport>,
     ) -> Self {
         let inner = Rc::new(Inner {
-            core: RefCell::new(LinkCore::new(now_ms())),
+            protocol: RefCell::new(LinkCore::new(now_ms())),
             transport: RefCell::new(None),
             timer: RefCell::new(None),
             owner: Owner::new(),
@@ -174,7 +174,7 @@ impl Link {
         });
         *inner.transport.borrow_mut() = Some(open(sink));
         view.update(|v| {
-            v.phase = Phase::Connecting;
+            v.phase = LinkPhase::Connecting;
             v.message = None;
             v.hello = None;
             v.status = None;
@@ -213,10 +213,10 @@ impl Link {
         let wanted = self.inner.wanted.get_untracked();
         let config = self.inner.config.get_untracked();
         let sent = {
-            let mut core = self.inner.core.borrow_mut();
-            core.set_config(config);
-            core.set_wanted(wanted);
-            core.poll(now_ms())
+            let mut protocol = self.inner.protocol.borrow_mut();
+            protocol.set_config(config);
+            protocol.set_wanted(wanted);
+            protocol.poll(now_ms())
         };
         match sent {
             Ok(bytes) if !bytes.is_empty() => {
@@ -239,7 +239,7 @@ impl Link {
         }
         match event {
             TransportEvent::Data(bytes) => {
-                let r = self.inner.core.borrow_mut().receive(&bytes, now_ms());
+                let r = self.inner.protocol.borrow_mut().receive(&bytes, now_ms());
                 if let Err(fault) = r {
                     self.shut(Some(fault.to_string()));
                 }
@@ -249,17 +249,17 @@ impl Link {
     }
 
     fn publish(&self) {
-        let refusal = self.inner.core.borrow_mut().take_config_refusal();
-        let core = self.inner.core.borrow();
-        let phase = if core.is_ready() {
-            Phase::Connected
+        let refusal = self.inner.protocol.borrow_mut().take_config_refusal();
+        let protocol = self.inner.protocol.borrow();
+        let phase = if protocol.is_ready() {
+            LinkPhase::Connected
         } else {
-            Phase::Connecting
+            LinkPhase::Connecting
         };
-        let (hello, status, health) = (core.hello(), core.status(), core.health());
-        let config = core.device_config();
-        let line = core.last_line().map(str::to_owned);
-        drop(core);
+        let (hello, status, health) = (protocol.hello(), protocol.status(), protocol.health());
+        let config = protocol.device_config();
+        let line = protocol.last_line().map(str::to_owned);
+        drop(protocol);
         self.inner.view.update(|v| {
             v.phase = phase;
             v.hello = hello;
@@ -293,7 +293,7 @@ impl Link {
             t.close();
         }
         self.inner.view.update(|v| {
-            v.phase = Phase::Off;
+            v.phase = LinkPhase::Off;
             v.message = why;
         });
     }

@@ -12,21 +12,22 @@ use firmware::{Controller, MemoryStorage, Options};
 
 use super::{EventSink, Interval, TICK_MS, Transport, TransportEvent, now_ms};
 
-type Arm = Rc<RefCell<Controller<MemoryStorage>>>;
+/// The firmware's controller, shared by the transport and its tick timer.
+type SharedController = Rc<RefCell<Controller<MemoryStorage>>>;
 
 /// The in-page arm as a [`Transport`].
 pub struct VirtualArm {
-    arm: Arm,
+    controller: SharedController,
     sink: EventSink,
     timer: RefCell<Option<Interval>>,
 }
 
 /// Hands the device's queued output to the link.
-fn flush(arm: &Arm, sink: &EventSink) {
+fn flush(controller: &SharedController, sink: &EventSink) {
     let out = {
-        let mut a = arm.borrow_mut();
-        let out = a.output().to_vec();
-        a.consume_output(out.len());
+        let mut c = controller.borrow_mut();
+        let out = c.output().to_vec();
+        c.consume_output(out.len());
         out
     };
     if !out.is_empty() {
@@ -38,18 +39,18 @@ impl VirtualArm {
     /// Powers up a virtual arm whose output goes to `sink`.
     #[must_use]
     pub fn open(sink: EventSink) -> Box<dyn Transport> {
-        let arm: Arm = Rc::new(RefCell::new(Controller::new(
+        let controller: SharedController = Rc::new(RefCell::new(Controller::new(
             MemoryStorage::new(),
             Options::new(Chip::Virtual),
         )));
-        let (a, s) = (arm.clone(), sink.clone());
+        let (c, s) = (controller.clone(), sink.clone());
         let timer = Interval::new(TICK_MS, move || {
             // A free-running millisecond clock, as on the chip (it may wrap).
-            a.borrow_mut().tick(now_ms() as u64 as u32);
-            flush(&a, &s);
+            c.borrow_mut().tick(now_ms() as u64 as u32);
+            flush(&c, &s);
         });
         Box::new(Self {
-            arm,
+            controller,
             sink,
             timer: RefCell::new(timer),
         })
@@ -61,11 +62,11 @@ impl Transport for VirtualArm {
         if self.timer.borrow().is_none() {
             return;
         }
-        self.arm.borrow_mut().receive(bytes);
+        self.controller.borrow_mut().receive(bytes);
         // The chip writes replies the moment they are queued; here they go out once the current
         // task is done, so the link never hears back while it is still sending.
-        let (arm, sink) = (self.arm.clone(), self.sink.clone());
-        wasm_bindgen_futures::spawn_local(async move { flush(&arm, &sink) });
+        let (controller, sink) = (self.controller.clone(), self.sink.clone());
+        wasm_bindgen_futures::spawn_local(async move { flush(&controller, &sink) });
     }
 
     fn close(&self) {

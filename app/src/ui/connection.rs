@@ -8,17 +8,16 @@
 //! (lengths, limits, calibration, home) when it answers, and every change after. A USB device
 //! keeps the configuration in its flash; the page never writes it.
 
-use ik_core::Arm;
 use ik_core::proto::config::{DEFAULT_MAX_SPEED_DPS, pose_to_wire};
 use ik_core::proto::{Chip, DeviceConfig};
 use leptos::prelude::*;
 
+use super::DASH;
+use super::context::{PageArm, PageReadout};
 use crate::arm_edit::short;
 use crate::link::serial::{self, NO_WEB_SERIAL, WebSerial};
 use crate::link::virtual_arm::VirtualArm;
-use crate::link::{Link, LinkView, Phase};
-use crate::state::Readout;
-use crate::ui::DASH;
+use crate::link::{Link, LinkPhase, LinkView};
 
 /// The baud rates offered; the firmware's UART0 runs at the first.
 pub const BAUD_RATES: [u32; 6] = [115_200, 230_400, 460_800, 921_600, 57_600, 9_600];
@@ -51,17 +50,15 @@ fn chip_name(chip: Chip) -> &'static str {
     }
 }
 
-/// The panel. `readout` is the page's solved pose, streamed to the device while connected.
+/// The panel. The page's solved pose is streamed to the device while connected.
 #[component]
 pub fn ConnectionPanel(
     /// The link's signal (from [`provide_device_link`]).
     view: RwSignal<LinkView>,
-    /// The page's solved pose.
-    readout: Signal<Readout>,
-    /// The arm: the held wrist roll and gripper angles, and the virtual arm's configuration.
-    #[prop(into)]
-    arm: ReadSignal<Arm>,
 ) -> impl IntoView {
+    // The page's solved pose, streamed; and the arm, the virtual arm's configuration.
+    let PageReadout(readout) = expect_context();
+    let PageArm(arm) = expect_context();
     let wanted = Signal::derive(move || readout.with(|r| r.pose.map(|p| pose_to_wire(p.pose))));
     // The firmware's defaults for what the arm does not describe (speeds, watchdog).
     let virtual_config = Signal::derive(move || {
@@ -99,7 +96,7 @@ pub fn ConnectionPanel(
                     }
                 };
                 view.update(|v| {
-                    v.phase = Phase::Connecting;
+                    v.phase = LinkPhase::Connecting;
                     v.message = None;
                 });
                 let baud = baud.get_untracked();
@@ -108,7 +105,7 @@ pub fn ConnectionPanel(
                         Ok(p) => p,
                         Err(message) => {
                             view.update(|v| {
-                                v.phase = Phase::Off;
+                                v.phase = LinkPhase::Off;
                                 v.message = Some(message);
                             });
                             return;
@@ -142,7 +139,7 @@ pub fn ConnectionPanel(
     });
 
     let phase = move || view.with(|v| v.phase.clone());
-    let busy = move || phase() != Phase::Off;
+    let busy = move || phase() != LinkPhase::Off;
     let health = move || view.with(|v| v.health);
     let status = move || view.with(|v| v.status);
     let ms = |v: Option<f64>| v.map_or_else(|| DASH.to_owned(), |v| format!("{v:.1}"));
@@ -197,14 +194,14 @@ pub fn ConnectionPanel(
                     "Disconnect"
                 </button>
                 <span id="link-phase" data-phase=move || match phase() {
-                    Phase::Off => "off",
-                    Phase::Connecting => "connecting",
-                    Phase::Connected => "connected",
+                    LinkPhase::Off => "off",
+                    LinkPhase::Connecting => "connecting",
+                    LinkPhase::Connected => "connected",
                 }>
                     {move || match phase() {
-                        Phase::Off => "not connected",
-                        Phase::Connecting => "connecting…",
-                        Phase::Connected => "connected",
+                        LinkPhase::Off => "not connected",
+                        LinkPhase::Connecting => "connecting…",
+                        LinkPhase::Connected => "connected",
                     }}
                 </span>
             </div>

@@ -2,11 +2,12 @@
 //! directly, and the tip they put the tool at. Each has a number box; a box's text that is not a
 //! number within the joint's limits is refused with the reason under it, and the joint stays.
 
+use ik_core::Joint;
 use ik_core::math::to_deg;
-use ik_core::{Arm, Joint};
 use leptos::prelude::*;
 
-use crate::state::{fixed, joint_entry, joints_from_sliders, parse_number};
+use super::context::PageArm;
+use crate::state::{NumberBox, fixed, joint_entry, joints_from_sliders, parse_number};
 
 /// Slider id and label per active joint, base first.
 const SLIDERS: [(&str, &str); 4] = [
@@ -19,15 +20,11 @@ const SLIDERS: [(&str, &str); 4] = [
 /// The four sliders and the forward-kinematics tip.
 #[component]
 pub fn JointSliders(
-    /// The arm: limits for the sliders, lengths for the tip.
-    #[prop(into)]
-    arm: ReadSignal<Arm>,
-    /// The sliders' values (°).
-    #[prop(into)]
-    degrees: Signal<[f32; 4]>,
-    /// Where a slider writes.
-    set_degrees: WriteSignal<[f32; 4]>,
+    /// The sliders' angles (°, base first): what they show, and where they write.
+    angles: RwSignal<[f32; 4]>,
 ) -> impl IntoView {
+    // The arm: limits for the sliders, lengths for the tip.
+    let PageArm(arm) = expect_context();
     let rows = SLIDERS
         .iter()
         .enumerate()
@@ -43,7 +40,7 @@ pub fn JointSliders(
             // limit in the arm panel moves the joint with it). A memo, so that one joint's change
             // leaves the other boxes alone.
             let shown = Memo::new(move |_| {
-                let d = degrees.get()[i];
+                let d = angles.get()[i];
                 let (lo, hi) = range();
                 if lo <= hi { d.clamp(lo, hi) } else { d }
             });
@@ -72,14 +69,13 @@ pub fn JointSliders(
                         set_refused.set(None);
                         if v != shown.get_untracked() {
                             typed.set_value(true);
-                            set_degrees.update(|d| d[i] = v);
+                            angles.update(|d| d[i] = v);
                         }
                     }
                     Err(why) => {
-                        set_refused.set(Some(why.message(
-                            crate::state::NumberBox::Joint(joint),
-                            shown.get_untracked(),
-                        )));
+                        set_refused.set(Some(
+                            why.message(NumberBox::Joint(joint), shown.get_untracked()),
+                        ));
                     }
                 }
             };
@@ -90,7 +86,7 @@ pub fn JointSliders(
                 let (lo, hi) = range();
                 if v.is_finite() && lo <= hi {
                     let v = v.clamp(lo, hi);
-                    set_degrees.update(|d| d[i] = v);
+                    angles.update(|d| d[i] = v);
                     // Also when the angle did not change: the box may hold a refused text.
                     if let Some(input) = box_ref.get_untracked() {
                         input.set_value(&fixed(v, 1));
@@ -140,7 +136,7 @@ pub fn JointSliders(
         })
         .collect::<Vec<_>>();
     let tip = move || {
-        let [x, y, z] = arm.with(|a| a.tip(&joints_from_sliders(a, degrees.get())));
+        let [x, y, z] = arm.with(|a| a.tip(&joints_from_sliders(a, angles.get())));
         format!("{}, {}, {}", fixed(x, 2), fixed(y, 2), fixed(z, 2))
     };
     view! {

@@ -1,12 +1,14 @@
 //! The page's Leptos components.
 //!
-//! [`App`] owns the signals: the arm (edited in the arm panel), one per form control, a memo for
-//! the checked form ([`Form`]: each box's last good value and why a box is refused), one for the
-//! [`Request`] in use and one for what ik-core makes of it on the arm ([`Solved`]). Children
-//! get only what they need: the form gets write halves, the readouts get the [`Readout`] as a
-//! read-only [`Signal`], and everything drawn or solved follows the arm as a read-only signal.
+//! [`App`] owns the signals: the arm (edited in the arm panel), the target form's boxes
+//! ([`TargetBoxes`]), a memo for the checked form ([`Form`]: each box's last good value and why a
+//! box is refused), one for the [`Request`](crate::state::Request) in use and one for what ik-core
+//! makes of it on the arm ([`Solved`]), the drive mode and the joint sliders. It provides their
+//! read halves as narrow context ([`context`]), so a component takes what it reads from there;
+//! a signal's one writer gets it as a prop (the arm panel the arm, the target form its boxes).
 
 mod arm;
+pub mod context;
 mod joints;
 mod readout;
 mod target;
@@ -17,14 +19,14 @@ pub mod connection;
 
 use leptos::prelude::*;
 
-use crate::defaults;
-use crate::state::{Form, PitchMode, Readout, Request, Solved, Typed};
+use self::context::{Drive, PageArm, PageDrive, PageReadout, PageRequest, SliderAngles};
+use crate::state::{Form, Solved};
 
 pub use arm::{ArmPanel, saved_arm};
 pub use joints::JointSliders;
 pub use readout::{JointTable, ServoTable, StatusLine, Summary};
-pub use target::{TargetForm, TargetSetters, TargetValues};
-pub use viewport::{Drive, PickSetters, Viewport};
+pub use target::{TargetBoxes, TargetForm};
+pub use viewport::Viewport;
 pub use workspace::WorkspacePanel;
 
 /// What the readouts show before any pose exists.
@@ -35,36 +37,9 @@ pub const DASH: &str = "—";
 pub fn App() -> impl IntoView {
     // The arm the page opens with: the one saved in this browser, or the paper's.
     let (opening_arm, arm_notice) = saved_arm();
-    let arm_rw = RwSignal::new(opening_arm);
-    let arm = arm_rw.read_only();
-    let (x, set_x) = signal(defaults::X_CM.to_string());
-    let (y, set_y) = signal(defaults::Y_CM.to_string());
-    let (z, set_z) = signal(defaults::Z_CM.to_string());
-    let (mode, set_mode) = signal(PitchMode::Auto);
-    let (pitch, set_pitch) = signal(defaults::PITCH_DEG.to_string());
-
-    // A refused box keeps its last good value: the memo sees its previous form.
-    let form = Memo::new(move |previous: Option<&Form>| {
-        let mode = mode.get();
-        x.with(|x| {
-            y.with(|y| {
-                z.with(|z| {
-                    pitch.with(|pitch| {
-                        Form::next(
-                            previous,
-                            &Typed {
-                                x,
-                                y,
-                                z,
-                                mode,
-                                pitch,
-                            },
-                        )
-                    })
-                })
-            })
-        })
-    });
+    let arm = RwSignal::new(opening_arm);
+    let boxes = TargetBoxes::new();
+    let form: Memo<Form> = boxes.checked();
     // Only a change of the request in use solves again (a refused keystroke moves nothing).
     let request = Memo::new(move |_| form.with(|f| f.request));
     // The memo sees its previous value, which is how an unreachable target keeps the last pose
@@ -72,16 +47,18 @@ pub fn App() -> impl IntoView {
     let solved = Memo::new(move |previous: Option<&Solved>| {
         arm.with(|a| request.with(|r| Solved::next(previous, a, r)))
     });
-    let readout: Signal<Readout> = Signal::derive(move || solved.with(|s| s.readout));
-    let request: Signal<Request> = Signal::from(request);
-    let (drive, set_drive) = signal(Drive::Target);
-    let (joint_deg, set_joint_deg) = signal(opening_arm.home.to_degrees());
-    let values = TargetValues {
-        x: x.into(),
-        y: y.into(),
-        z: z.into(),
-        pitch: pitch.into(),
-    };
+    let readout = Signal::derive(move || solved.with(|s| s.readout));
+    let drive = RwSignal::new(Drive::Target);
+    let sliders = RwSignal::new(opening_arm.home.to_degrees());
+    provide_context(PageArm(arm.read_only()));
+    provide_context(PageRequest(request.into()));
+    provide_context(PageReadout(readout));
+    provide_context(PageDrive(drive.into()));
+    provide_context(SliderAngles(sliders.into()));
+    provide_context(boxes.aim());
+    // The hardware link: the device-reported pose, also provided as context (connection.rs).
+    let device_link = connection::provide_device_link();
+
     let drive_button = move |which: Drive, label: &'static str, id: &'static str| {
         view! {
             <button
@@ -93,25 +70,15 @@ pub fn App() -> impl IntoView {
                     if which == Drive::Joints {
                         // Start the sliders where the arm is, so switching modes does not jump.
                         if let Some(p) = readout.get_untracked().pose {
-                            set_joint_deg.set(p.joints().to_degrees());
+                            sliders.set(p.joints().to_degrees());
                         }
                     }
-                    set_drive.set(which);
+                    drive.set(which);
                 }
             >
                 {label}
             </button>
         }
-    };
-    // The hardware link: the device-reported pose, also provided as context (connection.rs).
-    let device_link = connection::provide_device_link();
-
-    let setters = TargetSetters {
-        x: set_x,
-        y: set_y,
-        z: set_z,
-        mode: set_mode,
-        pitch: set_pitch,
     };
 
     view! {
@@ -124,18 +91,7 @@ pub fn App() -> impl IntoView {
         <main class="layout">
             <section class="card stage" aria-labelledby="stage-title">
                 <h2 id="stage-title" class="visually-hidden">"The arm in 3D"</h2>
-                <Viewport
-                    arm=arm
-                    request=request
-                    readout=readout
-                    drive=drive
-                    joint_deg=joint_deg
-                    pick=PickSetters {
-                        x: set_x,
-                        y: set_y,
-                        z: set_z,
-                    }
-                />
+                <Viewport />
             </section>
             <section class="card" aria-labelledby="target-title">
                 <h2 id="target-title">"Target"</h2>
@@ -144,17 +100,10 @@ pub fn App() -> impl IntoView {
                     {drive_button(Drive::Joints, "Joints (forward kinematics)", "drive-joints")}
                 </div>
                 <div hidden=move || drive.get() != Drive::Joints>
-                    <JointSliders arm=arm degrees=joint_deg set_degrees=set_joint_deg />
+                    <JointSliders angles=sliders />
                 </div>
-                <TargetForm
-                    setters=setters
-                    values=values
-                    form=form
-                    off=Signal::derive(move || drive.get() == Drive::Joints)
-                    mode=mode
-                    readout=readout
-                />
-                <StatusLine readout=readout />
+                <TargetForm boxes=boxes form=form />
+                <StatusLine />
             </section>
             <section
                 class="card solution"
@@ -171,16 +120,16 @@ pub fn App() -> impl IntoView {
                 <p class="mode-note" hidden=move || drive.get() != Drive::Joints>
                     "Joint mode: the arm follows the joint sliders. The numbers below are still the target's."
                 </p>
-                <Summary readout=readout request=request />
-                <JointTable readout=readout arm=arm />
-                <ServoTable readout=readout />
+                <Summary />
+                <JointTable />
+                <ServoTable />
             </section>
-            <ArmPanel arm=arm_rw notice=arm_notice />
-            <WorkspacePanel arm=arm request=request />
+            <ArmPanel arm=arm notice=arm_notice />
+            <WorkspacePanel />
             // The hardware link (connection.rs).
             <section class="card" id="connection" aria-labelledby="connection-title">
                 <h2 id="connection-title">"Arm connection"</h2>
-                <connection::ConnectionPanel view=device_link readout=readout arm=arm />
+                <connection::ConnectionPanel view=device_link />
             </section>
         </main>
         <footer class="footer">

@@ -1,12 +1,13 @@
 //! Readouts: joint angles, servo pulses, branch and pitch, the tip and its distance to the target,
 //! and the status line.
 
+use ik_core::Joint;
 use ik_core::math::to_deg;
-use ik_core::{Arm, Joint};
 use leptos::prelude::*;
 
 use super::DASH;
-use crate::state::{Reached, Readout, Request, distance_to_target, fixed};
+use super::context::{PageArm, PageReadout, PageRequest};
+use crate::state::{Reached, Readout, distance_to_target, fixed};
 
 /// The four active joints: element id and label.
 const JOINT_ROWS: [(&str, &str); 4] = [
@@ -23,14 +24,10 @@ fn pose_text(readout: Signal<Readout>, f: impl Fn(&Reached) -> String) -> String
 
 /// Joint angles (°, two decimals), each with a gauge of where it sits in its range.
 #[component]
-pub fn JointTable(
-    /// The readout.
-    #[prop(into)]
-    readout: Signal<Readout>,
-    /// The arm, whose joint limits the gauges span.
-    #[prop(into)]
-    arm: ReadSignal<Arm>,
-) -> impl IntoView {
+pub fn JointTable() -> impl IntoView {
+    let PageReadout(readout) = expect_context();
+    // The arm, whose joint limits the gauges span.
+    let PageArm(arm) = expect_context();
     let rows = JOINT_ROWS
         .iter()
         .enumerate()
@@ -92,11 +89,8 @@ pub fn JointTable(
 
 /// The six servo pulse widths (µs), channel 1 (base) to 6 (gripper).
 #[component]
-pub fn ServoTable(
-    /// The readout.
-    #[prop(into)]
-    readout: Signal<Readout>,
-) -> impl IntoView {
+pub fn ServoTable() -> impl IntoView {
+    let PageReadout(readout) = expect_context();
     let rows = Joint::ALL
         .iter()
         .enumerate()
@@ -130,14 +124,10 @@ pub fn ServoTable(
 
 /// Branch, tool pitch reached, the forward-kinematics tip and how far it is from the target.
 #[component]
-pub fn Summary(
-    /// The readout.
-    #[prop(into)]
-    readout: Signal<Readout>,
-    /// The parsed form, for the target the tip is measured against.
-    #[prop(into)]
-    request: Signal<Request>,
-) -> impl IntoView {
+pub fn Summary() -> impl IntoView {
+    let PageReadout(readout) = expect_context();
+    // The request in use, for the target the tip is measured against.
+    let PageRequest(request) = expect_context();
     let distance = move || {
         readout.with(|r| {
             r.pose
@@ -189,11 +179,8 @@ pub fn Summary(
 
 /// The live status: "Reachable." or ik-core's reason, announced politely to screen readers.
 #[component]
-pub fn StatusLine(
-    /// The readout.
-    #[prop(into)]
-    readout: Signal<Readout>,
-) -> impl IntoView {
+pub fn StatusLine() -> impl IntoView {
+    let PageReadout(readout) = expect_context();
     view! {
         <p
             id="status"

@@ -2,21 +2,82 @@
 
 use leptos::prelude::*;
 
-use crate::state::{Form, NumberBox, PitchMode, Readout, pitch_note};
+use super::context::{AimTarget, Drive, PageDrive, PageReadout};
+use crate::defaults;
+use crate::state::{Form, NumberBox, PitchMode, Typed, pitch_note};
 
-/// The write halves of the form's signals; each box writes its raw text.
+/// The target form's controls as typed: each box's raw text and the pitch policy. The form is
+/// their one reader and writer, except that a click on the table writes X, Y or Z
+/// ([`TargetBoxes::aim`]).
 #[derive(Clone, Copy)]
-pub struct TargetSetters {
+pub struct TargetBoxes {
     /// Target x text (cm).
-    pub x: WriteSignal<String>,
+    pub x: RwSignal<String>,
     /// Target y text (cm).
-    pub y: WriteSignal<String>,
+    pub y: RwSignal<String>,
     /// Target z text (cm).
-    pub z: WriteSignal<String>,
+    pub z: RwSignal<String>,
     /// Pitch policy.
-    pub mode: WriteSignal<PitchMode>,
+    pub mode: RwSignal<PitchMode>,
     /// Pitch box text (°).
-    pub pitch: WriteSignal<String>,
+    pub pitch: RwSignal<String>,
+}
+
+impl TargetBoxes {
+    /// The boxes as the page opens: [`crate::defaults`], auto pitch.
+    #[must_use]
+    pub fn new() -> Self {
+        Self {
+            x: RwSignal::new(defaults::X_CM.to_string()),
+            y: RwSignal::new(defaults::Y_CM.to_string()),
+            z: RwSignal::new(defaults::Z_CM.to_string()),
+            mode: RwSignal::new(PitchMode::Auto),
+            pitch: RwSignal::new(defaults::PITCH_DEG.to_string()),
+        }
+    }
+
+    /// The form checked, kept up to date. A refused box keeps its last good value: the memo
+    /// sees its previous form.
+    #[must_use]
+    pub fn checked(self) -> Memo<Form> {
+        Memo::new(move |previous: Option<&Form>| {
+            let mode = self.mode.get();
+            self.x.with(|x| {
+                self.y.with(|y| {
+                    self.z.with(|z| {
+                        self.pitch.with(|pitch| {
+                            Form::next(
+                                previous,
+                                &Typed {
+                                    x,
+                                    y,
+                                    z,
+                                    mode,
+                                    pitch,
+                                },
+                            )
+                        })
+                    })
+                })
+            })
+        })
+    }
+
+    /// The write halves a click on the table needs.
+    #[must_use]
+    pub fn aim(self) -> AimTarget {
+        AimTarget {
+            x: self.x.write_only(),
+            y: self.y.write_only(),
+            z: self.z.write_only(),
+        }
+    }
+}
+
+impl Default for TargetBoxes {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// One labelled number box, with a range slider under it when `range` is given; both write their
@@ -102,19 +163,6 @@ fn NumberField(
     }
 }
 
-/// The read halves of the form's text signals.
-#[derive(Clone, Copy)]
-pub struct TargetValues {
-    /// Target x text (cm).
-    pub x: Signal<String>,
-    /// Target y text (cm).
-    pub y: Signal<String>,
-    /// Target z text (cm).
-    pub z: Signal<String>,
-    /// Pitch box text (°).
-    pub pitch: Signal<String>,
-}
-
 /// The sentence under a box while its text is refused (`{id}-error`), empty otherwise; across
 /// the whole row of its grid.
 fn box_error(
@@ -138,23 +186,18 @@ fn box_error(
 /// a refused box keeps its last good value in use.
 #[component]
 pub fn TargetForm(
-    /// Write halves of the form's signals.
-    setters: TargetSetters,
-    /// What the boxes show.
-    values: TargetValues,
+    /// The boxes: what they show, and where they write.
+    boxes: TargetBoxes,
     /// The form, checked: the request in use and what each box refused.
     #[prop(into)]
     form: Signal<Form>,
-    /// Whether the joint sliders drive the arm instead (the form is then off).
-    #[prop(into)]
-    off: Signal<bool>,
-    /// The pitch policy, to enable the pitch box only for a fixed angle.
-    #[prop(into)]
-    mode: Signal<PitchMode>,
-    /// The readout, to mark the target red when it is unreachable.
-    #[prop(into)]
-    readout: Signal<Readout>,
 ) -> impl IntoView {
+    // The readout marks the target red when it is unreachable; the form is off while the joint
+    // sliders drive the arm.
+    let PageReadout(readout) = expect_context();
+    let PageDrive(drive) = expect_context();
+    let off = Signal::derive(move || drive.get() == Drive::Joints);
+    let mode = boxes.mode;
     let unreachable = Signal::derive(move || readout.with(|r| !r.is_reachable()));
     let auto = Signal::derive(move || mode.get() == PitchMode::Auto);
     let refused = move |i: usize| form.with(|f| f.refused[i].is_some());
@@ -190,9 +233,9 @@ pub fn TargetForm(
                 <NumberField
                     id="target-x"
                     label="Target X (cm)"
-                    value=values.x
+                    value=boxes.x
                     used=used(0)
-                    write=setters.x
+                    write=boxes.x.write_only()
                     range=(-45.0, 45.0)
                     invalid=invalid(0)
                     disabled=off
@@ -200,9 +243,9 @@ pub fn TargetForm(
                 <NumberField
                     id="target-y"
                     label="Target Y (cm)"
-                    value=values.y
+                    value=boxes.y
                     used=used(1)
-                    write=setters.y
+                    write=boxes.y.write_only()
                     range=(-45.0, 45.0)
                     invalid=invalid(1)
                     disabled=off
@@ -210,9 +253,9 @@ pub fn TargetForm(
                 <NumberField
                     id="target-z"
                     label="Target Z (cm)"
-                    value=values.z
+                    value=boxes.z
                     used=used(2)
-                    write=setters.z
+                    write=boxes.z.write_only()
                     range=(-5.0, 50.0)
                     invalid=invalid(2)
                     disabled=off
@@ -229,7 +272,7 @@ pub fn TargetForm(
                         id="pitch-mode"
                         disabled=move || off.get()
                         on:change=move |ev| {
-                            setters.mode.set(PitchMode::from_key(&event_target_value(&ev)))
+                            boxes.mode.set(PitchMode::from_key(&event_target_value(&ev)))
                         }
                     >
                         <option value=PitchMode::Auto.key() selected=true>
@@ -241,10 +284,10 @@ pub fn TargetForm(
                 <NumberField
                     id="pitch-deg"
                     label="Tool pitch (°)"
-                    value=values.pitch
+                    value=boxes.pitch
                     used=used(3)
                     range=(-90.0, 90.0)
-                    write=setters.pitch
+                    write=boxes.pitch.write_only()
                     invalid=Signal::derive(move || {
                         !auto.get() && (refused(3) || readout.with(|r| !r.is_reachable()))
                     })

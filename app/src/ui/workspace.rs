@@ -2,14 +2,15 @@
 //! moves per degree of servo error, recomputed whenever the target, the pitch policy or the arm
 //! changes.
 
-use ik_core::{Arm, PitchPolicy, Solver};
+use ik_core::{PitchPolicy, Solver};
 use leptos::html::Canvas;
 use leptos::prelude::*;
 use wasm_bindgen::{Clamped, JsCast};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
+use super::context::{PageArm, PageRequest};
 use crate::maps::{self, Section};
-use crate::state::{PitchMode, Request};
+use crate::state::{PitchMode, fixed};
 
 /// Drawing-buffer sizes (px) of the two canvases; CSS scales them to the card.
 const VERTICAL_PX: [u32; 2] = [640, 380];
@@ -26,14 +27,10 @@ struct Marks {
 
 /// The panel.
 #[component]
-pub fn WorkspacePanel(
-    /// The arm.
-    #[prop(into)]
-    arm: ReadSignal<Arm>,
-    /// The parsed form: target and pitch policy.
-    #[prop(into)]
-    request: Signal<Request>,
-) -> impl IntoView {
+pub fn WorkspacePanel() -> impl IntoView {
+    let PageArm(arm) = expect_context();
+    // The request in use: the target and the pitch policy.
+    let PageRequest(request) = expect_context();
     let vertical_ref = NodeRef::<Canvas>::new();
     let horizontal_ref = NodeRef::<Canvas>::new();
     let (ms, set_ms) = signal(None::<f64>);
@@ -139,7 +136,7 @@ pub fn WorkspacePanel(
                             let z = request.with(|r| r.z);
                             format!(
                                 "Top section at the target's height (z = {} cm), x to the right, y up.",
-                                crate::state::fixed(z, 1),
+                                fixed(z, 1),
                             )
                         }}
                     </figcaption>

@@ -20,7 +20,7 @@ pub const LANES: usize = 8;
 /// Outcome of one target in a batch, as a small code (the full reason comes from `solve`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[repr(u8)]
-pub enum Status {
+pub enum BatchStatus {
     /// Solved within the limits.
     #[default]
     Solved = 0,
@@ -36,7 +36,7 @@ pub enum Status {
     JointLimit = 5,
 }
 
-impl Status {
+impl BatchStatus {
     /// The status of a scalar solve's error.
     #[must_use]
     pub fn from_error(e: &IkError) -> Self {
@@ -68,7 +68,7 @@ pub struct JointColumns<'a> {
     /// θ4 per target.
     pub wrist_pitch: &'a mut [f32],
     /// Outcome per target.
-    pub status: &'a mut [Status],
+    pub status: &'a mut [BatchStatus],
 }
 
 /// Columns of unequal length.
@@ -169,11 +169,11 @@ impl Solver {
                 let (j, status) = match verdict[l] {
                     LANE_SOLVED => (
                         [joints[0][l], joints[1][l], joints[2][l], joints[3][l]],
-                        Status::Solved,
+                        BatchStatus::Solved,
                     ),
-                    LANE_NOT_FINITE => ([f32::NAN; 4], Status::NotFinite),
-                    LANE_OUT_OF_REACH => ([f32::NAN; 4], Status::OutOfReach),
-                    LANE_TOO_CLOSE => ([f32::NAN; 4], Status::TooClose),
+                    LANE_NOT_FINITE => ([f32::NAN; 4], BatchStatus::NotFinite),
+                    LANE_OUT_OF_REACH => ([f32::NAN; 4], BatchStatus::OutOfReach),
+                    LANE_TOO_CLOSE => ([f32::NAN; 4], BatchStatus::TooClose),
                     _ => self.scalar_fallback(Target {
                         x: x[l],
                         y: y[l],
@@ -193,10 +193,10 @@ impl Solver {
         Ok(solved)
     }
 
-    fn scalar_fallback(&self, t: Target) -> ([f32; 4], Status) {
+    fn scalar_fallback(&self, t: Target) -> ([f32; 4], BatchStatus) {
         match self.solve_near(t, &self.arm().home) {
-            Ok(sol) => (sol.joints.to_array(), Status::Solved),
-            Err(e) => ([f32::NAN; 4], Status::from_error(&e)),
+            Ok(sol) => (sol.joints.to_array(), BatchStatus::Solved),
+            Err(e) => ([f32::NAN; 4], BatchStatus::from_error(&e)),
         }
     }
 }

@@ -16,7 +16,7 @@
 
 use crate::arm::{Arm, JointLimit};
 use crate::joints::Joints;
-use crate::kinematics::batch::{JointColumns, LANES, Status};
+use crate::kinematics::batch::{BatchStatus, JointColumns, LANES};
 use crate::kinematics::inverse::Solver;
 use crate::kinematics::target::PitchPolicy;
 use crate::math::sin_cos;
@@ -203,7 +203,7 @@ impl Solver {
                 // The chunk's columns are all `m` long.
                 .unwrap_or(0);
             for l in 0..m {
-                out.sensitivity[start + l] = if out.status[start + l] == Status::Solved {
+                out.sensitivity[start + l] = if out.status[start + l] == BatchStatus::Solved {
                     let joints = Joints::new(base[l], shoulder[l], elbow[l], wrist[l]);
                     arm.sensitivity(&joints).combined
                 } else {
@@ -228,8 +228,8 @@ mod tests {
     const NU: usize = 40;
     const NZ: usize = 30;
 
-    fn section(arm: &Arm, grid: &EnvelopeGrid, pitch: PitchPolicy) -> (Vec<Status>, Vec<f32>) {
-        let mut status = vec![Status::Solved; grid.section_len()];
+    fn section(arm: &Arm, grid: &EnvelopeGrid, pitch: PitchPolicy) -> (Vec<BatchStatus>, Vec<f32>) {
+        let mut status = vec![BatchStatus::Solved; grid.section_len()];
         let mut sens = vec![0.0f32; grid.section_len()];
         Solver::new(arm)
             .map_section(
@@ -246,7 +246,7 @@ mod tests {
 
     /// Whether any of the up to eight neighbours of section sample `(i, j)` differs from it: the
     /// sample lies on the envelope's rim.
-    fn on_rim(status: &[Status], i: usize, j: usize) -> bool {
+    fn on_rim(status: &[BatchStatus], i: usize, j: usize) -> bool {
         let here = status[j * NU + i].is_solved();
         (-1i32..=1).any(|dj| {
             (-1i32..=1).any(|di| {
@@ -360,10 +360,10 @@ mod tests {
                     let idx = j * 37 + i;
                     match got {
                         Ok(s) => {
-                            assert_eq!(status[idx], Status::Solved, "{u} {z}");
+                            assert_eq!(status[idx], BatchStatus::Solved, "{u} {z}");
                             assert_eq!(sens[idx], arm.sensitivity(&s.joints).combined);
                         }
-                        Err(e) => assert_eq!(status[idx], Status::from_error(&e), "{u} {z}"),
+                        Err(e) => assert_eq!(status[idx], BatchStatus::from_error(&e), "{u} {z}"),
                     }
                 }
             }

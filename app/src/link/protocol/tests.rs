@@ -1,0 +1,303 @@
+use super::*;
+use firmware::ik_core::proto::{Chip, State};
+use firmware::{Controller, MemoryStorage, Options};
+
+/// The page's link against the firmware's own controller, ticked together at 50 Hz.
+struct Bench {
+    link: LinkCore,
+    arm: Controller<MemoryStorage>,
+    now: u32,
+}
+
+impl Bench {
+    fn new() -> Self {
+        Self {
+            link: LinkCore::new(0.0),
+            arm: Controller::new(MemoryStorage::new(), Options::new(Chip::Virtual)),
+            now: 0,
+        }
+    }
+
+    /// One tick: host sends, device ticks, device answers. `corrupt` damages what is sent.
+    fn step(&mut self, corrupt: bool) {
+        let now = f64::from(self.now);
+        let mut out = self.link.poll(now).unwrap();
+        if corrupt {
+            for b in out.iter_mut().filter(|b| **b != 0) {
+                *b ^= 0x40;
+            }
+        }
+        self.arm.receive(&out);
+        self.arm.tick(self.now);
+        let back = self.arm.output().to_vec();
+        self.arm.consume_output(back.len());
+        self.link.receive(&back, now).unwrap();
+        self.now += 20;
+    }
+
+    fn run(&mut self, ms: u32) {
+        for _ in 0..ms / 20 {
+            self.step(false);
+        }
+    }
+}
+
+fn target() -> WireJoints {
+    let arm = ik_core::Arm::paper();
+    let s = arm.solve(ik_core::Target::new(20.0, 5.0, 10.0)).unwrap();
+    proto::config::pose_to_wire(arm.held(s.joints))
+}
+
+#[test]
+fn hello_then_stream_reaches_the_target() {
+    let mut b = Bench::new();
+    b.run(100);
+    assert!(b.link.is_ready());
+    assert_eq!(b.link.hello().unwrap().chip, Chip::Virtual);
+    b.link.set_wanted(Some(target()));
+    b.run(6000);
+    let s = b.link.status().unwrap();
+    assert_eq!(s.state, State::Idle);
+    assert_eq!(s.joints, target());
+    let h = b.link.health();
+    assert!(h.acks > 0);
+    assert_eq!(h.dropped, 0);
+    assert!(h.set_joints_bytes.is_some());
+    // Soft start refuses moves (busy) until done; the link kept retrying.
+    assert!(h.nacks > 0);
+    assert_eq!(h.last_nack, Some(Reason::Busy));
+}
+
+#[test]
+fn heartbeats_keep_the_watchdog_fed() {
+    let mut b = Bench::new();
+    b.link.set_wanted(Some(target()));
+    b.run(3000);
+    let sent = b.link.health().frames_sent;
+    b.run(2000);
+    assert!(b.link.health().frames_sent > sent + 10);
+    assert_ne!(b.link.status().unwrap().state, State::Holding);
+}
+
+#[test]
+fn corrupt_frames_move_nothing_and_count_as_dropped() {
+    let mut b = Bench::new();
+    b.run(2500);
+    let before = b.arm.status();
+    b.link.set_wanted(Some(target()));
+    for _ in 0..50 {
+        b.step(true);
+    }
+    assert_eq!(b.arm.status().joints, before.joints);
+    assert!(b.arm.status().rx_errors > 0);
+    assert!(b.link.health().dropped > 0);
+}
+
+/// Bytes per set-joints frame, and what streaming them at 50 Hz takes of a 115200 baud line
+/// (8N1: ten bits a byte).
+#[test]
+fn set_joints_frames_fit_the_line() {
+    let size = |seq: Seq, joints: WireJoints| {
+        let mut buf = [0u8; proto::MAX_FRAME];
+        let m = HostMessage::SetJoints {
+            seq,
+            joints,
+            duration_ms: None,
+        };
+        proto::encode(&m, &mut buf).unwrap()
+    };
+    let typical = size(1, target());
+    let worst = size(Seq::MAX, [i16::MIN; 6]);
+    let line = 115_200.0 / 10.0;
+    let share = |n: usize| n as f64 * 50.0 / line;
+    std::println!(
+        "set-joints: typical {typical} B ({:.1} % of 115200 baud at 50 Hz), worst {worst} B ({:.1} %)",
+        100.0 * share(typical),
+        100.0 * share(worst)
+    );
+    assert!(share(worst) < 0.25);
+}
+
+#[test]
+fn changes_faster_than_50_hz_wait_for_the_next_tick() {
+    let mut b = Bench::new();
+    b.run(2500);
+    let t = target();
+    b.link.set_wanted(Some(t));
+    let now = f64::from(b.now);
+    assert!(!b.link.poll(now).unwrap().is_empty(), "sent at once");
+    let mut other = t;
+    other[0] += 100;
+    b.link.set_wanted(Some(other));
+    assert!(
+        b.link.poll(now + 5.0).unwrap().is_empty(),
+        "5 ms later: waits"
+    );
+    assert!(
+        !b.link.poll(now + 20.0).unwrap().is_empty(),
+        "next tick: sent"
+    );
+}
+
+/// The paper's arm with the base narrowed to ±`deg`°: a configuration the device accepts.
+fn narrow_base(deg: f32) -> DeviceConfig {
+    let mut arm = ik_core::Arm::paper();
+    arm.limits[0] = ik_core::JointLimit::from_degrees(-deg, deg);
+    DeviceConfig::from_arm(
+        &arm,
+        proto::config::DEFAULT_MAX_SPEED_DPS,
+        DeviceConfig::paper().watchdog,
+    )
+}
+
+#[test]
+fn the_device_takes_the_wanted_configuration_and_later_changes_of_it() {
+    let mut b = Bench::new();
+    let narrow = narrow_base(10.0);
+    b.link.set_config(Some(narrow));
+    b.run(2500);
+    assert_eq!(b.arm.config(), &narrow);
+    // What the device reports for the get-config that followed.
+    assert_eq!(b.link.device_config(), Some(narrow));
+    let acks = b.link.health().acks;
+    // Unchanged: nothing more is sent but heartbeats.
+    b.run(200);
+    assert_eq!(b.arm.config(), &narrow);
+    // One item changed: only it goes out.
+    let wider = narrow_base(45.0);
+    b.link.set_config(Some(wider));
+    let out = b.link.poll(f64::from(b.now)).unwrap();
+    let frames = out.iter().filter(|&&byte| byte == 0).count() / 2;
+    assert_eq!(frames, 2, "one set-config frame, then a get-config");
+    b.arm.receive(&out);
+    b.run(100);
+    assert_eq!(b.arm.config(), &wider);
+    assert_eq!(b.link.device_config(), Some(wider));
+    assert!(b.link.health().acks > acks);
+    assert_eq!(b.link.take_config_refusal(), None);
+}
+
+#[test]
+fn joints_refused_under_old_limits_go_again_under_new_ones() {
+    let mut b = Bench::new();
+    b.link.set_config(Some(narrow_base(10.0)));
+    b.run(2500);
+    // target() turns the base about 14°: outside ±10°.
+    let t = target();
+    b.link.set_wanted(Some(t));
+    b.run(200);
+    assert_eq!(
+        b.link.health().last_nack,
+        Some(Reason::JointLimit { joint: 0 })
+    );
+    assert_ne!(b.link.status().unwrap().joints, t);
+    b.link.set_config(Some(narrow_base(45.0)));
+    b.run(3000);
+    assert_eq!(b.link.status().unwrap().joints, t);
+}
+
+#[test]
+fn without_a_wanted_configuration_none_is_sent() {
+    let mut b = Bench::new();
+    b.run(2500);
+    assert_eq!(b.arm.config(), &DeviceConfig::paper());
+    // It is asked for, once, all the same.
+    assert_eq!(b.link.device_config(), Some(DeviceConfig::paper()));
+    assert_eq!(
+        b.arm.storage().writes(),
+        0,
+        "the device's flash was not written"
+    );
+}
+
+#[test]
+fn each_target_change_is_answered_by_its_own_servo_frame() {
+    let mut b = Bench::new();
+    b.run(2500);
+    let mut t = target();
+    b.link.set_wanted(Some(t));
+    b.run(3000);
+    let applied = b.link.health().applied;
+    assert!(applied > 0);
+    for k in 1..=5 {
+        t[0] += 50;
+        b.link.set_wanted(Some(t));
+        b.run(200);
+        assert_eq!(b.link.health().applied, applied + k);
+    }
+    // Nothing changes: heartbeats only, no more applied frames.
+    b.run(1000);
+    assert_eq!(b.link.health().applied, applied + 5);
+}
+
+#[test]
+fn a_device_config_report_takes_every_item_and_a_refusal_drops_it() {
+    let mut link = LinkCore::new(0.0);
+    let narrow = narrow_base(10.0);
+    let hello = DeviceInfo {
+        protocol: proto::VERSION,
+        firmware: [0, 1, 0],
+        chip: Chip::Virtual,
+        geometry: DeviceConfig::paper().geometry,
+        tick_hz: 50,
+    };
+    link.receive(&encoded(&DeviceMessage::Hello(hello)), 0.0)
+        .unwrap();
+    let out = link.poll(1.0).unwrap();
+    assert!(!out.is_empty(), "the get-config went out");
+    let seq = link.in_flight.back().unwrap().seq;
+    assert!(link.in_flight.back().unwrap().reads_config);
+    for item in narrow.items() {
+        link.receive(&encoded(&DeviceMessage::Config(item)), 2.0)
+            .unwrap();
+        assert_eq!(link.device_config(), None, "not before the ack");
+    }
+    link.receive(&encoded(&DeviceMessage::Ack { seq }), 3.0)
+        .unwrap();
+    assert_eq!(link.device_config(), Some(narrow));
+}
+
+fn encoded(m: &DeviceMessage) -> Vec<u8> {
+    let mut buf = [0u8; proto::MAX_FRAME];
+    let n = proto::encode(m, &mut buf).unwrap();
+    buf[..n].to_vec()
+}
+
+#[test]
+fn a_reply_line_longer_than_a_command_arrives_whole() {
+    let mut link = LinkCore::new(0.0);
+    // Longer than a command line (MAX_LINE), as a device's explaining replies may be.
+    let long = format!("error: {}", "x".repeat(143));
+    assert_eq!(long.len(), 150);
+    assert!(long.len() > proto::MAX_LINE);
+    link.receive(format!("{long}\r\n").as_bytes(), 0.0).unwrap();
+    assert_eq!(link.last_line(), Some(long.as_str()));
+    // The longest reply the protocol allows, too; one byte more is dropped, not cut.
+    let longest = "y".repeat(proto::MAX_REPLY_LINE);
+    link.receive(format!("{longest}\n").as_bytes(), 1.0)
+        .unwrap();
+    assert_eq!(link.last_line(), Some(longest.as_str()));
+    link.receive(format!("{longest}z\n").as_bytes(), 2.0)
+        .unwrap();
+    assert_eq!(link.last_line(), Some(longest.as_str()));
+    // A frame after them still arrives, and a line after that.
+    let hello = DeviceInfo {
+        protocol: proto::VERSION,
+        firmware: [0, 1, 0],
+        chip: Chip::Virtual,
+        geometry: DeviceConfig::paper().geometry,
+        tick_hz: 50,
+    };
+    link.receive(&encoded(&DeviceMessage::Hello(hello)), 3.0)
+        .unwrap();
+    assert!(link.is_ready());
+    link.receive(b"ok\n", 4.0).unwrap();
+    assert_eq!(link.last_line(), Some("ok"));
+}
+
+#[test]
+fn silent_device_times_out() {
+    let mut link = LinkCore::new(0.0);
+    assert!(!link.poll(0.0).unwrap().is_empty());
+    assert_eq!(link.poll(HELLO_TIMEOUT_MS + 1.0), Err(LinkFault::NoHello));
+}

@@ -1,0 +1,310 @@
+//! The 3D view's stage: everything the view shows and how it moves, as plain data.
+//!
+//! A [`Stage`] holds the arm being drawn and where it is heading (an [`Animator`], ik-core's
+//! motion code at the firmware's speed), the target marker, the connected device's ghost, the
+//! tip's trail, the envelope's dots and the camera; it turns pointer, wheel and key input into
+//! camera moves ([`gestures`]) and a click on the table into a new target ([`Pick`]); and each
+//! frame it hands the renderer one [`Scene`]. No Leptos and no DOM, so all of that is tested on
+//! the host.
+//!
+//! The [`Screen`] draws a stage on the page's canvas with the wgpu renderer, in the wasm build
+//! only. The `Viewport` component (`ui/viewport.rs`) owns one of each: its effects push the
+//! page's state into the stage, its event handlers forward the canvas's input, and its animation
+//! loop calls [`Screen::frame`].
+
+mod animator;
+pub mod gestures;
+mod screen;
+
+use std::collections::VecDeque;
+use std::rc::Rc;
+
+use ik_core::{Arm, Joints};
+
+pub use self::animator::Animator;
+use self::gestures::{Gesture, Pointers};
+pub use self::screen::Screen;
+use crate::render::{Camera, EnvelopeDot, Scene, View};
+use crate::state::{Readout, Request, joints_from_sliders};
+
+/// Tip positions kept for the trail.
+pub const TRAIL_POINTS: usize = 160;
+/// A tip position joins the trail once it is this far from the last one (cm).
+const TRAIL_STEP_CM: f32 = 0.2;
+/// Camera turn per CSS pixel dragged (rad).
+const ORBIT_PER_PX: f32 = 0.008;
+/// Camera slide per CSS pixel dragged, as a share of its distance.
+const PAN_PER_PX: f32 = 0.0015;
+/// Zoom per wheel unit: the distance scales by e^(delta × this).
+const ZOOM_PER_WHEEL: f64 = 0.0015;
+/// Camera turn per arrow key press (rad), and the distance's scale per + press.
+const KEY_TURN: f32 = 0.08;
+const KEY_ZOOM: f32 = 0.9;
+
+/// Where a click on the table puts the target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Pick {
+    /// On the horizontal plane at the target's height: the new X and Y (cm).
+    Across([f32; 2]),
+    /// On the vertical plane through the base and the target (an alt- or ctrl-click): the new
+    /// Z (cm).
+    Height(f32),
+}
+
+/// What the 3D view shows. See the [module docs](self).
+#[derive(Clone, Debug)]
+pub struct Stage {
+    /// The arm being drawn (the arm panel's).
+    arm: Arm,
+    camera: Camera,
+    animator: Animator,
+    /// The target marker (cm); `None` in joint mode or while a box holds no number.
+    target: Option<[f32; 3]>,
+    reachable: bool,
+    /// The pose the connected device reports, if any (its ghost arm).
+    device: Option<Joints>,
+    /// Recent tip positions (cm), oldest first.
+    trail: VecDeque<[f32; 3]>,
+    /// The envelope's rim dots; empty while hidden.
+    envelope: Rc<[EnvelopeDot]>,
+    /// Whether the arm has been put on a first pose (it jumps there; later poses animate).
+    placed: bool,
+    pointers: Pointers,
+    /// Whether anything drawn changed since the last [`Stage::drawn`].
+    changed: bool,
+}
+
+impl Stage {
+    /// `arm` standing at its home pose, seen from the opening view.
+    #[must_use]
+    pub fn new(arm: Arm) -> Self {
+        Self {
+            arm,
+            camera: Camera::preset(View::Home),
+            animator: Animator::new(arm.home_pose()),
+            target: None,
+            reachable: true,
+            device: None,
+            trail: VecDeque::new(),
+            envelope: Rc::from([]),
+            placed: false,
+            pointers: Pointers::default(),
+            changed: true,
+        }
+    }
+
+    /// Draws `arm` from now on, at once; the old arm's trail goes with it.
+    pub fn set_arm(&mut self, arm: Arm) {
+        if self.arm != arm {
+            self.arm = arm;
+            self.trail.clear();
+            self.changed = true;
+        }
+    }
+
+    /// Target mode: the marker at the request's target, and the arm heading for the readout's
+    /// pose. The first pose is jumped to (the page opens with the arm on its target); an
+    /// unreachable target leaves the arm where it is (the readout's pose is then the old one).
+    pub fn follow_target(&mut self, request: &Request, readout: &Readout) {
+        let target = [request.x, request.y, request.z];
+        self.target = target.iter().all(|v| v.is_finite()).then_some(target);
+        self.reachable = readout.is_reachable();
+        if let (Some(pose), true) = (readout.pose, readout.is_reachable()) {
+            if self.placed {
+                self.animator.aim(&pose.joints());
+            } else {
+                self.animator.jump(&pose.joints());
+                self.placed = true;
+            }
+        }
+        self.changed = true;
+    }
+
+    /// Joint mode: no marker, and the arm put straight on the sliders' angles (°, each brought
+    /// into its limits); no trail.
+    pub fn follow_sliders(&mut self, degrees: [f32; 4]) {
+        self.target = None;
+        self.animator.jump(&joints_from_sliders(&self.arm, degrees));
+        self.placed = true;
+        self.trail.clear();
+        self.changed = true;
+    }
+
+    /// The pose the connected device reports (`None`: no device, no ghost).
+    pub fn show_device(&mut self, joints: Option<Joints>) {
+        if self.device != joints {
+            self.device = joints;
+            self.changed = true;
+        }
+    }
+
+    /// The envelope's dots (empty: hidden).
+    pub fn show_envelope(&mut self, dots: Rc<[EnvelopeDot]>) {
+        self.envelope = dots;
+        self.changed = true;
+    }
+
+    /// Puts the camera on a named view.
+    pub fn look_from(&mut self, view: View) {
+        self.camera = Camera::preset(view);
+        self.changed = true;
+    }
+
+    /// Pointer `id` went down at `at` (CSS px on the canvas).
+    pub fn press(&mut self, id: i32, at: [f64; 2]) {
+        self.pointers.press(id, at);
+    }
+
+    /// Pointer `id` moved to `at`: orbit, or pan when `pan` (shift or the right button), or
+    /// pinch-zoom with a second finger.
+    pub fn drag(&mut self, id: i32, at: [f64; 2], pan: bool) {
+        let Some(gesture) = self.pointers.drag(id, at, pan) else {
+            return;
+        };
+        match gesture {
+            Gesture::Orbit([dx, dy]) => self
+                .camera
+                .orbit(-dx as f32 * ORBIT_PER_PX, dy as f32 * ORBIT_PER_PX),
+            Gesture::Pan([dx, dy]) => self
+                .camera
+                .pan(-dx as f32 * PAN_PER_PX, dy as f32 * PAN_PER_PX),
+            Gesture::Pinch(ratio) => self.camera.zoom(ratio as f32),
+        }
+        self.changed = true;
+    }
+
+    /// Pointer `id` came up; returns whether it was a click (then see [`Stage::pick`]).
+    pub fn release(&mut self, id: i32) -> bool {
+        self.pointers.release(id)
+    }
+
+    /// Pointer `id` was cancelled.
+    pub fn cancel(&mut self, id: i32) {
+        self.pointers.cancel(id);
+    }
+
+    /// The wheel turned by `delta_y` (the browser's units; positive: towards the user).
+    pub fn wheel(&mut self, delta_y: f64) {
+        self.camera.zoom((delta_y * ZOOM_PER_WHEEL).exp() as f32);
+        self.changed = true;
+    }
+
+    /// A key pressed on the focused canvas: arrows turn, + and − zoom, 0 or Home resets the view.
+    /// Returns whether the key was one of those.
+    pub fn key(&mut self, key: &str) -> bool {
+        match key {
+            "ArrowLeft" => self.camera.orbit(KEY_TURN, 0.0),
+            "ArrowRight" => self.camera.orbit(-KEY_TURN, 0.0),
+            "ArrowUp" => self.camera.orbit(0.0, KEY_TURN),
+            "ArrowDown" => self.camera.orbit(0.0, -KEY_TURN),
+            "+" | "=" => self.camera.zoom(KEY_ZOOM),
+            "-" | "_" => self.camera.zoom(1.0 / KEY_ZOOM),
+            "0" | "Home" => self.camera = Camera::preset(View::Home),
+            _ => return false,
+        }
+        self.changed = true;
+        true
+    }
+
+    /// Where a click at `at` on a canvas of `size` (CSS px) puts the target of `request`: on the
+    /// horizontal plane at its height, or with `height` on the vertical plane through the base
+    /// and it. `None` when the click misses the plane (above the horizon, say).
+    #[must_use]
+    pub fn pick(
+        &self,
+        at: [f64; 2],
+        size: [f64; 2],
+        request: &Request,
+        height: bool,
+    ) -> Option<Pick> {
+        let [w, h] = size;
+        if w < 1.0 || h < 1.0 {
+            return None;
+        }
+        let ndc = [
+            (2.0 * at[0] / w - 1.0) as f32,
+            (1.0 - 2.0 * at[1] / h) as f32,
+        ];
+        let aspect = (w / h) as f32;
+        let r = request;
+        if height {
+            // X and Y stay: the plane through the base and the target.
+            let yaw = if r.x.is_finite() && r.y.is_finite() {
+                r.y.atan2(r.x)
+            } else {
+                0.0
+            };
+            let hit = self.camera.pick_on_vertical(ndc, aspect, yaw)?;
+            Some(Pick::Height(hit[2]))
+        } else {
+            let z = if r.z.is_finite() { r.z } else { 0.0 };
+            let hit = self.camera.pick_on_plane(ndc, aspect, z)?;
+            Some(Pick::Across([hit[0], hit[1]]))
+        }
+    }
+
+    /// Moves the arm on by `seconds` of wall time, laying the trail behind its tip; returns
+    /// whether it moved.
+    pub fn advance(&mut self, seconds: f32) -> bool {
+        if !self.animator.advance(seconds) {
+            return false;
+        }
+        let tip = self.arm.tip(&self.animator.joints());
+        let far = self.trail.back().is_none_or(|p| {
+            (0..3).map(|k| (p[k] - tip[k]).powi(2)).sum::<f32>() > TRAIL_STEP_CM * TRAIL_STEP_CM
+        });
+        if far {
+            if self.trail.len() == TRAIL_POINTS {
+                self.trail.pop_front();
+            }
+            self.trail.push_back(tip);
+        }
+        self.changed = true;
+        true
+    }
+
+    /// Whether the arm is on its way somewhere.
+    #[must_use]
+    pub fn is_moving(&self) -> bool {
+        !self.animator.is_settled()
+    }
+
+    /// Whether anything drawn changed since the last [`Stage::drawn`].
+    #[must_use]
+    pub fn has_changed(&self) -> bool {
+        self.changed
+    }
+
+    /// The stage as it is now has been drawn.
+    pub fn drawn(&mut self) {
+        self.changed = false;
+    }
+
+    /// The camera.
+    #[must_use]
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// What to draw now: the arm from ik-core's forward kinematics, where it is heading while it
+    /// moves, the device's pose, the marker, the trail, the envelope and the camera.
+    #[must_use]
+    pub fn scene(&self) -> Scene {
+        let arm = &self.arm;
+        Scene {
+            chain: arm.forward(&self.animator.joints()),
+            wrist_roll: arm.wrist_roll,
+            gripper_open: 1.0,
+            target: self.target,
+            reachable: self.reachable,
+            ghost: self.is_moving().then(|| arm.forward(&self.animator.goal())),
+            device: self.device.map(|j| arm.forward(&j)),
+            trail: self.trail.iter().copied().collect(),
+            envelope: self.envelope.clone(),
+            camera: self.camera,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,192 @@
+use ik_core::Arm;
+
+use super::*;
+use crate::state::{PitchMode, Readout};
+
+fn request(x: f32, y: f32, z: f32) -> Request {
+    Request {
+        x,
+        y,
+        z,
+        mode: PitchMode::Auto,
+        pitch_deg: -90.0,
+    }
+}
+
+/// The stage after the page's target solved, as the component's effect hands it over.
+fn following(stage: &mut Stage, request: &Request, before: Option<&Readout>) -> Readout {
+    let readout = Readout::next(before, &Arm::paper(), request);
+    stage.follow_target(request, &readout);
+    readout
+}
+
+/// Advances until the arm arrives (at most a minute of frames at 60 Hz).
+fn settle(stage: &mut Stage) {
+    for _ in 0..3600 {
+        stage.advance(1.0 / 60.0);
+        if !stage.is_moving() {
+            return;
+        }
+    }
+    panic!("the arm never arrived");
+}
+
+#[test]
+fn the_first_pose_is_jumped_to_and_later_ones_animated() {
+    let mut stage = Stage::new(Arm::paper());
+    let first = following(&mut stage, &request(20.0, 0.0, 5.0), None);
+    assert!(
+        !stage.is_moving(),
+        "the page opens with the arm on its target"
+    );
+    let scene = stage.scene();
+    assert_eq!(scene.target, Some([20.0, 0.0, 5.0]));
+    assert!(scene.reachable);
+    assert!(scene.ghost.is_none());
+    let arm = Arm::paper();
+    assert_eq!(scene.chain, arm.forward(&first.pose.unwrap().joints()));
+
+    let second = following(&mut stage, &request(25.0, 10.0, 12.0), Some(&first));
+    assert!(stage.is_moving());
+    let goal = arm.forward(&second.pose.unwrap().joints());
+    assert_eq!(
+        stage.scene().ghost,
+        Some(goal),
+        "the faint skeleton shows where it heads"
+    );
+    settle(&mut stage);
+    let scene = stage.scene();
+    assert_eq!(scene.chain, goal);
+    assert!(scene.ghost.is_none());
+    assert!(!scene.trail.is_empty(), "the tip left a trail");
+}
+
+#[test]
+fn an_unreachable_target_leaves_the_arm_where_it_is() {
+    let mut stage = Stage::new(Arm::paper());
+    let first = following(&mut stage, &request(20.0, 0.0, 5.0), None);
+    let before = stage.scene().chain;
+    following(&mut stage, &request(60.0, 0.0, 5.0), Some(&first));
+    assert!(!stage.is_moving());
+    let scene = stage.scene();
+    assert_eq!(scene.chain, before);
+    assert_eq!(scene.target, Some([60.0, 0.0, 5.0]));
+    assert!(!scene.reachable, "the marker turns red");
+    // A box without a number shows no marker.
+    stage.follow_target(&request(f32::NAN, 0.0, 5.0), &first);
+    assert_eq!(stage.scene().target, None);
+}
+
+#[test]
+fn the_trail_is_capped_and_goes_with_the_arm() {
+    let mut stage = Stage::new(Arm::paper());
+    let mut readout = following(&mut stage, &request(20.0, -15.0, 5.0), None);
+    for i in 0..12 {
+        let y = if i % 2 == 0 { 15.0 } else { -15.0 };
+        readout = following(&mut stage, &request(20.0, y, 5.0), Some(&readout));
+        settle(&mut stage);
+    }
+    let trail = stage.scene().trail;
+    assert_eq!(trail.len(), TRAIL_POINTS);
+    for pair in trail.windows(2) {
+        let step: f32 = (0..3).map(|k| (pair[0][k] - pair[1][k]).powi(2)).sum();
+        assert!(step > TRAIL_STEP_CM * TRAIL_STEP_CM, "{pair:?}");
+    }
+    // The same arm keeps it; another arm is drawn at once without it.
+    stage.set_arm(Arm::paper());
+    assert_eq!(stage.scene().trail.len(), TRAIL_POINTS);
+    let mut longer = Arm::paper();
+    longer.l1 = 15.0;
+    stage.set_arm(longer);
+    assert!(stage.scene().trail.is_empty());
+}
+
+#[test]
+fn joint_mode_puts_the_arm_on_the_sliders() {
+    let mut stage = Stage::new(Arm::paper());
+    following(&mut stage, &request(20.0, 0.0, 5.0), None);
+    stage.follow_sliders([10.0, 80.0, -20.0, 500.0]);
+    let arm = Arm::paper();
+    let scene = stage.scene();
+    assert!(!stage.is_moving());
+    assert_eq!(scene.target, None);
+    assert!(scene.trail.is_empty());
+    let joints = joints_from_sliders(&arm, [10.0, 80.0, -20.0, 500.0]);
+    assert_eq!(scene.chain, arm.forward(&joints));
+}
+
+#[test]
+fn the_device_ghost_changes_the_picture_only_when_it_moves() {
+    let mut stage = Stage::new(Arm::paper());
+    stage.drawn();
+    let pose = Arm::paper().home;
+    stage.show_device(Some(pose));
+    assert!(stage.has_changed());
+    assert_eq!(stage.scene().device, Some(Arm::paper().forward(&pose)));
+    stage.drawn();
+    stage.show_device(Some(pose));
+    assert!(!stage.has_changed());
+    stage.show_device(None);
+    assert!(stage.has_changed());
+    assert_eq!(stage.scene().device, None);
+}
+
+#[test]
+fn drags_turn_and_slide_the_camera_and_keys_move_it() {
+    let mut stage = Stage::new(Arm::paper());
+    let home = *stage.camera();
+    stage.press(1, [100.0, 100.0]);
+    stage.drag(1, [150.0, 100.0], false);
+    let turned = *stage.camera();
+    assert!((turned.yaw - (home.yaw - 50.0 * ORBIT_PER_PX)).abs() < 1e-6);
+    assert_eq!(turned.focus, home.focus);
+    stage.drag(1, [150.0, 140.0], true);
+    assert_ne!(stage.camera().focus, home.focus, "a pan slides the focus");
+    assert!(!stage.release(1), "a drag is not a click");
+
+    stage.wheel(100.0);
+    assert!(
+        stage.camera().distance > home.distance,
+        "the wheel towards the user zooms out"
+    );
+    assert!(stage.key("+"));
+    assert!(stage.key("ArrowUp"));
+    assert!(!stage.key("q"), "other keys are left to the page");
+    assert!(stage.key("Home"));
+    assert_eq!(*stage.camera(), home);
+    stage.look_from(View::Top);
+    assert_eq!(*stage.camera(), Camera::preset(View::Top));
+}
+
+#[test]
+fn a_click_picks_the_point_under_it() {
+    let stage = Stage::new(Arm::paper());
+    let size = [800.0, 500.0];
+    let aspect = (size[0] / size[1]) as f32;
+    let here = request(20.0, 5.0, 5.0);
+    // Where a point on the target's plane is on screen (CSS px), and back.
+    let pixel = |point: [f32; 3]| {
+        let [x, y] = stage.camera().to_viewport(point, aspect).unwrap();
+        [
+            (f64::from(x) + 1.0) * 0.5 * size[0],
+            (1.0 - f64::from(y)) * 0.5 * size[1],
+        ]
+    };
+    let Some(Pick::Across([x, y])) = stage.pick(pixel([25.0, -10.0, 5.0]), size, &here, false)
+    else {
+        panic!("the table is in view");
+    };
+    assert!(
+        (x - 25.0).abs() < 0.05 && (y + 10.0).abs() < 0.05,
+        "{x} {y}"
+    );
+    // Alt-click: the height on the vertical plane through the base and the target.
+    let yaw = here.y.atan2(here.x);
+    let above = [30.0 * yaw.cos(), 30.0 * yaw.sin(), 18.0];
+    let Some(Pick::Height(z)) = stage.pick(pixel(above), size, &here, true) else {
+        panic!("the plane is in view");
+    };
+    assert!((z - 18.0).abs() < 0.05, "{z}");
+    // A canvas with no size picks nothing.
+    assert_eq!(stage.pick([0.0, 0.0], [0.0, 0.0], &here, false), None);
+}

@@ -1,0 +1,66 @@
+//! What the page's components share, as narrow context (the way the Leptos examples pass state
+//! down): each handle is one read-only signal, or the few write halves one job needs.
+//! [`App`](super::App) provides each once; a component takes the ones it reads, as in
+//! `let PageReadout(readout) = expect_context();`. A signal's one writer gets the writable
+//! signal as a prop instead: the arm panel the arm, the target form its boxes, the drive buttons
+//! the mode and the sliders their angles.
+
+use ik_core::Arm;
+use leptos::prelude::*;
+
+use crate::stage::Pick;
+use crate::state::{Readout, Request, fixed};
+
+/// The page's arm, read-only; the arm panel writes it. The 3D view, the readouts, the maps and
+/// the link follow it.
+#[derive(Clone, Copy)]
+pub struct PageArm(pub ReadSignal<Arm>);
+
+/// The request in use: each target box's last good value.
+#[derive(Clone, Copy)]
+pub struct PageRequest(pub Signal<Request>);
+
+/// What ik-core makes of the request on the arm: the pose shown and what is wrong.
+#[derive(Clone, Copy)]
+pub struct PageReadout(pub Signal<Readout>);
+
+/// Whether the target form or the joint sliders move the arm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Drive {
+    /// Target X, Y, Z solved by ik-core.
+    Target,
+    /// The four joint sliders, straight into forward kinematics.
+    Joints,
+}
+
+/// What moves the arm now, read-only.
+#[derive(Clone, Copy)]
+pub struct PageDrive(pub Signal<Drive>);
+
+/// The joint sliders' angles (°, base first), read-only; joint mode draws the arm at them.
+#[derive(Clone, Copy)]
+pub struct SliderAngles(pub Signal<[f32; 4]>);
+
+/// Moves the target where the table was clicked, through the target form's X, Y and Z boxes.
+#[derive(Clone, Copy)]
+pub struct AimTarget {
+    /// The X box's text (cm).
+    pub x: WriteSignal<String>,
+    /// The Y box's text (cm).
+    pub y: WriteSignal<String>,
+    /// The Z box's text (cm).
+    pub z: WriteSignal<String>,
+}
+
+impl AimTarget {
+    /// Writes the picked place into the boxes, to the millimetre (as fine as a click can aim).
+    pub fn aim(self, pick: Pick) {
+        match pick {
+            Pick::Across([x, y]) => {
+                self.x.set(fixed(x, 1));
+                self.y.set(fixed(y, 1));
+            }
+            Pick::Height(z) => self.z.set(fixed(z, 1)),
+        }
+    }
+}
