@@ -1,23 +1,27 @@
 //! The arm panel's logic: which numbers of the arm a student may change, what a typed value
-//! means, and the arm as the JSON file that `reachlab --arm FILE` reads.
+//! means, and the arm as the JSON file that `reachlab --arm FILE` reads ([`file`]).
 //!
 //! Plain data, tested on the host; `ui::arm` only wires it to the page. Every check is
 //! ik-core's own: [`Arm::validate`] for the lengths, the limits and each servo's pulse range for
 //! the limits (a hobby servo cannot be driven past its travel; the CLI and the firmware refuse
-//! such an arm the same way), and, for a file, the CLI's reading of the JSON ([`json`]). A value
-//! that fails leaves the last good arm in use.
+//! such an arm the same way), and, for a file, the CLI's reading of the JSON (serde_json into
+//! ik-core's `ArmFile`, its format version first). A value that fails leaves the last good arm in
+//! use.
 //!
 //! Units at the interface are the file's: centimetres and degrees.
 
-pub mod json;
+pub mod file;
 
 use core::fmt;
 
-use ik_core::arm::ArmFile;
 use ik_core::math::{deg, to_deg};
 use ik_core::{Arm, ArmError, Joint, JointLimit, Joints, ServoError};
 
 use crate::state::parse_number;
+
+pub use file::{
+    FileError, MAX_FILE_BYTES, check_size, from_file, quoted_name, restore, restore_notice, to_file,
+};
 
 /// The joints whose limits the panel edits: the four the solver moves.
 pub const JOINTS: [Joint; 4] = [
@@ -32,10 +36,6 @@ pub const STORAGE_KEY: &str = "reachlab.arm";
 
 /// The name the exported file downloads as.
 pub const FILE_NAME: &str = "arm.json";
-
-/// The largest arm file the page reads (bytes): 1 MB. An exported arm is under 2 KB; a larger
-/// file is refused before it is read, so a stray video or log never reaches the parser.
-pub const MAX_FILE_BYTES: usize = 1_000_000;
 
 /// Slider ends for the base height (cm).
 const BASE_HEIGHT_SLIDER: (f32, f32) = (0.0, 30.0);
@@ -383,94 +383,6 @@ impl ArmForm {
     }
 }
 
-/// A file the page cannot use as an arm.
-#[derive(Clone, Debug, PartialEq)]
-pub enum FileError {
-    /// Over [`MAX_FILE_BYTES`]: its size in bytes. Not read.
-    TooLarge(f64),
-    /// Not JSON, or not the CLI's arm file: serde's kind of reason, with the line and column.
-    Syntax(json::SyntaxError),
-    /// An arm file whose arm ik-core refuses.
-    Arm(ArmError),
-}
-
-impl fmt::Display for FileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::TooLarge(bytes) => write!(
-                f,
-                "it is {bytes} bytes, larger than the 1 MB ({MAX_FILE_BYTES} bytes) an arm file may be; an exported arm is under 2 KB"
-            ),
-            Self::Syntax(e) => write!(
-                f,
-                "not an arm file: {e}; export an arm from this panel, or run `reachlab arm`, for a complete example to edit"
-            ),
-            Self::Arm(e) => write!(f, "not a usable arm: {e}"),
-        }
-    }
-}
-
-impl core::error::Error for FileError {}
-
-/// The arm as `reachlab arm` prints it: indented JSON, cm and degrees, ending in a newline.
-#[must_use]
-pub fn to_file(arm: &Arm) -> String {
-    let mut text = json::write(&ArmFile::from(arm));
-    text.push('\n');
-    text
-}
-
-/// Refuses a file of `bytes` bytes over [`MAX_FILE_BYTES`], before it is read.
-///
-/// # Errors
-/// [`FileError::TooLarge`].
-pub fn check_size(bytes: f64) -> Result<(), FileError> {
-    // NaN compares false: a size that is not a number is refused too.
-    if bytes <= MAX_FILE_BYTES as f64 {
-        Ok(())
-    } else {
-        Err(FileError::TooLarge(bytes))
-    }
-}
-
-/// A file's name as a message quotes it: its first line, at most [`json::QUOTE_CHARS`]
-/// characters.
-#[must_use]
-pub fn quoted_name(name: &str) -> String {
-    json::excerpt(name, json::QUOTE_CHARS)
-}
-
-/// Reads an arm file as `reachlab --arm FILE` does: the JSON into ik-core's [`ArmFile`], then
-/// ik-core's validation. A text over [`MAX_FILE_BYTES`] is refused unread; a UTF-8 byte order
-/// mark before the JSON is skipped.
-///
-/// # Errors
-/// [`FileError`] with the reason.
-pub fn from_file(text: &str) -> Result<Arm, FileError> {
-    check_size(text.len() as f64)?;
-    let file = json::read(text).map_err(FileError::Syntax)?;
-    Arm::try_from(file).map_err(FileError::Arm)
-}
-
-/// The arm the page opens with, from what the browser saved (`None`: nothing saved), and why a
-/// saved copy was not used.
-#[must_use]
-pub fn restore(saved: Option<&str>) -> (Arm, Option<FileError>) {
-    match saved.map(from_file) {
-        None => (Arm::paper(), None),
-        Some(Ok(arm)) => (arm, None),
-        Some(Err(e)) => (Arm::paper(), Some(e)),
-    }
-}
-
-/// What the panel says when the saved arm could not be used.
-#[must_use]
-pub fn restore_notice(error: &FileError) -> String {
-    format!(
-        "The arm saved in this browser could not be used ({error}), so the page opened with the paper's arm. Your next change replaces the saved copy."
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -603,113 +515,5 @@ mod tests {
         assert_eq!(short(-0.001), "0");
         assert_eq!(short(1.234_56), "1.23");
         assert_eq!(short(f32::NAN), "NaN");
-    }
-
-    #[test]
-    fn the_file_round_trips_and_is_what_the_cli_reads() {
-        let mut form = ArmForm::new(Arm::paper());
-        form.enter(Field::L1, "14");
-        form.enter(Field::Max(Joint::Elbow), "45");
-        let arm = form.arm().unwrap();
-        let text = to_file(&arm);
-        assert!(text.ends_with("}\n"));
-        // The CLI's own parser (ik-core's serde impl) reads the same arm back.
-        let cli: Arm = serde_json::from_str(&text).unwrap();
-        assert_eq!(cli, arm);
-        assert_eq!(from_file(&text), Ok(arm));
-        let file: ik_core::arm::ArmFile = serde_json::from_str(&text).unwrap();
-        assert_eq!(file.l1_cm, 14.0);
-        assert_eq!(file.elbow.max_deg, to_deg(deg(45.0)));
-    }
-
-    #[test]
-    fn a_bad_file_says_why() {
-        let e = from_file("{").unwrap_err();
-        assert!(matches!(e, FileError::Syntax(_)));
-        assert!(e.to_string().contains("EOF"), "{e}");
-        let mut value: serde_json::Value = serde_json::from_str(&to_file(&Arm::paper())).unwrap();
-        value["l2_cm"] = serde_json::json!(-4.0);
-        let e = from_file(&value.to_string()).unwrap_err();
-        let want = ArmError::InvalidLength {
-            name: "l2",
-            value: -4.0,
-        };
-        assert!(e.to_string().contains(&want.to_string()), "{e}");
-        value["l2_cm"] = serde_json::json!(12.0);
-        value["colour"] = serde_json::json!("red");
-        assert!(
-            from_file(&value.to_string())
-                .unwrap_err()
-                .to_string()
-                .contains("unknown field `colour`")
-        );
-        // Well-formed, but the base would need a pulse its servo cannot make.
-        let mut value: serde_json::Value = serde_json::from_str(&to_file(&Arm::paper())).unwrap();
-        value["base"]["max_deg"] = serde_json::json!(135.0);
-        assert!(matches!(
-            from_file(&value.to_string()),
-            Err(FileError::Arm(ArmError::LimitBeyondServo(
-                ServoError::PulseOutOfRange {
-                    joint: Joint::Base,
-                    ..
-                }
-            )))
-        ));
-    }
-
-    #[test]
-    fn a_file_over_1_mb_is_refused_unread_and_a_notepad_file_is_read() {
-        let text = to_file(&Arm::paper());
-        assert_eq!(check_size(text.len() as f64), Ok(()));
-        assert_eq!(check_size(MAX_FILE_BYTES as f64), Ok(()));
-        assert_eq!(
-            check_size(1_000_001.0),
-            Err(FileError::TooLarge(1_000_001.0))
-        );
-        assert!(check_size(f64::NAN).is_err());
-        // A good file padded past the limit: refused for its size alone.
-        let padded = format!("{text}{}", " ".repeat(MAX_FILE_BYTES + 1 - text.len()));
-        assert_eq!(
-            from_file(&padded),
-            Err(FileError::TooLarge(padded.len() as f64))
-        );
-        assert_eq!(from_file(&padded[..MAX_FILE_BYTES]), Ok(Arm::paper()));
-        let e = FileError::TooLarge(10_485_760.0).to_string();
-        assert_eq!(
-            e,
-            "it is 10485760 bytes, larger than the 1 MB (1000000 bytes) an arm file may be; an exported arm is under 2 KB"
-        );
-        assert_eq!(from_file(&format!("\u{feff}{text}")), Ok(Arm::paper()));
-    }
-
-    #[test]
-    fn a_refused_file_is_quoted_one_short_line_at_most() {
-        let long = "y".repeat(500_000);
-        let text = to_file(&Arm::paper()).replacen("12.5", &format!("\"{long}\""), 1);
-        let e = from_file(&text).unwrap_err().to_string();
-        assert!(e.len() < 400, "{}", &e[..400]);
-        assert!(e.contains(&format!("\"{}…\"", "y".repeat(80))), "{e}");
-        assert_eq!(quoted_name("arm.json"), "arm.json");
-        assert_eq!(
-            quoted_name(&"n".repeat(200)),
-            format!("{}…", "n".repeat(80))
-        );
-        assert_eq!(quoted_name("a\nb.json"), "a…");
-        // The notice about a saved copy quotes no more.
-        let notice = restore_notice(&restore(Some(&text)).1.unwrap());
-        assert!(notice.len() < 600, "{notice}");
-    }
-
-    #[test]
-    fn restore_falls_back_to_the_paper_arm_and_says_why() {
-        assert_eq!(restore(None), (Arm::paper(), None));
-        let mut arm = Arm::paper();
-        arm.l3 = 9.0;
-        assert_eq!(restore(Some(&to_file(&arm))), (arm, None));
-        let (got, error) = restore(Some("not json"));
-        assert_eq!(got, Arm::paper());
-        let notice = restore_notice(&error.unwrap());
-        assert!(notice.contains("could not be used"), "{notice}");
-        assert!(notice.contains("paper's arm"), "{notice}");
     }
 }

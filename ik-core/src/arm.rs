@@ -418,7 +418,9 @@ fn limit_problem(l: JointLimit) -> Option<LimitProblem> {
 #[cfg(feature = "serde")]
 mod file;
 #[cfg(feature = "serde")]
-pub use file::{ArmFile, JointFile, ServoFile};
+pub use file::{
+    ARM_FILE_VERSION, ArmFile, ArmFileVersion, JointFile, NewerVersion, ServoFile, check_version,
+};
 
 #[cfg(test)]
 mod tests {

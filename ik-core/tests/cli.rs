@@ -740,6 +740,94 @@ fn absurd_arm_lengths_are_refused_with_the_length_reason() {
     }
 }
 
+/// An arm file of the first format (version 0: no `version` field), as `reachlab arm` printed it
+/// before there were versions: the paper's arm with d0 = 9.5 cm, L1 = 14.5 cm, elbow max 60°.
+const ARM_V0: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/arm-v0.json");
+
+#[test]
+fn arm_files_carry_their_version_and_older_ones_still_load() {
+    let current = paper_arm_file();
+    assert!(
+        current.starts_with("{\n  \"version\": 1,\n"),
+        "`arm` writes the version first: {current}"
+    );
+    // Version 0 loads, and is written back as version 1 with the same fields.
+    let v0 = std::fs::read_to_string(ARM_V0).unwrap();
+    assert!(!v0.contains("version"));
+    let o = reachlab(&["--arm", ARM_V0, "arm"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o),
+        v0.replacen('{', "{\n  \"version\": 1,", 1),
+        "the same arm, in the current version"
+    );
+    // It is the arm that file describes: upright is 9.5 + 14.5 + 12 + 12.5 = 48.5 high.
+    let v = json(&reachlab(&[
+        "--arm", ARM_V0, "--json", "fk", "0", "90", "0", "0",
+    ]));
+    assert!((nums(&v["tip_cm"])[2] - 48.5).abs() < 1e-4, "{v}");
+    // Version 1 round-trips: what `arm` prints, read back, prints the same.
+    let path = scratch("v1-arm.json", &stdout(&o));
+    let again = reachlab(&["--arm", path.to_str().unwrap(), "arm"]);
+    assert_eq!(code(&again), 0, "{}", stderr(&again));
+    assert_eq!(stdout(&again), stdout(&o));
+}
+
+#[test]
+fn a_newer_arm_file_version_is_refused_with_what_to_do() {
+    let current = paper_arm_file();
+    // A made-up version 2 with a field this build does not know: the version is what is
+    // refused, whether it comes before that field or (edited by hand) after it.
+    let with_field = current.replacen("\"version\": 1", "\"grip_force_n\": 3.0", 1);
+    let first = with_field.replacen('{', "{\n  \"version\": 2,", 1);
+    let last = with_field.replacen("\n}", ",\n  \"version\": 2\n}", 1);
+    for (name, text) in [("v2-first-arm.json", first), ("v2-last-arm.json", last)] {
+        let path = scratch(name, &text);
+        let p = path.to_str().unwrap();
+        let o = reachlab(&["--arm", p, "solve", "10", "0", "30"]);
+        assert_eq!(code(&o), 2, "{name}: {}", stdout(&o));
+        assert!(stdout(&o).is_empty(), "{name}: nothing computed");
+        let err = stderr(&o);
+        assert!(
+            err.contains(name)
+                && err.contains(
+                    "this arm file is version 2; this reachlab reads up to version 1: update reachlab to read it"
+                ),
+            "{name}: {err}"
+        );
+        assert!(
+            !err.contains("grip_force_n"),
+            "{name}: not the field: {err}"
+        );
+        let v = json(&reachlab(&[
+            "--arm", p, "--json", "fk", "0", "90", "0", "0",
+        ]));
+        assert_eq!(v["code"], "bad_arm_file", "{v}");
+        assert_eq!(
+            (v["file_version"].as_u64(), v["newest_version"].as_u64()),
+            (Some(2), Some(1))
+        );
+    }
+    // A version that is not a whole number is the parser's reason, with its place.
+    let path = scratch(
+        "string-version-arm.json",
+        &current.replacen("\"version\": 1", "\"version\": \"1\"", 1),
+    );
+    let v = json(&reachlab(&[
+        "--arm",
+        path.to_str().unwrap(),
+        "--json",
+        "arm",
+    ]));
+    assert_eq!(v["code"], "bad_arm_file");
+    assert_eq!(
+        (v["line"].as_u64(), v["column"].as_u64()),
+        (Some(2), Some(16)),
+        "{v}"
+    );
+    assert!(v["error"].as_str().unwrap().contains("expected u32"), "{v}");
+}
+
 #[test]
 fn arm_file_with_equal_min_and_max_limits_loads() {
     let mut file: Value = serde_json::from_str(&paper_arm_file()).unwrap();

@@ -12,6 +12,10 @@ import { after, before, describe, it } from "node:test";
 import { launch, loadFixture, requireEnv } from "./lib/browser.mjs";
 import { assertNumber, assertShows, open as openPage, read, settle } from "./lib/page.mjs";
 
+/** An arm file of the first format (version 0: no `version` field), as `reachlab arm` printed it
+ * before there were versions; ik-core's, the CLI's and the page's host tests read it too. */
+const V0_FILE = readFileSync(new URL("../data/arm-v0.json", import.meta.url), "utf8");
+
 const caseNamed = loadFixture();
 const panel = JSON.parse(readFileSync(requireEnv("REACHLAB_FIXTURE"), "utf8")).arm_panel;
 const paperFile = JSON.parse(panel.paper_file);
@@ -405,6 +409,51 @@ describe("arm panel", () => {
     assert.equal(verdict.text, "Imported arm.json.");
     assert.equal(await saved(page), panel.paper_file);
     assertShows(await read(page), caseNamed("default"));
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("reads an arm file of an older format version, and refuses a newer one for its version", async () => {
+    const { page, problems } = await open();
+    const unchanged = await editedArmInUse(page);
+    // The version the page writes, as `reachlab arm` does: the paper's file carries it first.
+    const current = JSON.parse(panel.paper_file).version;
+    assert.ok(Number.isInteger(current) && current >= 1, `version ${current}`);
+    assert.match(panel.paper_file, new RegExp(`^\\{\\n  "version": ${current},\\n`));
+    // A file of the next version with a field this page does not know: refused for its version,
+    // whether the version comes before that field or, edited by hand, after it.
+    const newer = current + 1;
+    const withField = panel.paper_file.replace(`"version": ${current}`, '"grip_force_n": 3.0');
+    for (const [name, text] of [
+      ["newer-first.json", withField.replace("{", `{\n  "version": ${newer},`)],
+      ["newer-last.json", withField.replace(/\n\}\n$/, `,\n  "version": ${newer}\n}\n`)],
+    ]) {
+      assert.notEqual(text, withField, name);
+      const verdict = await importFile(page, name, text);
+      assert.equal(verdict.tone, "problem");
+      assert.equal(
+        verdict.text,
+        `Could not import ${name}: this arm file is version ${newer}; this reachlab reads up to version ${current}: update reachlab to read it. The arm is unchanged.`,
+      );
+      await unchanged(name);
+    }
+    // Version 0 imports, and is kept in the current version with the same fields.
+    assert.ok(!V0_FILE.includes('"version"'));
+    const verdict = await importFile(page, "arm-v0.json", V0_FILE);
+    assert.equal(verdict.text, "Imported arm-v0.json.");
+    assert.equal(verdict.tone, "done");
+    await assertBoxes(page, JSON.parse(V0_FILE), "after the version-0 file");
+    assert.equal(await saved(page), V0_FILE.replace("{", `{\n  "version": ${current},`));
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+
+  it("opens on a copy saved in the browser before arm files had versions", async () => {
+    const { page, problems } = await open({
+      init: `localStorage.setItem(${JSON.stringify(STORAGE_KEY)}, ${JSON.stringify(V0_FILE)});`,
+    });
+    assert.ok(await page.isHidden("#arm-message"), "no notice: the saved arm was used");
+    await assertBoxes(page, JSON.parse(V0_FILE), "opened on the version-0 copy");
     assert.deepEqual(problems, []);
     await page.close();
   });

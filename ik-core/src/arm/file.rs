@@ -1,11 +1,100 @@
 //! The arm as a file: the JSON (or any serde format) that `--arm FILE` reads, in cm and degrees.
+//!
+//! # Versions
+//!
+//! The file says which version of the format it is in (`"version": 1`, written first), so that a
+//! file kept today still loads when the format grows, and a file from a newer reachlab is refused
+//! with a sentence instead of an unknown field:
+//!
+//! | version | the format |
+//! |---|---|
+//! | 0 | the first files, before there were versions: no `version` field |
+//! | 1 | `"version": 1`, then the same fields as version 0 |
+//!
+//! [`ArmFile`] reads every version up to [`ARM_FILE_VERSION`] (the one it writes) and refuses a
+//! newer one with [`NewerVersion`]. Serde reads a struct's fields in the order the file has them,
+//! so an unknown field of a newer format would be refused before a `version` written after it was
+//! seen: a reader of a self-describing format (JSON) first reads the file as [`ArmFileVersion`],
+//! which takes the version and ignores everything else, and checks it; then reads the
+//! [`ArmFile`]. The CLI (`--arm`) and the page's import do that.
 
-use serde::{Deserialize, Serialize};
+use core::fmt;
+
+use serde::{Deserialize, Deserializer, Serialize};
 
 use super::{Arm, ArmError, JointLimit};
 use crate::joints::{Joint, Joints};
 use crate::math::{deg, to_deg};
 use crate::servo::{Calibration, ServoChannel};
+
+/// The arm file format's version this build writes, and the newest it reads (see the module's
+/// table).
+pub const ARM_FILE_VERSION: u32 = 1;
+
+/// An arm file of a format newer than [`ARM_FILE_VERSION`]: written by a newer reachlab.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NewerVersion {
+    /// The version the file says it is.
+    pub found: u32,
+}
+
+impl fmt::Display for NewerVersion {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "this arm file is version {}; this reachlab reads up to version {ARM_FILE_VERSION}: update reachlab to read it",
+            self.found
+        )
+    }
+}
+
+impl core::error::Error for NewerVersion {}
+
+/// Whether this build reads arm file format `version`.
+///
+/// # Errors
+/// [`NewerVersion`] for a version above [`ARM_FILE_VERSION`].
+pub const fn check_version(version: u32) -> Result<(), NewerVersion> {
+    if version <= ARM_FILE_VERSION {
+        Ok(())
+    } else {
+        Err(NewerVersion { found: version })
+    }
+}
+
+/// Only the version of an arm file: every other field is ignored, so this reads the file of any
+/// version (in a self-describing format such as JSON). Read it first and [`check`](Self::check)
+/// it, then read the [`ArmFile`]: a newer file is then refused for its version, not for a field
+/// this build does not know. When a text does not read as this, read it as the [`ArmFile`]
+/// anyway, for that reader's reason.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+// serde's messages name the struct: the file a person edits is the arm file.
+#[serde(rename = "ArmFile")]
+pub struct ArmFileVersion {
+    /// The file's `version`; 0 when it has none.
+    #[serde(default)]
+    pub version: u32,
+}
+
+impl ArmFileVersion {
+    /// The version, when this build reads it.
+    ///
+    /// # Errors
+    /// [`NewerVersion`] for a version above [`ARM_FILE_VERSION`].
+    pub const fn check(self) -> Result<u32, NewerVersion> {
+        match check_version(self.version) {
+            Ok(()) => Ok(self.version),
+            Err(e) => Err(e),
+        }
+    }
+}
+
+/// Reads the `version` field, refusing one newer than [`ARM_FILE_VERSION`] as soon as it is read.
+fn known_version<'de, D: Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    let version = u32::deserialize(d)?;
+    check_version(version).map_err(serde::de::Error::custom)?;
+    Ok(version)
+}
 
 /// One servo channel's calibration as written in a file.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -42,6 +131,10 @@ pub struct JointFile {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArmFile {
+    /// The format's version: [`ARM_FILE_VERSION`] in a file this build writes, 0 in a file
+    /// without one (the first files). A newer one is refused with [`NewerVersion`]'s reason.
+    #[serde(default, deserialize_with = "known_version")]
+    pub version: u32,
     /// Shoulder axis height above the base origin (cm).
     pub base_height_cm: f32,
     /// Upper arm length L1 (cm).
@@ -108,6 +201,7 @@ impl From<&Arm> for ArmFile {
             }
         };
         Self {
+            version: ARM_FILE_VERSION,
             base_height_cm: arm.base_height,
             l1_cm: arm.l1,
             l2_cm: arm.l2,
@@ -125,6 +219,7 @@ impl From<&Arm> for ArmFile {
 impl TryFrom<ArmFile> for Arm {
     type Error = ArmError;
 
+    /// Every version this build reads has the same fields: the version is not looked at here.
     fn try_from(f: ArmFile) -> Result<Self, ArmError> {
         let joints = [
             f.base,
@@ -167,5 +262,137 @@ impl<'de> Deserialize<'de> for Arm {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let file = ArmFile::deserialize(d)?;
         Arm::try_from(file).map_err(serde::de::Error::custom)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::string::{String, ToString};
+
+    /// An arm file of the first format (version 0, no `version` field), as `reachlab arm` printed
+    /// it: the paper's arm with d0 = 9.5 cm, L1 = 14.5 cm and the elbow's upper limit at 60°.
+    const V0: &str = include_str!("../../../tests/data/arm-v0.json");
+
+    fn v0_arm() -> Arm {
+        let mut arm = Arm::paper();
+        arm.base_height = 9.5;
+        arm.l1 = 14.5;
+        arm.limits[Joint::Elbow.index()].max = deg(60.0);
+        arm
+    }
+
+    #[test]
+    fn a_file_without_a_version_is_version_0_and_loads() {
+        assert!(!V0.contains("version"));
+        let file: ArmFile = serde_json::from_str(V0).unwrap();
+        assert_eq!(file.version, 0);
+        assert_eq!(Arm::try_from(file), Ok(v0_arm()));
+        let probe: ArmFileVersion = serde_json::from_str(V0).unwrap();
+        assert_eq!(probe.check(), Ok(0));
+        // Written again, it is the current version with the same fields.
+        assert_eq!(
+            ArmFile::from(&v0_arm()),
+            ArmFile {
+                version: ARM_FILE_VERSION,
+                ..file
+            }
+        );
+    }
+
+    #[test]
+    fn a_written_file_is_the_current_version_first_and_round_trips() {
+        let arm = v0_arm();
+        let text = serde_json::to_string_pretty(&arm).unwrap();
+        assert!(
+            text.starts_with("{\n  \"version\": 1,\n  \"base_height_cm\": 9.5,"),
+            "{text}"
+        );
+        // Past the version line, the same text as the version-0 file.
+        assert_eq!(
+            text.replacen("\n  \"version\": 1,", "", 1) + "\n",
+            V0,
+            "only the version was added"
+        );
+        let back: Arm = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, arm);
+        let file: ArmFile = serde_json::from_str(&text).unwrap();
+        assert_eq!(file.version, 1);
+        assert_eq!(
+            serde_json::from_str::<ArmFileVersion>(&text)
+                .unwrap()
+                .check(),
+            Ok(1)
+        );
+        // An explicit 0 is the first format too.
+        let zero = text.replacen("\"version\": 1", "\"version\": 0", 1);
+        assert_eq!(serde_json::from_str::<Arm>(&zero).unwrap(), arm);
+    }
+
+    /// A file of a made-up version 2: a field this build does not know, and the version last, as
+    /// a person editing a file might leave it.
+    fn v2(version_first: bool) -> String {
+        let text = serde_json::to_string_pretty(&Arm::paper()).unwrap();
+        let text = text.replacen("\"version\": 1", "\"colour\": \"red\"", 1);
+        if version_first {
+            text.replacen('{', "{\n  \"version\": 2,", 1)
+        } else {
+            text.replacen("\n}", ",\n  \"version\": 2\n}", 1)
+        }
+    }
+
+    #[test]
+    fn a_newer_version_is_refused_for_its_version() {
+        let message = "this arm file is version 2; this reachlab reads up to version 1: update reachlab to read it";
+        assert_eq!(NewerVersion { found: 2 }.to_string(), message);
+        for first in [true, false] {
+            let text = v2(first);
+            // The probe reads the version wherever it is, past fields it does not know.
+            let probe: ArmFileVersion = serde_json::from_str(&text).unwrap();
+            assert_eq!(probe.check(), Err(NewerVersion { found: 2 }));
+            let e = serde_json::from_str::<ArmFile>(&text)
+                .unwrap_err()
+                .to_string();
+            if first {
+                // Read first, the version stops the file by itself.
+                assert!(e.starts_with(message), "{e}");
+                assert!(e.ends_with("at line 2 column 14"), "{e}");
+            } else {
+                // Read last, the unknown field comes first: why readers probe the version.
+                assert!(e.starts_with("unknown field `colour`"), "{e}");
+            }
+        }
+        assert_eq!(check_version(1), Ok(()));
+        assert_eq!(
+            check_version(u32::MAX),
+            Err(NewerVersion { found: u32::MAX })
+        );
+    }
+
+    #[test]
+    fn the_probe_ignores_all_but_the_version() {
+        for (text, version) in [
+            ("{}", 0),
+            ("{\"a\": [1, {\"b\": null}], \"version\": 7}", 7),
+        ] {
+            let probe: ArmFileVersion = serde_json::from_str(text).unwrap();
+            assert_eq!(probe.version, version);
+        }
+        // Not an object, or a version that is not a whole number: the probe fails, and the
+        // reader then reads the file as an `ArmFile` for its reason.
+        for text in ["12", "{\"version\": \"2\"}", "{\"version\": 1.5}", "{"] {
+            assert!(
+                serde_json::from_str::<ArmFileVersion>(text).is_err(),
+                "{text}"
+            );
+        }
+        let e = serde_json::from_str::<ArmFile>("{\"version\": \"2\"}").unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("invalid type: string \"2\", expected u32"),
+            "{e}"
+        );
+        let e = serde_json::from_str::<ArmFileVersion>("12").unwrap_err();
+        assert!(e.to_string().contains("expected struct ArmFile"), "{e}");
     }
 }

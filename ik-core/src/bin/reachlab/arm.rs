@@ -4,7 +4,7 @@ use std::io::Read;
 use std::path::Path;
 
 use ik_core::Arm;
-use ik_core::arm::ArmFile;
+use ik_core::arm::{ARM_FILE_VERSION, ArmFile, ArmFileVersion};
 
 use crate::csv::{abridged, decode_text};
 use crate::output::{EXIT_OK, Failure, Out};
@@ -37,7 +37,8 @@ pub fn load(path: Option<&Path>) -> Result<Arm, Failure> {
 }
 
 /// An arm from the bytes of an arm file (named `shown` in messages): size, UTF-8 (a leading
-/// byte-order mark dropped), JSON with the line and column of a syntax error, then
+/// byte-order mark dropped), the format's version (one newer than this build reads is refused
+/// before its fields are), JSON with the line and column of a syntax error, then
 /// `Arm::validate`'s reason.
 pub fn parse(bytes: Vec<u8>, shown: &str) -> Result<Arm, Failure> {
     let bad = |message: String| Failure::new("bad_arm_file", message).with("file", shown);
@@ -49,6 +50,16 @@ pub fn parse(bytes: Vec<u8>, shown: &str) -> Result<Arm, Failure> {
     }
     let text = decode_text(bytes, &format!("arm file {shown}"))
         .map_err(|f| bad(format!("{}, as `reachlab arm` prints it", f.message)))?;
+    // The version first, wherever it is in the file (ik_core::arm::ArmFileVersion): a newer
+    // file's fields are not this build's to judge. A text that does not read even as that is
+    // read as the arm file below, for the parser's reason.
+    if let Ok(probe) = serde_json::from_str::<ArmFileVersion>(&text) {
+        probe.check().map_err(|e| {
+            bad(format!("arm file {shown} cannot be read: {e}"))
+                .with("file_version", e.found)
+                .with("newest_version", ARM_FILE_VERSION)
+        })?;
+    }
     let file = serde_json::from_str::<ArmFile>(&text).map_err(|e| {
         let mut f = bad(format!(
             "arm file {shown} is not a usable arm description: {}; run `reachlab arm` for a complete example to edit",
@@ -66,7 +77,8 @@ pub fn parse(bytes: Vec<u8>, shown: &str) -> Result<Arm, Failure> {
     })
 }
 
-/// `reachlab arm`: the arm as indented JSON (already machine-readable, with or without `--json`).
+/// `reachlab arm`: the arm as indented JSON (already machine-readable, with or without `--json`),
+/// in the current format version (`ik_core::arm::ARM_FILE_VERSION`).
 pub fn run(arm: &Arm) -> Result<u8, Failure> {
     let mut out = Out::new();
     out.json_pretty(arm)?;

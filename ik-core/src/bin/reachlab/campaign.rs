@@ -803,6 +803,7 @@ fn arm_file_damage_is_refused_with_a_reason_or_loads_a_working_arm() {
     let refused_syntax = Cell::new(0u64);
     let refused_arm = Cell::new(0u64);
     let refused_utf8 = Cell::new(0u64);
+    let refused_version = Cell::new(0u64);
     runner(14)
         .run(&arm_damage(), |d| {
             bump(&cases);
@@ -832,6 +833,10 @@ fn arm_file_damage_is_refused_with_a_reason_or_loads_a_working_arm() {
                         bump(&refused_syntax);
                     } else if f.message.contains("cannot work") {
                         bump(&refused_arm);
+                    } else if f.extra.contains_key("file_version") {
+                        // The version's number damaged into a newer one.
+                        prop_assert!(f.message.contains("update reachlab"), "{}", f.message);
+                        bump(&refused_version);
                     } else if f.message.contains("is not UTF-8 text") {
                         bump(&refused_utf8);
                     } else {
@@ -868,14 +873,15 @@ fn arm_file_damage_is_refused_with_a_reason_or_loads_a_working_arm() {
     println!(
         "campaign arm files: {} damaged files: {} loaded unchanged (BOM, CRLF, a harmless flip), \
          {} loaded as another working arm, {} refused with line and column, {} refused by \
-         Arm::validate with its reason, {} refused as not UTF-8 text; {} noise files, {} \
-         accepted",
+         Arm::validate with its reason, {} refused as not UTF-8 text, {} refused as a newer \
+         format version; {} noise files, {} accepted",
         cases.get(),
         accepted_unchanged.get(),
         accepted_changed.get(),
         refused_syntax.get(),
         refused_arm.get(),
         refused_utf8.get(),
+        refused_version.get(),
         noise_files.get(),
         noise_accepted.get(),
     );
