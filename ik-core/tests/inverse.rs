@@ -36,71 +36,124 @@ fn reachable() -> impl Strategy<Value = ([f32; 3], f32, Joints)> {
         })
 }
 
+// The properties, for any arm: the paper's and random valid ones run the same checks.
+
+/// FK∘IK with the pose's own pitch: solves, in limits, within 1e-4 cm.
+fn fixed_pitch_round_trips(arm: &Arm, tip: [f32; 3], pitch: f32) -> Result<(), TestCaseError> {
+    let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+    let s = arm
+        .solve(t)
+        .unwrap_or_else(|e| panic!("{arm:?} {tip:?} pitch {pitch}: {e}"));
+    prop_assert!(within_limits(arm, &s.joints));
+    assert_close3(arm.tip(&s.joints), tip, 1e-4);
+    prop_assert!((arm.tool_pitch(&s.joints) - pitch).abs() < 1e-4);
+    Ok(())
+}
+
+/// FK∘IK with auto pitch: every reachable target solves, in limits, within 1e-4 cm, and a
+/// solution within the limits always maps onto the servos.
+fn auto_pitch_round_trips(arm: &Arm, tip: [f32; 3]) -> Result<(), TestCaseError> {
+    let s = arm
+        .solve(Target::new(tip[0], tip[1], tip[2]))
+        .unwrap_or_else(|e| panic!("{arm:?} {tip:?}: {e}"));
+    prop_assert!(within_limits(arm, &s.joints));
+    assert_close3(arm.tip(&s.joints), tip, 1e-4);
+    prop_assert!((arm.tool_pitch(&s.joints) - s.pitch).abs() < 1e-4);
+    prop_assert!(
+        arm.pulses_us(&s.joints).is_ok(),
+        "{:?}",
+        arm.pulses_us(&s.joints)
+    );
+    Ok(())
+}
+
+/// Every branch that `solutions` lists reaches the target, flagged or not.
+fn every_branch_reaches_the_target(
+    arm: &Arm,
+    tip: [f32; 3],
+    pitch: f32,
+) -> Result<(), TestCaseError> {
+    let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+    let all = arm.solutions(t).unwrap();
+    let mut in_limits = 0;
+    for (c, b) in all.iter().zip(Branch::ALL) {
+        prop_assert_eq!(c.solution.branch, b);
+        assert_close3(arm.tip(&c.solution.joints), tip, 1e-4);
+        prop_assert_eq!(c.in_limits(), within_limits(arm, &c.solution.joints));
+        in_limits += c.in_limits() as usize;
+    }
+    prop_assert!(in_limits >= 1);
+    Ok(())
+}
+
+/// Solving again from the pose just reached keeps its branch and pose. (Within 0.01 rad: near a
+/// straight elbow the law of cosines is ill-conditioned in f32, though the tip stays exact.)
+fn solving_from_the_pose_keeps_it(
+    arm: &Arm,
+    tip: [f32; 3],
+    pitch: f32,
+    j: Joints,
+) -> Result<(), TestCaseError> {
+    let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+    let s = arm.solve_near(t, &j).unwrap();
+    prop_assert!(
+        s.joints.distance_squared(j) < 1e-4,
+        "{:?} vs {:?}",
+        s.joints,
+        j
+    );
+    assert_close3(arm.tip(&s.joints), tip, 1e-4);
+    Ok(())
+}
+
+/// Any input at all: an answer with finite joints, or a reason; never a panic.
+fn answers_or_says_why(arm: &Arm, [x, y, z]: [f32; 3], p: f32) -> Result<(), TestCaseError> {
+    for pitch in [
+        PitchPolicy::Fixed(p),
+        PitchPolicy::Auto { preferred: p },
+        PitchPolicy::auto(),
+    ] {
+        match arm.solve(Target { x, y, z, pitch }) {
+            Ok(s) => prop_assert!(s.joints.is_finite()),
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+        let _ = arm.solutions(Target { x, y, z, pitch });
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 10_000, ..ProptestConfig::default() })]
 
     /// FK∘IK with the pose's own pitch: solves, in limits, within 1e-4 cm.
     #[test]
     fn fixed_pitch_round_trip((tip, pitch, _) in reachable()) {
-        let arm = Arm::paper();
-        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
-        let s = arm.solve(t).unwrap_or_else(|e| panic!("{tip:?} pitch {pitch}: {e}"));
-        prop_assert!(within_limits(&arm, &s.joints));
-        assert_close3(arm.tip(&s.joints), tip, 1e-4);
-        prop_assert!((arm.tool_pitch(&s.joints) - pitch).abs() < 1e-4);
+        fixed_pitch_round_trips(&Arm::paper(), tip, pitch)?;
     }
 
     /// FK∘IK with auto pitch: every reachable target solves, in limits, within 1e-4 cm.
     #[test]
     fn auto_pitch_round_trip((tip, _, _) in reachable()) {
-        let arm = Arm::paper();
-        let s = arm.solve(Target::new(tip[0], tip[1], tip[2]))
-            .unwrap_or_else(|e| panic!("{tip:?}: {e}"));
-        prop_assert!(within_limits(&arm, &s.joints));
-        assert_close3(arm.tip(&s.joints), tip, 1e-4);
-        prop_assert!((arm.tool_pitch(&s.joints) - s.pitch).abs() < 1e-4);
-        // A solution within the limits always maps onto the servos.
-        prop_assert!(arm.pulses_us(&s.joints).is_ok(), "{:?}", arm.pulses_us(&s.joints));
+        auto_pitch_round_trips(&Arm::paper(), tip)?;
     }
 
     /// Every branch that `solutions` lists reaches the target, flagged or not.
     #[test]
     fn every_branch_reaches((tip, pitch, _) in reachable()) {
-        let arm = Arm::paper();
-        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
-        let all = arm.solutions(t).unwrap();
-        let mut in_limits = 0;
-        for (c, b) in all.iter().zip(Branch::ALL) {
-            prop_assert_eq!(c.solution.branch, b);
-            assert_close3(arm.tip(&c.solution.joints), tip, 1e-4);
-            prop_assert_eq!(c.in_limits(), within_limits(&arm, &c.solution.joints));
-            in_limits += c.in_limits() as usize;
-        }
-        prop_assert!(in_limits >= 1);
+        every_branch_reaches_the_target(&Arm::paper(), tip, pitch)?;
     }
 
     /// Solving again from the pose just reached keeps its branch and pose. (Within 0.01 rad: near a
     /// straight elbow the law of cosines is ill-conditioned in f32, though the tip stays exact.)
     #[test]
     fn nearest_previous_keeps_branch((tip, pitch, j) in reachable()) {
-        let arm = Arm::paper();
-        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
-        let s = arm.solve_near(t, &j).unwrap();
-        prop_assert!(s.joints.distance_squared(j) < 1e-4, "{:?} vs {:?}", s.joints, j);
-        assert_close3(arm.tip(&s.joints), tip, 1e-4);
+        solving_from_the_pose_keeps_it(&Arm::paper(), tip, pitch, j)?;
     }
 
     /// Any input at all: an answer or a reason, never a panic, and only finite joints.
     #[test]
     fn never_panics(x in any::<f32>(), y in any::<f32>(), z in any::<f32>(), p in any::<f32>()) {
-        let arm = Arm::paper();
-        for pitch in [PitchPolicy::Fixed(p), PitchPolicy::Auto { preferred: p }, PitchPolicy::auto()] {
-            match arm.solve(Target { x, y, z, pitch }) {
-                Ok(s) => prop_assert!(s.joints.is_finite()),
-                Err(e) => prop_assert!(!e.to_string().is_empty()),
-            }
-            let _ = arm.solutions(Target { x, y, z, pitch });
-        }
+        answers_or_says_why(&Arm::paper(), [x, y, z], p)?;
     }
 }
 
@@ -248,47 +301,26 @@ proptest! {
     /// FK∘IK with the pose's own pitch, on random arms.
     #[test]
     fn random_arms_fixed_pitch_round_trip((arm, tip, pitch, _) in reachable_on_random_arm()) {
-        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
-        let s = arm.solve(t).unwrap_or_else(|e| panic!("{arm:?} {tip:?} pitch {pitch}: {e}"));
-        prop_assert!(within_limits(&arm, &s.joints));
-        assert_close3(arm.tip(&s.joints), tip, 1e-4);
-        prop_assert!((arm.tool_pitch(&s.joints) - pitch).abs() < 1e-4);
+        fixed_pitch_round_trips(&arm, tip, pitch)?;
     }
 
     /// FK∘IK with auto pitch, on random arms: every reachable target solves, within the limits and
     /// the servos' pulse ranges.
     #[test]
     fn random_arms_auto_pitch_round_trip((arm, tip, _, _) in reachable_on_random_arm()) {
-        let s = arm.solve(Target::new(tip[0], tip[1], tip[2]))
-            .unwrap_or_else(|e| panic!("{arm:?} {tip:?}: {e}"));
-        prop_assert!(within_limits(&arm, &s.joints));
-        assert_close3(arm.tip(&s.joints), tip, 1e-4);
-        prop_assert!((arm.tool_pitch(&s.joints) - s.pitch).abs() < 1e-4);
-        prop_assert!(arm.pulses_us(&s.joints).is_ok(), "{:?}", arm.pulses_us(&s.joints));
+        auto_pitch_round_trips(&arm, tip)?;
     }
 
     /// Every listed branch reaches the target, on random arms.
     #[test]
     fn random_arms_every_branch_reaches((arm, tip, pitch, _) in reachable_on_random_arm()) {
-        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
-        let all = arm.solutions(t).unwrap();
-        let mut in_limits = 0;
-        for (c, b) in all.iter().zip(Branch::ALL) {
-            prop_assert_eq!(c.solution.branch, b);
-            assert_close3(arm.tip(&c.solution.joints), tip, 1e-4);
-            prop_assert_eq!(c.in_limits(), within_limits(&arm, &c.solution.joints));
-            in_limits += c.in_limits() as usize;
-        }
-        prop_assert!(in_limits >= 1);
+        every_branch_reaches_the_target(&arm, tip, pitch)?;
     }
 
     /// Solving from the pose just reached keeps it, on random arms.
     #[test]
     fn random_arms_nearest_previous_keeps_branch((arm, tip, pitch, j) in reachable_on_random_arm()) {
-        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
-        let s = arm.solve_near(t, &j).unwrap();
-        prop_assert!(s.joints.distance_squared(j) < 1e-4, "{:?} vs {:?}", s.joints, j);
-        assert_close3(arm.tip(&s.joints), tip, 1e-4);
+        solving_from_the_pose_keeps_it(&arm, tip, pitch, j)?;
     }
 
     /// Any input on any valid arm: an answer with finite joints, or a reason.
@@ -297,13 +329,7 @@ proptest! {
         arm in random_arm(),
         x in any::<f32>(), y in any::<f32>(), z in any::<f32>(), p in any::<f32>(),
     ) {
-        for pitch in [PitchPolicy::Fixed(p), PitchPolicy::Auto { preferred: p }, PitchPolicy::auto()] {
-            match arm.solve(Target { x, y, z, pitch }) {
-                Ok(s) => prop_assert!(s.joints.is_finite()),
-                Err(e) => prop_assert!(!e.to_string().is_empty()),
-            }
-            let _ = arm.solutions(Target { x, y, z, pitch });
-        }
+        answers_or_says_why(&arm, [x, y, z], p)?;
     }
 }
 
