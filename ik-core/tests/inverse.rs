@@ -36,6 +36,44 @@ fn reachable() -> impl Strategy<Value = ([f32; 3], f32, Joints)> {
         })
 }
 
+/// Auto pitch is complete and optimal: whenever a sweep of fixed pitches (every 0.5°) finds one
+/// that reaches within the limits, auto solves, and its pitch is at least as near the preference.
+fn auto_pitch_is_the_nearest(
+    arm: &Arm,
+    [x, y, z]: [f32; 3],
+    pref: f32,
+) -> Result<(), TestCaseError> {
+    let policy = PitchPolicy::auto_preferring_degrees(pref);
+    let auto = arm.solve(Target::new(x, y, z).with_pitch(policy));
+    let mut best_sweep: Option<f32> = None;
+    for i in 0..720 {
+        let p = -180.0 + 0.5 * i as f32;
+        if arm
+            .solve(Target::new(x, y, z).with_pitch(PitchPolicy::fixed_degrees(p)))
+            .is_ok()
+        {
+            let gap = ((p - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
+            best_sweep = Some(best_sweep.map_or(gap, |b: f32| b.min(gap)));
+        }
+    }
+    if let Some(sweep_gap) = best_sweep {
+        let s = auto.unwrap_or_else(|e| {
+            panic!("{arm:?} ({x}, {y}, {z}) pref {pref}: sweep reaches, auto says {e}")
+        });
+        let gap = ((s.pitch.to_degrees() - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
+        // Auto stops at the exact limit boundary, or up to a 1e-3 rad nudge inside it
+        // (inverse.rs, NUDGES), while a sweep sample passes the limit check anywhere within its
+        // slack (1e-3 rad, `arm::LIMIT_SLACK`) beyond it; near a straight elbow that joint slack
+        // is worth more pitch. 0.25° covers both and is half the sweep's step.
+        prop_assert!(
+            gap <= sweep_gap + 0.25,
+            "auto gap {gap}° > sweep gap {sweep_gap}°"
+        );
+        assert_close3(arm.tip(&s.joints), [x, y, z], 1e-4);
+    }
+    Ok(())
+}
+
 // The properties, for any arm: the paper's and random valid ones run the same checks.
 
 /// FK∘IK with the pose's own pitch: solves, in limits, within 1e-4 cm.
@@ -167,27 +205,7 @@ proptest! {
     fn auto_pitch_is_the_nearest_in_limits(
         x in -40.0f32..40.0, y in -40.0f32..40.0, z in -5.0f32..50.0, pref in -180.0f32..180.0,
     ) {
-        let arm = Arm::paper();
-        let policy = PitchPolicy::auto_preferring_degrees(pref);
-        let auto = arm.solve(Target::new(x, y, z).with_pitch(policy));
-        let mut best_sweep: Option<f32> = None;
-        for i in 0..720 {
-            let p = -180.0 + 0.5 * i as f32;
-            if arm.solve(Target::new(x, y, z).with_pitch(PitchPolicy::fixed_degrees(p))).is_ok() {
-                let gap = ((p - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
-                best_sweep = Some(best_sweep.map_or(gap, |b: f32| b.min(gap)));
-            }
-        }
-        if let Some(sweep_gap) = best_sweep {
-            let s = auto.unwrap_or_else(|e| panic!("({x}, {y}, {z}) pref {pref}: sweep reaches, auto says {e}"));
-            let gap = ((s.pitch.to_degrees() - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
-            // Auto stops at the exact limit boundary, or up to a 1e-3 rad nudge inside it
-            // (inverse.rs, NUDGES), while a sweep sample passes the limit check anywhere within
-            // its slack (1e-3 rad, `arm::LIMIT_SLACK`) beyond it; near a straight elbow that
-            // joint slack is worth more pitch. 0.25° covers both and is half the sweep's step.
-            prop_assert!(gap <= sweep_gap + 0.25, "auto gap {gap}° > sweep gap {sweep_gap}°");
-            assert_close3(arm.tip(&s.joints), [x, y, z], 1e-4);
-        }
+        auto_pitch_is_the_nearest(&Arm::paper(), [x, y, z], pref)?;
     }
 }
 
@@ -345,22 +363,7 @@ proptest! {
     ) {
         let reach = arm.max_reach();
         let (x, y, z) = (u * reach, v * reach, arm.base_height + w * reach);
-        let policy = PitchPolicy::auto_preferring_degrees(pref);
-        let auto = arm.solve(Target::new(x, y, z).with_pitch(policy));
-        let mut best_sweep: Option<f32> = None;
-        for i in 0..720 {
-            let p = -180.0 + 0.5 * i as f32;
-            if arm.solve(Target::new(x, y, z).with_pitch(PitchPolicy::fixed_degrees(p))).is_ok() {
-                let gap = ((p - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
-                best_sweep = Some(best_sweep.map_or(gap, |b: f32| b.min(gap)));
-            }
-        }
-        if let Some(sweep_gap) = best_sweep {
-            let s = auto.unwrap_or_else(|e| panic!("{arm:?} ({x}, {y}, {z}) pref {pref}: sweep reaches, auto says {e}"));
-            let gap = ((s.pitch.to_degrees() - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
-            prop_assert!(gap <= sweep_gap + 0.25, "auto gap {gap}° > sweep gap {sweep_gap}°");
-            assert_close3(arm.tip(&s.joints), [x, y, z], 1e-4);
-        }
+        auto_pitch_is_the_nearest(&arm, [x, y, z], pref)?;
     }
 }
 
