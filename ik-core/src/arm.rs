@@ -217,11 +217,8 @@ impl fmt::Display for ArmError {
                 )
             }
             Self::LimitBeyondServo(e) => {
-                if f.alternate() {
-                    write!(f, "{e:#}")
-                } else {
-                    write!(f, "{e}")
-                }
+                // The formatter passes on `{:#}`: the inner error renders ASCII when this one does.
+                fmt::Display::fmt(&e, f)
             }
             Self::HomeOutsideLimits { joint } => write!(
                 f,

@@ -92,10 +92,9 @@ impl Display for Refusal {
                 Centi(min_cdeg.into()),
                 Centi(max_cdeg.into())
             ),
-            Self::Ik(error) if f.alternate() => write!(f, "{error:#}"),
-            Self::Ik(error) => write!(f, "{error}"),
-            Self::Config(error) if f.alternate() => write!(f, "{error:#}"),
-            Self::Config(error) => write!(f, "{error}"),
+            // The formatter passes `{:#}` (ASCII) on to ik-core's errors.
+            Self::Ik(error) => fmt::Display::fmt(&error, f),
+            Self::Config(error) => fmt::Display::fmt(&error, f),
         }
     }
 }

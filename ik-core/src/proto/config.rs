@@ -148,11 +148,8 @@ impl fmt::Display for ConfigError {
                 "watchdog timeout must be 0 (off) or {MIN_WATCHDOG_MS} to {MAX_DURATION_MS} ms"
             ),
             Self::Arm(e) => {
-                if f.alternate() {
-                    write!(f, "{e:#}")
-                } else {
-                    write!(f, "{e}")
-                }
+                // The formatter passes on `{:#}`: the inner error renders ASCII when this one does.
+                fmt::Display::fmt(&e, f)
             }
         }
     }
