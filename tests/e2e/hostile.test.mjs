@@ -12,14 +12,25 @@ import { join } from "node:path";
 import { after, before, describe, it } from "node:test";
 
 import { launch, loadFixture, requireEnv } from "./lib/browser.mjs";
-import { assertNumber, assertShows, enter, open as openPage, read, rendererStarted, settle } from "./lib/page.mjs";
+import {
+  DEG_TOLERANCE,
+  JOINTS,
+  SERVOS,
+  assertNumber,
+  assertShows,
+  enter,
+  open as openPage,
+  read,
+  rendererStarted,
+  settle,
+} from "./lib/page.mjs";
 import { colourCount, decodePng } from "./lib/png.mjs";
 
 const caseNamed = loadFixture();
 const fixture = JSON.parse(readFileSync(requireEnv("REACHLAB_FIXTURE"), "utf8"));
 const paperFile = JSON.parse(fixture.arm_panel.paper_file);
-// The tip shows two decimals: half a unit of the last digit, plus a little.
-const TIP_TOLERANCE = 0.005 + 1e-3;
+// The tip shows two decimals, as the joint readouts do: the same tolerance.
+const TIP_TOLERANCE = DEG_TOLERANCE;
 /** The joint-mode rows: element id part, the arm file's key, the name messages use. */
 const JOINT_ROWS = [
   ["base", "base", "base"],
@@ -29,11 +40,8 @@ const JOINT_ROWS = [
 ];
 /** Every element that shows a number of the solution or of joint mode. */
 const READOUTS = [
-  "#joint-base",
-  "#joint-shoulder",
-  "#joint-elbow",
-  "#joint-wrist-pitch",
-  ...[1, 2, 3, 4, 5, 6].map((n) => `#servo-${n}`),
+  ...JOINTS.map(([, selector]) => selector),
+  ...SERVOS,
   "#branch",
   "#tool-pitch",
   "#tip",
