@@ -590,6 +590,41 @@ fn a_base_no_branch_can_reach_is_the_reason_whatever_the_other_joints_need() {
     assert!(arm.solve(facing).is_ok());
 }
 
+/// A target near full reach and low, where the shoulder's best is −0.04° against its 0° limit:
+/// every fixed pitch from −26.8° to −25.4° passes the limit check (within its 1e-3 rad slack), so
+/// auto must solve it too, and the batch must agree. Found by `auto_pitch_is_the_nearest`.
+#[test]
+fn a_target_in_limits_only_within_the_slack_is_found_by_auto() {
+    let arm = Arm::paper();
+    let (x, y, z) = (33.9837, -1.059_799_7, 0.211_864_68);
+    for p in [-26.5, -26.0, -25.5] {
+        let fixed = arm.solve(Target::new(x, y, z).with_pitch(PitchPolicy::fixed_degrees(p)));
+        assert!(fixed.is_ok(), "fixed {p}°: {fixed:?}");
+    }
+    for pref in [-40.9, 0.0, -90.0] {
+        let policy = PitchPolicy::auto_preferring_degrees(pref);
+        let auto = arm
+            .solve(Target::new(x, y, z).with_pitch(policy))
+            .unwrap_or_else(|e| panic!("auto preferring {pref}°: {e}"));
+        assert!(within_limits(&arm, &auto.joints), "{auto:?}");
+        assert_close3(arm.tip(&auto.joints), [x, y, z], 1e-4);
+        let pitch = auto.pitch.to_degrees();
+        assert!((-27.0..=-25.2).contains(&pitch), "auto pitch {pitch}°");
+        let solver = Solver::new(&arm);
+        let (mut b, mut s, mut e, mut w) = ([0.0], [0.0], [0.0], [0.0]);
+        let mut st = [ik_core::BatchStatus::NotFinite];
+        let out = ik_core::JointColumns {
+            base: &mut b,
+            shoulder: &mut s,
+            elbow: &mut e,
+            wrist_pitch: &mut w,
+            status: &mut st,
+        };
+        assert_eq!(solver.solve_columns(policy, &[x], &[y], &[z], out), Ok(1));
+        assert_eq!(Joints::new(b[0], s[0], e[0], w[0]), auto.joints);
+    }
+}
+
 #[test]
 fn batch_matches_scalar() {
     let arm = Arm::paper();

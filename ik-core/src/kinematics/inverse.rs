@@ -21,7 +21,7 @@
 
 use core::cell::OnceCell;
 
-use crate::arm::Arm;
+use crate::arm::{Arm, LIMIT_SLACK};
 use crate::error::IkError;
 use crate::joints::{Joint, Joints};
 use crate::kinematics::pitch::{Candidates, Dir, LimitGeometry, MAX_CANDIDATES};
@@ -48,6 +48,11 @@ const NUDGES: [(f32, f32); 5] = [
     (0.999_999_5, -1e-3),
 ];
 
+/// How far (rad) the second pass of auto pitch widens each limit: nearly all of [`LIMIT_SLACK`],
+/// so a target whose best pose misses a limit by less than the slack (and that every fixed pitch
+/// therefore accepts) is found, with the boundary pose 1e-5 rad inside the slack.
+const SLACK_WIDENING: f32 = 0.99 * LIMIT_SLACK;
+
 /// Constants of one arm, precomputed for many solves. `Arm::solve` builds one per call; hot loops
 /// (batches, the workspace map) build it once.
 #[derive(Clone, Debug)]
@@ -64,6 +69,9 @@ pub struct Solver {
     pub(crate) inv_2l1l2: f32,
     /// Built on first need: only targets whose preferred pitch breaks a limit use it.
     limit_geometry: OnceCell<LimitGeometry>,
+    /// The same for the limits widened by [`SLACK_WIDENING`]: targets in reach only within the
+    /// slack (see [`super::pitch`]).
+    slack_geometry: OnceCell<LimitGeometry>,
     /// Middle of each active joint's range (rad).
     pub(crate) centres: [f32; 4],
 }
@@ -114,6 +122,7 @@ impl Solver {
             l1l2_sq: l1 * l1 + l2 * l2,
             inv_2l1l2: 1.0 / (2.0 * l1 * l2),
             limit_geometry: OnceCell::new(),
+            slack_geometry: OnceCell::new(),
             centres: core::array::from_fn(|i| 0.5 * (arm.limits[i].min + arm.limits[i].max)),
         }
     }
@@ -435,10 +444,36 @@ impl Solver {
         previous: &Joints,
         only: Option<Branch>,
     ) -> Option<Solution> {
-        let w_bounds = [self.w_max * self.w_max, self.w_min * self.w_min];
-        let geometry = self
+        // The base angle does not depend on the pitch: rule branches out once.
+        let open = Branch::ALL.map(|b| {
+            only.is_none_or(|o| o == b) && self.arm.limits[0].contains(self.base_angle(p, b))
+        });
+        if !open.iter().any(|&o| o) {
+            return None;
+        }
+        let exact = self
             .limit_geometry
             .get_or_init(|| LimitGeometry::new(&self.arm));
+        self.nearest_candidate(p, exact, preferred, previous, open)
+            .or_else(|| {
+                let widened = self
+                    .slack_geometry
+                    .get_or_init(|| LimitGeometry::widened(&self.arm, SLACK_WIDENING));
+                self.nearest_candidate(p, widened, preferred, previous, open)
+            })
+    }
+
+    /// The in-limit solution at the boundary pitch of `geometry` nearest `preferred`, among the
+    /// `open` branches.
+    fn nearest_candidate(
+        &self,
+        p: &Plane,
+        geometry: &LimitGeometry,
+        preferred: f32,
+        previous: &Joints,
+        open: [bool; 4],
+    ) -> Option<Solution> {
+        let w_bounds = [self.w_max * self.w_max, self.w_min * self.w_min];
         let cands = Candidates::build(geometry, self.l3, p.r, p.h, p.dist);
         let (s, c) = sin_cos(preferred);
         let pref = Dir { c, s };
@@ -448,13 +483,6 @@ impl Solver {
             *g = -(d.c * pref.c + d.s * pref.s);
         }
         let (lo_sq, hi_sq) = (w_bounds[1] * (1.0 - 1e-5), w_bounds[0] * (1.0 + 1e-5));
-        // The base angle does not depend on the pitch: rule branches out once.
-        let open = Branch::ALL.map(|b| {
-            only.is_none_or(|o| o == b) && self.arm.limits[0].contains(self.base_angle(p, b))
-        });
-        if !open.iter().any(|&o| o) {
-            return None;
-        }
         for _ in 0..cands.len {
             // Nearest untried candidate.
             let mut i = 0;

@@ -18,6 +18,12 @@
 //! then tried nearest-first until one leaves some branch within every limit.
 //!
 //! Pitches are carried as unit vectors (cos φ, sin φ), so building them needs only square roots.
+//!
+//! A target can be reachable only within the limit check's slack ([`crate::arm::LIMIT_SLACK`]):
+//! a fixed pitch then passes, yet no pitch puts the joint exactly on its limit (the shoulder's
+//! best is −0.04° against a 0° limit). So when no boundary pitch of the limits themselves serves,
+//! the solver tries the boundaries of the limits widened by nearly the whole slack
+//! ([`LimitGeometry::widened`]), and auto agrees with the fixed pitches.
 
 use crate::joints::Joint;
 use crate::math::{PI, atan2, sin_cos, sqrt};
@@ -85,6 +91,16 @@ fn push_distinct<const N: usize, const M: usize>(
 }
 
 impl LimitGeometry {
+    /// The geometry of `arm`'s limits, each joint's range widened by `widen` (rad) at both ends.
+    pub fn widened(arm: &crate::Arm, widen: f32) -> Self {
+        let mut arm = arm.clone();
+        for limit in &mut arm.limits {
+            limit.min -= widen;
+            limit.max += widen;
+        }
+        Self::new(&arm)
+    }
+
     pub fn new(arm: &crate::Arm) -> Self {
         let (l1, l2, l3) = (arm.l1, arm.l2, arm.l3);
         let e = arm.limit(Joint::Elbow);
