@@ -375,9 +375,9 @@ impl ArmForm {
                 field.set(&mut arm, parse_number(text));
             }
         }
-        let home = arm.home.to_array();
+        let home = arm.home.joints.to_array();
         let home: [f32; 4] = core::array::from_fn(|i| clamp_into(home[i], arm.limit(JOINTS[i])));
-        arm.home = Joints::new(home[0], home[1], home[2], home[3]);
+        arm.home.joints = Joints::new(home[0], home[1], home[2], home[3]);
         check(&arm)?;
         Ok(arm)
     }
@@ -492,11 +492,11 @@ mod tests {
         form.enter(Field::Min(Joint::Shoulder), "100");
         let arm = form.arm().unwrap();
         assert_eq!(arm.limit(Joint::Shoulder).min, deg(100.0));
-        assert_eq!(arm.home.shoulder, deg(100.0));
-        assert_eq!(arm.home.base, Arm::paper().home.base);
+        assert_eq!(arm.home.joints.shoulder, deg(100.0));
+        assert_eq!(arm.home.joints.base, Arm::paper().home.joints.base);
         // Widened again, home goes back to where the starting arm had it.
         form.enter(Field::Min(Joint::Shoulder), "0");
-        assert_eq!(form.arm().unwrap().home, Arm::paper().home);
+        assert_eq!(form.arm().unwrap().home.joints, Arm::paper().home.joints);
     }
 
     #[test]

@@ -1,9 +1,10 @@
 //! Measurements `cargo xtask bench` takes inside the page's own wasm, so the figures are the ones
 //! a browser gets: the workspace envelope at a given size, and a Cartesian grid solved point by
-//! point for comparison. Exported to JavaScript; the page itself never calls them.
+//! point for comparison. Exported to JavaScript only in the test-only build (feature
+//! `test-hooks`, `cargo xtask dist --hooks`); the page itself never calls them, and the shipped
+//! `dist/` does not carry them.
 
 use ik_core::{Arm, BatchStatus, EnvelopeGrid, PitchPolicy, PlaneMap, Solver};
-use wasm_bindgen::prelude::wasm_bindgen;
 
 /// What one envelope measurement found.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,41 +105,51 @@ pub fn cartesian_run(n: usize, pitch: PitchPolicy, clock: impl Fn() -> f64) -> (
     (clock() - t0, reachable)
 }
 
-fn pitch_policy(fixed_deg: f64) -> PitchPolicy {
-    if fixed_deg.is_finite() {
-        PitchPolicy::fixed_degrees(fixed_deg as f32)
-    } else {
-        PitchPolicy::auto()
+/// The JavaScript exports, in the test-only build only (feature `test-hooks`): the shipped page
+/// carries none of them.
+#[cfg(feature = "test-hooks")]
+mod hook {
+    use ik_core::PitchPolicy;
+    use wasm_bindgen::prelude::wasm_bindgen;
+
+    use super::{cartesian_run, envelope_run};
+
+    fn pitch_policy(fixed_deg: f64) -> PitchPolicy {
+        if fixed_deg.is_finite() {
+            PitchPolicy::fixed_degrees(fixed_deg as f32)
+        } else {
+            PitchPolicy::auto()
+        }
     }
-}
 
-fn performance_now() -> f64 {
-    web_sys::window()
-        .and_then(|w| w.performance())
-        .map_or(0.0, |p| p.now())
-}
+    fn performance_now() -> f64 {
+        web_sys::window()
+            .and_then(|w| w.performance())
+            .map_or(0.0, |p| p.now())
+    }
 
-/// `[section ms, fill ms, samples, reachable]` for the envelope on a `base × u × z` grid; auto
-/// pitch when `fixed_pitch_deg` is NaN.
-#[wasm_bindgen(js_name = benchEnvelope)]
-#[must_use]
-pub fn bench_envelope(base: usize, u: usize, z: usize, fixed_pitch_deg: f64) -> Vec<f64> {
-    let run = envelope_run([base, u, z], pitch_policy(fixed_pitch_deg), performance_now);
-    vec![
-        run.section_ms,
-        run.fill_ms,
-        run.samples as f64,
-        run.reachable as f64,
-    ]
-}
+    /// `[section ms, fill ms, samples, reachable]` for the envelope on a `base × u × z` grid; auto
+    /// pitch when `fixed_pitch_deg` is NaN.
+    #[wasm_bindgen(js_name = benchEnvelope)]
+    #[must_use]
+    pub fn bench_envelope(base: usize, u: usize, z: usize, fixed_pitch_deg: f64) -> Vec<f64> {
+        let run = envelope_run([base, u, z], pitch_policy(fixed_pitch_deg), performance_now);
+        vec![
+            run.section_ms,
+            run.fill_ms,
+            run.samples as f64,
+            run.reachable as f64,
+        ]
+    }
 
-/// `[ms, reachable]` for `n`³ Cartesian points solved one by one; auto pitch when
-/// `fixed_pitch_deg` is NaN.
-#[wasm_bindgen(js_name = benchCartesian)]
-#[must_use]
-pub fn bench_cartesian(n: usize, fixed_pitch_deg: f64) -> Vec<f64> {
-    let (ms, reachable) = cartesian_run(n, pitch_policy(fixed_pitch_deg), performance_now);
-    vec![ms, reachable as f64]
+    /// `[ms, reachable]` for `n`³ Cartesian points solved one by one; auto pitch when
+    /// `fixed_pitch_deg` is NaN.
+    #[wasm_bindgen(js_name = benchCartesian)]
+    #[must_use]
+    pub fn bench_cartesian(n: usize, fixed_pitch_deg: f64) -> Vec<f64> {
+        let (ms, reachable) = cartesian_run(n, pitch_policy(fixed_pitch_deg), performance_now);
+        vec![ms, reachable as f64]
+    }
 }
 
 #[cfg(test)]

@@ -260,7 +260,7 @@ mod tests {
             assert!(reach <= arm.max_reach() + 1e-3, "{:?}", dot.position);
             assert!(
                 solver
-                    .solve_near(ik_core::Target::new(x, y, z), &arm.home)
+                    .solve_near(ik_core::Target::new(x, y, z), &arm.home.joints)
                     .is_ok(),
                 "{:?} is a rim dot the solver cannot reach",
                 dot.position

@@ -68,7 +68,7 @@ impl KSetup {
             ignored_joint_names: vec!["wrist_roll".into()],
             ..Default::default()
         };
-        let h = arm.home;
+        let h = arm.home.joints;
         // Seeded from home (the pose a streaming arm starts in), wrist roll 0.
         let seed = vec![
             h.base as f64,
@@ -156,7 +156,7 @@ fn bench(c: &mut Criterion) {
             ts.iter()
                 .filter(|t| {
                     solver
-                        .solve_near(black_box(Target::new(t[0], t[1], t[2])), &arm.home)
+                        .solve_near(black_box(Target::new(t[0], t[1], t[2])), &arm.home.joints)
                         .is_ok()
                 })
                 .count()

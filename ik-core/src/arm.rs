@@ -71,12 +71,10 @@ pub struct Arm {
     pub limits: [JointLimit; 6],
     /// Pulse-width mapping of each servo.
     pub calibration: Calibration,
-    /// The pose the arm starts from and returns to; also the default "previous pose" for solving.
-    pub home: Joints,
-    /// Wrist roll held during IK (rad).
-    pub wrist_roll: f32,
-    /// Gripper angle held during IK (rad).
-    pub gripper: f32,
+    /// The pose the arm starts from and returns to, all six joints: its four active joints are the
+    /// default "previous pose" for solving, and its wrist roll and gripper are held during IK
+    /// ([`Arm::held`]).
+    pub home: Pose,
 }
 
 /// Shortest link length an arm may have (cm).
@@ -263,9 +261,7 @@ impl Arm {
             l3: 12.5,
             limits: [half, full, half, half, half, full],
             calibration: Calibration::paper(),
-            home: Joints::from_degrees([0.0, 90.0, 0.0, 0.0]),
-            wrist_roll: 0.0,
-            gripper: deg(90.0),
+            home: Pose::new(Joints::from_degrees([0.0, 90.0, 0.0, 0.0]), 0.0, deg(90.0)),
         }
     }
 
@@ -328,14 +324,7 @@ impl Arm {
                 s.pulse_us(joint, end).map_err(ArmError::LimitBeyondServo)?;
             }
         }
-        let held = [
-            self.home.base,
-            self.home.shoulder,
-            self.home.elbow,
-            self.home.wrist_pitch,
-            self.wrist_roll,
-            self.gripper,
-        ];
+        let held = self.home.to_array();
         for joint in Joint::ALL {
             if !self.limit(joint).contains(held[joint.index()]) {
                 return Err(ArmError::HomeOutsideLimits { joint });
@@ -370,17 +359,10 @@ impl Arm {
         Ok(Pose::from_array(angles))
     }
 
-    /// The home pose with all six joints: the four active ones and the held wrist roll and
-    /// gripper.
-    #[must_use]
-    pub const fn home_pose(&self) -> Pose {
-        Pose::new(self.home, self.wrist_roll, self.gripper)
-    }
-
     /// An IK solution's pose: its four joints with the wrist roll and gripper held during IK.
     #[must_use]
     pub const fn held(&self, joints: Joints) -> Pose {
-        self.home_pose().with_joints(joints)
+        self.home.with_joints(joints)
     }
 
     /// Servo pulse widths (µs) for an IK solution's joints, with wrist roll and gripper at the

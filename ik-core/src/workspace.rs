@@ -8,6 +8,8 @@
 //! through the target), and the 3D envelope ([`EnvelopeGrid`], [`Solver::map_section`]) built from
 //! one section in the arm's own plane swept over the base's range.
 
+use glam::Vec3;
+
 use crate::arm::Arm;
 use crate::joints::Joints;
 use crate::kinematics::batch::BatchStatus;
@@ -35,23 +37,15 @@ impl Arm {
     #[must_use]
     pub fn position_jacobian(&self, joints: &Joints) -> [[f32; 3]; 4] {
         let ch = self.forward(joints);
-        let tip = ch.tip();
-        let cross = |a: [f32; 3], p: [f32; 3]| {
-            let d = [tip[0] - p[0], tip[1] - p[1], tip[2] - p[2]];
-            [
-                a[1] * d[2] - a[2] * d[1],
-                a[2] * d[0] - a[0] * d[2],
-                a[0] * d[1] - a[1] * d[0],
-            ]
-        };
+        let tip = ch.tool.origin;
+        let column = |axis: Vec3, through: Vec3| axis.cross(tip - through).to_array();
         // The pitch joints turn about −y of the yawed frame: positive angles lift the arm.
-        let y = ch.base.y_axis;
-        let pitch_axis = [-y[0], -y[1], -y[2]];
+        let pitch_axis = -ch.base.y_axis;
         [
-            cross([0.0, 0.0, 1.0], ch.base.origin),
-            cross(pitch_axis, ch.shoulder.origin),
-            cross(pitch_axis, ch.elbow.origin),
-            cross(pitch_axis, ch.wrist.origin),
+            column(Vec3::Z, ch.base.origin),
+            column(pitch_axis, ch.shoulder.origin),
+            column(pitch_axis, ch.elbow.origin),
+            column(pitch_axis, ch.wrist.origin),
         ]
     }
 
@@ -189,7 +183,7 @@ impl Solver {
                 return Err(MapSizeMismatch { points: n, buffer });
             }
         }
-        let home = self.arm().home;
+        let home = self.arm().home.joints;
         let mut reachable = 0;
         for j in 0..grid.size[1] {
             for i in 0..grid.size[0] {

@@ -20,14 +20,19 @@ fn reachlab(args: &[&str]) -> Output {
         .expect("reachlab runs")
 }
 
-fn reachlab_stdin(args: &[&str], input: &str) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_reachlab"))
+/// reachlab started with `args`, its stdin, stdout and stderr piped.
+fn spawn_reachlab(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_reachlab"))
         .args(args)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("reachlab runs");
+        .expect("reachlab runs")
+}
+
+fn reachlab_stdin(args: &[&str], input: &str) -> Output {
+    let mut child = spawn_reachlab(args);
     // Written from another thread: reachlab answers rows while it reads, so a large input would
     // fill the output pipe before all of it were written.
     let mut stdin = child.stdin.take().unwrap();
@@ -1338,13 +1343,7 @@ fn csv_a_row_over_1_mb_is_refused_and_the_rest_read() {
 #[test]
 fn csv_rows_are_answered_while_stdin_is_still_open() {
     // Streaming: answers come out before the input ends (nothing waits for the whole file).
-    let mut child = Command::new(env!("CARGO_BIN_EXE_reachlab"))
-        .args(["solve", "--csv", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("reachlab runs");
+    let mut child = spawn_reachlab(&["solve", "--csv", "-"]);
     let mut stdin = child.stdin.take().unwrap();
     let mut rows = String::from("x,y,z\n");
     for _ in 0..2_000 {

@@ -5,8 +5,8 @@ mod common;
 
 use common::{assert_close_deg, assert_close3, table1, within_limits};
 use ik_core::{
-    Arm, Branch, Calibration, IkError, Joint, JointLimit, Joints, PitchPolicy, Reach, ServoChannel,
-    Solver, Target,
+    Arm, Branch, Calibration, IkError, Joint, JointLimit, Joints, PitchPolicy, Pose, Reach,
+    ServoChannel, Solver, Target,
 };
 use proptest::prelude::*;
 
@@ -36,8 +36,28 @@ fn reachable() -> impl Strategy<Value = ([f32; 3], f32, Joints)> {
         })
 }
 
-/// Auto pitch is complete and optimal: whenever a sweep of fixed pitches (every 0.5°) finds one
-/// that reaches within the limits, auto solves, and its pitch is at least as near the preference.
+/// How much of the limit check's 1e-3 rad slack a swept pose may use and still oblige auto to
+/// solve. Auto's second pass covers 0.99 of the slack (kinematics/pitch.rs); a pose in the last
+/// hundredth sits where a nearly tangent limit makes the pitch ill-conditioned.
+const SWEEP_SLACK_RAD: f32 = 0.9e-3;
+/// A swept pose this far (rad) past a limit still counts as on it (rounding).
+const SWEEP_ROUNDING_RAD: f32 = 1e-5;
+
+/// Whether every active joint lies within its limits widened by `margin` (rad).
+fn within_margin(arm: &Arm, j: &Joints, margin: f32) -> bool {
+    j.to_array()
+        .iter()
+        .zip(&arm.limits)
+        .all(|(a, l)| *a >= l.min - margin && *a <= l.max + margin)
+}
+
+/// Auto pitch is complete and optimal. A sweep of fixed pitches (every 0.5°) finds those whose
+/// poses lie within the limits, and those that need up to [`SWEEP_SLACK_RAD`] of the slack:
+/// whenever either exists, auto solves; its pitch is at least as near the preference as the
+/// nearest swept pitch within the limits, or (when only the slack admits the target, auto's
+/// second pass) as the nearest within the slack. Auto prefers a pose on the limits to one that
+/// leans on the slack: near a nearly tangent limit the slack is worth far more pitch (0.6° for a
+/// flat shoulder at full reach) than the 1e-3 rad it is meant to absorb.
 fn auto_pitch_is_the_nearest(
     arm: &Arm,
     [x, y, z]: [f32; 3],
@@ -45,29 +65,34 @@ fn auto_pitch_is_the_nearest(
 ) -> Result<(), TestCaseError> {
     let policy = PitchPolicy::auto_preferring_degrees(pref);
     let auto = arm.solve(Target::new(x, y, z).with_pitch(policy));
-    let mut best_sweep: Option<f32> = None;
+    let (mut on_limits, mut in_slack): (Option<f32>, Option<f32>) = (None, None);
+    let nearest = |best: &mut Option<f32>, gap: f32| *best = Some(best.map_or(gap, |b| b.min(gap)));
     for i in 0..720 {
         let p = -180.0 + 0.5 * i as f32;
-        if arm
-            .solve(Target::new(x, y, z).with_pitch(PitchPolicy::fixed_degrees(p)))
-            .is_ok()
-        {
-            let gap = ((p - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
-            best_sweep = Some(best_sweep.map_or(gap, |b: f32| b.min(gap)));
+        let Ok(fixed) = arm.solve(Target::new(x, y, z).with_pitch(PitchPolicy::fixed_degrees(p)))
+        else {
+            continue;
+        };
+        let gap = ((p - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
+        if within_margin(arm, &fixed.joints, SWEEP_ROUNDING_RAD) {
+            nearest(&mut on_limits, gap);
+        }
+        if within_margin(arm, &fixed.joints, SWEEP_SLACK_RAD) {
+            nearest(&mut in_slack, gap);
         }
     }
-    if let Some(sweep_gap) = best_sweep {
+    if let Some(sweep_gap) = on_limits.or(in_slack) {
         let s = auto.unwrap_or_else(|e| {
             panic!("{arm:?} ({x}, {y}, {z}) pref {pref}: sweep reaches, auto says {e}")
         });
         let gap = ((s.pitch.to_degrees() - pref + 540.0).rem_euclid(360.0) - 180.0).abs();
         // Auto stops at the exact limit boundary, or up to a 1e-3 rad nudge inside it
-        // (inverse.rs, NUDGES), while a sweep sample passes the limit check anywhere within its
-        // slack (1e-3 rad, `arm::LIMIT_SLACK`) beyond it; near a straight elbow that joint slack
-        // is worth more pitch. 0.25° covers both and is half the sweep's step.
+        // (inverse.rs, NUDGES), while a sweep sample within the limits may still be up to
+        // SWEEP_ROUNDING_RAD beyond one; near a straight elbow that is worth more pitch. 0.25°
+        // covers both and is half the sweep's step.
         prop_assert!(
             gap <= sweep_gap + 0.25,
-            "auto gap {gap}° > sweep gap {sweep_gap}°"
+            "auto gap {gap}° > sweep gap {sweep_gap}° (on the limits: {on_limits:?}, within the slack: {in_slack:?})"
         );
         assert_close3(arm.tip(&s.joints), [x, y, z], 1e-4);
     }
@@ -277,9 +302,7 @@ fn random_arm() -> impl Strategy<Value = Arm> {
                 calibration: Calibration {
                     channels: js.map(|(_, s)| s),
                 },
-                home: Joints::new(at(0), at(1), at(2), at(3)),
-                wrist_roll: at(4),
-                gripper: at(5),
+                home: Pose::new(Joints::new(at(0), at(1), at(2), at(3)), at(4), at(5)),
             };
             arm.validate()
                 .unwrap_or_else(|e| panic!("the strategy made an invalid arm ({e}): {arm:?}"));
@@ -570,7 +593,7 @@ fn a_base_no_branch_can_reach_is_the_reason_whatever_the_other_joints_need() {
     let mut arm = Arm::paper();
     arm.limits[0] = JointLimit::from_degrees(30.0, 30.0);
     arm.calibration.channels[0] = ServoChannel::standard(1500.0);
-    arm.home = Joints::from_degrees([30.0, 90.0, 0.0, 0.0]);
+    arm.home.joints = Joints::from_degrees([30.0, 90.0, 0.0, 0.0]);
     arm.validate().unwrap();
     for pitch in [PitchPolicy::auto(), PitchPolicy::fixed_degrees(-45.0)] {
         match arm.solve(Target::new(20.0, 0.0, 15.0).with_pitch(pitch)) {

@@ -203,7 +203,7 @@ fn equal_min_and_max_limits_are_a_fixed_joint() {
     arm.limits[Joint::WristRoll.index()] = JointLimit::from_degrees(0.0, 0.0);
     let base = JointLimit::from_degrees(30.0, 30.0);
     arm.limits[Joint::Base.index()] = base;
-    arm.home.base = base.min;
+    arm.home.joints.base = base.min;
     assert_eq!(arm.validate(), Ok(()));
     // Along the base's one direction: solved with the base on it.
     let (s30, c30) = (30f32.to_radians().sin(), 30f32.to_radians().cos());

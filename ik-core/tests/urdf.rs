@@ -218,8 +218,8 @@ fn other_arm() -> Arm {
     arm.limits[3] = JointLimit::from_degrees(-100.0, 80.0);
     arm.limits[4] = JointLimit::from_degrees(-45.0, 135.0);
     arm.limits[5] = JointLimit::from_degrees(20.0, 110.0);
-    arm.gripper = 60f32.to_radians();
-    arm.home = Joints::from_degrees([0.0, 90.0, 0.0, 0.0]);
+    arm.home.gripper = 60f32.to_radians();
+    arm.home.joints = Joints::from_degrees([0.0, 90.0, 0.0, 0.0]);
     // Each servo centred on its joint's range, so the limits lie within its travel.
     for (channel, limit) in arm.calibration.channels.iter_mut().zip(arm.limits) {
         let middle_deg = (limit.min + limit.max).to_degrees() / 2.0;
@@ -275,8 +275,8 @@ fn solve_angles_drive_the_urdf_to_the_target() {
             ("shoulder", j[1]),
             ("elbow", j[2]),
             ("wrist_pitch", j[3]),
-            ("wrist_roll", arm.wrist_roll),
-            ("gripper", arm.gripper),
+            ("wrist_roll", arm.home.wrist_roll),
+            ("gripper", arm.home.gripper),
         ]
         .into_iter()
         .map(|(n, v)| (n, f64::from(v)))
@@ -400,7 +400,7 @@ fn a_broken_arm_gives_no_urdf() {
             a.limits[2] = JointLimit::from_degrees(90.0, -90.0);
         }),
         ("home outside limits", |a| {
-            a.home = Joints::from_degrees([0.0, -30.0, 0.0, 0.0]);
+            a.home.joints = Joints::from_degrees([0.0, -30.0, 0.0, 0.0]);
         }),
     ];
     for (what, break_it) in cases {

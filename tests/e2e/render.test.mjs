@@ -1,5 +1,6 @@
-// The renderer against stored reference images, on both backends: the page's `renderReference`
-// hook (app/src/render/reference.rs) draws a fixed scene into an offscreen texture and reads it
+// The renderer against stored reference images, on both backends: the test-only page's
+// `renderReference` hook (app/src/render/reference.rs; `cargo xtask dist --hooks`, served at
+// REACHLAB_HOOKS_URL — the shipped page has no hooks, which the last spec here checks) draws a fixed scene into an offscreen texture and reads it
 // back; the pixels are compared with tests/e2e/reference/<backend>.png within lib/compare.mjs's
 // tolerance (per channel; pixelmatch draws the diff). PNGs are read and written with pngjs
 // (lib/png.mjs). The actual image and a diff image go to REACHLAB_SCREENSHOTS on every run.
@@ -71,7 +72,7 @@ for (const backend of ["WebGPU", "WebGL2"]) {
   describe(`offscreen render on ${backend}`, () => {
     const slug = backend.toLowerCase();
     const referencePath = join(REFERENCE_DIR, `${slug}.png`);
-    const options = backend === "WebGL2" ? { init: WITHOUT_WEBGPU } : {};
+    const options = backend === "WebGL2" ? { init: WITHOUT_WEBGPU, hooks: true } : { hooks: true };
 
     it("matches the reference image, and a moved arm does not", async () => {
       const { page, problems } = await open(browser, options);
@@ -123,7 +124,7 @@ for (const backend of ["WebGPU", "WebGL2"]) {
 
 describe("renderReference", () => {
   it("rejects an unknown pose with a message", async () => {
-    const { page, problems } = await open(browser, { init: WITHOUT_WEBGPU });
+    const { page, problems } = await open(browser, { init: WITHOUT_WEBGPU, hooks: true });
     const message = await page.evaluate(async () => {
       const app = await import(new URL("pkg/app.js", document.baseURI).href);
       return app.renderReference("sideways").then(
@@ -132,6 +133,20 @@ describe("renderReference", () => {
       );
     });
     assert.match(message, /no reference pose `sideways`/);
+    assert.deepEqual(problems, []);
+    await page.close();
+  });
+});
+
+describe("the shipped page", () => {
+  it("exports none of the test hooks, and its page still works", async () => {
+    const { page, problems } = await open(browser, { init: WITHOUT_WEBGPU });
+    const exported = await page.evaluate(async () => {
+      const app = await import(new URL("pkg/app.js", document.baseURI).href);
+      return ["renderReference", "benchEnvelope", "benchCartesian"].filter((name) => name in app);
+    });
+    assert.deepEqual(exported, [], "the shipped page's module exports test hooks");
+    assert.equal(await rendererStarted(page), "WebGL2");
     assert.deepEqual(problems, []);
     await page.close();
   });

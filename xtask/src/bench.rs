@@ -4,10 +4,11 @@
 //! 1. `dist` (the page as shipped) and its wasm size, raw and gzipped.
 //! 2. The same page after npm binaryen's `wasm-opt -Oz` (installed from `tests/e2e/bench/`'s
 //!    lockfile), and its size: the comparison that decides whether `dist` should run it.
-//! 3. Both builds served side by side; `tests/e2e/bench/page.bench.mjs` measures, per build and
-//!    graphics backend, the first frame after navigation, the script time per animation frame
-//!    while the arm moves, and — inside the page's wasm — the 10⁶-sample workspace envelope and a
-//!    10⁶-point Cartesian grid solved point by point.
+//! 3. The test-only build (`dist --hooks`: the same page plus the JS hooks the measurements
+//!    call) and its wasm-opt copy served side by side; `tests/e2e/bench/page.bench.mjs`
+//!    measures, per build and graphics backend, the first frame after navigation, the script
+//!    time per animation frame while the arm moves, and — inside the page's wasm — the
+//!    10⁶-sample workspace envelope and a 10⁶-point Cartesian grid solved point by point.
 //!
 //! A benchmark: it prints medians, and says which goals a run met; it never fails for being slow.
 //! `--quick` takes fewer samples.
@@ -54,49 +55,33 @@ pub fn bench_command(ws: &Workspace, args: &[String]) -> Result<()> {
             other => bail!("unexpected argument `{other}` (bench takes only `--quick`)"),
         }
     }
-    let shipped = dist::dist(ws)?;
+    let shipped = dist::dist(ws, dist::Page::Shipped)?;
+    // The timings need the JS hooks (benchEnvelope, benchCartesian), which only the test-only
+    // build exports; the sizes are the shipped page's.
+    let hooked = dist::build(ws, dist::Page::WithHooks)?;
     test::ensure_chromium(ws)?;
     test::npm_ci(ws)?;
     let tools = ws.e2e_dir().join("bench");
     npm_ci_in(&tools)?;
+    let wasm_opt = tools.join("node_modules").join(".bin").join("wasm-opt");
 
     let out = ws.target_dir.join("bench");
-    let opt_dir = out.join("dist-wasm-opt");
-    if opt_dir.exists() {
-        fs::remove_dir_all(&opt_dir).with_context(|| format!("removing {}", opt_dir.display()))?;
-    }
-    dist::copy_tree(&shipped.dir, &opt_dir)?;
-    let opt_wasm = opt_dir.join("pkg").join(
-        shipped
-            .wasm
-            .file_name()
-            .context("the wasm path has no file name")?,
-    );
-    let wasm_opt = tools.join("node_modules").join(".bin").join("wasm-opt");
-    cmd::run(
-        Command::new(&wasm_opt)
-            .arg("-Oz")
-            .args(WASM_FEATURES)
-            .arg(&shipped.wasm)
-            .arg("-o")
-            .arg(&opt_wasm),
-    )?;
-    let opt_bytes =
-        fs::read(&opt_wasm).with_context(|| format!("reading {}", opt_wasm.display()))?;
+    let shipped_opt = optimised_copy(&wasm_opt, &shipped, &out.join("dist-wasm-opt"))?;
+    let hooked_opt = optimised_copy(&wasm_opt, &hooked, &out.join("dist-hooks-wasm-opt"))?;
     let sizes = [
         ("dist", shipped.wasm_bytes, shipped.wasm_gzip_bytes),
         (
             "dist + wasm-opt -Oz",
-            opt_bytes.len() as u64,
-            dist::gzip_len(&opt_bytes)?,
+            shipped_opt.wasm_bytes,
+            shipped_opt.wasm_gzip_bytes,
         ),
     ];
 
-    let plain = Server::bind("127.0.0.1:0", &shipped.dir, MOUNT)?;
-    let optimised = Server::bind("127.0.0.1:0", &opt_dir, MOUNT)?;
+    let plain = Server::bind("127.0.0.1:0", &hooked.dir, MOUNT)?;
+    let optimised = Server::bind("127.0.0.1:0", &hooked_opt.dir, MOUNT)?;
     let builds = serde_json::json!([
-        { "name": sizes[0].0, "url": plain.url()? },
-        { "name": sizes[1].0, "url": optimised.url()? },
+        { "name": "dist (test-only build with the bench hooks)", "url": plain.url()? },
+        { "name": "dist + wasm-opt -Oz (with the bench hooks)", "url": optimised.url()? },
     ]);
     plain.spawn();
     optimised.spawn();
@@ -117,6 +102,35 @@ pub fn bench_command(ws: &Workspace, args: &[String]) -> Result<()> {
     print!("{}", render(&report, &sizes)?);
     println!("(full figures: {})", report_path.display());
     Ok(())
+}
+
+/// A copy of `build`'s directory at `dir` with its wasm run through `wasm-opt -Oz`.
+fn optimised_copy(wasm_opt: &Path, build: &dist::Report, dir: &Path) -> Result<dist::Report> {
+    if dir.exists() {
+        fs::remove_dir_all(dir).with_context(|| format!("removing {}", dir.display()))?;
+    }
+    dist::copy_tree(&build.dir, dir)?;
+    let wasm = dir.join("pkg").join(
+        build
+            .wasm
+            .file_name()
+            .context("the wasm path has no file name")?,
+    );
+    cmd::run(
+        Command::new(wasm_opt)
+            .arg("-Oz")
+            .args(WASM_FEATURES)
+            .arg(&build.wasm)
+            .arg("-o")
+            .arg(&wasm),
+    )?;
+    let bytes = fs::read(&wasm).with_context(|| format!("reading {}", wasm.display()))?;
+    Ok(dist::Report {
+        dir: dir.to_path_buf(),
+        wasm_bytes: bytes.len() as u64,
+        wasm_gzip_bytes: dist::gzip_len(&bytes)?,
+        wasm,
+    })
 }
 
 fn npm_ci_in(dir: &Path) -> Result<()> {

@@ -8,6 +8,10 @@
 //!    broken module, and the page is small enough without it.
 //! 3. `dist/` = `index.html` + `assets/` + `pkg/`, every URL relative, so the folder works from any
 //!    sub-path (GitHub Pages serves a project under `/<repo>/`).
+//!
+//! Two builds of the page exist ([`Page`]): the shipped one in `dist/`, and a test-only one with the
+//! `app/test-hooks` feature (the JavaScript hooks the render specs and the bench call) in
+//! `target/xtask/dist-hooks/`. Each is checked for what it must (not) export.
 
 use std::fs;
 use std::io::Write;
@@ -30,6 +34,46 @@ pub const RISCV_TARGET: &str = "riscv32imc-unknown-none-elf";
 const PROFILE: &str = "wasm-release";
 /// Name of the generated JS module and wasm file (`pkg/app.js`, `pkg/app_bg.wasm`).
 const OUT_NAME: &str = "app";
+
+/// The JavaScript exports only the test-only build may have (`app`'s feature `test-hooks`).
+pub const HOOKS: [&str; 3] = ["renderReference", "benchEnvelope", "benchCartesian"];
+
+/// Which build of the page.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Page {
+    /// The page as shipped, in `dist/`: no test hooks.
+    Shipped,
+    /// The test-only page with [`HOOKS`], in `target/xtask/dist-hooks/`; never shipped.
+    WithHooks,
+}
+
+impl Page {
+    /// Where this build is assembled.
+    #[must_use]
+    pub fn dir(self, ws: &Workspace) -> PathBuf {
+        match self {
+            Self::Shipped => ws.dist_dir(),
+            Self::WithHooks => ws.target_dir.join("xtask").join("dist-hooks"),
+        }
+    }
+
+    /// Cargo's `--features` for `app`, if any.
+    const fn features(self) -> Option<&'static str> {
+        match self {
+            Self::Shipped => None,
+            Self::WithHooks => Some("test-hooks"),
+        }
+    }
+
+    /// Where wasm-bindgen writes this build's bindings before they are copied.
+    fn pkg_dir(self, ws: &Workspace) -> PathBuf {
+        let name = match self {
+            Self::Shipped => "pkg",
+            Self::WithHooks => "pkg-hooks",
+        };
+        ws.target_dir.join("xtask").join(name)
+    }
+}
 
 /// What `dist` built.
 #[derive(Clone, Debug)]
@@ -58,22 +102,24 @@ pub fn add_targets(ws: &Workspace) -> Result<()> {
     ]))
 }
 
-/// `cargo xtask dist`: targets, then [`build`].
+/// `cargo xtask dist [--hooks]`: targets, then [`build`].
 ///
 /// # Errors
 /// As [`add_targets`] and [`build`].
-pub fn dist(ws: &Workspace) -> Result<Report> {
+pub fn dist(ws: &Workspace, page: Page) -> Result<Report> {
     add_targets(ws)?;
-    build(ws)
+    build(ws, page)
 }
 
-/// Builds the wasm, generates the bindings and assembles `dist/`.
+/// Builds the wasm, generates the bindings and assembles `page`'s directory.
 ///
 /// # Errors
-/// When the build, the bindings or a file copy fails, or `dist/` would use an absolute URL.
-pub fn build(ws: &Workspace) -> Result<Report> {
+/// When the build, the bindings or a file copy fails, when the page would use an absolute URL, or
+/// when its exports break [`check_hooks`].
+pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
     check_app_is_cdylib_only(ws)?;
-    cmd::run(cmd::cargo().current_dir(&ws.root).args([
+    let mut cargo = cmd::cargo();
+    cargo.current_dir(&ws.root).args([
         "build",
         "--package",
         "app",
@@ -81,13 +127,17 @@ pub fn build(ws: &Workspace) -> Result<Report> {
         WASM_TARGET,
         "--profile",
         PROFILE,
-    ]))?;
+    ]);
+    if let Some(features) = page.features() {
+        cargo.args(["--features", features]);
+    }
+    cmd::run(&mut cargo)?;
     let input = ws
         .target_dir
         .join(WASM_TARGET)
         .join(PROFILE)
         .join("app.wasm");
-    let pkg = ws.target_dir.join("xtask").join("pkg");
+    let pkg = page.pkg_dir(ws);
     remove_dir_if_present(&pkg)?;
     println!(
         "$ wasm-bindgen --target web --out-name {OUT_NAME} --remove-name-section --remove-producers-section (library) {}",
@@ -109,7 +159,12 @@ pub fn build(ws: &Workspace) -> Result<Report> {
         .generate(&pkg)
         .with_context(|| format!("wasm-bindgen failed on {}", input.display()))?;
 
-    let dir = ws.dist_dir();
+    check_hooks(
+        page,
+        &fs::read_to_string(pkg.join(format!("{OUT_NAME}.js")))?,
+    )?;
+
+    let dir = page.dir(ws);
     remove_dir_if_present(&dir)?;
     fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     copy_file(&ws.root.join("index.html"), &dir.join("index.html"))?;
@@ -141,6 +196,24 @@ pub fn build(ws: &Workspace) -> Result<Report> {
             .display()
     );
     Ok(report)
+}
+
+/// Fails when the shipped page's JS module (`js`) exports one of the [`HOOKS`], or the test-only
+/// one lacks one.
+fn check_hooks(page: Page, js: &str) -> Result<()> {
+    for hook in HOOKS {
+        let exported = js.contains(&format!("export function {hook}("));
+        match (page, exported) {
+            (Page::Shipped, true) => bail!(
+                "the shipped page exports the test hook `{hook}`: it belongs behind app's `test-hooks` feature"
+            ),
+            (Page::WithHooks, false) => bail!(
+                "the test-only page does not export `{hook}` (feature `test-hooks`): the render specs and the bench need it"
+            ),
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// Fails when `app` builds any crate type besides `cdylib` (see the module docs).

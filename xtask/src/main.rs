@@ -1,6 +1,7 @@
 //! reachlab's build and test entry points, run as `cargo xtask <command>`.
 //!
-//! - `dist` builds the page into `dist/` (wasm with LTO, JS bindings, `index.html`, `assets/`).
+//! - `dist [--hooks]` builds the page into `dist/` (wasm with LTO, JS bindings, `index.html`,
+//!   `assets/`); `--hooks` builds the test-only page with the JavaScript test hooks instead.
 //! - `serve [--port N]` builds it and serves `dist/` on 127.0.0.1.
 //! - `test [STEP…]` runs every check CI runs, in order, and stops at the first failure.
 //! - `bench [--quick]` measures the page in headless Chromium (wasm size with and without
@@ -28,7 +29,9 @@ const USAGE: &str = "\
 usage: cargo xtask <command>
 
 commands:
-  dist               build the page into dist/ (wasm32, LTO, JS bindings, assets)
+  dist [--hooks]     build the page into dist/ (wasm32, LTO, JS bindings, assets);
+                     --hooks: the test-only page with the JS test hooks, into
+                     target/xtask/dist-hooks/ (never shipped)
   serve [--port N]   build the page and serve dist/ at http://127.0.0.1:N/ (default 8080)
   test [STEP...]     run the checks CI runs, in order, stopping at the first failure;
                      name steps to run only those (`cargo xtask test --list` lists them)
@@ -55,10 +58,7 @@ fn run(args: &[String]) -> Result<()> {
         bail!("no command given");
     };
     match command.as_str() {
-        "dist" => {
-            no_more_args(rest)?;
-            dist::dist(&ws).map(|_| ())
-        }
+        "dist" => dist::dist(&ws, parse_dist(rest)?).map(|_| ()),
         "serve" => serve::serve_command(&ws, parse_port(rest)?),
         "test" => test::test_command(&ws, rest),
         "bench" => bench::bench_command(&ws, rest),
@@ -73,10 +73,12 @@ fn run(args: &[String]) -> Result<()> {
     }
 }
 
-fn no_more_args(rest: &[String]) -> Result<()> {
-    match rest.first() {
-        Some(arg) => bail!("unexpected argument `{arg}`"),
-        None => Ok(()),
+/// `dist` alone builds the shipped page; `dist --hooks` the test-only one.
+fn parse_dist(rest: &[String]) -> Result<dist::Page> {
+    match rest {
+        [] => Ok(dist::Page::Shipped),
+        [flag] if flag == "--hooks" => Ok(dist::Page::WithHooks),
+        [arg, ..] => bail!("unexpected argument `{arg}` (dist takes only `--hooks`)"),
     }
 }
 
@@ -115,5 +117,16 @@ mod tests {
         assert!(parse_port(&strings(&["--port"])).is_err());
         assert!(parse_port(&strings(&["--port", "http"])).is_err());
         assert!(parse_port(&strings(&["--verbose"])).is_err());
+    }
+
+    #[test]
+    fn dist_parsing() {
+        assert_eq!(parse_dist(&[]).unwrap(), dist::Page::Shipped);
+        assert_eq!(
+            parse_dist(&strings(&["--hooks"])).unwrap(),
+            dist::Page::WithHooks
+        );
+        assert!(parse_dist(&strings(&["--hook"])).is_err());
+        assert!(parse_dist(&strings(&["--hooks", "x"])).is_err());
     }
 }

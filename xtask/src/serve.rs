@@ -50,7 +50,7 @@ use crate::workspace::Workspace;
 /// # Errors
 /// When the build fails, the port cannot be bound or the server cannot start.
 pub fn serve_command(ws: &Workspace, port: u16) -> Result<()> {
-    dist::dist(ws)?;
+    dist::dist(ws, dist::Page::Shipped)?;
     let server = Server::bind(("127.0.0.1", port), &ws.dist_dir(), "/")?.logging(true);
     println!("Serving dist/ at {} (Ctrl-C to stop)", server.url()?);
     server.run()

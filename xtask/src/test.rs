@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 
-use crate::dist::{self, RISCV_TARGET};
+use crate::dist::{self, Page, RISCV_TARGET};
 use crate::serve::Server;
 use crate::workspace::Workspace;
 use crate::{cmd, fixture};
@@ -51,6 +51,19 @@ const STEPS: &[Step] = &[
                     "warnings",
                 ],
             )
+        },
+    },
+    Step {
+        name: "clippy-wasm",
+        about: "clippy on the page for wasm32, shipped and with the test hooks (the wgpu half)",
+        run: |ws| {
+            for features in [&[][..], &["--features", "test-hooks"][..]] {
+                let mut args = vec!["clippy", "--package", "app", "--target", dist::WASM_TARGET];
+                args.extend_from_slice(features);
+                args.extend_from_slice(&["--", "-D", "warnings"]);
+                cargo(ws, &args)?;
+            }
+            Ok(())
         },
     },
     Step {
@@ -162,8 +175,13 @@ const STEPS: &[Step] = &[
     },
     Step {
         name: "dist",
-        about: "the page: wasm with LTO, bindings, dist/",
-        run: |ws| dist::build(ws).map(|_| ()),
+        about: "the page: wasm with LTO, bindings, dist/ (no test hooks exported)",
+        run: |ws| dist::build(ws, Page::Shipped).map(|_| ()),
+    },
+    Step {
+        name: "dist-hooks",
+        about: "the test-only page with the JS test hooks, target/xtask/dist-hooks/",
+        run: |ws| dist::build(ws, Page::WithHooks).map(|_| ()),
     },
     Step {
         name: "chromium",
@@ -189,7 +207,7 @@ const STEPS: &[Step] = &[
 pub fn test_command(ws: &Workspace, args: &[String]) -> Result<()> {
     if args.iter().any(|a| a == "--list") {
         for step in STEPS {
-            println!("{:<10} {}", step.name, step.about);
+            println!("{:<14} {}", step.name, step.about);
         }
         return Ok(());
     }
@@ -240,11 +258,11 @@ pub fn test_command(ws: &Workspace, args: &[String]) -> Result<()> {
 }
 
 fn summary(times: &[(&str, Duration, bool)]) -> String {
-    let mut out = String::from("\nstep        time      result\n");
+    let mut out = String::from("\nstep            time      result\n");
     for (name, time, ok) in times {
         let _ = writeln!(
             out,
-            "{name:<10} {:>8}   {}",
+            "{name:<14} {:>8}   {}",
             seconds(*time),
             if *ok { "ok" } else { "FAILED" }
         );
@@ -335,8 +353,9 @@ pub(crate) fn npm_ci(ws: &Workspace) -> Result<()> {
 }
 
 /// Writes the fixture, builds `firmware-sim` (the Web Serial specs bridge a stand-in port to it,
-/// path in `FIRMWARE_SIM`), serves `dist/` under [`E2E_MOUNT`] on a free port in this process, and
-/// runs every `tests/e2e/*.test.mjs` with node's test runner.
+/// path in `FIRMWARE_SIM`), serves `dist/` (`REACHLAB_URL`) and the test-only page with the hooks
+/// (`REACHLAB_HOOKS_URL`, only the specs that call a hook use it) under [`E2E_MOUNT`] on free
+/// ports in this process, and runs every `tests/e2e/*.test.mjs` with node's test runner.
 fn e2e(ws: &Workspace) -> Result<()> {
     let sim = build_sim(ws)?;
     let dir = ws.e2e_dir();
@@ -356,16 +375,28 @@ fn e2e(ws: &Workspace) -> Result<()> {
         bail!("no *.test.mjs specs in {}", dir.display());
     }
 
-    let server = Server::bind("127.0.0.1:0", &ws.dist_dir(), E2E_MOUNT)?;
+    let server = Server::bind("127.0.0.1:0", &Page::Shipped.dir(ws), E2E_MOUNT)?;
     let url = server.url()?;
     server.spawn();
     println!("serving dist/ at {url}");
+    let hooks_dir = Page::WithHooks.dir(ws);
+    if !hooks_dir.join("index.html").exists() {
+        bail!(
+            "{} is missing: build the test-only page first (`cargo xtask test dist-hooks` or `cargo xtask dist --hooks`)",
+            hooks_dir.display()
+        );
+    }
+    let hooks_server = Server::bind("127.0.0.1:0", &hooks_dir, E2E_MOUNT)?;
+    let hooks_url = hooks_server.url()?;
+    hooks_server.spawn();
+    println!("serving the test-only page at {hooks_url}");
     cmd::run(
         Command::new("node")
             .current_dir(&dir)
             .arg("--test")
             .args(&specs)
             .env("REACHLAB_URL", &url)
+            .env("REACHLAB_HOOKS_URL", &hooks_url)
             .env("REACHLAB_FIXTURE", &fixture_path)
             .env("REACHLAB_SCREENSHOTS", &screenshots)
             .env("FIRMWARE_SIM", &sim),

@@ -275,7 +275,7 @@ mod tests {
         reversed.calibration.channels[1].us_per_deg = 10.333;
         // Turning the other way, 0° is at the top of the pulse range.
         reversed.calibration.channels[1].pulse_at_zero_us = 2500.0;
-        reversed.home.shoulder = deg(100.0);
+        reversed.home.joints.shoulder = deg(100.0);
         let arms = vec![paper, edited, reversed];
         for arm in &arms {
             assert_eq!(arm.validate(), Ok(()), "{arm:?}");
@@ -474,7 +474,7 @@ mod tests {
         let mut beyond = paper;
         beyond.limits[0] = JointLimit::from_degrees(-100.0, 90.0);
         let mut home = paper;
-        home.home.shoulder = deg(-10.0);
+        home.home.joints.shoulder = deg(-10.0);
         bad.extend([reversed, wide, servo, beyond, home]);
         for arm in bad {
             let reason = arm.validate().unwrap_err();

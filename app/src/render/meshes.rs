@@ -30,18 +30,9 @@ const JOINT_HALF_LENGTH: f32 = 2.1;
 /// Length of the gripper at the end of the hand (cm).
 const GRIPPER_LENGTH: f32 = 4.0;
 
-/// A frame's origin.
-fn origin(frame: &Frame) -> Vec3 {
-    Vec3::from(frame.origin)
-}
-
 /// A frame's axes as the columns of a rotation: x along the link, y the pitch axis, z the third.
 fn axes(frame: &Frame) -> Mat3 {
-    Mat3::from_cols(
-        Vec3::from(frame.x_axis),
-        Vec3::from(frame.y_axis),
-        Vec3::from(frame.z_axis),
-    )
+    Mat3::from_cols(frame.x_axis, frame.y_axis, frame.z_axis)
 }
 
 impl Mesh {
@@ -144,29 +135,26 @@ impl Mesh {
         let joint = srgb(0x0d9488, 1.0);
         // A round foot on the table and a turret that turns with the base yaw.
         self.cylinder(Vec3::Z, Vec3::Z, 6.5, 1.0, body);
-        let shoulder_z = chain.shoulder.origin[2];
+        let shoulder_z = chain.shoulder.origin.z;
         self.cuboid(
             Vec3::new(0.0, 0.0, (2.0 + shoulder_z) * 0.5),
             axes(&chain.base),
             Vec3::new(2.6, 2.6, (shoulder_z - 2.0) * 0.5),
             body,
         );
-        let hand_length = origin(&chain.tool).distance(origin(&chain.wrist));
+        let hand_length = chain.tool.origin.distance(chain.wrist.origin);
         let links = [
             (
                 chain.shoulder,
-                origin(&chain.elbow).distance(origin(&chain.shoulder)),
+                chain.elbow.origin.distance(chain.shoulder.origin),
             ),
-            (
-                chain.elbow,
-                origin(&chain.wrist).distance(origin(&chain.elbow)),
-            ),
+            (chain.elbow, chain.wrist.origin.distance(chain.elbow.origin)),
             (chain.wrist, (hand_length - GRIPPER_LENGTH).max(0.5)),
         ];
         for (frame, length) in links {
             let axes = axes(&frame);
             self.cuboid(
-                origin(&frame) + axes.x_axis * (length * 0.5),
+                frame.origin + axes.x_axis * (length * 0.5),
                 axes,
                 Vec3::new(length * 0.5, LINK_HALF[0], LINK_HALF[1]),
                 link,
@@ -174,8 +162,8 @@ impl Mesh {
         }
         for frame in [chain.shoulder, chain.elbow, chain.wrist] {
             self.cylinder(
-                origin(&frame),
-                Vec3::from(frame.y_axis),
+                frame.origin,
+                frame.y_axis,
                 JOINT_RADIUS,
                 JOINT_HALF_LENGTH,
                 joint,
@@ -188,7 +176,7 @@ impl Mesh {
     /// frame's y axis.
     fn gripper(&mut self, hand: &Frame, hand_length: f32, open: f32, color: [f32; 4]) {
         let axes = axes(hand);
-        let along_hand = |distance: f32| origin(hand) + axes.x_axis * distance;
+        let along_hand = |distance: f32| hand.origin + axes.x_axis * distance;
         let palm_at = hand_length - GRIPPER_LENGTH;
         let gap = 0.5 + 1.5 * open.clamp(0.0, 1.0);
         self.cuboid(
@@ -230,7 +218,7 @@ impl Mesh {
     }
 
     fn skeleton(&mut self, chain: &Chain, color: [f32; 4]) {
-        let points = chain.frames().map(|frame| origin(&frame));
+        let points = chain.frames().map(|frame| frame.origin);
         for pair in points.windows(2) {
             self.line(pair[0], pair[1], color);
         }

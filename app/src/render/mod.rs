@@ -10,7 +10,7 @@
 //! - [`shader`]: the vertex layout and the uniforms `shader.wgsl` reads;
 //! - [`image`]: a readback unpacked into an [`Image`];
 //! - [`reference`](mod@reference): the fixed scene the browser tests compare with stored
-//!   images, and the `renderReference` hook they call.
+//!   images, and the `renderReference` hook they call (feature `test-hooks` only).
 //!
 //! The wgpu half (`gpu`: instance, surface, device, pipelines, vertex buffers, surface-loss
 //! recovery, offscreen rendering and readback) exists only in the wasm build, so host builds
@@ -27,8 +27,10 @@ pub mod shader;
 mod gpu;
 
 pub use camera::{Camera, View};
+#[cfg(all(target_arch = "wasm32", feature = "test-hooks"))]
+pub use gpu::Readback;
 #[cfg(target_arch = "wasm32")]
-pub use gpu::{Backend, Readback, RenderError, Renderer};
+pub use gpu::{Backend, RenderError, Renderer};
 pub use image::{ChannelOrder, Image};
 pub use meshes::Mesh;
 pub use scene::{EnvelopeDot, Scene, axis_labels};

@@ -6,8 +6,9 @@
 //! (not computed), no trail, ghost or device arm, nothing that depends on time. [`Pose::Moved`] is a visibly different pose the
 //! test renders too, to prove that the comparison can fail.
 //!
-//! In the wasm build, `renderReference(pose)` (exported to the page's JS module) starts a
-//! renderer on a canvas of its own, draws [`scene`] offscreen and returns the pixels.
+//! In the test-only wasm build (feature `test-hooks`; the shipped page has no such export),
+//! `renderReference(pose)` (exported to the page's JS module) starts a renderer on a canvas of
+//! its own, draws [`scene`] offscreen and returns the pixels.
 //!
 //! [`View`]: super::View
 
@@ -76,7 +77,7 @@ pub fn scene(pose: Pose) -> Scene {
     let chain = arm.forward(&pose.joints());
     Scene {
         chain,
-        wrist_roll: arm.wrist_roll,
+        wrist_roll: arm.home.wrist_roll,
         gripper_open: 1.0,
         target: Some(chain.tip()),
         reachable: true,
@@ -105,7 +106,7 @@ fn ring() -> Rc<[EnvelopeDot]> {
         .collect()
 }
 
-#[cfg(target_arch = "wasm32")]
+#[cfg(all(target_arch = "wasm32", feature = "test-hooks"))]
 mod hook {
     use js_sys::{Object, Reflect, Uint8Array};
     use wasm_bindgen::prelude::*;
@@ -208,9 +209,9 @@ mod tests {
         for (p, q) in [
             (a.elbow.origin, b.elbow.origin),
             (a.wrist.origin, b.wrist.origin),
-            (a.tip(), b.tip()),
+            (a.tool.origin, b.tool.origin),
         ] {
-            let on_screen = [ndc(p), ndc(q)];
+            let on_screen = [ndc(p.to_array()), ndc(q.to_array())];
             let apart =
                 (on_screen[0][0] - on_screen[1][0]).hypot(on_screen[0][1] - on_screen[1][1]);
             assert!(apart > 0.15, "{p:?} and {q:?} are {apart} apart on screen");

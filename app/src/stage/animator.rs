@@ -94,7 +94,7 @@ mod tests {
     #[test]
     fn animator_arrives_at_the_speed_limit() {
         let arm = Arm::paper();
-        let mut a = Animator::new(arm.home_pose());
+        let mut a = Animator::new(arm.home);
         let goal = Joints::from_degrees([45.0, 60.0, -30.0, -60.0]);
         a.aim(&goal);
         assert!(!a.is_settled());
@@ -102,7 +102,7 @@ mod tests {
         let longest = goal
             .to_degrees()
             .iter()
-            .zip(arm.home.to_degrees())
+            .zip(arm.home.joints.to_degrees())
             .map(|(g, h)| (g - h).abs())
             .fold(0.0f32, f32::max);
         let seconds = longest / f32::from(DEFAULT_SPEED_DPS);
@@ -120,7 +120,7 @@ mod tests {
         assert!(a.is_settled());
         assert_eq!(a.joints(), goal);
         assert!(!a.advance(1.0));
-        a.jump(&arm.home);
-        assert_eq!(a.joints(), arm.home);
+        a.jump(&arm.home.joints);
+        assert_eq!(a.joints(), arm.home.joints);
     }
 }

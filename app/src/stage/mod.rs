@@ -81,7 +81,7 @@ impl Stage {
         Self {
             arm,
             camera: Camera::preset(View::Home),
-            animator: Animator::new(arm.home_pose()),
+            animator: Animator::new(arm.home),
             target: None,
             reachable: true,
             device: None,
@@ -293,7 +293,7 @@ impl Stage {
         let arm = &self.arm;
         Scene {
             chain: arm.forward(&self.animator.joints()),
-            wrist_roll: arm.wrist_roll,
+            wrist_roll: arm.home.wrist_roll,
             gripper_open: 1.0,
             target: self.target,
             reachable: self.reachable,

@@ -119,7 +119,7 @@ fn joint_mode_puts_the_arm_on_the_sliders() {
 fn the_device_ghost_changes_the_picture_only_when_it_moves() {
     let mut stage = Stage::new(Arm::paper());
     stage.drawn();
-    let pose = Arm::paper().home;
+    let pose = Arm::paper().home.joints;
     stage.show_device(Some(pose));
     assert!(stage.has_changed());
     assert_eq!(stage.scene().device, Some(Arm::paper().forward(&pose)));

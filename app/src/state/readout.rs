@@ -81,7 +81,7 @@ impl Readout {
     #[must_use]
     pub fn next(previous: Option<&Readout>, arm: &Arm, request: &Request) -> Self {
         let last = previous.and_then(|r| r.pose);
-        let near = last.map_or(arm.home, |p| p.joints());
+        let near = last.map_or(arm.home.joints, |p| p.joints());
         match solve_near(arm, request, &near) {
             Ok(pose) => Self {
                 pose: Some(pose),
@@ -144,7 +144,7 @@ pub fn distance_to_target(pose: &Reached, request: &Request) -> Option<f32> {
 /// # Errors
 /// The [`Problem`] when ik-core finds no pose or a servo cannot take it.
 pub fn solve(arm: &Arm, request: &Request) -> Result<Reached, Problem> {
-    solve_near(arm, request, &arm.home)
+    solve_near(arm, request, &arm.home.joints)
 }
 
 /// Solves one request on `arm` for the pose nearest `near`, in display units.

@@ -49,7 +49,7 @@ pub fn App() -> impl IntoView {
     });
     let readout = Signal::derive(move || solved.with(|s| s.readout));
     let drive = RwSignal::new(Drive::Target);
-    let sliders = RwSignal::new(opening_arm.home.to_degrees());
+    let sliders = RwSignal::new(opening_arm.home.joints.to_degrees());
     provide_context(PageArm(arm.read_only()));
     provide_context(PageRequest(request.into()));
     provide_context(PageReadout(readout));

@@ -250,7 +250,7 @@ mod tests {
     fn ik_refusals_are_ascii_on_the_console() {
         let arm = ik_core::Arm::paper();
         let far = arm
-            .solve_near(ik_core::Target::new(60.0, 0.0, 11.0), &arm.home)
+            .solve_near(ik_core::Target::new(60.0, 0.0, 11.0), &arm.home.joints)
             .unwrap_err();
         let refusal = Refusal::Ik(far);
         assert_eq!(refusal.reason(), Reason::OutOfReach);

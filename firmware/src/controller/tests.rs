@@ -356,7 +356,7 @@ fn move_to_solves_on_the_device() {
     assert_eq!(r.hear().acks(), [seq]);
     let expect =
         r.c.arm()
-            .solve_near(Target::new(10.0, 0.0, 30.0), &r.c.arm().home)
+            .solve_near(Target::new(10.0, 0.0, 30.0), &r.c.arm().home.joints)
             .unwrap();
     let t = r.c.target().joints.to_array();
     for (a, b) in t.iter().zip(expect.joints.to_array()) {

@@ -23,7 +23,7 @@ use core::fmt;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use super::{Arm, ArmError, JointLimit};
-use crate::joints::{Joint, Joints};
+use crate::joints::{Joint, Joints, Pose};
 use crate::math::{deg, to_deg};
 use crate::servo::{Calibration, ServoChannel};
 
@@ -183,14 +183,7 @@ impl From<ServoFile> for ServoChannel {
 
 impl From<&Arm> for ArmFile {
     fn from(arm: &Arm) -> Self {
-        let held = [
-            arm.home.base,
-            arm.home.shoulder,
-            arm.home.elbow,
-            arm.home.wrist_pitch,
-            arm.wrist_roll,
-            arm.gripper,
-        ];
+        let held = arm.home.to_array();
         let j = |joint: Joint| {
             let i = joint.index();
             JointFile {
@@ -238,14 +231,16 @@ impl TryFrom<ArmFile> for Arm {
             l3: f.l3_cm,
             limits,
             calibration: Calibration { channels },
-            home: Joints::from_degrees([
-                f.base.home_deg,
-                f.shoulder.home_deg,
-                f.elbow.home_deg,
-                f.wrist_pitch.home_deg,
-            ]),
-            wrist_roll: deg(f.wrist_roll.home_deg),
-            gripper: deg(f.gripper.home_deg),
+            home: Pose::new(
+                Joints::from_degrees([
+                    f.base.home_deg,
+                    f.shoulder.home_deg,
+                    f.elbow.home_deg,
+                    f.wrist_pitch.home_deg,
+                ]),
+                deg(f.wrist_roll.home_deg),
+                deg(f.gripper.home_deg),
+            ),
         };
         arm.validate()?;
         Ok(arm)

@@ -194,7 +194,7 @@ impl Solver {
     }
 
     fn scalar_fallback(&self, t: Target) -> ([f32; 4], BatchStatus) {
-        match self.solve_near(t, &self.arm().home) {
+        match self.solve_near(t, &self.arm().home.joints) {
             Ok(sol) => (sol.joints.to_array(), BatchStatus::Solved),
             Err(e) => ([f32::NAN; 4], BatchStatus::from_error(&e)),
         }
@@ -255,7 +255,7 @@ impl Solver {
             w_min_sq: self.w_min * self.w_min,
             lo,
             hi,
-            home: arm.home.to_array(),
+            home: arm.home.joints.to_array(),
         }
     }
 

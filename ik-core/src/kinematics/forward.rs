@@ -1,4 +1,9 @@
 //! Forward kinematics: every joint frame and the tool tip.
+//!
+//! Frames are glam [`Vec3`]s (the geometry reads as the formulas do); points leave the crate as
+//! `[f32; 3]`, the type targets and tips have everywhere else.
+
+use glam::Vec3;
 
 use crate::arm::Arm;
 use crate::joints::Joints;
@@ -9,13 +14,13 @@ use crate::math::{PI, sin_cos, wrap_angle};
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Frame {
     /// Origin (cm).
-    pub origin: [f32; 3],
+    pub origin: Vec3,
     /// Unit vector along the link.
-    pub x_axis: [f32; 3],
+    pub x_axis: Vec3,
     /// Unit vector along the pitch axes.
-    pub y_axis: [f32; 3],
+    pub y_axis: Vec3,
     /// Unit vector completing the right-handed frame.
-    pub z_axis: [f32; 3],
+    pub z_axis: Vec3,
 }
 
 impl Frame {
@@ -23,21 +28,11 @@ impl Frame {
     #[must_use]
     pub fn rolled(&self, angle: f32) -> Self {
         let (s, c) = sin_cos(angle);
-        let y = self.y_axis;
-        let z = self.z_axis;
+        let (y, z) = (self.y_axis, self.z_axis);
         Self {
-            origin: self.origin,
-            x_axis: self.x_axis,
-            y_axis: [
-                c * y[0] + s * z[0],
-                c * y[1] + s * z[1],
-                c * y[2] + s * z[2],
-            ],
-            z_axis: [
-                c * z[0] - s * y[0],
-                c * z[1] - s * y[1],
-                c * z[2] - s * y[2],
-            ],
+            y_axis: c * y + s * z,
+            z_axis: c * z - s * y,
+            ..*self
         }
     }
 }
@@ -61,7 +56,7 @@ impl Chain {
     /// The tool-tip position (cm).
     #[must_use]
     pub fn tip(&self) -> [f32; 3] {
-        self.tool.origin
+        self.tool.origin.to_array()
     }
 
     /// The five frames in order, base first.
@@ -76,36 +71,30 @@ impl Arm {
     #[must_use]
     pub fn forward(&self, joints: &Joints) -> Chain {
         let (s1, c1) = sin_cos(joints.base);
-        let horizontal = [c1, s1, 0.0];
-        let y_axis = [-s1, c1, 0.0];
-        let up = [0.0, 0.0, 1.0];
-        let link_frame = |origin: [f32; 3], elevation: f32| {
+        let horizontal = Vec3::new(c1, s1, 0.0);
+        let y_axis = Vec3::new(-s1, c1, 0.0);
+        // A link raised by `elevation` in the vertical plane through `horizontal`; its z axis is
+        // x × y, written out (the same vector, without the cross product's rounding).
+        let link_frame = |origin: Vec3, elevation: f32| {
             let (s, c) = sin_cos(elevation);
-            let x = [c * c1, c * s1, s];
-            // x × y for y = (−s1, c1, 0).
-            let z = [-s * c1, -s * s1, c];
             Frame {
                 origin,
-                x_axis: x,
+                x_axis: c * horizontal + s * Vec3::Z,
                 y_axis,
-                z_axis: z,
+                z_axis: c * Vec3::Z - s * horizontal,
             }
         };
-        let advance = |f: &Frame, len: f32| {
-            let o = f.origin;
-            let x = f.x_axis;
-            [o[0] + len * x[0], o[1] + len * x[1], o[2] + len * x[2]]
-        };
+        let advance = |f: &Frame, len: f32| f.origin + len * f.x_axis;
         let base = Frame {
-            origin: [0.0; 3],
+            origin: Vec3::ZERO,
             x_axis: horizontal,
             y_axis,
-            z_axis: up,
+            z_axis: Vec3::Z,
         };
         let a2 = joints.shoulder;
         let a3 = a2 + joints.elbow;
         let a4 = a3 + joints.wrist_pitch;
-        let shoulder = link_frame([0.0, 0.0, self.base_height], a2);
+        let shoulder = link_frame(Vec3::new(0.0, 0.0, self.base_height), a2);
         let elbow = link_frame(advance(&shoulder, self.l1), a3);
         let wrist = link_frame(advance(&elbow, self.l2), a4);
         let tool = Frame {

@@ -48,9 +48,13 @@ const NUDGES: [(f32, f32); 5] = [
     (0.999_999_5, -1e-3),
 ];
 
-/// How far (rad) the second pass of auto pitch widens each limit: nearly all of [`LIMIT_SLACK`],
-/// so a target whose best pose misses a limit by less than the slack (and that every fixed pitch
-/// therefore accepts) is found, with the boundary pose 1e-5 rad inside the slack.
+/// How far past a limit (rad, summed over the joints) a pose built exactly on a limit boundary
+/// may land from rounding and still count as on it; a candidate further out is in limits only
+/// within [`LIMIT_SLACK`], and auto pitch then also tries the boundaries of the widened limits.
+const BOUNDARY_ROUNDING: f32 = 1e-4;
+
+/// How far (rad) the second pass widens each limit: 0.99 of [`LIMIT_SLACK`] (see
+/// [`super::pitch`]).
 const SLACK_WIDENING: f32 = 0.99 * LIMIT_SLACK;
 
 /// Constants of one arm, precomputed for many solves. `Arm::solve` builds one per call; hot loops
@@ -69,7 +73,7 @@ pub struct Solver {
     pub(crate) inv_2l1l2: f32,
     /// Built on first need: only targets whose preferred pitch breaks a limit use it.
     limit_geometry: OnceCell<LimitGeometry>,
-    /// The same for the limits widened by [`SLACK_WIDENING`]: targets in reach only within the
+    /// The same for the limits widened by [`SLACK_WIDENING`]: targets in limits only within the
     /// slack (see [`super::pitch`]).
     slack_geometry: OnceCell<LimitGeometry>,
     /// Middle of each active joint's range (rad).
@@ -454,13 +458,25 @@ impl Solver {
         let exact = self
             .limit_geometry
             .get_or_init(|| LimitGeometry::new(&self.arm));
-        self.nearest_candidate(p, exact, preferred, previous, open)
-            .or_else(|| {
-                let widened = self
-                    .slack_geometry
-                    .get_or_init(|| LimitGeometry::widened(&self.arm, SLACK_WIDENING));
-                self.nearest_candidate(p, widened, preferred, previous, open)
-            })
+        let on_limits = self.nearest_candidate(p, exact, preferred, previous, open);
+        if let Some(s) = on_limits
+            && self.excess(&s.joints) <= BOUNDARY_ROUNDING
+        {
+            return Some(s);
+        }
+        // In limits only within the slack (or not at all): the boundaries of the widened limits
+        // bound what the limit check accepts; the nearer of the two passes wins.
+        let widened = self
+            .slack_geometry
+            .get_or_init(|| LimitGeometry::widened(&self.arm, SLACK_WIDENING));
+        let in_slack = self.nearest_candidate(p, widened, preferred, previous, open);
+        match (on_limits, in_slack) {
+            (Some(a), Some(b)) => {
+                let gap = |s: &Solution| -sin_cos(s.pitch - preferred).1;
+                Some(if gap(&b) < gap(&a) { b } else { a })
+            }
+            (a, b) => a.or(b),
+        }
     }
 
     /// The in-limit solution at the boundary pitch of `geometry` nearest `preferred`, among the
@@ -600,7 +616,7 @@ impl Arm {
     /// # Errors
     /// The [`IkError`] saying why no pose reaches the target within the limits.
     pub fn solve(&self, target: Target) -> Result<Solution, IkError> {
-        Solver::new(self).solve_near(target, &self.home)
+        Solver::new(self).solve_near(target, &self.home.joints)
     }
 
     /// Solves for the in-limit pose nearest `previous`, so streamed motion never flips branch
@@ -617,6 +633,6 @@ impl Arm {
     /// # Errors
     /// [`IkError`] when no pitch reaches the target at all.
     pub fn solutions(&self, target: Target) -> Result<Solutions, IkError> {
-        Solver::new(self).solutions_near(target, &self.home)
+        Solver::new(self).solutions_near(target, &self.home.joints)
     }
 }

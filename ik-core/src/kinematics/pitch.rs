@@ -19,11 +19,13 @@
 //!
 //! Pitches are carried as unit vectors (cos φ, sin φ), so building them needs only square roots.
 //!
-//! A target can be reachable only within the limit check's slack ([`crate::arm::LIMIT_SLACK`]):
-//! a fixed pitch then passes, yet no pitch puts the joint exactly on its limit (the shoulder's
-//! best is −0.04° against a 0° limit). So when no boundary pitch of the limits themselves serves,
-//! the solver tries the boundaries of the limits widened by nearly the whole slack
-//! ([`LimitGeometry::widened`]), and auto agrees with the fixed pitches.
+//! A target can be in limits only within the limit check's slack ([`crate::arm::LIMIT_SLACK`]):
+//! fixed pitches then pass, yet no pitch puts the joint exactly on its limit (the shoulder's best
+//! is −0.04° against a 0° limit). So when no boundary pitch of the limits themselves gives a pose
+//! on or inside them, the solver also tries the boundaries of the limits widened by 0.99 of the
+//! slack ([`LimitGeometry::widened`]; the last hundredth keeps the boundary pose clear of the
+//! check's edge, where a nearly tangent limit leaves the pitch ill-conditioned) and keeps the
+//! nearer, so auto agrees with the fixed pitches whose poses use up to 0.99 of the slack.
 
 use crate::joints::Joint;
 use crate::math::{PI, atan2, sin_cos, sqrt};
@@ -93,7 +95,7 @@ fn push_distinct<const N: usize, const M: usize>(
 impl LimitGeometry {
     /// The geometry of `arm`'s limits, each joint's range widened by `widen` (rad) at both ends.
     pub fn widened(arm: &crate::Arm, widen: f32) -> Self {
-        let mut arm = arm.clone();
+        let mut arm = *arm;
         for limit in &mut arm.limits {
             limit.min -= widen;
             limit.max += widen;

@@ -13,8 +13,9 @@
 use core::cell::Cell;
 use std::vec::Vec;
 
+use ::campaign::Campaign;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use proptest::test_runner::TestRunner;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -188,23 +189,18 @@ where
     Ok(())
 }
 
+/// This campaign's size (`PROTO_CAMPAIGN_CASES`, default 20 000).
+const CAMPAIGN: Campaign = Campaign {
+    variable: "PROTO_CAMPAIGN_CASES",
+    default_cases: 20_000,
+};
+
 fn cases() -> u32 {
-    std::env::var("PROTO_CAMPAIGN_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(20_000)
+    CAMPAIGN.cases()
 }
 
 fn runner(seed: u8) -> TestRunner {
-    let config = Config {
-        cases: cases(),
-        failure_persistence: None,
-        ..Config::default()
-    };
-    TestRunner::new_with_rng(
-        config,
-        TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]),
-    )
+    CAMPAIGN.runner(seed)
 }
 
 fn report(direction: &str, c: &Counts) {
@@ -286,17 +282,8 @@ fn pure_noise_yields_nothing() {
             .collect::<Vec<u8>>()
     });
     // A quarter as many cases: each is a few hundred bytes through two decoders.
-    let mut runner = runner(3);
-    let quarter = (cases() / 4).max(1);
-    runner = TestRunner::new_with_rng(
-        Config {
-            cases: quarter,
-            failure_persistence: None,
-            ..Config::default()
-        },
-        runner.new_rng(),
-    );
-    runner
+    CAMPAIGN
+        .runner_with_cases(3, (cases() / 4).max(1))
         .run(&noise, |noise| {
             bump(&runs, 1);
             bump(&bytes, noise.len() as u64);

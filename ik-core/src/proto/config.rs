@@ -241,7 +241,7 @@ impl DeviceConfig {
     /// home.
     #[must_use]
     pub fn from_arm(arm: &Arm, max_speed_dps: u16, watchdog: WatchdogConfig) -> Self {
-        let home = arm.home_pose().to_array();
+        let home = arm.home.to_array();
         let joints = Joint::ALL.map(|joint| {
             let i = joint.index();
             let limit = arm.limits[i];
@@ -289,9 +289,7 @@ impl DeviceConfig {
             calibration: Calibration {
                 channels: j.map(|c| c.servo()),
             },
-            home: home.joints,
-            wrist_roll: home.wrist_roll,
-            gripper: home.gripper,
+            home,
         }
     }
 

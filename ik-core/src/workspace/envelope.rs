@@ -142,9 +142,9 @@ impl Solver {
     fn section_solver(&self) -> Solver {
         let mut arm = *self.arm();
         arm.limits[0] = JointLimit::new(0.0, 0.0);
-        arm.home = Joints {
+        arm.home.joints = Joints {
             base: 0.0,
-            ..arm.home
+            ..arm.home.joints
         };
         Solver::new(&arm)
     }
@@ -288,11 +288,11 @@ mod tests {
             arm = Arm::paper();
             if let Some((lo, hi)) = limits {
                 arm.limits[0] = JointLimit::from_degrees(lo, hi);
-                arm.home.base = deg(0.5 * (lo + hi));
+                arm.home.joints.base = deg(0.5 * (lo + hi));
             }
             if let Some((lo, hi)) = shoulder {
                 arm.limits[1] = JointLimit::from_degrees(lo, hi);
-                arm.home.shoulder = deg(0.5 * (lo + hi));
+                arm.home.joints.shoulder = deg(0.5 * (lo + hi));
             }
             let grid = EnvelopeGrid::for_arm(&arm, [9, NU, NZ]);
             let (status, sens) = section(&arm, &grid, pitch);
@@ -315,7 +315,10 @@ mod tests {
                         let envelope = here || (over_ok && mirror);
                         let p = grid.point(k, i, j);
                         let full = solver
-                            .solve_near(Target::new(p[0], p[1], p[2]).with_pitch(pitch), &arm.home)
+                            .solve_near(
+                                Target::new(p[0], p[1], p[2]).with_pitch(pitch),
+                                &arm.home.joints,
+                            )
                             .is_ok();
                         reached += usize::from(full);
                         only_over += usize::from(full && !here);
@@ -355,8 +358,10 @@ mod tests {
             for j in 0..23 {
                 for i in 0..37 {
                     let [u, z] = grid.section_point(i, j);
-                    let got =
-                        held.solve_near(Target::new(u, 0.0, z).with_pitch(pitch), &held.arm().home);
+                    let got = held.solve_near(
+                        Target::new(u, 0.0, z).with_pitch(pitch),
+                        &held.arm().home.joints,
+                    );
                     let idx = j * 37 + i;
                     match got {
                         Ok(s) => {

@@ -51,8 +51,12 @@ export function requireEnv(name) {
   return value;
 }
 
-/** The page's URL (dist/ served by xtask). */
+/** The page's URL (dist/ served by xtask): the page as shipped, without test hooks. */
 export const pageUrl = () => requireEnv("REACHLAB_URL");
+
+/** The test-only page's URL (`cargo xtask dist --hooks`): the shipped page plus the JS hooks
+ * (`renderReference`, `benchEnvelope`, `benchCartesian`); only specs that call a hook use it. */
+export const hooksPageUrl = () => requireEnv("REACHLAB_HOOKS_URL");
 
 /** The expected values ik-core computed on the host (xtask/src/fixture.rs). */
 export function loadFixture() {

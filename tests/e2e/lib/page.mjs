@@ -2,7 +2,7 @@
 
 import assert from "node:assert/strict";
 
-import { pageUrl } from "./browser.mjs";
+import { hooksPageUrl, pageUrl } from "./browser.mjs";
 
 export const JOINTS = [
   ["base", "#joint-base"],
@@ -23,8 +23,9 @@ export const WITHOUT_WEBGPU = () => {
   delete Navigator.prototype.gpu;
 };
 
-/** A fresh page at the served URL, collecting anything that went wrong while it loaded. */
-export async function open(browser, { width = 1200, height = 900, init } = {}) {
+/** A fresh page at the served URL, collecting anything that went wrong while it loaded; with
+ * `hooks`, the test-only build that exports the JS test hooks instead of the shipped one. */
+export async function open(browser, { width = 1200, height = 900, init, hooks = false } = {}) {
   const page = await browser.newPage({ viewport: { width, height } });
   if (init) await page.addInitScript(init);
   const problems = [];
@@ -36,7 +37,7 @@ export async function open(browser, { width = 1200, height = 900, init } = {}) {
   page.on("response", (r) => {
     if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`);
   });
-  await page.goto(pageUrl(), { waitUntil: "load" });
+  await page.goto(hooks ? hooksPageUrl() : pageUrl(), { waitUntil: "load" });
   await page.waitForSelector("#status", { timeout: 15_000 });
   await settle(page);
   return { page, problems };

@@ -234,13 +234,7 @@ fn each_target_change_is_answered_by_its_own_servo_frame() {
 fn a_device_config_report_takes_every_item_and_a_refusal_drops_it() {
     let mut link = LinkCore::new(0.0);
     let narrow = narrow_base(10.0);
-    let hello = DeviceInfo {
-        protocol: proto::VERSION,
-        firmware: [0, 1, 0],
-        chip: Chip::Virtual,
-        geometry: DeviceConfig::paper().geometry,
-        tick_hz: 50,
-    };
+    let hello = virtual_hello();
     link.receive(&encoded(&DeviceMessage::Hello(hello)), 0.0)
         .unwrap();
     let out = link.poll(1.0).unwrap();
@@ -255,6 +249,17 @@ fn a_device_config_report_takes_every_item_and_a_refusal_drops_it() {
     link.receive(&encoded(&DeviceMessage::Ack { seq }), 3.0)
         .unwrap();
     assert_eq!(link.device_config(), Some(narrow));
+}
+
+/// The hello of a virtual arm with the paper's geometry, as a device sends it first.
+fn virtual_hello() -> DeviceInfo {
+    DeviceInfo {
+        protocol: proto::VERSION,
+        firmware: [0, 1, 0],
+        chip: Chip::Virtual,
+        geometry: DeviceConfig::paper().geometry,
+        tick_hz: 50,
+    }
 }
 
 fn encoded(m: &DeviceMessage) -> Vec<u8> {
@@ -281,13 +286,7 @@ fn a_reply_line_longer_than_a_command_arrives_whole() {
         .unwrap();
     assert_eq!(link.last_line(), Some(longest.as_str()));
     // A frame after them still arrives, and a line after that.
-    let hello = DeviceInfo {
-        protocol: proto::VERSION,
-        firmware: [0, 1, 0],
-        chip: Chip::Virtual,
-        geometry: DeviceConfig::paper().geometry,
-        tick_hz: 50,
-    };
+    let hello = virtual_hello();
     link.receive(&encoded(&DeviceMessage::Hello(hello)), 3.0)
         .unwrap();
     assert!(link.is_ready());

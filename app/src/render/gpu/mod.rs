@@ -1,6 +1,7 @@
 //! The wgpu side: a [`Renderer`] that owns instance, surface, device and pipelines, and draws a
 //! [`Scene`] into the canvas or into an offscreen texture that is read back as RGBA8
-//! ([`Renderer::render_offscreen`]). Only the wasm build compiles it.
+//! (`Renderer::render_offscreen`, in the test-only build: feature `test-hooks`). Only the wasm
+//! build compiles it.
 //!
 //! Both paths upload the same way ([`Renderer::upload`]) and record the same pass with the same
 //! pipelines ([`Renderer::encode`]); only the colour target differs (the surface's frame, or a
@@ -12,12 +13,13 @@
 //! | `attachments.rs` | the depth and multisampled colour textures of one target size |
 //! | `pipelines.rs` | the shader, its triangle and line pipelines, the uniforms' bind group |
 //! | `vertex_buffers.rs` | the moving mesh and the scenery, uploaded and grown on demand |
-//! | `readback.rs` | offscreen rendering and reading the pixels back |
+//! | `readback.rs` | offscreen rendering and reading the pixels back (feature `test-hooks`) |
 //! | `error.rs` | [`RenderError`] |
 
 mod attachments;
 mod error;
 mod pipelines;
+#[cfg(feature = "test-hooks")]
 mod readback;
 mod surface;
 mod vertex_buffers;
@@ -33,6 +35,7 @@ use super::shader::Globals;
 use attachments::Attachments;
 pub use error::RenderError;
 use pipelines::Pipelines;
+#[cfg(feature = "test-hooks")]
 pub use readback::Readback;
 use vertex_buffers::{MeshBuffer, SceneryBuffer};
 

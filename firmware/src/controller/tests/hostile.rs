@@ -13,8 +13,8 @@ use core::cell::{Cell, RefCell};
 use std::string::{String, ToString};
 use std::vec::Vec;
 
+use campaign::Campaign;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
 use super::*;
 
@@ -345,11 +345,14 @@ fn bump(c: &Cell<u64>) {
     c.set(c.get() + 1);
 }
 
+/// This campaign's size (`CONSOLE_CAMPAIGN_CASES`, default 3 000).
+const CAMPAIGN: Campaign = Campaign {
+    variable: "CONSOLE_CAMPAIGN_CASES",
+    default_cases: 3_000,
+};
+
 fn cases() -> u32 {
-    std::env::var("CONSOLE_CAMPAIGN_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(3_000)
+    CAMPAIGN.cases()
 }
 
 /// One input through the console: a refusal changes nothing; a line without a zero is always
@@ -429,14 +432,8 @@ fn run_case(r: &mut Rig, input: &Input, counts: &Counts) -> Result<(), TestCaseE
 fn console_campaign() {
     let counts = Counts::default();
     let rig = RefCell::new(Rig::ready());
-    let config = Config {
-        cases: cases(),
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let mut runner =
-        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]));
-    runner
+    CAMPAIGN
+        .runner(7)
         .run(&input(), |input| {
             bump(&counts.cases);
             run_case(&mut rig.borrow_mut(), &input, &counts)

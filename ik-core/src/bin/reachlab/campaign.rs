@@ -16,33 +16,25 @@
 use std::cell::Cell;
 use std::collections::BTreeMap;
 
+use campaign::Campaign;
 use ik_core::metrics::ReachClasses;
 use ik_core::{Arm, PitchPolicy, Solver};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use proptest::test_runner::TestRunner;
 use serde_json::Value;
 
 use crate::csv::Table;
 use crate::solve_csv::{self, Row};
 use crate::stats::{self, Report};
 
-fn cases() -> u32 {
-    std::env::var("REACHLAB_CAMPAIGN_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1_000)
-}
+/// This campaign's size (`REACHLAB_CAMPAIGN_CASES`, default 1 000).
+const CAMPAIGN: Campaign = Campaign {
+    variable: "REACHLAB_CAMPAIGN_CASES",
+    default_cases: 1_000,
+};
 
 fn runner(seed: u8) -> TestRunner {
-    let config = Config {
-        cases: cases(),
-        failure_persistence: None,
-        ..Config::default()
-    };
-    TestRunner::new_with_rng(
-        config,
-        TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]),
-    )
+    CAMPAIGN.runner(seed)
 }
 
 fn bump(c: &Cell<u64>) {
@@ -772,8 +764,8 @@ fn check_accepted(arm: &Arm) -> Result<(), TestCaseError> {
     );
     let angles = |a: &Arm| {
         let mut v: Vec<f32> = a.limits.iter().flat_map(|l| [l.min, l.max]).collect();
-        v.extend(a.home.to_array());
-        v.extend([a.wrist_roll, a.gripper]);
+        v.extend(a.home.joints.to_array());
+        v.extend([a.home.wrist_roll, a.home.gripper]);
         v
     };
     for (b, a) in angles(&back).iter().zip(angles(arm)) {
@@ -783,7 +775,7 @@ fn check_accepted(arm: &Arm) -> Result<(), TestCaseError> {
     let reach = arm.max_reach();
     for (x, z) in [(0.5, 0.5), (0.3, 0.9), (-0.2, 0.1), (2.0, 0.0)] {
         let t = ik_core::Target::new(x * reach, 0.1 * reach, arm.base_height + z * reach);
-        if let Ok(s) = solver.solve_near(t, &arm.home) {
+        if let Ok(s) = solver.solve_near(t, &arm.home.joints) {
             prop_assert!(s.joints.is_finite());
             for v in arm.tip(&s.joints) {
                 prop_assert!(v.is_finite());

@@ -73,7 +73,7 @@ pub fn run(arm: &Arm, args: &FkArgs, json: bool) -> Result<u8, Failure> {
                 .zip(frames.iter())
                 .map(|(name, f)| FrameJson {
                     name,
-                    origin: f.origin,
+                    origin: f.origin.to_array(),
                 })
                 .collect(),
             within_limits: note.is_none(),

@@ -65,7 +65,7 @@ pub fn policy(pitch: PitchArg, prefer: Option<f32>) -> Result<PitchPolicy, Failu
 pub fn solve_one(solver: &Solver, target: Target) -> Result<Solved, SolveError> {
     let arm = solver.arm();
     let solution = solver
-        .solve_near(target, &arm.home)
+        .solve_near(target, &arm.home.joints)
         .map_err(SolveError::Ik)?;
     // A pose solved exactly at a limit may lie a hair past it (the solver's slack); the limit
     // check moves it onto the limit, so the servo gets its end pulse rather than an error.
@@ -132,8 +132,8 @@ pub fn run(arm: &Arm, args: &SolveArgs, json: bool) -> Result<u8, Failure> {
             preferred_pitch_deg: preferred,
             joints_deg,
             servo_us: solved.servo_us,
-            wrist_roll_deg: arm.wrist_roll.to_degrees(),
-            gripper_deg: arm.gripper.to_degrees(),
+            wrist_roll_deg: arm.home.wrist_roll.to_degrees(),
+            gripper_deg: arm.home.gripper.to_degrees(),
             pitch_deg: s.pitch.to_degrees(),
             branch: s.branch.name(),
             tip_cm: solved.tip,
@@ -155,7 +155,10 @@ pub fn run(arm: &Arm, args: &SolveArgs, json: bool) -> Result<u8, Failure> {
             "{:<13} {:>11} {:>12}",
             "joint", "angle (°)", "servo (µs)"
         ))?;
-        let held = [arm.wrist_roll.to_degrees(), arm.gripper.to_degrees()];
+        let held = [
+            arm.home.wrist_roll.to_degrees(),
+            arm.home.gripper.to_degrees(),
+        ];
         for joint in Joint::ALL {
             let i = joint.index();
             let (angle, note) = if i < 4 {
