@@ -337,6 +337,24 @@ mod tests {
     use super::*;
 
     #[test]
+    fn hooks_only_in_the_test_only_page() {
+        let plain = "export function start() {}\n";
+        let hooked = format!(
+            "{plain}{}",
+            HOOKS
+                .iter()
+                .map(|h| format!("export function {h}(a) {{}}\n"))
+                .collect::<String>()
+        );
+        assert!(check_hooks(Page::Shipped, plain).is_ok());
+        assert!(check_hooks(Page::WithHooks, &hooked).is_ok());
+        let err = check_hooks(Page::Shipped, &hooked).unwrap_err().to_string();
+        assert!(err.contains("renderReference"), "{err}");
+        let err = check_hooks(Page::WithHooks, plain).unwrap_err().to_string();
+        assert!(err.contains("does not export"), "{err}");
+    }
+
+    #[test]
     fn digit_groups() {
         assert_eq!(group_digits(0), "0");
         assert_eq!(group_digits(999), "999");
