@@ -613,6 +613,41 @@ fn a_base_no_branch_can_reach_is_the_reason_whatever_the_other_joints_need() {
     assert!(arm.solve(facing).is_ok());
 }
 
+/// `solve_columns` over equal-length targets into fresh columns.
+struct Batch {
+    /// Base, shoulder, elbow, wrist pitch, one entry per target.
+    columns: [Vec<f32>; 4],
+    status: Vec<ik_core::BatchStatus>,
+    solved: usize,
+}
+
+impl Batch {
+    fn solve(solver: &Solver, policy: PitchPolicy, xs: &[f32], ys: &[f32], zs: &[f32]) -> Self {
+        let n = xs.len();
+        let mut columns: [Vec<f32>; 4] = std::array::from_fn(|_| vec![0.0; n]);
+        let mut status = vec![ik_core::BatchStatus::NotFinite; n];
+        let [b, s, e, w] = &mut columns;
+        let out = ik_core::JointColumns {
+            base: b,
+            shoulder: s,
+            elbow: e,
+            wrist_pitch: w,
+            status: &mut status,
+        };
+        let solved = solver.solve_columns(policy, xs, ys, zs, out).unwrap();
+        Self {
+            columns,
+            status,
+            solved,
+        }
+    }
+
+    fn joints(&self, i: usize) -> Joints {
+        let [b, s, e, w] = &self.columns;
+        Joints::new(b[i], s[i], e[i], w[i])
+    }
+}
+
 /// A target near full reach and low, where the shoulder's best is −0.04° against its 0° limit:
 /// every fixed pitch from −26.8° to −25.4° passes the limit check (within its 1e-3 rad slack), so
 /// auto must solve it too, and the batch must agree. Found by `auto_pitch_is_the_nearest`.
@@ -633,18 +668,9 @@ fn a_target_in_limits_only_within_the_slack_is_found_by_auto() {
         assert_close3(arm.tip(&auto.joints), [x, y, z], 1e-4);
         let pitch = auto.pitch.to_degrees();
         assert!((-27.0..=-25.2).contains(&pitch), "auto pitch {pitch}°");
-        let solver = Solver::new(&arm);
-        let (mut b, mut s, mut e, mut w) = ([0.0], [0.0], [0.0], [0.0]);
-        let mut st = [ik_core::BatchStatus::NotFinite];
-        let out = ik_core::JointColumns {
-            base: &mut b,
-            shoulder: &mut s,
-            elbow: &mut e,
-            wrist_pitch: &mut w,
-            status: &mut st,
-        };
-        assert_eq!(solver.solve_columns(policy, &[x], &[y], &[z], out), Ok(1));
-        assert_eq!(Joints::new(b[0], s[0], e[0], w[0]), auto.joints);
+        let batch = Batch::solve(&Solver::new(&arm), policy, &[x], &[y], &[z]);
+        assert_eq!(batch.solved, 1);
+        assert_eq!(batch.joints(0), auto.joints);
     }
 }
 
@@ -688,17 +714,15 @@ fn batch_matches_scalar() {
         PitchPolicy::fixed_degrees(-45.0),
         PitchPolicy::fixed_degrees(0.0),
     ] {
-        let (mut b, mut s, mut e, mut w) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut st = vec![ik_core::BatchStatus::Solved; n];
-        let out = ik_core::JointColumns {
-            base: &mut b,
-            shoulder: &mut s,
-            elbow: &mut e,
-            wrist_pitch: &mut w,
-            status: &mut st,
-        };
-        let solved = solver.solve_columns(policy, &xs, &ys, &zs, out).unwrap();
+        let batch = Batch::solve(&solver, policy, &xs, &ys, &zs);
+        let solved = batch.solved;
         assert!(solved > n / 20 && solved < n, "{policy:?}: {solved}");
+        let Batch {
+            columns,
+            status: st,
+            ..
+        } = batch;
+        let [b, s, e, w] = columns;
         for i in 0..n {
             match arm.solve(Target::new(xs[i], ys[i], zs[i]).with_pitch(policy)) {
                 Ok(sol) => {
