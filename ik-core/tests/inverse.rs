@@ -613,6 +613,47 @@ fn a_base_no_branch_can_reach_is_the_reason_whatever_the_other_joints_need() {
     assert!(arm.solve(facing).is_ok());
 }
 
+/// A short hand (3.5 cm) at full reach with a nearly straight elbow: the pose's own pitch sits on
+/// the fixed-pitch window's edge, and the window's formula rounds by more than 1e-6 there (it
+/// scales with dist/L3 ≈ 12). Found by `random_arms_fixed_pitch_round_trip`.
+#[test]
+fn a_short_hand_at_full_reach_solves_at_its_own_pitch() {
+    let mut arm = Arm::paper();
+    (arm.base_height, arm.l1, arm.l2, arm.l3) = (1.196_906_9, 16.8217, 21.322_512, 3.536_839_5);
+    arm.limits[..4].copy_from_slice(&[
+        JointLimit {
+            min: -0.197_033_17,
+            max: 1.557_116_2,
+        },
+        JointLimit {
+            min: -0.168_655_04,
+            max: 1.926_612_3,
+        },
+        JointLimit {
+            min: -0.149_832_9,
+            max: 1.552_182_7,
+        },
+        JointLimit {
+            min: -0.954_645_4,
+            max: 0.635_766,
+        },
+    ]);
+    arm.home.joints = Joints::new(0.0, 0.0, 0.0, 0.0);
+    for j in [
+        Joints::new(0.0, 0.0, 0.000_476_988_15, 0.439_831_82),
+        Joints::new(1.17, -0.05, 0.000_3, -0.6),
+        Joints::new(0.3, 0.2, 0.0, 0.1),
+    ] {
+        let tip = arm.tip(&j);
+        let pitch = arm.tool_pitch(&j);
+        let t = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
+        let s = arm
+            .solve(t)
+            .unwrap_or_else(|e| panic!("{j:?}: tip {tip:?} pitch {pitch}: {e}"));
+        assert_close3(arm.tip(&s.joints), tip, 1e-4);
+    }
+}
+
 /// `solve_columns` over equal-length targets into fresh columns.
 struct Batch {
     /// Base, shoulder, elbow, wrist pitch, one entry per target.
