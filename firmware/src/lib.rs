@@ -50,6 +50,7 @@ use core::fmt;
 
 pub mod controller;
 pub mod output;
+pub mod ports;
 pub mod storage;
 
 pub use controller::{Controller, Options};

@@ -8,12 +8,13 @@
 //!    them one by one);
 //! 2. the stored configuration from the start of the flash's `nvs` data partition (factory
 //!    defaults when there is none; the record format is in `firmware::storage`);
-//! 3. the serial link: the built-in USB-Serial-JTAG (the C3's USB port, what the browser sees),
-//!    or UART0 at 115200 8N1 with `--features uart0` (GPIO20 RX, GPIO21 TX on the C3; the classic
-//!    ESP32 always uses UART0, its board's USB-UART bridge);
-//! 4. a loop: bytes from the link go into the controller as they arrive; every 20 ms it ticks
-//!    and the six pulse widths go to LEDC; pending replies go out as the link takes them, never
-//!    blocking.
+//! 3. the serial links: on the C3 both the built-in USB-Serial-JTAG (the C3's USB port) and
+//!    UART0 at 115200 8N1 (GPIO20 RX, GPIO21 TX: the USB-UART bridge of boards like the
+//!    DevKitM-1), so one image suits every C3 board; the first port to send a valid line or frame
+//!    holds the session (`firmware::ports`). The classic ESP32 uses UART0 (its board's bridge);
+//! 4. a loop: bytes from each port go through `firmware::ports` into the controller as they
+//!    arrive; every 20 ms it ticks and the six pulse widths go to LEDC; pending replies go out to
+//!    the holding port as it takes them, never blocking.
 //!
 //! Build and flash with `cargo fw-run` (see `.cargo/config.toml`). On any other target (the
 //! host, wasm) this binary is an empty stub so that workspace-wide `cargo clippy --all-targets`
@@ -174,6 +175,7 @@ fn main() -> ! {
     };
     use firmware::controller::TICK_MS;
     use firmware::ik_core::proto::Chip;
+    use firmware::ports::Feed;
     use firmware::{Controller, DUTY_BITS, Options, PINS, PWM_FREQUENCY_HZ, ServoOutput};
 
     let peripherals = esp_hal::init(esp_hal::Config::default());
@@ -223,27 +225,32 @@ fn main() -> ! {
 
     let storage = board::FlashRecord::new(peripherals.FLASH);
 
-    #[cfg(all(feature = "esp32c3", not(feature = "uart0")))]
-    let (mut link, chip) = (
+    // Every port the chip listens on; `firmware::ports` decides which one holds the session.
+    #[cfg(feature = "esp32c3")]
+    let (mut usb, mut uart, chip) = (
         esp_hal::usb::usb_serial_jtag::UsbSerialJtag::new(peripherals.USB_DEVICE),
-        Chip::Esp32c3,
-    );
-    #[cfg(all(feature = "esp32c3", feature = "uart0"))]
-    let (mut link, chip) = (
         esp_hal::uart::Uart::new(peripherals.UART0, esp_hal::uart::Config::default())
             .expect("UART0 takes 115200 8N1")
             .with_rx(peripherals.GPIO20)
             .with_tx(peripherals.GPIO21),
         Chip::Esp32c3,
     );
+    #[cfg(feature = "esp32c3")]
+    let mut links: [&mut dyn Link; 2] = [&mut usb, &mut uart];
+    #[cfg(feature = "esp32c3")]
+    let mut ports = firmware::ports::Ports::<2>::new();
     #[cfg(all(feature = "esp32", not(feature = "esp32c3")))]
-    let (mut link, chip) = (
+    let (mut uart, chip) = (
         esp_hal::uart::Uart::new(peripherals.UART0, esp_hal::uart::Config::default())
             .expect("UART0 takes 115200 8N1")
             .with_rx(peripherals.GPIO3)
             .with_tx(peripherals.GPIO1),
         Chip::Esp32,
     );
+    #[cfg(all(feature = "esp32", not(feature = "esp32c3")))]
+    let mut links: [&mut dyn Link; 1] = [&mut uart];
+    #[cfg(all(feature = "esp32", not(feature = "esp32c3")))]
+    let mut ports = firmware::ports::Ports::<1>::new();
 
     let mut controller = Controller::new(storage, Options::new(chip));
     let output = ServoOutput::DEFAULT;
@@ -252,9 +259,13 @@ fn main() -> ! {
     let mut rx = [0u8; 64];
 
     loop {
-        let n = link.read_some(&mut rx);
-        if n > 0 {
-            controller.receive(&rx[..n]);
+        let now_ms = Instant::now().duration_since_epoch().as_millis() as u32;
+        for (port, link) in links.iter_mut().enumerate() {
+            let n = link.read_some(&mut rx);
+            ports.receive(port, &rx[..n], now_ms, |feed| match feed {
+                Feed::Handover { .. } => controller.port_changed(),
+                Feed::Bytes(bytes) => controller.receive(bytes),
+            });
         }
 
         let now = Instant::now();
@@ -274,9 +285,16 @@ fn main() -> ! {
             }
         }
 
+        // Replies go to the port that holds the session; before one does (the boot hello), to
+        // every port, as far as each takes them.
         let pending = controller.output();
         if !pending.is_empty() {
-            let written = link.write_some(pending);
+            let mut written = 0;
+            for (port, link) in links.iter_mut().enumerate() {
+                if ports.replies_to(port) {
+                    written = written.max(link.write_some(pending));
+                }
+            }
             controller.consume_output(written);
         }
     }

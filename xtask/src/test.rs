@@ -129,7 +129,7 @@ const STEPS: &[Step] = &[
     },
     Step {
         name: "firmware",
-        about: "the firmware image alone (-p firmware, so no features unify with the host crates)",
+        about: "the ESP32-C3 image (USB-Serial-JTAG and UART0; -p firmware alone, so no features unify)",
         run: |ws| {
             cargo(
                 ws,
@@ -138,25 +138,6 @@ const STEPS: &[Step] = &[
                     "--package",
                     "firmware",
                     "--release",
-                    "--target",
-                    RISCV_TARGET,
-                ],
-            )
-        },
-    },
-    Step {
-        name: "firmware-uart0",
-        about: "the firmware image talking over UART0 instead of USB-Serial-JTAG",
-        run: |ws| {
-            cargo(
-                ws,
-                &[
-                    "build",
-                    "--package",
-                    "firmware",
-                    "--release",
-                    "--features",
-                    "uart0",
                     "--target",
                     RISCV_TARGET,
                 ],

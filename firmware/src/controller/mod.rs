@@ -216,6 +216,12 @@ impl<S: Storage> Controller<S> {
         }
     }
 
+    /// The session moved to another serial port ([`crate::ports`]): a partial frame or line
+    /// from the old port is dropped, so the new port's first unit is read on its own.
+    pub fn port_changed(&mut self) {
+        self.decoder.reset();
+    }
+
     /// Advances one tick (call at [`TICK_HZ`]); `now_ms` is a free-running millisecond clock
     /// (it may wrap).
     pub fn tick(&mut self, now_ms: u32) {
