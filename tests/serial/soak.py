@@ -34,6 +34,7 @@ import sys
 import time
 
 import reachlab_link as link
+from chip import Chip, is_chip
 from sim import Sim
 
 # Heartbeats (soft start, settling) use seq 0; set-joints frames use 1..65535, cycling.
@@ -99,7 +100,8 @@ def run_soak(seconds=60.0, rate_hz=50.0, flip_percent=2.0, cut_percent=0.5, seed
     """Runs one soak; returns the report (a dict, JSON-ready). report["failures"] lists what
     failed, empty when it passed."""
     rng = random.Random(seed)
-    sim = Sim(binary)
+    # The emulated chip under `cargo xtask test chip` (REACHLAB_DEVICE=chip), else firmware-sim.
+    sim = Chip() if is_chip() and binary is None else Sim(binary)
     try:
         sim.send(link.hello())
         sim.wait_for(lambda m: m["type"] == "Hello", timeout=10)

@@ -11,7 +11,8 @@ import time
 import unittest
 
 import reachlab_link as link
-from sim import Sim, parse_m114
+from chip import device
+from sim import parse_m114
 
 # A person is answered within this long of pressing Enter (issue 8: "within a second").
 ANSWER_S = 1.0
@@ -29,7 +30,7 @@ class StrayBytes(unittest.TestCase):
     """Each test gets a fresh simulator: a console that goes deaf stays deaf."""
 
     def setUp(self):
-        self.sim = Sim()
+        self.sim = device()
         self.sim.wait_text_idle(timeout=15)
         self.sim.quiet()
 
@@ -58,7 +59,7 @@ class StrayBytes(unittest.TestCase):
         for prefix, line in [(b"\x00\x00", b"M114\r\n"), (b"\x00\r\n", b"M114\r\n"),
                              (b"M11\x00", b"M114\n"), (b"\x00", b"m114\r")]:
             with self.subTest(prefix=prefix, line=line):
-                sim = Sim()
+                sim = device()
                 try:
                     sim.report()  # the banner, if any, is out before this reply
                     self.assertEqual(sim.quiet(), [])
@@ -141,7 +142,7 @@ class Bounds(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.sim = Sim()
+        cls.sim = device()
         cls.sim.wait_text_idle(timeout=15)
 
     @classmethod

@@ -7,7 +7,8 @@ Run from the repository root:
     python3 -m unittest discover -s tests/serial -v
 
 It builds firmware-sim with cargo (respecting CARGO_TARGET_DIR), or uses the binary named by
-FIRMWARE_SIM. Each test class gets a fresh simulator.
+FIRMWARE_SIM. Each test class gets a fresh simulator. With REACHLAB_DEVICE=chip (`cargo xtask test
+chip`) the same tests run against the real ESP32-C3 image in an emulator (chip.py).
 """
 
 import collections
@@ -18,6 +19,7 @@ import unittest
 
 import reachlab_link as link
 import text_oracle
+from chip import device, is_chip
 from sim import Sim, parse_m114
 
 
@@ -71,7 +73,7 @@ class TextCommands(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.sim = Sim()
+        cls.sim = device()
         cls.sim.wait_text_idle()
 
     @classmethod
@@ -205,7 +207,7 @@ class BinaryFrames(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.sim = Sim()
+        cls.sim = device()
         cls.sim.port.reset_input_buffer()
         cls.sim.send(link.hello())
         _, cls.hello = cls.sim.wait_for(lambda m: m["type"] == "Hello")
@@ -219,7 +221,8 @@ class BinaryFrames(unittest.TestCase):
 
     def test_hello(self):
         h = self.hello
-        self.assertEqual((h["protocol"], h["chip"], h["tick_hz"]), (1, "simulator", 50))
+        chip = "esp32c3" if is_chip() else "simulator"
+        self.assertEqual((h["protocol"], h["chip"], h["tick_hz"]), (1, chip, 50))
         self.assertEqual(h["geometry"], [1100, 1200, 1200, 1250])
 
     def test_set_joints_is_acked_and_the_status_shows_the_motion(self):
@@ -250,6 +253,31 @@ class BinaryFrames(unittest.TestCase):
         sim.send(link.set_joints(21, [9500, 9000, 0, 0, 0, 9000]))
         _, nack = sim.wait_for(lambda m: m["type"] == "Nack" and m["seq"] == 21)
         self.assertEqual((nack["reason"], nack["joint"]), ("joint_limit", 0))
+
+    def test_silence_in_a_stream_makes_the_watchdog_hold(self):
+        """A host streams a set-joints and goes silent: after the watchdog's 500 ms (the factory
+        setting) the arm holds where it is, flagged, until the next valid frame."""
+        sim = self.sim
+        sim.run(0.2, heartbeat_seq=40)
+        sim.messages.clear()
+        # Streamed (no duration): the watchdog arms. A far target, so it is still on the way.
+        sim.send(link.set_joints(41, [6000, 4000, -6000, 3000, 0, 9000]))
+        t_ack, _ = sim.wait_for(lambda m: m["type"] == "Ack" and m["seq"] == 41)
+        t_held, held = sim.wait_for(
+            lambda m: m["type"] == "Status" and m["state"] == "holding", timeout=3)
+        self.assertTrue(held["flags"] & 0x04, held)
+        self.assertGreaterEqual(t_held - t_ack, 0.4, "held before the watchdog's time")
+        sim.run(0.4)
+        later = [m for t, m in sim.of("Status") if t > t_held]
+        self.assertGreater(len(later), 5, "statuses keep streaming while it holds")
+        for s in later:
+            self.assertEqual((s["state"], s["joints"]), ("holding", held["joints"]))
+        # The next valid frame clears the trip.
+        sim.messages.clear()
+        sim.send(link.heartbeat(42))
+        sim.wait_for(lambda m: m["type"] == "Ack" and m["seq"] == 42)
+        sim.wait_for(lambda m: m["type"] == "Status" and not m["flags"] & 0x04,
+                     heartbeat_seq=43)
 
     def test_a_corrupted_frame_moves_nothing(self):
         sim = self.sim
@@ -345,6 +373,7 @@ class BinaryFrames(unittest.TestCase):
         # servo period.
 
 
+@unittest.skipIf(is_chip(), "firmware-sim's own process (stdin, SIGTERM); the chip has neither")
 class Lifecycle(unittest.TestCase):
     def test_exits_when_stdin_closes(self):
         sim = Sim()

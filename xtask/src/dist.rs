@@ -102,13 +102,18 @@ pub fn add_targets(ws: &Workspace) -> Result<()> {
     ]))
 }
 
-/// `cargo xtask dist [--hooks]`: targets, then [`build`].
+/// `cargo xtask dist [--hooks]`: targets, then [`build`]; for the shipped page also the chip
+/// image's parts in `dist/firmware/` ([`crate::firmware::write`]).
 ///
 /// # Errors
-/// As [`add_targets`] and [`build`].
+/// As [`add_targets`], [`build`] and [`crate::firmware::write`].
 pub fn dist(ws: &Workspace, page: Page) -> Result<Report> {
     add_targets(ws)?;
-    build(ws, page)
+    let report = build(ws, page)?;
+    if page == Page::Shipped {
+        crate::firmware::write(ws)?;
+    }
+    Ok(report)
 }
 
 /// Builds the wasm, generates the bindings and assembles `page`'s directory.
@@ -165,7 +170,9 @@ pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
     )?;
 
     let dir = page.dir(ws);
-    remove_dir_if_present(&dir)?;
+    // The page's files are replaced; `dist/firmware/` (`cargo xtask dist`'s other half,
+    // xtask/src/firmware.rs) is left as it is.
+    clear_dir_except(&dir, KEEP)?;
     fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     copy_file(&ws.root.join("index.html"), &dir.join("index.html"))?;
     copy_tree(&ws.root.join("assets"), &dir.join("assets"))?;
@@ -273,7 +280,7 @@ pub(crate) fn gzip_len(bytes: &[u8]) -> Result<u64> {
 }
 
 /// 1234567 → "1 234 567".
-fn group_digits(n: u64) -> String {
+pub(crate) fn group_digits(n: u64) -> String {
     let digits = n.to_string();
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {
@@ -283,6 +290,30 @@ fn group_digits(n: u64) -> String {
         out.push(c);
     }
     out
+}
+
+/// What a page build leaves in its directory: the firmware parts.
+const KEEP: &[&str] = &["firmware"];
+
+/// Removes everything in `dir` but the entries named in `keep` (nothing when `dir` is missing).
+fn clear_dir_except(dir: &Path, keep: &[&str]) -> Result<()> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    for entry in fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
+        let entry = entry?;
+        if keep.iter().any(|k| entry.file_name() == *k) {
+            continue;
+        }
+        let path = entry.path();
+        if entry.file_type()?.is_dir() {
+            fs::remove_dir_all(&path)
+        } else {
+            fs::remove_file(&path)
+        }
+        .with_context(|| format!("removing {}", path.display()))?;
+    }
+    Ok(())
 }
 
 fn remove_dir_if_present(dir: &Path) -> Result<()> {

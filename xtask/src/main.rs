@@ -1,7 +1,8 @@
 //! reachlab's build and test entry points, run as `cargo xtask <command>`.
 //!
 //! - `dist [--hooks]` builds the page into `dist/` (wasm with LTO, JS bindings, `index.html`,
-//!   `assets/`); `--hooks` builds the test-only page with the JavaScript test hooks instead.
+//!   `assets/`) and the chip image's parts into `dist/firmware/`; `--hooks` builds the test-only
+//!   page with the JavaScript test hooks instead.
 //! - `serve [--port N]` builds it and serves `dist/` on 127.0.0.1.
 //! - `test [STEP…]` runs every check CI runs, in order, and stops at the first failure.
 //! - `bench [--quick]` measures the page in headless Chromium (wasm size with and without
@@ -11,8 +12,10 @@
 //! run, so any step can be repeated by hand.
 
 mod bench;
+mod chip;
 mod cmd;
 mod dist;
+mod firmware;
 mod fixture;
 mod serve;
 mod test;
@@ -29,7 +32,8 @@ const USAGE: &str = "\
 usage: cargo xtask <command>
 
 commands:
-  dist [--hooks]     build the page into dist/ (wasm32, LTO, JS bindings, assets);
+  dist [--hooks]     build the page into dist/ (wasm32, LTO, JS bindings, assets) and
+                     the ESP32-C3 image's parts with manifest.json into dist/firmware/;
                      --hooks: the test-only page with the JS test hooks, into
                      target/xtask/dist-hooks/ (never shipped)
   serve [--port N]   build the page and serve dist/ at http://127.0.0.1:N/ (default 8080)

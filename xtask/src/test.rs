@@ -25,6 +25,24 @@ struct Step {
     run: fn(&Workspace) -> Result<()>,
 }
 
+/// How a step ended when it did not fail.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Outcome {
+    Passed,
+    /// A step that needs a tool this machine lacks said so (loudly) and ran nothing.
+    NotRun,
+}
+
+thread_local! {
+    /// Set by a step that did not run (see [`Outcome::NotRun`]); read after each step.
+    static NOT_RUN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Marks the current step as not run (it has printed why).
+fn not_run() {
+    NOT_RUN.with(|n| n.set(true));
+}
+
 const STEPS: &[Step] = &[
     Step {
         name: "targets",
@@ -160,6 +178,21 @@ const STEPS: &[Step] = &[
         run: |ws| dist::build(ws, Page::Shipped).map(|_| ()),
     },
     Step {
+        name: "dist-firmware",
+        about: "the ESP32-C3 image's parts and manifest.json in dist/firmware/ (espflash's library)",
+        run: crate::firmware::write,
+    },
+    Step {
+        name: "chip",
+        about: "dist/firmware/ booted in the ESP32-C3 emulator: the serial suite on its UART0",
+        run: |ws| {
+            if !crate::chip::run(ws)? {
+                not_run();
+            }
+            Ok(())
+        },
+    },
+    Step {
         name: "dist-hooks",
         about: "the test-only page with the JS test hooks, target/xtask/dist-hooks/",
         run: |ws| dist::build(ws, Page::WithHooks).map(|_| ()),
@@ -203,7 +236,7 @@ pub fn test_command(ws: &Workspace, args: &[String]) -> Result<()> {
         .collect();
 
     let started = Instant::now();
-    let mut times: Vec<(&str, Duration, bool)> = Vec::new();
+    let mut times: Vec<(&str, Duration, Result<Outcome, ()>)> = Vec::new();
     for (i, step) in chosen.iter().enumerate() {
         println!(
             "\n==> [{}/{}] {}: {}",
@@ -213,9 +246,14 @@ pub fn test_command(ws: &Workspace, args: &[String]) -> Result<()> {
             step.about
         );
         let t = Instant::now();
+        NOT_RUN.with(|n| n.set(false));
         let result = (step.run)(ws);
-        let ok = result.is_ok();
-        times.push((step.name, t.elapsed(), ok));
+        let outcome = match &result {
+            Ok(()) if NOT_RUN.with(std::cell::Cell::get) => Ok(Outcome::NotRun),
+            Ok(()) => Ok(Outcome::Passed),
+            Err(_) => Err(()),
+        };
+        times.push((step.name, t.elapsed(), outcome));
         if let Err(error) = result {
             print!("{}", summary(&times));
             println!(
@@ -230,22 +268,41 @@ pub fn test_command(ws: &Workspace, args: &[String]) -> Result<()> {
         }
     }
     print!("{}", summary(&times));
-    println!(
-        "xtask test: all {} steps passed in {}",
-        chosen.len(),
-        seconds(started.elapsed())
-    );
+    let skipped: Vec<&str> = times
+        .iter()
+        .filter(|(_, _, o)| *o == Ok(Outcome::NotRun))
+        .map(|(name, _, _)| *name)
+        .collect();
+    if skipped.is_empty() {
+        println!(
+            "xtask test: all {} steps passed in {}",
+            chosen.len(),
+            seconds(started.elapsed())
+        );
+    } else {
+        println!(
+            "xtask test: {} steps passed in {}; {} DID NOT RUN (a tool is missing; the step said which and how to get it): {}",
+            chosen.len() - skipped.len(),
+            seconds(started.elapsed()),
+            skipped.len(),
+            skipped.join(", ")
+        );
+    }
     Ok(())
 }
 
-fn summary(times: &[(&str, Duration, bool)]) -> String {
+fn summary(times: &[(&str, Duration, Result<Outcome, ()>)]) -> String {
     let mut out = String::from("\nstep            time      result\n");
     for (name, time, ok) in times {
         let _ = writeln!(
             out,
             "{name:<14} {:>8}   {}",
             seconds(*time),
-            if *ok { "ok" } else { "FAILED" }
+            match ok {
+                Ok(Outcome::Passed) => "ok",
+                Ok(Outcome::NotRun) => "DID NOT RUN",
+                Err(()) => "FAILED",
+            }
         );
     }
     out
