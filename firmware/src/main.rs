@@ -174,7 +174,7 @@ fn main() -> ! {
         time::{Duration, Instant, Rate},
     };
     use firmware::controller::TICK_MS;
-    use firmware::ik_core::proto::Chip;
+    use firmware::ik_core::proto::{Build, Chip};
     use firmware::ports::Feed;
     use firmware::{Controller, DUTY_BITS, Options, PINS, PWM_FREQUENCY_HZ, ServoOutput};
 
@@ -252,7 +252,14 @@ fn main() -> ! {
     #[cfg(all(feature = "esp32", not(feature = "esp32c3")))]
     let mut ports = firmware::ports::Ports::<1>::new();
 
-    let mut controller = Controller::new(storage, Options::new(chip));
+    // The build id `firmware/build.rs` worked out (git commit and dirty flag).
+    const BUILD: Build = match Build::parse(env!("REACHLAB_BUILD")) {
+        Some(build) => build,
+        None => panic!("firmware/build.rs gave a build id Build::parse does not read"),
+    };
+    let mut options = Options::new(chip);
+    options.build = BUILD;
+    let mut controller = Controller::new(storage, options);
     let output = ServoOutput::DEFAULT;
     let period = Duration::from_millis(u64::from(TICK_MS));
     let mut next_tick = Instant::now();

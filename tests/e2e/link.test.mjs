@@ -178,7 +178,7 @@ describe("the hardware link: virtual arm", () => {
     const { context, page, problems } = await open();
     assert.equal(await page.inputValue("#link-device"), "virtual", "the virtual arm is the default");
     await connect(page);
-    assert.match(await text(page, "#link-hello"), /reachlab firmware \d+\.\d+\.\d+ on virtual arm/);
+    assert.match(await text(page, "#link-hello"), /reachlab firmware \d+\.\d+\.\d+ \(build unknown\) on virtual arm/);
     await waitForPulses(page, caseNamed("default").expected.pulses_us, "default target");
 
     const target = caseNamed("link-target");

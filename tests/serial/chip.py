@@ -13,7 +13,9 @@ Environment (xtask sets it):
   REACHLAB_CHIP_PARTS       dist/firmware/manifest.json, for tests that flash parts again
 """
 
+import json
 import os
+import re
 import shutil
 import socket
 import subprocess
@@ -60,7 +62,11 @@ class Chip(Sim):
     flash up again (what a stored configuration must survive).
     """
 
-    def __init__(self, flash=None):
+    def __init__(self, flash=None, machine="esp32c3", monitor=False):
+        """`machine`: QEMU's `esp32c3`, or `esp32c3-picsimlab` (which also models LEDC's
+        registers); `monitor`: open QEMU's monitor too, for `read_words`."""
+        self.machine = machine
+        self.monitor_port = _free_port() if monitor else None
         self.qemu = _require("REACHLAB_ESP_QEMU")
         self.bios = os.environ.get("REACHLAB_ESP_QEMU_BIOS")
         self.tmp = None
@@ -75,11 +81,15 @@ class Chip(Sim):
 
     def _boot(self):
         tcp = _free_port()
-        args = [self.qemu, "-machine", "esp32c3", "-display", "none", "-monitor", "none",
+        args = [self.qemu, "-machine", self.machine, "-display", "none", "-monitor", "none",
                 "-drive", "file=%s,if=mtd,format=raw" % self.flash,
                 # wait=on: the chip does not start until the test is connected, so nothing it
                 # says at power-up (the ROM, the bootloader, the banner) is missed.
                 "-serial", "tcp:127.0.0.1:%d,server=on,wait=on" % tcp]
+        if self.monitor_port:
+            # QMP (JSON) rather than the human monitor's TCP console, which this QEMU does not
+            # answer; its human-monitor-command runs the same commands.
+            args += ["-qmp", "tcp:127.0.0.1:%d,server=on,wait=off" % self.monitor_port]
         if self.bios:
             args[1:1] = ["-L", self.bios]
         self.proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
@@ -106,12 +116,47 @@ class Chip(Sim):
         start = time.monotonic()
         while time.monotonic() - start < BOOT_TIMEOUT_S:
             self.pump()
-            if any(v.startswith("reachlab ") for _, v in self.lines):
+            said = [v for _, v in self.lines if v.startswith("reachlab ")]
+            if said:
+                # The power-up line, kept: later commands clear self.lines.
+                self.banner = said[0]
                 return time.monotonic() - start
             if self.proc.poll() is not None:
                 break
         raise AssertionError("the chip did not boot within %.0f s (said %r)"
                              % (BOOT_TIMEOUT_S, [v for _, v in self.lines][-5:]))
+
+    def read_words(self, address, count=1):
+        """`count` 32-bit words of the chip's memory from `address` (a peripheral's registers),
+        through QEMU's monitor (QMP, the human monitor's `xp`)."""
+        if not self.monitor_port:
+            raise RuntimeError("this Chip was started without monitor=True")
+        with socket.create_connection(("127.0.0.1", self.monitor_port), timeout=5) as qmp:
+            f = qmp.makefile("rwb")
+
+            def call(command, **arguments):
+                f.write(json.dumps({"execute": command, "arguments": arguments}).encode() + b"\n")
+                f.flush()
+                while True:
+                    reply = json.loads(f.readline())
+                    if "return" in reply:
+                        return reply["return"]
+                    if "error" in reply:
+                        raise RuntimeError("QMP %s: %s" % (command, reply["error"]))
+                    # Anything else is an event; read on.
+
+            json.loads(f.readline())  # the greeting
+            call("qmp_capabilities")
+            text = call("human-monitor-command",
+                        **{"command-line": "xp /%dwx 0x%x" % (count, address)})
+        words = []
+        for line in text.splitlines():
+            m = re.match(r"^\s*[0-9a-fA-F]+:((?:\s+0x[0-9a-fA-F]+)+)\s*$", line)
+            if m:
+                words += [int(w, 16) for w in m.group(1).split()]
+        if len(words) != count:
+            raise RuntimeError("QEMU's monitor answered %r" % text)
+        return words
 
     def _stop(self):
         if self.port is not None:

@@ -10,7 +10,7 @@ Frame: 00 | COBS(version | postcard message | CRC-32/ISO-HDLC little-endian) | 0
 import struct
 import zlib
 
-VERSION = 1
+VERSION = 2
 
 # HostMessage variant indices (declaration order in ik-core/src/proto/message.rs).
 HELLO, SET_JOINTS, MOVE_TO, HOME, STOP, SET_CONFIG, HEARTBEAT, GET_CONFIG, ATTACH, DETACH, \
@@ -143,6 +143,11 @@ def decode_device(message):
         out["chip"] = CHIPS[r.varint()]
         out["geometry"] = [r.varint() for _ in range(4)]
         out["tick_hz"] = r.byte()
+        commit, dirty = r.varint(), r.byte()
+        if dirty > 1:
+            raise ValueError("a bool that is %d" % dirty)
+        out["build"] = ("unknown" if commit == 0 and not dirty
+                        else "%08x%s" % (commit, "-dirty" if dirty else ""))
     elif kind == "Ack":
         out["seq"] = r.varint()
     elif kind == "Nack":

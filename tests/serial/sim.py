@@ -76,6 +76,8 @@ class Sim:
         self.lines, self.messages, self.errors = [], [], []
         # How many bytes were read in all: quiet() watches it.
         self.bytes_in = 0
+        # The power-up line, once seen (it may come before the port is open, and be lost).
+        self.banner = None
 
     def close(self):
         self.port.close()
@@ -127,7 +129,12 @@ class Sim:
             replies = [v for _, v in self.lines]
             if replies and (replies[-1] == "ok" or replies[-1].startswith("error:")):
                 self.lines.clear()
-                return replies
+                # The power-up line is no reply: on a loaded machine it can arrive late, just
+                # before the first answer.
+                banner = [v for v in replies if v.startswith("reachlab firmware ")]
+                if banner:
+                    self.banner = banner[0]
+                return [v for v in replies if not v.startswith("reachlab firmware ")]
         raise AssertionError("no reply to %r within %.1f s (got %r)"
                              % (what, timeout, [v for _, v in self.lines]))
 

@@ -1,6 +1,7 @@
 """What only the real image can show, in the emulator (`cargo xtask test chip`): the stored
 configuration lives in the flash and survives a power cycle and an update that writes
-dist/firmware/'s parts again; the boot time. Under firmware-sim these are skipped, saying why.
+dist/firmware/'s parts again; the image names the build dist/firmware/manifest.json says it is;
+the boot time. Under firmware-sim these are skipped, saying why.
 """
 
 import json
@@ -8,6 +9,7 @@ import os
 import time
 import unittest
 
+import reachlab_link as link
 from chip import Chip, is_chip
 
 # A setting off the factory values, and the M503 line that shows it.
@@ -22,7 +24,7 @@ def config_lines(chip):
 
 
 def banner(chip):
-    return next(v for _, v in chip.lines if v.startswith("reachlab "))
+    return chip.banner
 
 
 def write_parts(flash_path, manifest_path):
@@ -43,8 +45,11 @@ def write_parts(flash_path, manifest_path):
 @unittest.skipUnless(is_chip(), "needs the emulated chip (cargo xtask test chip)")
 class FlashRecord(unittest.TestCase):
     def setUp(self):
+        t0 = time.monotonic()
         self.chip = Chip()
-        print("\n  boot: power-on to banner %.2f s" % self.chip.booted_s)
+        self.chip.wait_text_idle(timeout=30)
+        print("\n  boot: power-on to banner %.2f s, to idle (soft start done) %.2f s"
+              % (self.chip.booted_s, time.monotonic() - t0))
         self.assertIn(FACTORY_BANNER, banner(self.chip), "a fresh board starts from the factory")
         self.factory = config_lines(self.chip)
 
@@ -82,6 +87,17 @@ class FlashRecord(unittest.TestCase):
         self.assertNotIn(FACTORY_BANNER, banner(self.chip))
         self.assertEqual(config_lines(self.chip), stored)
 
+    def test_m115_and_the_hello_name_the_dist_build(self):
+        with open(os.environ["REACHLAB_CHIP_PARTS"]) as f:
+            build = json.load(f)["build"]
+        self.assertRegex(build, r"^([0-9a-f]{8}(-dirty)?|unknown)$")
+        (about,) = self.chip.command("M115")[:-1]
+        self.assertIn(" BUILD:%s " % build, about)
+        self.chip.send(link.hello())
+        _, hello = self.chip.wait_for(lambda m: m["type"] == "Hello")
+        self.assertEqual(hello["build"], build)
+        print("  build: %s (M115: %s)" % (build, about))
+
     def test_wiping_the_nvs_partition_does_lose_it(self):
         """The control: the record really is in nvs (0x9000), so the test above can fail."""
         stored = self.store_setting()
@@ -92,6 +108,35 @@ class FlashRecord(unittest.TestCase):
         self.chip._boot()
         self.assertIn(FACTORY_BANNER, banner(self.chip))
         self.assertNotEqual(config_lines(self.chip), stored)
+
+
+# The LEDC peripheral's registers on the ESP32-C3 (TRM: LEDC_LSTIMER0_CONF_REG at +0xA0, channel n's
+# LEDC_CHn_CONF0_REG at +0x14·n).
+LEDC = 0x60019000
+TIMER0_CONF = LEDC + 0xA0
+
+
+@unittest.skipUnless(is_chip(), "needs the emulated chip (cargo xtask test chip)")
+class PwmSetUp(unittest.TestCase):
+    """`esp32c3` drops LEDC writes; `esp32c3-picsimlab` keeps the registers, so the image's PWM
+    set-up can be read back: timer 0 at 50 Hz with 14-bit duty from the 80 MHz APB clock, and
+    all six servo channels on it with their outputs enabled."""
+
+    def test_timer_0_is_50_hz_at_14_bits_and_drives_all_six_channels(self):
+        chip = Chip(machine="esp32c3-picsimlab", monitor=True)
+        try:
+            chip.wait_text_idle(timeout=30)
+            (conf,) = chip.read_words(TIMER0_CONF)
+            duty_res, divider = conf & 0xF, (conf >> 4) & 0x3FFFF
+            # 80 MHz / (50 Hz · 2^14) = 97.65625, in the register's 10.8 fixed point: 25000.
+            self.assertEqual((duty_res, divider), (14, 25000), hex(conf))
+            print("\n  LEDC timer 0: %d-bit duty, divider %.5f -> %.3f Hz"
+                  % (duty_res, divider / 256, 80e6 / (divider / 256 * (1 << duty_res))))
+            for channel, conf0 in enumerate(chip.read_words(LEDC, 6 * 5)[::5]):
+                self.assertEqual(conf0 & 0b11, 0, "channel %d on timer 0: %#x" % (channel, conf0))
+                self.assertTrue(conf0 & 0b100, "channel %d output enabled: %#x" % (channel, conf0))
+        finally:
+            chip.close()
 
 
 if __name__ == "__main__":

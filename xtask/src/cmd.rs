@@ -50,3 +50,20 @@ pub fn run(cmd: &mut Command) -> Result<()> {
     }
     Ok(())
 }
+
+/// Runs `cmd` with its stdout captured (stderr inherited) and returns it; an error as [`run`].
+///
+/// # Errors
+/// When the program is missing or exits with a failure status.
+pub fn stdout(cmd: &mut Command) -> Result<String> {
+    let line = display(cmd);
+    println!("$ {line}");
+    let out = cmd
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .with_context(|| format!("could not start `{line}` (is it installed and on PATH?)"))?;
+    if !out.status.success() {
+        bail!("`{line}` failed ({})", out.status);
+    }
+    String::from_utf8(out.stdout).with_context(|| format!("`{line}` printed non-UTF-8"))
+}

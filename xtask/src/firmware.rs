@@ -67,20 +67,52 @@ pub fn elf_path(ws: &Workspace) -> PathBuf {
         .join("firmware")
 }
 
-/// Builds the chip image (`-p firmware` alone, so no host features unify into it).
+/// The chip image that [`build_elf`] built.
+#[derive(Clone, Debug)]
+pub struct Elf {
+    /// The ELF file.
+    pub path: PathBuf,
+    /// Its build id, as `firmware/build.rs` embedded it (`3b68752a`, `…-dirty`, `unknown`).
+    pub build: String,
+}
+
+/// Builds the chip image (`-p firmware` alone, so no host features unify into it) and reads
+/// the build id its build script wrote (cargo's JSON messages say where).
 ///
 /// # Errors
-/// When cargo fails.
-pub fn build_elf(ws: &Workspace) -> Result<PathBuf> {
-    cmd::run(cmd::cargo().current_dir(&ws.root).args([
+/// When cargo fails or the build script left no build id.
+pub fn build_elf(ws: &Workspace) -> Result<Elf> {
+    let messages = cmd::stdout(cmd::cargo().current_dir(&ws.root).args([
         "build",
         "--package",
         "firmware",
         "--release",
         "--target",
         RISCV_TARGET,
+        "--message-format=json-render-diagnostics",
     ]))?;
-    Ok(elf_path(ws))
+    let out_dir = messages
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter(|m| m["reason"] == "build-script-executed")
+        .filter(|m| {
+            m["package_id"]
+                .as_str()
+                .is_some_and(|id| id.contains("/firmware#") || id.starts_with("firmware "))
+        })
+        .find_map(|m| m["out_dir"].as_str().map(PathBuf::from))
+        .context("cargo reported no build script run for the firmware")?;
+    let id_file = out_dir.join("build-id.txt");
+    let build = fs::read_to_string(&id_file).with_context(|| {
+        format!(
+            "reading {} (written by firmware/build.rs)",
+            id_file.display()
+        )
+    })?;
+    Ok(Elf {
+        path: elf_path(ws),
+        build,
+    })
 }
 
 /// Lays `elf` out as the bootloader, partition table and app (espflash's library).
@@ -174,12 +206,14 @@ fn check_layout(parts: &[Part], nvs: (u32, u32), app: (u32, u32)) -> Result<()> 
     Ok(())
 }
 
-/// The manifest esp-web-tools and esptool-js read.
+/// The manifest esp-web-tools and esptool-js read; `build` (the image's build id, which its
+/// hello and `M115` report) is reachlab's own addition, so a flasher can tell what it holds.
 #[must_use]
-pub fn manifest(parts: &[Part]) -> serde_json::Value {
+pub fn manifest(parts: &[Part], build: &str) -> serde_json::Value {
     json!({
         "name": "reachlab",
         "version": env!("CARGO_PKG_VERSION"),
+        "build": build,
         // Keep the stored configuration: never offer to erase the whole flash on install.
         "new_install_prompt_erase": false,
         "builds": [{
@@ -209,8 +243,8 @@ pub fn merged(parts: &[Part]) -> Vec<u8> {
 /// # Errors
 /// When the build, espflash or a write fails, or the layout breaks [`check_layout`].
 pub fn write(ws: &Workspace) -> Result<()> {
-    let elf_path = build_elf(ws)?;
-    let elf = fs::read(&elf_path).with_context(|| format!("reading {}", elf_path.display()))?;
+    let built = build_elf(ws)?;
+    let elf = fs::read(&built.path).with_context(|| format!("reading {}", built.path.display()))?;
     let (parts, nvs) = parts(&elf)?;
     let dir = dir(ws);
     if dir.exists() {
@@ -229,10 +263,11 @@ pub fn write(ws: &Workspace) -> Result<()> {
                 .display()
         );
     }
-    let text = serde_json::to_string_pretty(&manifest(&parts))? + "\n";
+    let text = serde_json::to_string_pretty(&manifest(&parts, &built.build))? + "\n";
     write_file(&dir.join("manifest.json"), text.as_bytes())?;
     println!(
-        "firmware: {} parts for {CHIP_FAMILY} in {} (nvs {:#x}+{:#x} kept)",
+        "firmware: build {}, {} parts for {CHIP_FAMILY} in {} (nvs {:#x}+{:#x} kept)",
+        built.build,
         parts.len(),
         dir.strip_prefix(&ws.root).unwrap_or(&dir).display(),
         nvs.0,
@@ -294,7 +329,8 @@ mod tests {
             part("bootloader.bin", 0, 3),
             part("reachlab.bin", 0x10000, 2),
         ];
-        let m = manifest(&parts);
+        let m = manifest(&parts, "3b68752a");
+        assert_eq!(m["build"], "3b68752a");
         assert_eq!(m["builds"][0]["chipFamily"], "ESP32-C3");
         assert_eq!(m["builds"][0]["parts"][1]["offset"], 0x10000);
         assert_eq!(m["builds"][0]["parts"][1]["path"], "reachlab.bin");

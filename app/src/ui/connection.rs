@@ -224,10 +224,11 @@ pub fn ConnectionPanel(
                                 || DASH.to_owned(),
                                 |h| {
                                     format!(
-                                        "reachlab firmware {}.{}.{} on {}, protocol {}, {} Hz",
+                                        "reachlab firmware {}.{}.{} (build {}) on {}, protocol {}, {} Hz",
                                         h.firmware[0],
                                         h.firmware[1],
                                         h.firmware[2],
+                                        h.build,
                                         chip_name(h.chip),
                                         h.protocol,
                                         h.tick_hz,

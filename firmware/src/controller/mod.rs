@@ -68,7 +68,7 @@
 
 use ik_core::proto::config::pose_to_wire;
 use ik_core::proto::{
-    self, Chip, DecodeError, Decoder, DeviceConfig, DeviceInfo, FRAME_SILENCE_MS, Flags,
+    self, Build, Chip, DecodeError, Decoder, DeviceConfig, DeviceInfo, FRAME_SILENCE_MS, Flags,
     HostMessage, Received, State, Status, text,
 };
 use ik_core::{Arm, Pose};
@@ -136,6 +136,9 @@ pub struct Options {
     pub status_every: u8,
     /// Print a one-line banner at power-up.
     pub banner: bool,
+    /// Which build this is, for the hello and `M115` (the chip image's comes from its build
+    /// script: `firmware/build.rs`).
+    pub build: Build,
 }
 
 impl Options {
@@ -146,6 +149,7 @@ impl Options {
             chip,
             status_every: 1,
             banner: true,
+            build: Build::UNKNOWN,
         }
     }
 }
@@ -340,6 +344,7 @@ impl<S: Storage> Controller<S> {
             chip: self.options.chip,
             geometry: self.machine.config().geometry,
             tick_hz: TICK_HZ as u8,
+            build: self.options.build,
         }
     }
 

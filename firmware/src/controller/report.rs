@@ -45,8 +45,9 @@ impl<S: Storage> Controller<S> {
     pub(super) fn report_lines(&mut self, report: Report) {
         match report {
             Report::About => self.out.line_fmt(format_args!(
-                "FIRMWARE_NAME:reachlab FIRMWARE_VERSION:{} PROTOCOL_VERSION:{} CHIP:{} TICK_HZ:{}",
+                "FIRMWARE_NAME:reachlab FIRMWARE_VERSION:{} BUILD:{} PROTOCOL_VERSION:{} CHIP:{} TICK_HZ:{}",
                 Version(FIRMWARE_VERSION),
+                self.options.build,
                 proto::VERSION,
                 self.options.chip.name(),
                 TICK_HZ

@@ -550,10 +550,12 @@ fn status_streams_only_in_a_binary_session() {
         r.hear().statuses().is_empty(),
         "no binary noise for a terminal"
     );
-    r.send(HostMessage::Hello { version: 1 });
+    r.send(HostMessage::Hello {
+        version: proto::VERSION,
+    });
     let heard = r.hear();
     assert!(
-        matches!(heard.messages[..], [DeviceMessage::Hello(info)] if info.chip == Chip::Simulator && info.protocol == 1 && info.tick_hz == 50)
+        matches!(heard.messages[..], [DeviceMessage::Hello(info)] if info.chip == Chip::Simulator && info.protocol == proto::VERSION && info.tick_hz == 50)
     );
     r.run_ms(1000);
     assert_eq!(r.hear().statuses().len(), 50, "every tick");
@@ -829,8 +831,9 @@ fn corrupt_storage_means_factory_defaults_flagged() {
 #[test]
 fn a_frame_of_another_version_gets_a_hello() {
     let mut r = Rig::ready();
-    let mut body = std::vec![2u8, 6, 7];
-    body.extend_from_slice(&proto::crc32(&[2, 6, 7]).to_le_bytes());
+    let other = proto::VERSION + 1;
+    let mut body = std::vec![other, 6, 7];
+    body.extend_from_slice(&proto::crc32(&[other, 6, 7]).to_le_bytes());
     // No zero in this body, so COBS is one block.
     assert!(body.iter().all(|&b| b != 0));
     let mut f = std::vec![0u8, body.len() as u8 + 1];
@@ -952,3 +955,22 @@ proptest! {
 }
 
 mod hostile;
+
+#[test]
+fn the_build_is_in_the_hello_and_in_m115() {
+    let mut options = Options::new(Chip::Simulator);
+    options.banner = false;
+    options.build = proto::Build::parse("3b68752a-dirty").unwrap();
+    let mut c = Controller::new(MemoryStorage::default(), options);
+    c.tick(0);
+    c.receive(b"M115\n");
+    let text = String::from_utf8_lossy(c.output()).into_owned();
+    assert!(
+        text.starts_with("FIRMWARE_NAME:reachlab FIRMWARE_VERSION:0.1.0 BUILD:3b68752a-dirty "),
+        "{text:?}"
+    );
+    assert_eq!(c.info().build, options.build);
+    // Without one it says so.
+    let plain = Controller::new(MemoryStorage::default(), Options::new(Chip::Simulator));
+    assert_eq!(plain.info().build, proto::Build::UNKNOWN);
+}

@@ -171,6 +171,74 @@ pub struct DeviceInfo {
     pub geometry: Geometry,
     /// Control and status rate (Hz), 50.
     pub tick_hz: u8,
+    /// Which build of the firmware this is: two builds of one version tell apart by it.
+    pub build: Build,
+}
+
+/// A firmware build: the first 32 bits of the git commit it was built from, and whether the
+/// working tree had changes then. `Build::UNKNOWN` (commit 0, clean) when it was built without
+/// git. Shown as `3b68752a`, `3b68752a-dirty` or `unknown`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Build {
+    /// The commit's first eight hex digits, as a number (0: unknown).
+    pub commit: u32,
+    /// The tree had uncommitted changes.
+    pub dirty: bool,
+}
+
+impl Build {
+    /// Built without git.
+    pub const UNKNOWN: Self = Self {
+        commit: 0,
+        dirty: false,
+    };
+
+    /// Reads `3b68752a`, `3b68752a-dirty` (eight hex digits, any case) or `unknown`; `None` for
+    /// anything else. A `const fn`, so a build script's text can become a constant.
+    #[must_use]
+    pub const fn parse(text: &str) -> Option<Self> {
+        let b = text.as_bytes();
+        if b.len() == 7 && matches!(b, b"unknown") {
+            return Some(Self::UNKNOWN);
+        }
+        let dirty = match b.len() {
+            8 => false,
+            14 if matches!(
+                b,
+                [_, _, _, _, _, _, _, _, b'-', b'd', b'i', b'r', b't', b'y']
+            ) =>
+            {
+                true
+            }
+            _ => return None,
+        };
+        let mut commit = 0u32;
+        let mut i = 0;
+        while i < 8 {
+            let digit = match b[i] {
+                c @ b'0'..=b'9' => c - b'0',
+                c @ b'a'..=b'f' => c - b'a' + 10,
+                c @ b'A'..=b'F' => c - b'A' + 10,
+                _ => return None,
+            };
+            commit = commit << 4 | digit as u32;
+            i += 1;
+        }
+        Some(Self { commit, dirty })
+    }
+}
+
+impl core::fmt::Display for Build {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if *self == Self::UNKNOWN {
+            return f.write_str("unknown");
+        }
+        write!(f, "{:08x}", self.commit)?;
+        if self.dirty {
+            f.write_str("-dirty")?;
+        }
+        Ok(())
+    }
 }
 
 /// What the firmware runs on.

@@ -62,14 +62,14 @@ pub use frame::{
     MAX_LINE, MAX_MESSAGE, MAX_REPLY_LINE, Received, crc32, decode, decode_body, encode,
 };
 pub use message::{
-    Chip, ConfigItem, DeviceInfo, DeviceMessage, Flags, Geometry, HostMessage, JointConfig, Pitch,
-    Reason, Seq, State, Status, WatchdogAction, WatchdogConfig, WireJoints,
+    Build, Chip, ConfigItem, DeviceInfo, DeviceMessage, Flags, Geometry, HostMessage, JointConfig,
+    Pitch, Reason, Seq, State, Status, WatchdogAction, WatchdogConfig, WireJoints,
 };
 pub use text::{Command, TextError};
 
 /// The protocol version, the first byte of every frame body. Bump it on any change to the
-/// messages' layout.
-pub const VERSION: u8 = 1;
+/// messages' layout. 2: the hello carries the firmware's [`Build`].
+pub const VERSION: u8 = 2;
 
 impl<M: Clone> Received<'_, M> {
     /// The message, if this is one.

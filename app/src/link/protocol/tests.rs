@@ -259,6 +259,7 @@ fn virtual_hello() -> DeviceInfo {
         chip: Chip::Virtual,
         geometry: DeviceConfig::paper().geometry,
         tick_hz: 50,
+        build: proto::Build::UNKNOWN,
     }
 }
 
