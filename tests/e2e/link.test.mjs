@@ -280,7 +280,7 @@ function openPty(path) {
 
 /** What runs in the page before its scripts: a `navigator.serial` with one port. */
 function standInSerial({ requestError = null, openError = null } = {}) {
-  const bridge = { controller: null, corrupt: false, unplugged: false, rxBytes: 0, txBytes: 0 };
+  const bridge = { controller: null, corrupt: false, unplugged: false, rxBytes: 0, txBytes: 0, signals: [] };
   window.__bridge = bridge;
   class StandInPort extends EventTarget {
     constructor() {
@@ -309,6 +309,10 @@ function standInSerial({ requestError = null, openError = null } = {}) {
           await window.__simWrite(bytes);
         },
       });
+    }
+    async setSignals(signals) {
+      if (!this.readable) throw new DOMException("The port is not open.", "InvalidStateError");
+      bridge.signals.push({ ...signals });
     }
     async close() {
       this.readable = null;
@@ -448,6 +452,11 @@ describe("the hardware link: Web Serial bridged to firmware-sim", () => {
     const { close, page, problems } = await openBridged(sim);
     await connect(page);
     assert.match(await text(page, "#link-hello"), /on firmware-sim/);
+    // Opening the port released DTR and RTS once, so a board's auto-reset circuit leaves the chip
+    // running its firmware (not reset, not in its bootloader).
+    assert.deepEqual(await page.evaluate(() => window.__bridge.signals), [
+      { dataTerminalReady: false, requestToSend: false },
+    ]);
     const home = caseNamed("default").expected.pulses_us;
     await waitForPulses(page, home, "default target over serial");
 

@@ -2,7 +2,8 @@
 //!
 //! web-sys's Serial bindings need `--cfg=web_sys_unstable_apis`, so this goes through
 //! `js_sys::Reflect` instead: `navigator.serial.requestPort()` (on a user gesture),
-//! `port.open({ baudRate })`, a reader on `port.readable` read in a loop, a writer on
+//! `port.open({ baudRate })`, `port.setSignals` (DTR and RTS released, [`release_reset_lines`]),
+//! a reader on `port.readable` read in a loop, a writer on
 //! `port.writable`, and the port's `disconnect` event. Every failure becomes a sentence for the
 //! Connection panel.
 
@@ -110,7 +111,23 @@ pub async fn open(chooser: Promise, baud: u32) -> Result<JsValue, String> {
             "The port would not open ({m}). Is another program (a serial monitor, another tab) using it?"
         ),
     })?;
+    release_reset_lines(&port).await;
     Ok(port)
+}
+
+/// DTR and RTS both released, once the port is open. A classic ESP32 board's USB-UART bridge
+/// wires them to EN and IO0 (RTS resets, DTR with RTS selects the ROM's download mode), and the
+/// C3's USB-Serial-JTAG reads them the same way: released, the chip runs its firmware and no
+/// connect resets it into its bootloader. A port without control lines may refuse; the link
+/// works without them, so that is not an error.
+async fn release_reset_lines(port: &JsValue) {
+    let signals = Object::new();
+    for key in ["dataTerminalReady", "requestToSend"] {
+        let _ = Reflect::set(&signals, &key.into(), &JsValue::FALSE);
+    }
+    if let Ok(pending) = call(port, "setSignals", &[signals.into()]) {
+        let _ = wait(pending).await;
+    }
 }
 
 /// An open port as a [`Transport`].
