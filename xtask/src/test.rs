@@ -148,19 +148,8 @@ const STEPS: &[Step] = &[
     Step {
         name: "firmware",
         about: "the ESP32-C3 image (USB-Serial-JTAG and UART0; -p firmware alone, so no features unify)",
-        run: |ws| {
-            cargo(
-                ws,
-                &[
-                    "build",
-                    "--package",
-                    "firmware",
-                    "--release",
-                    "--target",
-                    RISCV_TARGET,
-                ],
-            )
-        },
+        // The same build `dist-firmware` lays out, with its build id read back.
+        run: |ws| crate::firmware::build_elf(ws).map(|elf| println!("build id: {}", elf.build)),
     },
     Step {
         name: "sim",
