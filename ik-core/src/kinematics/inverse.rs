@@ -93,9 +93,6 @@ pub(crate) struct Plane {
     /// cos δ_hi and cos δ_lo (clamped to [-1, 1]).
     pub cos_hi: f32,
     pub cos_lo: f32,
-    /// How far (in cosine) a fixed pitch may sit outside [cos δ_hi, cos δ_lo] and still count as
-    /// on the window's edge: the rounding of the window's own formula, which grows with dist/L3.
-    pub cos_tol: f32,
 }
 
 /// Front-frame planar joints for both elbows at one pitch.
@@ -181,20 +178,16 @@ impl Solver {
                 min_reach_cm: self.min_reach(),
             });
         }
-        let (cos_hi, cos_lo, cos_tol) = if dist > 1e-6 {
+        let (cos_hi, cos_lo) = if dist > 1e-6 {
             let k = 1.0 / (2.0 * l3 * dist);
             let base = dist * dist + l3 * l3;
-            let w_max_sq = self.w_max * self.w_max;
             (
-                ((base - w_max_sq) * k).clamp(-1.0, 1.0),
+                ((base - self.w_max * self.w_max) * k).clamp(-1.0, 1.0),
                 ((base - self.w_min * self.w_min) * k).clamp(-1.0, 1.0),
-                // (dist² + L3² − |w|²)/(2·L3·dist) rounds by a few ulps of its terms, amplified by
-                // dist/L3: a short hand at full reach puts a pose's own pitch past 1e-6.
-                1e-6 + 4.0 * f32::EPSILON * (base + w_max_sq) * k,
             )
         } else {
             // At the shoulder every pitch gives |w| = L3, checked above.
-            (-1.0, 1.0, 1e-6)
+            (-1.0, 1.0)
         };
         Ok(Plane {
             yaw,
@@ -203,7 +196,6 @@ impl Solver {
             dist,
             cos_hi,
             cos_lo,
-            cos_tol,
         })
     }
 
@@ -438,7 +430,13 @@ impl Solver {
         // elbow) through.
         let inv = 1.0 / p.dist;
         let cos_u = cos_p * p.r * inv + sin_p * p.h * inv;
-        if cos_u >= p.cos_hi - p.cos_tol && cos_u <= p.cos_lo + p.cos_tol {
+        // (dist² + L3² − |w|²)/(2·L3·dist) rounds by a few ulps of its terms, amplified by
+        // dist/L3: a short hand at full reach puts a pose's own pitch past a flat 1e-6.
+        let w_max_sq = self.w_max * self.w_max;
+        let tol = 1e-6
+            + 4.0 * f32::EPSILON * (p.dist * p.dist + self.l3 * self.l3 + w_max_sq)
+                / (2.0 * self.l3 * p.dist);
+        if cos_u >= p.cos_hi - tol && cos_u <= p.cos_lo + tol {
             return Ok(());
         }
         let (psi, d_lo, d_hi) = Self::pitch_window(p);
