@@ -14,6 +14,7 @@ pub mod defaults;
 pub mod link;
 pub mod maps;
 pub mod render;
+pub mod setup;
 pub mod stage;
 pub mod state;
 pub mod ui;

@@ -10,11 +10,11 @@ Frame: 00 | COBS(version | postcard message | CRC-32/ISO-HDLC little-endian) | 0
 import struct
 import zlib
 
-VERSION = 2
+VERSION = 3
 
 # HostMessage variant indices (declaration order in ik-core/src/proto/message.rs).
 HELLO, SET_JOINTS, MOVE_TO, HOME, STOP, SET_CONFIG, HEARTBEAT, GET_CONFIG, ATTACH, DETACH, \
-    FACTORY_RESET = range(11)
+    FACTORY_RESET, STORE_CONFIG, LOAD_CONFIG = range(13)
 
 # DeviceMessage variants, State and Chip names, Reason names.
 DEVICE_VARIANTS = ["Hello", "Ack", "Nack", "Status", "Config"]
@@ -103,7 +103,8 @@ def heartbeat(seq):
 
 
 def simple(variant, seq):
-    """Home, Stop, GetConfig, Attach, Detach, FactoryReset: a variant and a sequence number."""
+    """Home, Stop, GetConfig, Attach, Detach, FactoryReset, StoreConfig, LoadConfig: a variant
+    and a sequence number."""
     return frame(varint(variant) + varint(seq))
 
 

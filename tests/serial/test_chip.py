@@ -18,9 +18,15 @@ FACTORY_BANNER = ", factory config"
 
 
 def config_lines(chip):
+    """M503's settings, without its last line (whether they are stored) and the ok."""
+    return config_report(chip)[0]
+
+
+def config_report(chip):
+    """M503 as (the settings, the line saying whether they are stored)."""
     reply = chip.command("M503")
     assert reply[-1] == "ok", reply
-    return reply[:-1]
+    return reply[:-2], reply[-2]
 
 
 def banner(chip):
@@ -57,10 +63,24 @@ class FlashRecord(unittest.TestCase):
         self.chip.close()
 
     def store_setting(self):
+        """Applies SETTING and stores it (M500)."""
         self.assertEqual(self.chip.command(SETTING)[-1], "ok")
         stored = config_lines(self.chip)
         self.assertNotEqual(stored, self.factory, "the setting shows in M503")
+        self.assertEqual(self.chip.command("M500")[-1], "ok")
+        self.assertEqual(config_report(self.chip), (stored, "; stored"))
         return stored
+
+    def test_a_setting_not_stored_is_gone_after_a_power_cycle(self):
+        self.assertEqual(self.chip.command(SETTING)[-1], "ok")
+        applied, note = config_report(self.chip)
+        self.assertNotEqual(applied, self.factory, "applied at once")
+        self.assertIn("not stored", note)
+        self.chip.restart()
+        self.assertIn(FACTORY_BANNER, banner(self.chip))
+        self.assertEqual(config_lines(self.chip), self.factory)
+        # The next command is served, and storing works from here.
+        self.store_setting()
 
     def test_a_stored_setting_survives_a_power_cycle(self):
         stored = self.store_setting()
@@ -70,10 +90,12 @@ class FlashRecord(unittest.TestCase):
               % (self.chip.booted_s, time.monotonic() - t0))
         self.assertNotIn(FACTORY_BANNER, banner(self.chip))
         self.assertEqual(config_lines(self.chip), stored)
-        # And the factory reset is stored too (as a record of the factory values: the banner's
-        # "factory config" means no record at all).
+        # The factory configuration, applied (M502) and stored (M500), survives too (as a record
+        # of the factory values: the banner's "factory config" means no record at all).
         self.assertEqual(self.chip.command("M502")[-1], "ok")
+        self.assertEqual(self.chip.command("M500")[-1], "ok")
         self.chip.restart()
+        self.assertNotIn(FACTORY_BANNER, banner(self.chip))
         self.assertEqual(config_lines(self.chip), self.factory)
 
     def test_an_update_part_by_part_keeps_the_configuration(self):

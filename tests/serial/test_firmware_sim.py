@@ -48,25 +48,29 @@ class PinnedBytes(unittest.TestCase):
     """The Python encoder agrees with bytes pinned in ik-core/src/proto/tests.rs."""
 
     def test_frames_match_the_rust_pins(self):
-        self.assertEqual(link.heartbeat(7).hex(" "), "00 08 02 06 07 59 3f fb 34 00")
+        self.assertEqual(link.heartbeat(7).hex(" "), "00 08 03 06 07 6e 55 39 35 00")
         self.assertEqual(
             link.set_joints(1, [0, 9000, -4500, 0, 0, 9000]).hex(" "),
-            "00 04 02 01 01 06 d0 8c 01 a7 46 01 04 d0 8c 01 05 18 5b e2 8b 00")
+            "00 04 03 01 01 06 d0 8c 01 a7 46 01 04 d0 8c 01 05 f0 80 19 32 00")
         self.assertEqual(
             link.set_joints(300, [-9000, 18000, 9000, -9000, 9000, 0], 1500).hex(" "),
-            "00 14 02 01 ac 02 cf 8c 01 a0 99 02 d0 8c 01 cf 8c 01 d0 8c 01 08 01 dc 0b 42 02 b9"
-            " 2b 00")
-        self.assertEqual(link.simple(link.HOME, 4).hex(" "), "00 08 02 03 04 a6 9a 85 d0 00")
-        self.assertEqual(link.hello().hex(" "), "00 02 02 06 02 50 6c cb 12 00")
+            "00 14 03 01 ac 02 cf 8c 01 a0 99 02 d0 8c 01 cf 8c 01 d0 8c 01 08 01 dc 0b 96"
+            " e8 ca b0 00")
+        self.assertEqual(link.simple(link.HOME, 4).hex(" "), "00 08 03 03 04 91 f0 47 d1 00")
+        self.assertEqual(link.hello().hex(" "), "00 02 03 06 02 67 06 09 13 00")
+        self.assertEqual(link.simple(link.STORE_CONFIG, 13).hex(" "),
+                         "00 08 03 0b 0d 3d c2 42 60 00")
+        self.assertEqual(link.simple(link.LOAD_CONFIG, 14).hex(" "),
+                         "00 08 03 0c 0e 40 05 0a b6 00")
         hello = bytes.fromhex(
-            "00 02 02 02 02 02 01 01 14 cc 08 b0 09 b0 09 e2 09 32 aa ea a1 db 03 01 d6 0f a0 0e"
+            "00 02 03 02 02 02 01 01 14 cc 08 b0 09 b0 09 e2 09 32 aa ea a1 db 03 01 16 6b 88 19"
             " 00")
         self.assertEqual(list(link.StreamDecoder().feed(hello)), [("message", {
             "type": "Hello", "protocol": 2, "firmware": (0, 1, 0), "chip": "esp32c3",
             "geometry": [1100, 1200, 1200, 1250], "tick_hz": 50, "build": "3b68752a-dirty"})])
         status = bytes.fromhex(
-            "00 06 02 03 01 02 08 06 d0 8c 01 a7 46 01 15 d0 8c 01 dc 0b dc 0b e8 07 dc 0b dc"
-            " 0b dc 0b 02 41 f9 7a c0 00")
+            "00 06 03 03 01 02 08 06 d0 8c 01 a7 46 01 15 d0 8c 01 dc 0b dc 0b e8 07 dc 0b dc 0b"
+            " dc 0b 02 65 20 7d a3 00")
         events = list(link.StreamDecoder().feed(status))
         self.assertEqual(events, [("message", {
             "type": "Status", "seq": 1, "state": "moving", "flags": 8,
@@ -228,7 +232,7 @@ class BinaryFrames(unittest.TestCase):
     def test_hello(self):
         h = self.hello
         chip = "esp32c3" if is_chip() else "simulator"
-        self.assertEqual((h["protocol"], h["chip"], h["tick_hz"]), (2, chip, 50))
+        self.assertEqual((h["protocol"], h["chip"], h["tick_hz"]), (link.VERSION, chip, 50))
         self.assertEqual(h["geometry"], [1100, 1200, 1200, 1250])
 
     def test_set_joints_is_acked_and_the_status_shows_the_motion(self):

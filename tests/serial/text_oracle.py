@@ -23,12 +23,14 @@ HOME = [0.0, 90.0, 0.0, 0.0, 0.0, 90.0]
 JOINT_LETTERS = "BSEWRG"
 
 KNOWN = {("G", 0), ("G", 1), ("G", 28), ("J", None), ("M", 0), ("M", 17), ("M", 18),
-         ("M", 112), ("M", 114), ("M", 115), ("M", 250), ("M", 251), ("M", 502), ("M", 503)}
+         ("M", 112), ("M", 114), ("M", 115), ("M", 250), ("M", 251), ("M", 500), ("M", 501), ("M", 502),
+         ("M", 503)}
 NO_PARAMS = {("G", 28): "home", ("M", 0): "stop", ("M", 112): "estop", ("M", 17): "attach",
              ("M", 18): "detach", ("M", 114): "report", ("M", 115): "info",
-             ("M", 502): "factory", ("M", 503): "config"}
+             ("M", 500): "store", ("M", 501): "load", ("M", 502): "factory",
+             ("M", 503): "config"}
 # Reply lines before `ok`.
-REPORT_LINES = {"report": 2, "info": 1, "config": 8}
+REPORT_LINES = {"report": 2, "info": 1, "config": 9}
 
 WHITESPACE = " \t\n\r\x0b\x0c"  # Rust's char::is_whitespace over ASCII
 ASCII_WS = " \t\n\r\x0c"  # Rust's is_ascii_whitespace

@@ -22,7 +22,7 @@ use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::closure::Closure;
 
-pub use protocol::{Health, LinkCore, LinkFault};
+pub use protocol::{Health, LinkCore, LinkFault, Stored};
 
 /// Control and streaming period (ms): one servo frame at ik-core's [`ik_core::motion::TICK_HZ`].
 pub const TICK_MS: i32 = (1000.0 / ik_core::motion::TICK_HZ) as i32;
@@ -116,6 +116,11 @@ pub struct LinkView {
     pub line: Option<String>,
     /// The configuration the device last reported (get-config): its arm, as it holds it.
     pub config: Option<DeviceConfig>,
+    /// Why the last session ended on its own, when the device could not be talked to (no hello,
+    /// another protocol version): the page offers to install the firmware then.
+    pub fault: Option<LinkFault>,
+    /// How the last "write to the arm" ended; `None` while one is under way or before the first.
+    pub stored: Option<Stored>,
 }
 
 impl LinkView {
@@ -180,6 +185,8 @@ impl Link {
             v.status = None;
             v.health = Health::default();
             v.config = None;
+            v.fault = None;
+            v.stored = None;
         });
         let weak: Weak<Inner> = Rc::downgrade(&inner);
         let timer = Interval::new(TICK_MS, move || {
@@ -226,7 +233,7 @@ impl Link {
             }
             Ok(_) => {}
             Err(fault) => {
-                self.shut(Some(fault.to_string()));
+                self.fail(fault);
                 return;
             }
         }
@@ -241,7 +248,7 @@ impl Link {
             TransportEvent::Data(bytes) => {
                 let r = self.inner.protocol.borrow_mut().receive(&bytes, now_ms());
                 if let Err(fault) = r {
-                    self.shut(Some(fault.to_string()));
+                    self.fail(fault);
                 }
             }
             TransportEvent::Lost(why) => self.shut(Some(why)),
@@ -250,6 +257,7 @@ impl Link {
 
     fn publish(&self) {
         let refusal = self.inner.protocol.borrow_mut().take_config_refusal();
+        let stored = self.inner.protocol.borrow_mut().take_stored();
         let protocol = self.inner.protocol.borrow();
         let phase = if protocol.is_ready() {
             LinkPhase::Connected
@@ -267,17 +275,37 @@ impl Link {
             v.health = health;
             v.line = line;
             v.config = config;
+            if stored.is_some() {
+                v.stored = stored;
+            }
             if let Some(reason) = refusal {
                 v.message = Some(format!(
-                    "the device refused the arm panel's arm ({reason}); it keeps its own limits"
+                    "the device refused a configuration change ({reason}); it keeps its own"
                 ));
             }
         });
     }
 
+    /// Asks the device to write its configuration in force to its flash, then reads it back;
+    /// the outcome arrives in the view's `stored`.
+    pub fn store_config(&self) {
+        if self.inner.closed.get() {
+            return;
+        }
+        self.inner.protocol.borrow_mut().store_config();
+        self.inner.view.update(|v| v.stored = None);
+        self.tick();
+    }
+
     /// Closes the session at the page's request.
     pub fn close(&self) {
         self.shut(None);
+    }
+
+    /// Ends the session because the device could not be talked to.
+    fn fail(&self, fault: LinkFault) {
+        self.shut(Some(fault.to_string()));
+        self.inner.view.update(|v| v.fault = Some(fault));
     }
 
     /// Ends the session; `why` is shown when it ended on its own. The last status stays in view

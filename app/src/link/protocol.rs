@@ -12,6 +12,10 @@
 //! what it sent last as a set-config frame, ahead of any set-joints frame of the same tick. It
 //! asks for the device's configuration (get-config) once the device answers, and again after
 //! every set-config it sends, and keeps what the device reports ([`LinkCore::device_config`]).
+//!
+//! A set-config only applies; [`LinkCore::store_config`] asks the device to write what is in
+//! force to its flash (a store frame after any pending set-config), then reads the configuration
+//! back, and reports the outcome once as a [`Stored`] ([`LinkCore::take_stored`]).
 
 use std::collections::VecDeque;
 use std::fmt;
@@ -98,6 +102,17 @@ enum Handshake {
     Ready,
 }
 
+/// How a store request ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stored {
+    /// Written and read back: this is what the device holds now, and after a power cycle.
+    Written(DeviceConfig),
+    /// The device refused it (the flash keeps what it had).
+    Refused(Reason),
+    /// No answer within [`DROP_AFTER_MS`]: whether it was written is unknown; read it again.
+    Unanswered,
+}
+
 #[derive(Clone, Copy, Debug)]
 struct InFlight {
     seq: Seq,
@@ -107,6 +122,21 @@ struct InFlight {
     config: bool,
     /// A get-config frame: its ack ends the device's report.
     reads_config: bool,
+    /// A store frame.
+    stores: bool,
+}
+
+impl InFlight {
+    fn new(seq: Seq, sent_ms: f64) -> Self {
+        Self {
+            seq,
+            sent_ms,
+            joints: None,
+            config: false,
+            reads_config: false,
+            stores: false,
+        }
+    }
 }
 
 /// The host's half of a session. See the [module docs](self).
@@ -143,6 +173,12 @@ pub struct LinkCore {
     config_report: Option<DeviceConfig>,
     /// The configuration the device last reported in full.
     device_config: Option<DeviceConfig>,
+    /// A store is due at the next poll.
+    store_due: bool,
+    /// A store was acked; the read-back that follows it ends the request.
+    store_acked: bool,
+    /// How the last store request ended, until [`LinkCore::take_stored`].
+    stored: Option<Stored>,
 }
 
 impl LinkCore {
@@ -173,13 +209,37 @@ impl LinkCore {
             ask_config: true,
             config_report: None,
             device_config: None,
+            store_due: false,
+            store_acked: false,
+            stored: None,
         }
     }
 
     /// The configuration the device should hold from now on; `None` to leave it alone (a real
     /// arm keeps what is in its flash).
+    ///
+    /// Items the device is known to hold already (its last report) are not sent again.
     pub fn set_config(&mut self, config: Option<DeviceConfig>) {
+        if config.is_none() {
+            // Whoever keeps the device next starts from what it reports, not from what was sent.
+            self.config_sent = None;
+        } else if self.config_sent.is_none() {
+            self.config_sent = self.device_config;
+        }
         self.config_wanted = config;
+    }
+
+    /// Asks the device to store the configuration in force (after any set-config still to go
+    /// out), then reads it back; the outcome arrives as [`LinkCore::take_stored`].
+    pub fn store_config(&mut self) {
+        self.store_due = true;
+        self.store_acked = false;
+        self.stored = None;
+    }
+
+    /// How the last store request ended, once.
+    pub fn take_stored(&mut self) -> Option<Stored> {
+        self.stored.take()
     }
 
     /// Why the device last refused a configuration item, once.
@@ -271,10 +331,18 @@ impl LinkCore {
                         // New limits: joints refused under the old ones may be fine now.
                         self.refused = None;
                     }
+                    if f.stores {
+                        self.store_acked = true;
+                        self.ask_config = true;
+                    }
                     if f.reads_config
                         && let Some(report) = self.config_report.take()
                     {
                         self.device_config = Some(report);
+                        if self.store_acked {
+                            self.store_acked = false;
+                            self.stored = Some(Stored::Written(report));
+                        }
                     }
                 }
             }
@@ -285,8 +353,14 @@ impl LinkCore {
                     self.health.last_nack = Some(reason);
                     if f.reads_config {
                         self.config_report = None;
+                        if self.store_acked {
+                            self.store_acked = false;
+                            self.stored = Some(Stored::Unanswered);
+                        }
                     }
-                    if f.config {
+                    if f.stores {
+                        self.stored = Some(Stored::Refused(reason));
+                    } else if f.config {
                         self.config_refused = Some(reason);
                     } else if !matches!(reason, Reason::Busy) {
                         self.refused = f.joints;
@@ -365,20 +439,31 @@ impl LinkCore {
             if now_ms - f.sent_ms < DROP_AFTER_MS {
                 break;
             }
-            self.in_flight.pop_front();
+            if let Some(f) = self.in_flight.pop_front()
+                && (f.stores || (f.reads_config && self.store_acked))
+            {
+                self.store_acked = false;
+                self.stored = Some(Stored::Unanswered);
+            }
             self.health.dropped += 1;
         }
         self.send_config(now_ms, &mut out);
+        if self.store_due {
+            self.store_due = false;
+            let seq = self.seq();
+            self.frame(&HostMessage::StoreConfig { seq }, now_ms, &mut out);
+            self.in_flight.push_back(InFlight {
+                stores: true,
+                ..InFlight::new(seq, now_ms)
+            });
+        }
         if self.ask_config {
             self.ask_config = false;
             let seq = self.seq();
             self.frame(&HostMessage::GetConfig { seq }, now_ms, &mut out);
             self.in_flight.push_back(InFlight {
-                seq,
-                sent_ms: now_ms,
-                joints: None,
-                config: false,
                 reads_config: true,
+                ..InFlight::new(seq, now_ms)
             });
         }
         if let Some(joints) = self.wanted {
@@ -398,11 +483,8 @@ impl LinkCore {
                 self.health.set_joints_bytes = Some(n);
                 self.sent = Some((joints, now_ms));
                 self.in_flight.push_back(InFlight {
-                    seq,
-                    sent_ms: now_ms,
                     joints: Some(joints),
-                    config: false,
-                    reads_config: false,
+                    ..InFlight::new(seq, now_ms)
                 });
                 self.applying = Some((seq, now_ms));
                 return Ok(out);
@@ -411,13 +493,7 @@ impl LinkCore {
         if now_ms - self.last_send_ms >= HEARTBEAT_MS && self.wanted == self.sent.map(|(j, _)| j) {
             let seq = self.seq();
             self.frame(&HostMessage::Heartbeat { seq }, now_ms, &mut out);
-            self.in_flight.push_back(InFlight {
-                seq,
-                sent_ms: now_ms,
-                joints: None,
-                config: false,
-                reads_config: false,
-            });
+            self.in_flight.push_back(InFlight::new(seq, now_ms));
         }
         Ok(out)
     }
@@ -436,11 +512,8 @@ impl LinkCore {
             self.frame(&HostMessage::SetConfig { seq, item }, now_ms, out);
             self.ask_config = true;
             self.in_flight.push_back(InFlight {
-                seq,
-                sent_ms: now_ms,
-                joints: None,
                 config: true,
-                reads_config: false,
+                ..InFlight::new(seq, now_ms)
             });
         }
         self.config_sent = Some(wanted);

@@ -38,7 +38,7 @@ fn save(arm: &Arm) -> Result<(), String> {
 }
 
 /// Hands `text` to the browser as a file download named `name`.
-fn download(name: &str, text: &str) -> Result<(), String> {
+pub(super) fn download(name: &str, text: &str) -> Result<(), String> {
     let failed = || format!("The browser did not start the download of {name}.");
     let anchor: HtmlAnchorElement = document()
         .create_element("a")

@@ -6,10 +6,13 @@
 //!
 //! The virtual arm follows the arm panel: it is sent the page's arm as its configuration
 //! (lengths, limits, calibration, home) when it answers, and every change after. A USB device
-//! keeps the configuration in its flash; the page never writes it.
+//! keeps the configuration in its flash; the page changes it only through the set-up wizard
+//! ([`setup`]), and writes it to the flash only when asked to.
+
+mod setup;
 
 use ik_core::proto::config::{DEFAULT_MAX_SPEED_DPS, pose_to_wire};
-use ik_core::proto::{Chip, DeviceConfig};
+use ik_core::proto::{Chip, DeviceConfig, WireJoints};
 use leptos::prelude::*;
 
 use super::DASH;
@@ -65,7 +68,11 @@ pub fn ConnectionPanel(
         let watchdog = DeviceConfig::paper().watchdog;
         Some(arm.with(|a| DeviceConfig::from_arm(a, DEFAULT_MAX_SPEED_DPS, watchdog)))
     });
-    let no_config = Signal::derive(|| None);
+    // While the set-up wizard runs: the configuration to keep a USB arm at, and its pose.
+    let setup_config = RwSignal::new(None::<DeviceConfig>);
+    let setup_pose = RwSignal::new(None::<WireJoints>);
+    let usb_wanted = Signal::derive(move || setup_pose.get().or_else(|| wanted.get()));
+    let usb_config = Signal::from(setup_config);
     let (device, set_device) = signal(Device::Virtual);
     let (baud, set_baud) = signal(BAUD_RATES[0]);
     let link = StoredValue::new_local(None::<Link>);
@@ -112,7 +119,7 @@ pub fn ConnectionPanel(
                         }
                     };
                     let mut failed = None;
-                    let l = Link::start(view, wanted, no_config, |sink| {
+                    let l = Link::start(view, usb_wanted, usb_config, |sink| {
                         WebSerial::start(port, sink).unwrap_or_else(|e| {
                             failed = Some(e);
                             Box::new(Closed)
@@ -132,6 +139,11 @@ pub fn ConnectionPanel(
             l.close();
         }
     };
+    let store = Callback::new(move |()| {
+        if let Some(l) = link.get_value() {
+            l.store_config();
+        }
+    });
     on_cleanup(move || {
         if let Some(l) = link.get_value() {
             l.close();
@@ -312,6 +324,7 @@ pub fn ConnectionPanel(
                     </tr>
                 </tbody>
             </table>
+            <setup::SetupPanel view=view config=setup_config pose=setup_pose store=store />
         </div>
     }
 }

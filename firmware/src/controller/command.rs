@@ -47,8 +47,12 @@ pub(super) enum Command {
     Attach,
     /// Turn every output off.
     Detach,
-    /// Change the configuration, and store it.
+    /// Change the configuration in force (not stored).
     Configure(ConfigChange),
+    /// Write the configuration in force to the flash.
+    StoreConfig,
+    /// Put the stored configuration back in force.
+    LoadConfig,
     /// Nothing: a frame that only keeps the watchdog fed (every valid frame does).
     Heartbeat,
     /// Change nothing; answer with a report.
@@ -128,6 +132,8 @@ pub(super) fn from_frame(message: HostMessage) -> Result<Command, Refusal> {
         HostMessage::Attach { .. } => Command::Attach,
         HostMessage::Detach { .. } => Command::Detach,
         HostMessage::FactoryReset { .. } => Command::Configure(ConfigChange::FactoryReset),
+        HostMessage::StoreConfig { .. } => Command::StoreConfig,
+        HostMessage::LoadConfig { .. } => Command::LoadConfig,
     })
 }
 
@@ -167,6 +173,8 @@ pub(super) fn from_text(command: text::Command) -> Result<Command, Refusal> {
         text::Command::ReportConfig => Command::Report(Report::Config),
         text::Command::Help => Command::Report(Report::Help),
         text::Command::FactoryReset => Command::Configure(ConfigChange::FactoryReset),
+        text::Command::StoreConfig => Command::StoreConfig,
+        text::Command::LoadConfig => Command::LoadConfig,
         text::Command::SetJoint { joint, settings } => {
             Command::Configure(ConfigChange::Joint { joint, settings })
         }

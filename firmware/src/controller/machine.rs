@@ -1,5 +1,10 @@
 //! The arm behind both front ends: its state, limits, on-device IK, motion, outputs and stored
 //! configuration. [`Machine::execute`] handles every [`Command`] once, however it arrived.
+//!
+//! A configuration change applies at once and is not stored: only [`Command::StoreConfig`]
+//! writes the configuration in force to the flash, and [`Command::LoadConfig`] puts the stored
+//! one back. The machine keeps a copy of what the flash holds, so the status can say whether a
+//! power cycle would lose anything ([`Flags::UNSTORED`]).
 
 use ik_core::motion::{Limits, Motion, Plan};
 use ik_core::proto::{
@@ -24,8 +29,9 @@ pub(super) struct Machine<S> {
     soft_start: SoftStart,
     /// Pulse width per servo (µs), base first; 0 where the output is off.
     pulses_us: [f32; 6],
-    /// The factory configuration is in use: nothing stored loaded, nothing stored since.
-    factory_defaults: bool,
+    /// What the flash holds (read at power-up, written by each store); `None` when nothing
+    /// usable is stored, so the arm powers up with the factory configuration.
+    stored: Option<DeviceConfig>,
     /// The last store failed.
     storage_failed: bool,
 }
@@ -49,10 +55,8 @@ impl<S: Storage> Machine<S> {
     /// Loads the configuration from `storage` (factory defaults if it holds none usable); the
     /// arm rests in its park pose, every output off, the soft start waiting for the first tick.
     pub(super) fn power_up(mut storage: S) -> Self {
-        let (config, factory_defaults) = match storage::load_config(&mut storage) {
-            Ok(config) => (config, false),
-            Err(_) => (DeviceConfig::paper(), true),
-        };
+        let stored = storage::load_config(&mut storage).ok();
+        let config = stored.unwrap_or_else(DeviceConfig::paper);
         let arm = config.to_arm();
         // A loaded configuration was validated, so its speeds and park pose make a valid motion;
         // the factory one is checked by a test.
@@ -71,7 +75,7 @@ impl<S: Storage> Machine<S> {
             state: State::Starting,
             soft_start: SoftStart::new(),
             pulses_us: [0.0; 6],
-            factory_defaults,
+            stored,
             storage_failed: false,
         }
     }
@@ -117,21 +121,23 @@ impl<S: Storage> Machine<S> {
         self.pulses_us.map(|us| (us + 0.5) as u16)
     }
 
+    /// Nothing usable is stored: a power cycle brings the factory configuration.
     pub(super) const fn factory_defaults(&self) -> bool {
-        self.factory_defaults
+        self.stored.is_none()
     }
 
-    /// [`Flags::CONFIG_DEFAULTS`] and [`Flags::STORAGE_ERROR`], as they stand.
-    pub(super) const fn flags(&self) -> u8 {
-        (if self.factory_defaults {
-            Flags::CONFIG_DEFAULTS
-        } else {
-            0
-        }) | (if self.storage_failed {
-            Flags::STORAGE_ERROR
-        } else {
-            0
-        })
+    /// Whether the configuration in force differs from what a power cycle would bring back.
+    pub(super) fn unstored(&self) -> bool {
+        self.config != self.stored.unwrap_or_else(DeviceConfig::paper)
+    }
+
+    /// [`Flags::CONFIG_DEFAULTS`], [`Flags::STORAGE_ERROR`] and [`Flags::UNSTORED`], as they
+    /// stand.
+    pub(super) fn flags(&self) -> u8 {
+        let bit = |on: bool, flag: u8| if on { flag } else { 0 };
+        bit(self.factory_defaults(), Flags::CONFIG_DEFAULTS)
+            | bit(self.storage_failed, Flags::STORAGE_ERROR)
+            | bit(self.unstored(), Flags::UNSTORED)
     }
 
     // ---- time -------------------------------------------------------------------------------
@@ -250,6 +256,11 @@ impl<S: Storage> Machine<S> {
             Command::Attach => self.attach(now_ms),
             Command::Detach => self.detach(),
             Command::Configure(change) => self.configure(change)?,
+            Command::StoreConfig => self.store()?,
+            Command::LoadConfig => {
+                let stored = self.stored.unwrap_or_else(DeviceConfig::paper);
+                self.apply_config(stored)?;
+            }
             Command::Heartbeat => {}
             Command::Report(report) => return Ok(Done::Report(report)),
         }
@@ -363,7 +374,7 @@ impl<S: Storage> Machine<S> {
         self.pulses_us = [0.0; 6];
     }
 
-    /// The configuration `change` asks for, validated, stored, and in force.
+    /// The configuration `change` asks for, validated and in force (not stored).
     fn configure(&mut self, change: ConfigChange) -> Result<(), Refusal> {
         let current = self.config;
         let next = match change {
@@ -391,17 +402,29 @@ impl<S: Storage> Machine<S> {
             ConfigChange::FactoryReset => Ok(DeviceConfig::paper()),
         }
         .map_err(Refusal::Config)?;
-        self.set_config(next)
+        self.apply_config(next)
     }
 
-    fn set_config(&mut self, next: DeviceConfig) -> Result<(), Refusal> {
-        next.validate().map_err(Refusal::Config)?;
-        if storage::store_config(&mut self.storage, &next).is_err() {
+    /// Writes the configuration in force to the flash and reads it back; on any failure the
+    /// flash's record is whatever the medium kept (the CRC rejects a torn one at power-up) and
+    /// the copy of it here is unchanged.
+    fn store(&mut self) -> Result<(), Refusal> {
+        let written = storage::store_config(&mut self.storage, &self.config)
+            .ok()
+            .and_then(|()| storage::load_config(&mut self.storage).ok());
+        if written != Some(self.config) {
             self.storage_failed = true;
             return Err(Refusal::Reason(Reason::StorageFailed));
         }
         self.storage_failed = false;
-        self.factory_defaults = false;
+        self.stored = written;
+        Ok(())
+    }
+
+    /// Puts `next` in force, validated: new limits, solver and speeds; a target outside the new
+    /// limits is brought inside them.
+    fn apply_config(&mut self, next: DeviceConfig) -> Result<(), Refusal> {
+        next.validate().map_err(Refusal::Config)?;
         self.config = next;
         self.arm = next.to_arm();
         self.solver = Solver::new(&self.arm);

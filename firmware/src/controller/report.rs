@@ -53,7 +53,16 @@ impl<S: Storage> Controller<S> {
                 TICK_HZ
             )),
             Report::Position => self.position_lines(),
-            Report::Config => config_lines(&mut self.out, self.machine.config()),
+            Report::Config => {
+                config_lines(&mut self.out, self.machine.config());
+                self.out.line(if self.machine.unstored() {
+                    b"; not stored: M500 stores it, M501 goes back to the stored one"
+                } else if self.machine.factory_defaults() {
+                    b"; factory configuration, nothing stored"
+                } else {
+                    b"; stored"
+                });
+            }
             Report::Help => {
                 for line in text::HELP {
                     self.out.line(line.as_bytes());

@@ -683,18 +683,41 @@ fn text_stop_detach_attach() {
 }
 
 #[test]
-fn text_config_round_trips_through_storage() {
+fn text_config_applies_at_once_and_is_stored_only_by_m500() {
     let mut r = Rig::ready();
     let before = r.line("M503");
-    assert_eq!(before.len(), 6 + 2 + 1);
+    assert_eq!(before.len(), 6 + 2 + 1 + 1);
     assert_eq!(
         before[1],
         "M250 J1 L0.00 U180.00 H90.00 P90.00 Z500 K11.111 D0 A500 B2500 V90 ; shoulder"
     );
     assert_eq!(before[6], "M251 T500 D0 ; watchdog");
+    assert_eq!(before[8], "; factory configuration, nothing stored");
     assert_eq!(r.line("M250 J0 L-45 U45 V60"), ["ok"]);
     assert_eq!(r.line("M251 T800 D1"), ["ok"]);
-    assert_eq!(r.c.storage().writes(), 2);
+    // In force at once: the new limit refuses what the old one allowed.
+    assert_eq!(
+        r.line("G1 B50"),
+        ["error: base target is outside its limits (-45.00 to 45.00 deg)"]
+    );
+    // ...but not stored: nothing written, and the status and M503 say so.
+    assert_eq!(r.c.storage().writes(), 0);
+    assert!(r.c.status().flags.contains(Flags::UNSTORED));
+    let unstored = r.line("M503");
+    assert_eq!(
+        unstored[8],
+        "; not stored: M500 stores it, M501 goes back to the stored one"
+    );
+    // A power cycle now loses the change.
+    let mut lost = Rig::with_storage(r.c.storage().clone());
+    lost.run_until_idle();
+    assert_eq!(*lost.c.config(), DeviceConfig::paper());
+    assert_eq!(lost.line("G1 B50"), ["ok"]);
+    // M500 stores it: one write, the flag clears.
+    assert_eq!(r.line("M500"), ["ok"]);
+    assert_eq!(r.c.storage().writes(), 1);
+    assert!(!r.c.status().flags.contains(Flags::UNSTORED));
+    assert_eq!(r.line("M503")[8], "; stored");
     // Reboot on the same storage: the change survives.
     let storage = r.c.storage().clone();
     let mut r2 = Rig::with_storage(storage);
@@ -703,15 +726,29 @@ fn text_config_round_trips_through_storage() {
     assert_eq!(r2.c.config().joints[0].max_speed_dps, 60);
     assert_eq!(r2.c.config().watchdog.timeout_ms, 800);
     assert!(!r2.c.status().flags.contains(Flags::CONFIG_DEFAULTS));
+    assert!(!r2.c.status().flags.contains(Flags::UNSTORED));
     assert_eq!(
         r2.line("G1 B50"),
         ["error: base target is outside its limits (-45.00 to 45.00 deg)"]
     );
+    // M501 undoes what was not stored, and the next command is served under the stored limits.
+    assert_eq!(r2.line("M250 J0 L-90 U90"), ["ok"]);
+    assert_eq!(r2.line("M501"), ["ok"]);
+    assert_eq!(r2.c.config().joints[0].max_cdeg, 4500);
+    assert!(!r2.c.status().flags.contains(Flags::UNSTORED));
+    assert_eq!(
+        r2.line("G1 B50"),
+        ["error: base target is outside its limits (-45.00 to 45.00 deg)"]
+    );
+    assert_eq!(r2.line("G1 B40"), ["ok"]);
+    assert_eq!(r2.c.storage().writes(), 1, "M501 reads, it does not write");
     // Pasting M503's output back in restores the same configuration.
     for line in &before[..7] {
         assert_eq!(r2.line(line), ["ok"], "{line}");
     }
     assert_eq!(*r2.c.config(), DeviceConfig::paper());
+    assert!(r2.c.status().flags.contains(Flags::UNSTORED));
+    assert_eq!(r2.line("M500"), ["ok"]);
     // Refused changes say why and change nothing.
     let writes = r2.c.storage().writes();
     let e = r2.line("M250 J2 L10 U5");
@@ -740,6 +777,10 @@ fn text_config_round_trips_through_storage() {
         "nothing refused was stored"
     );
     assert_eq!(*r2.c.config(), DeviceConfig::paper());
+    assert!(
+        !r2.c.status().flags.contains(Flags::UNSTORED),
+        "nothing refused was applied"
+    );
     assert_eq!(r2.line("M502"), ["ok"]);
 }
 
@@ -810,10 +851,59 @@ fn binary_config_get_set_reset_and_storage_failures() {
             action: WatchdogAction::Hold,
         }),
     });
+    // Applied without touching the flash.
+    assert_eq!(r.hear().acks(), [4]);
+    assert_eq!(r.c.config().watchdog.timeout_ms, 1000);
+    assert!(r.c.status().flags.contains(Flags::UNSTORED));
+    assert!(!r.c.status().flags.contains(Flags::STORAGE_ERROR));
+    // Storing it fails: nacked, flagged, and still in force (and still unstored).
+    r.send(HostMessage::StoreConfig { seq: 5 });
     assert_eq!(r.hear().nacks(), [Reason::StorageFailed]);
-    assert_eq!(r.c.config().watchdog.timeout_ms, 500, "nothing changed");
-    assert!(r.c.status().flags.contains(Flags::STORAGE_ERROR));
-    assert!(r.c.status().flags.contains(Flags::CONFIG_DEFAULTS));
+    assert_eq!(r.c.config().watchdog.timeout_ms, 1000);
+    let flags = r.c.status().flags;
+    assert!(flags.contains(Flags::STORAGE_ERROR));
+    assert!(flags.contains(Flags::CONFIG_DEFAULTS));
+    assert!(flags.contains(Flags::UNSTORED));
+    // Load puts the stored one (here none: the factory one) back; the next command is served.
+    r.send(HostMessage::LoadConfig { seq: 6 });
+    r.send(HostMessage::GetConfig { seq: 7 });
+    let heard = r.hear();
+    assert_eq!(heard.acks(), [6, 7]);
+    assert!(
+        heard
+            .messages
+            .contains(&DeviceMessage::Config(ConfigItem::Watchdog(
+                DeviceConfig::paper().watchdog
+            )))
+    );
+    assert_eq!(*r.c.config(), DeviceConfig::paper());
+    assert!(!r.c.status().flags.contains(Flags::UNSTORED));
+}
+
+#[test]
+fn binary_store_survives_a_power_cycle_and_a_set_config_alone_does_not() {
+    let mut r = Rig::ready();
+    let mut base = DeviceConfig::paper().joints[0];
+    base.us_per_deg_milli = 11_000;
+    r.send(HostMessage::SetConfig {
+        seq: 1,
+        item: ConfigItem::Joint {
+            joint: 0,
+            config: base,
+        },
+    });
+    assert_eq!(r.hear().acks(), [1]);
+    assert_eq!(r.c.storage().writes(), 0);
+    let mut cycled = Rig::with_storage(r.c.storage().clone());
+    cycled.run_until_idle();
+    assert_eq!(cycled.c.config().joints[0].us_per_deg_milli, 11_111);
+    r.send(HostMessage::StoreConfig { seq: 2 });
+    assert_eq!(r.hear().acks(), [2]);
+    assert_eq!(r.c.storage().writes(), 1);
+    let mut cycled = Rig::with_storage(r.c.storage().clone());
+    cycled.run_until_idle();
+    assert_eq!(cycled.c.config().joints[0], base);
+    assert!(!cycled.c.status().flags.contains(Flags::UNSTORED));
 }
 
 #[test]
@@ -824,6 +914,11 @@ fn corrupt_storage_means_factory_defaults_flagged() {
     r.run_until_idle();
     r.send(HostMessage::FactoryReset { seq: 1 });
     assert_eq!(r.hear().acks(), [1]);
+    // Applied, not stored: the flash still holds nothing usable.
+    assert!(r.c.status().flags.contains(Flags::CONFIG_DEFAULTS));
+    assert_eq!(r.c.storage().writes(), 0);
+    r.send(HostMessage::StoreConfig { seq: 2 });
+    assert_eq!(r.hear().acks(), [2]);
     assert!(!r.c.status().flags.contains(Flags::CONFIG_DEFAULTS));
     assert_eq!(r.c.storage().writes(), 1);
 }

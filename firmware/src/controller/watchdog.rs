@@ -41,7 +41,9 @@ impl Watchdog {
             | HostMessage::Heartbeat { .. }
             | HostMessage::GetConfig { .. }
             | HostMessage::Attach { .. }
-            | HostMessage::FactoryReset { .. } => {}
+            | HostMessage::FactoryReset { .. }
+            | HostMessage::StoreConfig { .. }
+            | HostMessage::LoadConfig { .. } => {}
         }
     }
 

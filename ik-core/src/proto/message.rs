@@ -69,7 +69,9 @@ pub enum HostMessage {
         /// Sequence number to acknowledge.
         seq: Seq,
     },
-    /// Changes one part of the configuration, applied at once and stored across power cycles.
+    /// Changes one part of the configuration, applied at once. It reaches the device's flash only
+    /// with [`HostMessage::StoreConfig`]; until then a power cycle loses it (the status carries
+    /// [`Flags::UNSTORED`]).
     SetConfig {
         /// Sequence number to acknowledge.
         seq: Seq,
@@ -97,8 +99,22 @@ pub enum HostMessage {
         /// Sequence number to acknowledge.
         seq: Seq,
     },
-    /// Restores and stores the factory configuration.
+    /// Applies the factory configuration; like [`HostMessage::SetConfig`], not stored until
+    /// [`HostMessage::StoreConfig`].
     FactoryReset {
+        /// Sequence number to acknowledge.
+        seq: Seq,
+    },
+    /// Writes the configuration in force to the device's flash, so it survives a power cycle.
+    /// Acked once the record is written and read back; nacked with [`Reason::StorageFailed`]
+    /// (the flash keeps what it had).
+    StoreConfig {
+        /// Sequence number to acknowledge.
+        seq: Seq,
+    },
+    /// Puts the stored configuration back in force, dropping changes not stored (the factory
+    /// configuration when nothing usable is stored).
+    LoadConfig {
         /// Sequence number to acknowledge.
         seq: Seq,
     },
@@ -119,7 +135,9 @@ impl HostMessage {
             | Self::GetConfig { seq }
             | Self::Attach { seq }
             | Self::Detach { seq }
-            | Self::FactoryReset { seq } => Some(seq),
+            | Self::FactoryReset { seq }
+            | Self::StoreConfig { seq }
+            | Self::LoadConfig { seq } => Some(seq),
         }
     }
 }
@@ -335,6 +353,9 @@ impl Flags {
     pub const REJECTED: u8 = 1 << 4;
     /// The output queue overflowed and replies were dropped since the previous status.
     pub const TX_OVERFLOW: u8 = 1 << 5;
+    /// The configuration in force differs from the stored one (set-config since the last store or
+    /// load): a power cycle would lose it.
+    pub const UNSTORED: u8 = 1 << 6;
 
     /// Whether every bit of `mask` is set.
     #[must_use]

@@ -68,8 +68,10 @@ pub use message::{
 pub use text::{Command, TextError};
 
 /// The protocol version, the first byte of every frame body. Bump it on any change to the
-/// messages' layout. 2: the hello carries the firmware's [`Build`].
-pub const VERSION: u8 = 2;
+/// messages' layout or meaning. 2: the hello carries the firmware's [`Build`]. 3: set-config and
+/// factory reset apply without storing; [`HostMessage::StoreConfig`] stores,
+/// [`HostMessage::LoadConfig`] reverts to what is stored, [`Flags::UNSTORED`] says which holds.
+pub const VERSION: u8 = 3;
 
 impl<M: Clone> Received<'_, M> {
     /// The message, if this is one.

@@ -15,10 +15,14 @@
 //! | `M17` / `M18` | attach (soft start at the last pose) / detach |
 //! | `M114` | report position, joints, pulses and state |
 //! | `M115` | firmware and protocol version |
-//! | `M250 J<0-5> [L<min°>] [U<max°>] [H<home°>] [P<park°>] [Z<µs at 0°>] [K<µs/°>] [D<0/1 reversed>] [A<min µs>] [B<max µs>] [V<°/s>]` | set one joint's limits, poses, calibration, speed (stored) |
-//! | `M251 [T<ms, 0 = off>] [D<0 hold / 1 detach>]` | set the watchdog (stored) |
-//! | `M502` | restore and store the factory configuration |
-//! | `M503` | report the configuration |
+//! | `M250 J<0-5> [L<min°>] [U<max°>] [H<home°>] [P<park°>] [Z<µs at 0°>] [K<µs/°>] [D<0/1 reversed>] [A<min µs>] [B<max µs>] [V<°/s>]` | set one joint's limits, poses, calibration, speed (applied at once, not stored) |
+//! | `M251 [T<ms, 0 = off>] [D<0 hold / 1 detach>]` | set the watchdog (applied, not stored) |
+//! | `M500` | store the configuration in force, so it survives a power cycle |
+//! | `M501` | put the stored configuration back in force (drops changes not stored) |
+//! | `M502` | apply the factory configuration (not stored until `M500`) |
+//! | `M503` | report the configuration (and whether it is stored) |
+//!
+//! As in Marlin, changes apply at once and reach the flash only with `M500`.
 //! | `help` or `?` | list the commands |
 
 use core::fmt;
@@ -41,7 +45,8 @@ pub const HELP: &[&str] = &[
     "G1|J B<deg> S<deg> E<deg> W<deg> R<deg> G<deg> [T<ms>] [F<deg/s>]  joint move",
     "G28  home            M0  stop and hold      M112  emergency stop (detach)",
     "M17  attach          M18 detach             M114  report position",
-    "M115 firmware info   M503 report config     M502  factory reset",
+    "M115 firmware info   M503 report config     M502  factory config (apply)",
+    "M500 store config    M501 load stored config  (M250/M251/M502 are not stored until M500)",
     "M250 J<0-5> [L<min> U<max> H<home> P<park> deg] [Z<us at 0> K<us/deg> D<0|1>]",
     "     [A<min us> B<max us>] [V<deg/s>]  set joint config",
     "M251 [T<ms, 0=off>] [D<0 hold|1 detach>]  set watchdog",
@@ -92,6 +97,10 @@ pub enum Command {
     ReportConfig,
     /// `M502`.
     FactoryReset,
+    /// `M500`.
+    StoreConfig,
+    /// `M501`.
+    LoadConfig,
     /// `M250`: change some of one joint's settings.
     SetJoint {
         /// Channel index, 0 (base) to 5 (gripper).
@@ -421,7 +430,7 @@ pub fn parse(line: &str) -> Result<Option<Command>, TextError> {
             | (b'J', None)
             | (
                 b'M',
-                Some(0 | 17 | 18 | 112 | 114 | 115 | 250 | 251 | 502 | 503)
+                Some(0 | 17 | 18 | 112 | 114 | 115 | 250 | 251 | 500 | 501 | 502 | 503)
             )
     );
     if !known {
@@ -462,6 +471,8 @@ pub fn parse(line: &str) -> Result<Option<Command>, TextError> {
         (b'M', Some(18)) => no_params(&words, Command::Detach)?,
         (b'M', Some(114)) => no_params(&words, Command::Report)?,
         (b'M', Some(115)) => no_params(&words, Command::Info)?,
+        (b'M', Some(500)) => no_params(&words, Command::StoreConfig)?,
+        (b'M', Some(501)) => no_params(&words, Command::LoadConfig)?,
         (b'M', Some(502)) => no_params(&words, Command::FactoryReset)?,
         (b'M', Some(503)) => no_params(&words, Command::ReportConfig)?,
         (b'M', Some(250)) => {
@@ -581,6 +592,9 @@ mod tests {
         assert_eq!(ok("M114"), Command::Report);
         assert_eq!(ok("M115"), Command::Info);
         assert_eq!(ok("M502"), Command::FactoryReset);
+        assert_eq!(ok("M500"), Command::StoreConfig);
+        assert_eq!(ok("m501 ; undo"), Command::LoadConfig);
+        assert_eq!(parse("M500 J1"), Err(TextError::Unexpected('J')));
         assert_eq!(ok("M503"), Command::ReportConfig);
         assert_eq!(ok("HELP"), Command::Help);
         assert_eq!(ok("?"), Command::Help);

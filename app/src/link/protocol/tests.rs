@@ -301,3 +301,107 @@ fn silent_device_times_out() {
     assert!(!link.poll(0.0).unwrap().is_empty());
     assert_eq!(link.poll(HELLO_TIMEOUT_MS + 1.0), Err(LinkFault::NoHello));
 }
+
+/// The paper configuration with the base servo's scale changed, as a set-up would.
+fn trimmed_base() -> DeviceConfig {
+    let mut c = DeviceConfig::paper();
+    c.joints[0].us_per_deg_milli = 10_800;
+    c
+}
+
+#[test]
+fn a_change_applies_and_only_a_store_keeps_it_across_a_power_cycle() {
+    let mut b = Bench::new();
+    b.run(200);
+    assert_eq!(b.link.device_config(), Some(DeviceConfig::paper()));
+    let trimmed = trimmed_base();
+    b.link.set_config(Some(trimmed));
+    b.run(200);
+    // Applied and read back, not stored.
+    assert_eq!(b.link.device_config(), Some(trimmed));
+    assert_eq!(b.arm.storage().writes(), 0);
+    assert!(
+        b.link
+            .status()
+            .unwrap()
+            .flags
+            .contains(proto::Flags::UNSTORED)
+    );
+    let cycled = Controller::new(b.arm.storage().clone(), Options::new(Chip::Virtual));
+    assert_eq!(
+        *cycled.config(),
+        DeviceConfig::paper(),
+        "a power cycle loses it"
+    );
+    // Stored, then read back: the outcome says what the device holds.
+    b.link.store_config();
+    assert_eq!(b.link.take_stored(), None, "not before the device answers");
+    b.run(200);
+    assert_eq!(b.link.take_stored(), Some(Stored::Written(trimmed)));
+    assert_eq!(b.link.take_stored(), None, "once");
+    assert_eq!(b.arm.storage().writes(), 1);
+    assert!(
+        !b.link
+            .status()
+            .unwrap()
+            .flags
+            .contains(proto::Flags::UNSTORED)
+    );
+    let cycled = Controller::new(b.arm.storage().clone(), Options::new(Chip::Virtual));
+    assert_eq!(*cycled.config(), trimmed, "a power cycle keeps it");
+    // Undo to what the arm had: applied again, and the device flags it as not stored.
+    b.link.set_config(Some(DeviceConfig::paper()));
+    b.run(200);
+    assert_eq!(b.link.device_config(), Some(DeviceConfig::paper()));
+    assert!(
+        b.link
+            .status()
+            .unwrap()
+            .flags
+            .contains(proto::Flags::UNSTORED)
+    );
+}
+
+#[test]
+fn a_store_the_device_cannot_make_is_reported_and_the_stream_goes_on() {
+    let mut storage = MemoryStorage::new();
+    storage.fail_writes = true;
+    let mut b = Bench {
+        link: LinkCore::new(0.0),
+        arm: Controller::new(storage, Options::new(Chip::Virtual)),
+        now: 0,
+    };
+    b.run(200);
+    b.link.set_config(Some(trimmed_base()));
+    b.link.store_config();
+    b.run(200);
+    assert_eq!(
+        b.link.take_stored(),
+        Some(Stored::Refused(Reason::StorageFailed))
+    );
+    // Still in force (applied), flagged, and the next target is served.
+    assert_eq!(b.link.device_config(), Some(trimmed_base()));
+    let flags = b.link.status().unwrap().flags;
+    assert!(flags.contains(proto::Flags::STORAGE_ERROR));
+    assert!(flags.contains(proto::Flags::UNSTORED));
+    b.link.set_wanted(Some(target()));
+    b.run(6000);
+    assert_eq!(b.link.status().unwrap().joints, target());
+}
+
+#[test]
+fn items_the_device_already_holds_are_not_sent_again() {
+    let mut b = Bench::new();
+    b.run(200);
+    let sent = b.link.health().frames_sent;
+    // Keeping the device at what it reported: nothing to send but heartbeats.
+    b.link.set_config(b.link.device_config());
+    b.step(false);
+    let mut link_out = b.link.poll(f64::from(b.now)).unwrap();
+    link_out.clear();
+    assert!(b.link.in_flight.iter().all(|f| !f.config));
+    assert!(
+        b.link.health().frames_sent - sent <= 2,
+        "a heartbeat at most"
+    );
+}

@@ -1,0 +1,340 @@
+//! "Set up the arm": the wizard for a USB arm, inside the Connection panel.
+//!
+//! A first power-up checklist, then per joint: nudge it, and set its zero pulse, direction,
+//! pulse per degree, limits and home while watching the arm. It starts from the configuration
+//! the device reports (get-config); each accepted change is applied to the running arm at once
+//! (the link keeps the device at the wizard's working copy: [`crate::link::LinkCore::set_config`])
+//! and reaches its flash only on "Write to the arm", which is then read back. "Undo" puts back
+//! what the arm had when the set-up began. "Save as arm file" writes the working copy as the
+//! same arm file the arm panel and the CLI read. The plain rules are in [`crate::setup`].
+
+use ik_core::Joint;
+use ik_core::proto::{Chip, DeviceConfig, Flags, WireJoints};
+use leptos::prelude::*;
+
+use crate::arm_edit;
+use crate::link::{LinkPhase, LinkView, Stored};
+use crate::setup::{self, Field, NUDGE_STEPS_DEG};
+use crate::ui::DASH;
+use crate::ui::arm::download;
+
+/// The checklist, with its pictures (in `assets/`).
+const CHECKLIST: [(&str, &str, &str); 3] = [
+    (
+        "setup-check-supply",
+        "assets/setup-supply.svg",
+        "The servos have their own 5–6 V supply (at least 3 A for six servos), not the board's USB.",
+    ),
+    (
+        "setup-check-ground",
+        "assets/setup-ground.svg",
+        "The servo supply's ground is wired to the board's GND: the pulses need a shared ground.",
+    ),
+    (
+        "setup-check-park",
+        "assets/setup-park.svg",
+        "The arm rests in its park pose before power-up (the firmware soft-starts from it), with room to move.",
+    ),
+];
+
+/// The file name "Save as arm file" downloads.
+const FILE_NAME: &str = "arm-from-device.json";
+
+/// The wizard. `config` and `pose` are what the link keeps the device at and streams while a
+/// set-up runs (`None` otherwise); `store` asks the link to write the configuration in force.
+#[component]
+pub fn SetupPanel(
+    view: RwSignal<LinkView>,
+    config: RwSignal<Option<DeviceConfig>>,
+    pose: RwSignal<Option<WireJoints>>,
+    store: Callback<()>,
+) -> impl IntoView {
+    let usb = move || {
+        view.with(|v| {
+            v.phase == LinkPhase::Connected && v.hello.is_some_and(|h| h.chip != Chip::Virtual)
+        })
+    };
+    let open = RwSignal::new(false);
+    let checked = RwSignal::new([false; 3]);
+    let ready = move || checked.get().iter().all(|c| *c);
+    // What the arm had when the set-up began.
+    let original = RwSignal::new(None::<DeviceConfig>);
+    let (joint, set_joint) = signal(Joint::Base);
+    let (error, set_error) = signal(None::<String>);
+    let (note, set_note) = signal(None::<String>);
+    let writing = RwSignal::new(false);
+
+    // Begins once the device has reported its configuration; ends with the session.
+    Effect::new(move |_| {
+        let active = open.get() && usb();
+        let reported = view.with(|v| v.config);
+        if active {
+            if original.get_untracked().is_none()
+                && let Some(c) = reported
+            {
+                original.set(Some(c));
+                config.set(Some(c));
+                // Hold the arm where it is; nudges move it from there.
+                pose.set(view.with_untracked(|v| v.status.map(|s| s.joints)));
+                set_error.set(None);
+                set_note.set(None);
+            }
+        } else if original.get_untracked().is_some() {
+            original.set(None);
+            config.set(None);
+            pose.set(None);
+            writing.set(false);
+        }
+    });
+    // The outcome of "Write to the arm", read back.
+    Effect::new(move |_| {
+        let stored = view.with(|v| v.stored);
+        if !writing.get_untracked() {
+            return;
+        }
+        let Some(stored) = stored else {
+            return;
+        };
+        writing.set(false);
+        set_note.set(Some(match stored {
+            Stored::Written(c) if Some(c) == config.get_untracked() => {
+                "Written to the arm and read back: it keeps these settings when switched off."
+                    .to_owned()
+            }
+            Stored::Written(_) => "Written, but the arm reads back other settings than these: check the changes below and write again.".to_owned(),
+            Stored::Refused(reason) => format!(
+                "The arm could not store the settings ({reason}); they are in force until it is switched off. Try again; if it keeps failing, the board's flash may be worn."
+            ),
+            Stored::Unanswered => "The arm did not answer; whether the settings were written is unknown. Write again.".to_owned(),
+        }));
+    });
+
+    let working = move || config.get();
+    let joint_config = move || working().map(|c| c.joints[joint.get().index()]);
+    let apply = move |field: Field, text: String| {
+        let Some(c) = config.get_untracked() else {
+            return;
+        };
+        match setup::edit(&c, joint.get_untracked(), field, &text) {
+            Ok(next) => {
+                config.set(Some(next));
+                set_error.set(None);
+                set_note.set(None);
+            }
+            Err(e) => set_error.set(Some(format!("Not applied: {e}."))),
+        }
+    };
+    let nudge = move |step: f32| {
+        let (Some(c), Some(p)) = (config.get_untracked(), pose.get_untracked()) else {
+            return;
+        };
+        pose.set(Some(setup::nudge(p, &c, joint.get_untracked(), step)));
+    };
+    let write = move |_| {
+        set_note.set(Some("Writing to the arm…".to_owned()));
+        writing.set(true);
+        store.run(());
+    };
+    let undo = move |_| {
+        if let Some(c) = original.get_untracked() {
+            config.set(Some(c));
+            set_error.set(None);
+            set_note.set(Some(
+                "Back to the settings the arm had when the set-up began.".to_owned(),
+            ));
+        }
+    };
+    let export = move |_| {
+        if let Some(c) = config.get_untracked() {
+            let text = arm_edit::to_file(&c.to_arm());
+            set_note.set(Some(match download(FILE_NAME, &text) {
+                Ok(()) => format!(
+                    "Saved {FILE_NAME}: load it in the arm panel (Import) or with the CLI's --arm."
+                ),
+                Err(e) => e,
+            }));
+        }
+    };
+    let changes = move || match (original.get(), working()) {
+        (Some(a), Some(b)) => setup::changes(&a, &b),
+        _ => Vec::new(),
+    };
+    let unstored =
+        move || view.with(|v| v.status.is_some_and(|s| s.flags.contains(Flags::UNSTORED)));
+    let device_angle = move || {
+        view.with(|v| v.status).map_or_else(
+            || DASH.to_owned(),
+            |s| {
+                let i = joint.get().index();
+                format!(
+                    "{:.2}° at {} µs",
+                    f64::from(s.joints[i]) / 100.0,
+                    s.pulses_us[i]
+                )
+            },
+        )
+    };
+    let field_row = move |field: Field| {
+        let value = move || joint_config().map(|j| field.text(&j)).unwrap_or_default();
+        let control = if field == Field::Reversed {
+            view! {
+                <input
+                    id=field.id()
+                    type="checkbox"
+                    prop:checked=move || joint_config().is_some_and(|j| j.reversed)
+                    on:change=move |ev| {
+                        let text = if event_target_checked(&ev) { "reversed" } else { "normal" };
+                        apply(field, text.to_owned());
+                    }
+                />
+            }
+            .into_any()
+        } else {
+            view! {
+                <input
+                    id=field.id()
+                    type="text"
+                    inputmode="decimal"
+                    size="8"
+                    prop:value=value
+                    on:change=move |ev| apply(field, event_target_value(&ev))
+                />
+            }
+            .into_any()
+        };
+        view! {
+            <label class="setup-field">
+                <span>{field.label()}</span>
+                {control}
+                <span class="unit-inline">
+                    {if field == Field::Reversed { "wider pulse turns it negative" } else { field.unit() }}
+                </span>
+            </label>
+        }
+    };
+
+    view! {
+        <details
+            id="setup"
+            class="setup"
+            on:toggle=move |ev| {
+                use wasm_bindgen::JsCast;
+                if let Some(d) = ev
+                    .target()
+                    .and_then(|t| t.dyn_into::<web_sys::HtmlDetailsElement>().ok())
+                {
+                    open.set(d.open());
+                }
+            }
+        >
+            <summary>"Set up the arm"</summary>
+            <p id="setup-needs-usb" class="link-note" hidden=usb>
+                "Connect a USB arm to set it up. (The virtual arm follows the arm panel instead.)"
+            </p>
+            <div hidden=move || !usb()>
+                <fieldset class="setup-checklist">
+                    <legend>"Before the first power-up"</legend>
+                    {CHECKLIST
+                        .iter()
+                        .enumerate()
+                        .map(|(i, (id, picture, text))| {
+                            view! {
+                                <label class="setup-check">
+                                    <input
+                                        id=*id
+                                        type="checkbox"
+                                        prop:checked=move || checked.get()[i]
+                                        on:change=move |ev| {
+                                            let on = event_target_checked(&ev);
+                                            checked.update(|c| c[i] = on);
+                                        }
+                                    />
+                                    <img src=*picture alt="" width="96" height="64" />
+                                    <span>{*text}</span>
+                                </label>
+                            }
+                        })
+                        .collect_view()}
+                </fieldset>
+                <div id="setup-joints" hidden=move || !ready()>
+                    <div class="row">
+                        <label for="setup-joint">"Joint"</label>
+                        <select
+                            id="setup-joint"
+                            on:change=move |ev| {
+                                if let Ok(i) = event_target_value(&ev).parse::<usize>()
+                                    && let Some(j) = Joint::ALL.get(i)
+                                {
+                                    set_joint.set(*j);
+                                    set_error.set(None);
+                                }
+                            }
+                        >
+                            {Joint::ALL
+                                .iter()
+                                .map(|j| {
+                                    view! { <option value=j.index().to_string()>{j.name()}</option> }
+                                })
+                                .collect_view()}
+                        </select>
+                        <span>"now "</span>
+                        <span id="setup-angle">{device_angle}</span>
+                    </div>
+                    <div class="row" role="group" aria-label="Nudge the joint">
+                        <span>"Nudge"</span>
+                        {NUDGE_STEPS_DEG
+                            .iter()
+                            .map(|&step| {
+                                let id = format!("setup-nudge-{}{}", if step < 0.0 { "m" } else { "p" }, step.abs());
+                                view! {
+                                    <button id=id type="button" on:click=move |_| nudge(step)>
+                                        {format!("{step:+}°")}
+                                    </button>
+                                }
+                            })
+                            .collect_view()}
+                    </div>
+                    <p class="link-note">
+                        "Each change applies to the arm at once; watch it, then write the ones you keep. A zero pulse or scale that would push a limit past the servo's travel is refused: narrow the limits first."
+                    </p>
+                    <div class="setup-fields">{Field::ALL.into_iter().map(field_row).collect_view()}</div>
+                    <p id="setup-error" class="link-message" role="alert">
+                        {move || error.get().unwrap_or_default()}
+                    </p>
+                    <h4>"Changes from what the arm had"</h4>
+                    <ul id="setup-changes">
+                        {move || {
+                            let lines = changes();
+                            if lines.is_empty() {
+                                view! { <li class="none">"none"</li> }.into_any()
+                            } else {
+                                lines
+                                    .into_iter()
+                                    .map(|l| view! { <li>{l}</li> })
+                                    .collect_view()
+                                    .into_any()
+                            }
+                        }}
+                    </ul>
+                    <p id="setup-unstored" class="link-note" hidden=move || !unstored()>
+                        "Not written to the arm: switching it off loses what differs from its stored settings."
+                    </p>
+                    <div class="row">
+                        <button id="setup-write" type="button" on:click=write>
+                            "Write to the arm"
+                        </button>
+                        <button id="setup-undo" type="button" on:click=undo>
+                            "Undo"
+                        </button>
+                        <button id="setup-export" type="button" on:click=export>
+                            "Save as arm file"
+                        </button>
+                    </div>
+                    <p id="setup-note" class="link-message" role="status">
+                        {move || note.get().unwrap_or_default()}
+                    </p>
+                </div>
+            </div>
+        </details>
+    }
+}
