@@ -57,7 +57,7 @@ class PinnedBytes(unittest.TestCase):
             "00 14 03 01 ac 02 cf 8c 01 a0 99 02 d0 8c 01 cf 8c 01 d0 8c 01 08 01 dc 0b 96"
             " e8 ca b0 00")
         self.assertEqual(link.simple(link.HOME, 4).hex(" "), "00 08 03 03 04 91 f0 47 d1 00")
-        self.assertEqual(link.hello().hex(" "), "00 02 03 06 02 67 06 09 13 00")
+        self.assertEqual(link.hello().hex(" "), "00 02 03 06 03 f1 36 0e 64 00")
         self.assertEqual(link.simple(link.STORE_CONFIG, 13).hex(" "),
                          "00 08 03 0b 0d 3d c2 42 60 00")
         self.assertEqual(link.simple(link.LOAD_CONFIG, 14).hex(" "),

@@ -26,8 +26,8 @@ fn pinned() -> Vec<(Vec<u8>, &'static [u8])> {
     let device = |m: DeviceMessage| frame(&m);
     std::vec![
         (
-            host(HostMessage::Hello { version: 2 }),
-            &[0x00, 0x02, 0x03, 0x06, 0x02, 0x67, 0x06, 0x09, 0x13, 0x00],
+            host(HostMessage::Hello { version: 3 }),
+            &[0x00, 0x02, 0x03, 0x06, 0x03, 0xF1, 0x36, 0x0E, 0x64, 0x00],
         ),
         (
             host(HostMessage::SetJoints {
