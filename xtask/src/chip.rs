@@ -48,6 +48,25 @@ pub fn not_installed_message(why: &str) -> String {
     )
 }
 
+/// Why the browser specs that flash the emulated chip (`specs`) did not run, with how to get an
+/// emulator; the e2e step prints it and reports itself as not run.
+#[must_use]
+pub fn specs_not_run_message(specs: &str) -> String {
+    format!(
+        "\n\
+         ************************************************************************\n\
+         THE EMULATOR SPECS DID NOT RUN: {specs}\n\
+         (Install firmware against the ESP32-C3's ROM) need an ESP32-C3 emulator:\n\
+         {QEMU_VAR} is unset and no qemu-system-riscv32 with the esp32c3 machine\n\
+         is on PATH. The other browser specs ran. To run them: build Espressif's\n\
+         QEMU (README.md, \"The chip in an emulator\") and set {QEMU_VAR}.\n\
+         ************************************************************************"
+    )
+}
+
+/// The variable that names the emulator's ROM folder, for specs that start it themselves.
+pub const QEMU_BIOS_VAR: &str = "REACHLAB_ESP_QEMU_BIOS";
+
 /// Finds the emulator: `REACHLAB_ESP_QEMU` (an error when it names something unusable), else
 /// `qemu-system-riscv32` on `PATH` with the `esp32c3` machine; `Ok(None)` when there is none.
 ///
@@ -194,7 +213,7 @@ pub fn run(ws: &Workspace) -> Result<bool> {
             firmware::dir(ws).join("manifest.json"),
         );
     if let Some(bios) = &emulator.bios {
-        python.env("REACHLAB_ESP_QEMU_BIOS", bios);
+        python.env(QEMU_BIOS_VAR, bios);
     }
     cmd::run(&mut python)?;
     Ok(true)

@@ -6,8 +6,10 @@
 //! 2. JS bindings for the browser's ES-module loader (`--target web`), by wasm-bindgen's own library,
 //!    with the name and producers sections removed. No wasm-opt: Debian's (binaryen 108) emits a
 //!    broken module, and the page is small enough without it.
-//! 3. `dist/` = `index.html` + `assets/` + `pkg/`, every URL relative, so the folder works from any
-//!    sub-path (GitHub Pages serves a project under `/<repo>/`).
+//! 3. `dist/` = `index.html` + `assets/` + `pkg/` (with wasm-bindgen's `snippets/`: the page's own
+//!    JS modules, app/js/install.js among them) + `vendor/` (esptool-js, npm-installed in `app/js/`
+//!    and imported only when Install is clicked: xtask/src/vendor.rs), every URL relative, so the
+//!    folder works from any sub-path (GitHub Pages serves a project under `/<repo>/`).
 //!
 //! Two builds of the page exist ([`Page`]): the shipped one in `dist/`, and a test-only one with the
 //! `app/test-hooks` feature (the JavaScript hooks the render specs and the bench call) in
@@ -119,10 +121,11 @@ pub fn dist(ws: &Workspace, page: Page) -> Result<Report> {
 /// Builds the wasm, generates the bindings and assembles `page`'s directory.
 ///
 /// # Errors
-/// When the build, the bindings or a file copy fails, when the page would use an absolute URL, or
-/// when its exports break [`check_hooks`].
+/// When the build, the bindings, `npm ci` or a file copy fails, when the page would use an
+/// absolute URL or load the flasher up front, or when its exports break [`check_hooks`].
 pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
     check_app_is_cdylib_only(ws)?;
+    crate::vendor::ensure(ws)?;
     let mut cargo = cmd::cargo();
     cargo.current_dir(&ws.root).args([
         "build",
@@ -168,6 +171,7 @@ pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
         page,
         &fs::read_to_string(pkg.join(format!("{OUT_NAME}.js")))?,
     )?;
+    crate::vendor::check_deferred(&pkg)?;
 
     let dir = page.dir(ws);
     // The page's files are replaced; `dist/firmware/` (`cargo xtask dist`'s other half,
@@ -176,7 +180,9 @@ pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
     fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     copy_file(&ws.root.join("index.html"), &dir.join("index.html"))?;
     copy_tree(&ws.root.join("assets"), &dir.join("assets"))?;
+    // The whole of pkg/, so wasm-bindgen's snippets/ (the glue) comes along.
     copy_tree(&pkg, &dir.join("pkg"))?;
+    crate::vendor::copy_into(ws, &dir)?;
     check_relative_urls(&dir)?;
 
     let wasm = dir.join("pkg").join(format!("{OUT_NAME}_bg.wasm"));

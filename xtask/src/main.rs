@@ -19,6 +19,7 @@ mod firmware;
 mod fixture;
 mod serve;
 mod test;
+mod vendor;
 mod workspace;
 
 use std::env;
@@ -32,7 +33,8 @@ const USAGE: &str = "\
 usage: cargo xtask <command>
 
 commands:
-  dist [--hooks]     build the page into dist/ (wasm32, LTO, JS bindings, assets) and
+  dist [--hooks]     build the page into dist/ (wasm32, LTO, JS bindings, assets, the
+                     flasher esptool-js vendored from app/js by npm ci) and
                      the ESP32-C3 image's parts with manifest.json into dist/firmware/;
                      --hooks: the test-only page with the JS test hooks, into
                      target/xtask/dist-hooks/ (never shipped)

@@ -17,6 +17,9 @@ use crate::{cmd, fixture};
 const CHROMIUM: &str = "/usr/bin/chromium";
 /// Where the browser tests mount `dist/`: a sub-path, as GitHub Pages serves a project.
 const E2E_MOUNT: &str = "/reachlab/";
+/// The browser specs that start the ESP32-C3 emulator (Install firmware against its ROM): run
+/// with the emulator found as the chip step finds it, or left out, loudly, without one.
+const EMULATOR_SPECS: &[&str] = &["install-chip.test.mjs"];
 
 /// One step of the run.
 struct Step {
@@ -163,7 +166,7 @@ const STEPS: &[Step] = &[
     },
     Step {
         name: "dist",
-        about: "the page: wasm with LTO, bindings, dist/ (no test hooks exported)",
+        about: "the page: wasm with LTO, bindings, esptool-js vendored from app/js (npm ci), dist/ (no test hooks exported)",
         run: |ws| dist::build(ws, Page::Shipped).map(|_| ()),
     },
     Step {
@@ -382,7 +385,9 @@ pub(crate) fn npm_ci(ws: &Workspace) -> Result<()> {
 /// Writes the fixture, builds `firmware-sim` (the Web Serial specs bridge a stand-in port to it,
 /// path in `FIRMWARE_SIM`), serves `dist/` (`REACHLAB_URL`) and the test-only page with the hooks
 /// (`REACHLAB_HOOKS_URL`, only the specs that call a hook use it) under [`E2E_MOUNT`] on free
-/// ports in this process, and runs every `tests/e2e/*.test.mjs` with node's test runner.
+/// ports in this process, and runs every `tests/e2e/*.test.mjs` with node's test runner; the
+/// [`EMULATOR_SPECS`] get the emulator in `REACHLAB_ESP_QEMU` (and `REACHLAB_ESP_QEMU_BIOS`), or,
+/// without one, are left out and the step says so and counts as not run.
 fn e2e(ws: &Workspace) -> Result<()> {
     let sim = build_sim(ws)?;
     let dir = ws.e2e_dir();
@@ -402,6 +407,16 @@ fn e2e(ws: &Workspace) -> Result<()> {
         bail!("no *.test.mjs specs in {}", dir.display());
     }
 
+    let emulator = crate::chip::find()?;
+    if emulator.is_none() {
+        specs.retain(|s| !EMULATOR_SPECS.contains(&s.as_str()));
+        println!(
+            "{}",
+            crate::chip::specs_not_run_message(&EMULATOR_SPECS.join(", "))
+        );
+        not_run();
+    }
+
     let server = Server::bind("127.0.0.1:0", &Page::Shipped.dir(ws), E2E_MOUNT)?;
     let url = server.url()?;
     server.spawn();
@@ -417,15 +432,33 @@ fn e2e(ws: &Workspace) -> Result<()> {
     let hooks_url = hooks_server.url()?;
     hooks_server.spawn();
     println!("serving the test-only page at {hooks_url}");
-    cmd::run(
-        Command::new("node")
-            .current_dir(&dir)
-            .arg("--test")
-            .args(&specs)
-            .env("REACHLAB_URL", &url)
-            .env("REACHLAB_HOOKS_URL", &hooks_url)
-            .env("REACHLAB_FIXTURE", &fixture_path)
-            .env("REACHLAB_SCREENSHOTS", &screenshots)
-            .env("FIRMWARE_SIM", &sim),
-    )
+    let mut node = Command::new("node");
+    node.current_dir(&dir)
+        .arg("--test")
+        .args(&specs)
+        .env("REACHLAB_URL", &url)
+        .env("REACHLAB_HOOKS_URL", &hooks_url)
+        .env("REACHLAB_FIXTURE", &fixture_path)
+        .env("REACHLAB_SCREENSHOTS", &screenshots)
+        .env("FIRMWARE_SIM", &sim);
+    if let Some(emulator) = &emulator {
+        println!(
+            "emulator for {}: {}",
+            EMULATOR_SPECS.join(", "),
+            emulator.binary.display()
+        );
+        node.env(crate::chip::QEMU_VAR, &emulator.binary);
+        if let Some(bios) = &emulator.bios {
+            node.env(crate::chip::QEMU_BIOS_VAR, bios);
+        }
+    }
+    cmd::run(&mut node)?;
+    if emulator.is_none() {
+        // Again after the specs' output, where it is read.
+        println!(
+            "{}",
+            crate::chip::specs_not_run_message(&EMULATOR_SPECS.join(", "))
+        );
+    }
+    Ok(())
 }

@@ -10,6 +10,7 @@
 //! publishes what the device reports as a [`LinkView`] signal, which the rest of the page (the
 //! 3D view's ghost arm, later) reads.
 
+pub mod install;
 pub mod protocol;
 pub mod serial;
 pub mod virtual_arm;

@@ -29,11 +29,18 @@ pub const BAUD_RATES: [u32; 6] = [115_200, 230_400, 460_800, 921_600, 57_600, 9_
 #[derive(Clone, Copy)]
 pub struct DeviceLink(pub ReadSignal<LinkView>);
 
-/// Makes the link's signal and provides it as [`DeviceLink`]; call once, in the page's root.
+/// Whether a firmware install holds a serial port (the install section writes it): Connect
+/// waits meanwhile, as Install waits for a session.
+#[derive(Clone, Copy)]
+pub struct Installing(pub RwSignal<bool>);
+
+/// Makes the link's signal and provides it as [`DeviceLink`], and [`Installing`]; call once, in
+/// the page's root.
 #[must_use]
 pub fn provide_device_link() -> RwSignal<LinkView> {
     let view = RwSignal::new(LinkView::default());
     provide_context(DeviceLink(view.read_only()));
+    provide_context(Installing(RwSignal::new(false)));
     view
 }
 
@@ -62,6 +69,7 @@ pub fn ConnectionPanel(
     // The page's solved pose, streamed; and the arm, the virtual arm's configuration.
     let PageReadout(readout) = expect_context();
     let PageArm(arm) = expect_context();
+    let Installing(installing) = expect_context();
     let wanted = Signal::derive(move || readout.with(|r| r.pose.map(|p| pose_to_wire(p.pose))));
     // The firmware's defaults for what the arm does not describe (speeds, watchdog).
     let virtual_config = Signal::derive(move || {
@@ -79,6 +87,9 @@ pub fn ConnectionPanel(
     let no_serial = !serial::available();
 
     let connect = move |_| {
+        if installing.get_untracked() {
+            return;
+        }
         if let Some(l) = link.get_value()
             && !l.is_closed()
         {
@@ -194,7 +205,12 @@ pub fn ConnectionPanel(
                 </select>
             </div>
             <div class="row">
-                <button id="link-connect" type="button" disabled=busy on:click=connect>
+                <button
+                    id="link-connect"
+                    type="button"
+                    disabled=move || busy() || installing.get()
+                    on:click=connect
+                >
                     "Connect"
                 </button>
                 <button

@@ -16,6 +16,8 @@ mod viewport;
 mod workspace;
 // The hardware link panel (app/src/link/).
 pub mod connection;
+// Installing the firmware over Web Serial, under the link panel (app/src/link/install.rs).
+mod install;
 
 use leptos::prelude::*;
 
@@ -130,6 +132,7 @@ pub fn App() -> impl IntoView {
             <section class="card" id="connection" aria-labelledby="connection-title">
                 <h2 id="connection-title">"Arm connection"</h2>
                 <connection::ConnectionPanel view=device_link />
+                <install::InstallPanel />
             </section>
         </main>
         <footer class="footer">

@@ -1,0 +1,175 @@
+//! The Install firmware section, under the Connection panel: put the page's ESP32-C3 image on a
+//! board over Web Serial ([`crate::link::install`]).
+//!
+//! It reads the link through the [`DeviceLink`] context: while a session holds the port, Install
+//! waits ("Disconnect first"); when a session ended because the device gave no hello or speaks
+//! another protocol version ([`LinkView::fault`](crate::link::LinkView)), it offers the install.
+//! One progress bar for the whole image (the part being written named beside it), the flasher's
+//! last log line, and the outcome: what was installed, or what went wrong and what to do.
+
+use leptos::prelude::*;
+
+use super::connection::{DeviceLink, Installing};
+use crate::link::LinkPhase;
+use crate::link::install::{self, InstallError, Listener, Options, Progress};
+use crate::link::serial;
+
+/// Where an install stands.
+#[derive(Clone, Debug, PartialEq)]
+enum Phase {
+    Idle,
+    Running,
+    Done(String),
+    Failed(InstallError),
+}
+
+/// The section. Needs the [`DeviceLink`] context.
+#[component]
+pub fn InstallPanel() -> impl IntoView {
+    let DeviceLink(link) = expect_context();
+    let Installing(installing) = expect_context();
+    let phase = RwSignal::new(Phase::Idle);
+    let progress = RwSignal::new(Progress::default());
+    let log = RwSignal::new(String::new());
+    let (rom_loader, set_rom_loader) = signal(false);
+    let no_serial = !serial::available();
+
+    let linked = move || link.with(|v| v.phase != LinkPhase::Off);
+    let running = move || phase.with(|p| *p == Phase::Running);
+    // Connect waits while the port is the flasher's.
+    Effect::new(move |_| installing.set(running()));
+    let offer = move || {
+        link.with(|v| v.fault.is_some() && v.phase == LinkPhase::Off)
+            && phase.with(|p| !matches!(p, Phase::Running | Phase::Done(_)))
+    };
+
+    let start = move |_| {
+        if running() || linked() {
+            return;
+        }
+        // The chooser must be asked for inside the click itself.
+        let chooser = match serial::request_port() {
+            Ok(c) => c,
+            Err(message) => {
+                phase.set(Phase::Failed(if serial::available() {
+                    InstallError::PortDenied(message)
+                } else {
+                    InstallError::NoWebSerial
+                }));
+                return;
+            }
+        };
+        phase.set(Phase::Running);
+        progress.set(Progress::default());
+        log.set("Choose the board's serial port…".to_owned());
+        let options = Options {
+            rom_loader: rom_loader.get_untracked(),
+        };
+        let listener = Listener {
+            log: Box::new(move |line| log.set(line)),
+            progress: Box::new(move |p| progress.set(p.clone())),
+        };
+        wasm_bindgen_futures::spawn_local(async move {
+            let outcome = install::install(chooser, options, listener).await;
+            phase.set(match outcome {
+                Ok(installed) => Phase::Done(installed.to_string()),
+                Err(error) => Phase::Failed(error),
+            });
+        });
+    };
+
+    let result = move || match phase.get() {
+        Phase::Done(text) => text,
+        Phase::Failed(e) => e.to_string(),
+        Phase::Idle | Phase::Running => String::new(),
+    };
+    let outcome = move || match phase.get() {
+        Phase::Idle => "idle",
+        Phase::Running => "running",
+        Phase::Done(_) => "ok",
+        Phase::Failed(_) => "error",
+    };
+    let error_kind = move || match phase.get() {
+        Phase::Failed(e) => e.kind(),
+        _ => "",
+    };
+    // "reachlab.bin (3 of 3): 37 %", for the part being written.
+    let part_label = move || {
+        progress.with(|p| {
+            p.current().map_or_else(String::new, |i| {
+                format!(
+                    "{} ({} of {}): {:.0} %",
+                    p.names()[i],
+                    i + 1,
+                    p.len(),
+                    p.part(i) * 100.0
+                )
+            })
+        })
+    };
+    let part_name = move || {
+        progress.with(|p| {
+            p.current()
+                .map(|i| p.names()[i].clone())
+                .unwrap_or_default()
+        })
+    };
+
+    view! {
+        <div class="install">
+            <h3>"Install firmware"</h3>
+            <p class="install-about">
+                "Put this page's reachlab firmware on an ESP32-C3 board over USB. Only the firmware is written: the arm's stored configuration is kept."
+            </p>
+            <p id="install-offer" class="install-offer" hidden=move || !offer()>
+                "The device on that port does not speak this page's protocol. Install the firmware (your arm's stored configuration is kept)."
+            </p>
+            <p id="install-no-serial" class="link-note" hidden=!no_serial>
+                {install::error::NO_WEB_SERIAL}
+            </p>
+            <div class="row">
+                <button
+                    id="install-button"
+                    type="button"
+                    disabled=move || linked() || running()
+                    on:click=start
+                >
+                    "Install firmware"
+                </button>
+                <label class="install-rom">
+                    <input
+                        id="install-rom"
+                        type="checkbox"
+                        disabled=running
+                        on:change=move |ev| set_rom_loader.set(event_target_checked(&ev))
+                    />
+                    " Advanced: use the ROM loader (no flasher stub; slower)"
+                </label>
+            </div>
+            <p id="install-busy" class="install-busy" hidden=move || !linked()>
+                "Disconnect first: the connection above holds the port."
+            </p>
+            // One bar for the whole image; the part being written is named beside it.
+            <div class="install-progress" hidden=move || progress.with(|p| p.current().is_none())>
+                <progress
+                    id="install-progress"
+                    max="1"
+                    aria-label="Install progress"
+                    data-part=part_name
+                    value=move || progress.with(Progress::overall).to_string()
+                ></progress>
+                <span id="install-part">{part_label}</span>
+            </div>
+            <p id="install-log" class="install-log">{move || log.get()}</p>
+            <p
+                id="install-result"
+                class="install-result"
+                role="status"
+                data-outcome=outcome
+                data-error=error_kind
+            >
+                {result}
+            </p>
+        </div>
+    }
+}
