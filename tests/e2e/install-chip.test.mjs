@@ -179,10 +179,25 @@ describe("Install firmware: the emulated ESP32-C3's ROM", () => {
     // A copy boots the way a board does after the flasher's reset (not strapped into the ROM).
     const boot = join(dir, "boot.bin");
     copyFileSync(flash, boot);
-    const { banner, about } = await bootAndAskM115(boot);
-    t.diagnostic(`booted: ${banner} / ${about}`);
-    assert.match(banner, /^reachlab firmware \d+\.\d+\.\d+ protocol \d+ on esp32c3:/);
-    assert.ok(about.includes(` BUILD:${manifest.build} `), `M115 names build ${manifest.build}: ${about}`);
+    const { banner, about, chip: booted } = await bootAndAskM115(boot, { keepRunning: true });
+    try {
+      t.diagnostic(`booted: ${banner} / ${about}`);
+      assert.match(banner, /^reachlab firmware \d+\.\d+\.\d+ protocol \d+ on esp32c3:/);
+      assert.ok(about.includes(` BUILD:${manifest.build} `), `M115 names build ${manifest.build}: ${about}`);
+      // And the page's Connect, over the same stand-in port now bridged to the booted chip: its
+      // hello names the installed build and the page's protocol.
+      port.setBoard(tcpBoard(booted.port));
+      await page.selectOption("#link-device", "serial");
+      await page.click("#link-connect");
+      await page.waitForSelector('#link-phase[data-phase="connected"]', { timeout: 15_000 });
+      const hello = (await page.textContent("#link-hello")).trim();
+      t.diagnostic(`the page's hello: ${hello}`);
+      assert.ok(hello.includes(`(build ${manifest.build}) on ESP32-C3, protocol 3,`), hello);
+      await page.click("#link-disconnect");
+      await page.waitForSelector('#link-phase[data-phase="off"]');
+    } finally {
+      await booted.stop();
+    }
     assert.deepEqual(problems, []);
   });
 });

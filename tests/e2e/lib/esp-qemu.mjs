@@ -80,11 +80,13 @@ export async function startChip({ flash, download }) {
 
 /**
  * Boots `flash` normally and returns { banner, about }: the firmware's power-up line and its
- * answer to M115 (the line naming FIRMWARE_NAME, BUILD, …).
+ * answer to M115 (the line naming FIRMWARE_NAME, BUILD, …). With `keepRunning` the emulator is
+ * left running, its UART free for the next client, and returned as `chip` (stop it yourself).
  */
-export async function bootAndAskM115(flash) {
+export async function bootAndAskM115(flash, { keepRunning = false } = {}) {
   const chip = await startChip({ flash, download: false });
   const socket = await chip.connect();
+  let answered = false;
   try {
     return await new Promise((resolve, reject) => {
       let text = "";
@@ -103,12 +105,13 @@ export async function bootAndAskM115(flash) {
         const about = lines.find((l) => l.startsWith("FIRMWARE_NAME:"));
         if (banner !== null && about && lines.includes("ok")) {
           clearTimeout(timer);
-          resolve({ banner, about });
+          answered = true;
+          resolve({ banner, about, chip: keepRunning ? chip : null });
         }
       });
     });
   } finally {
     socket.destroy();
-    await chip.stop();
+    if (!(keepRunning && answered)) await chip.stop();
   }
 }
