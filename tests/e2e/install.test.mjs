@@ -66,11 +66,12 @@ async function open({ info, init } = {}) {
   return { context, page, port, problems, requests };
 }
 
-/** Clicks Install and waits (bounded) until the page reports how it ended. */
-async function install(page) {
+/** Clicks Install and waits (bounded) until the page reports how it ended. `holdsPort`: the
+ * install gets a port (so Connect must wait while it runs). */
+async function install(page, { holdsPort = true } = {}) {
   await page.click("#install-button");
   // While the flasher holds the port, Connect waits (as Install waits for a session).
-  await page.waitForSelector("#link-connect:disabled", { timeout: 5_000 });
+  if (holdsPort) await page.waitForSelector("#link-connect:disabled", { timeout: 5_000 });
   await page.waitForSelector('#install-result:is([data-outcome="ok"], [data-outcome="error"])', {
     timeout: GIVE_UP_MS,
   });
@@ -126,7 +127,7 @@ describe("Install firmware: the section", () => {
     assert.equal(await page.evaluate(() => "serial" in navigator), false);
     assert.ok(await page.isVisible("#install-no-serial"));
     assert.equal(await text(page, "#install-no-serial"), NO_WEB_SERIAL);
-    const result = await install(page);
+    const result = await install(page, { holdsPort: false });
     assert.deepEqual(result, { outcome: "error", error: "no-web-serial", text: NO_WEB_SERIAL });
     await connectVirtualArm(page);
     assert.deepEqual(problems, []);

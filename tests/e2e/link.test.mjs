@@ -9,7 +9,8 @@ import assert from "node:assert/strict";
 import { join } from "node:path";
 import { after, before, describe, it } from "node:test";
 
-import { openBridged, openPty, standInSerial, startSim } from "./lib/bridge.mjs";
+import { openBridged, openPty, startSim } from "./lib/bridge.mjs";
+import { standInPort } from "./lib/serial-bridge.mjs";
 import { launch, loadFixture, pageUrl, requireEnv } from "./lib/browser.mjs";
 import { settle } from "./lib/page.mjs";
 import { decodePng } from "./lib/png.mjs";
@@ -374,7 +375,7 @@ describe("the hardware link: serial ports that cannot be had", () => {
   for (const [what, options, message] of cases) {
     it(`${what}: a clear message, and the virtual arm still works`, async () => {
       const { context, page, problems } = await open({
-        init: (p) => p.addInitScript(standInSerial, options),
+        init: (p) => p.addInitScript(standInPort, options),
       });
       await page.selectOption("#link-device", "serial");
       await page.click("#link-connect");

@@ -1,19 +1,24 @@
-// A stand-in Web Serial port for the install specs, and node's end of it.
+// The one stand-in Web Serial port of the browser specs, and node's end of it.
 //
 // `standInPort` runs in the page before its scripts (page.addInitScript): a `navigator.serial`
 // whose port answers getInfo() with the USB ids it is given and records every setSignals call
 // (only the keys passed: esptool-js sets DTR and RTS one at a time). Its bytes go to node
 // through exposed functions, where `bridgePort` hands them to a device: `silentBoard()` (a board
-// that never answers, as one out of download mode) or `tcpBoard(port)` (the emulator's UART0 on
-// a TCP socket). Pulling the cable (`unplug`) errors both streams, drops them (port.readable and
+// that never answers, as one out of download mode), `tcpBoard(port)` (the emulator's UART0 on
+// a TCP socket) or `ptyBoard(path)` (firmware-sim's pseudo-terminal, `lib/bridge.mjs`). The page
+// can set `window.__bridge.corrupt` to damage what it sends on the way to the device. Pulling the cable (`unplug`) errors both streams, drops them (port.readable and
 // port.writable read null, as Chrome's do once a device is lost) and fires `disconnect`; plugging
 // it back (`replug`) offers a new port object, as a re-enumerated USB device is.
 
 import net from "node:net";
 
-/** Page side. `info`: what getInfo() says, e.g. { usbVendorId: 0x303a, usbProductId: 0x1001 }. */
-export function standInPort(info) {
-  const bridge = { signals: [], opens: 0, closes: 0, txBytes: 0, rxBytes: 0, port: null };
+/**
+ * Page side. `info`: what getInfo() says, e.g. { usbVendorId: 0x303a, usbProductId: 0x1001 };
+ * `requestError` / `openError`: the DOMException name requestPort() / open() fail with (no port
+ * chosen, a busy port, …), when given.
+ */
+export function standInPort({ info = {}, requestError = null, openError = null } = {}) {
+  const bridge = { signals: [], opens: 0, closes: 0, txBytes: 0, rxBytes: 0, port: null, corrupt: false };
   window.__bridge = bridge;
   class StandInPort extends EventTarget {
     constructor() {
@@ -28,9 +33,9 @@ export function standInPort(info) {
       return { ...info };
     }
     async open({ baudRate }) {
-      if (this.lost) throw new DOMException("Failed to open serial port.", "NetworkError");
       if (this.readable) throw new DOMException("The port is already open.", "InvalidStateError");
-      await window.__installPortOpen(baudRate);
+      if (this.lost || openError) throw new DOMException("Failed to open serial port.", openError ?? "NetworkError");
+      await window.__standInOpen(baudRate);
       bridge.opens++;
       const port = this;
       this.readable = new ReadableStream({
@@ -47,8 +52,10 @@ export function standInPort(info) {
         },
         async write(chunk) {
           if (port.lost) throw new DOMException("The device has been lost.", "NetworkError");
-          bridge.txBytes += chunk.length;
-          await window.__installPortWrite(Array.from(chunk));
+          let bytes = Array.from(chunk);
+          bridge.txBytes += bytes.length;
+          if (bridge.corrupt) bytes = bytes.map((b, i) => (b !== 0 && i % 5 === 2 ? b ^ 0x10 : b));
+          await window.__standInWrite(bytes);
         },
       });
     }
@@ -70,7 +77,7 @@ export function standInPort(info) {
       this.writable = null;
       this.source = null;
       bridge.closes++;
-      await window.__installPortClose();
+      await window.__standInClose();
     }
     push(bytes) {
       bridge.rxBytes += bytes.length;
@@ -98,12 +105,15 @@ export function standInPort(info) {
   }
   const serial = new EventTarget();
   bridge.port = new StandInPort();
-  serial.requestPort = async () => bridge.port;
+  serial.requestPort = async () => {
+    if (requestError) throw new DOMException(`requestPort: ${requestError}`, requestError);
+    return bridge.port;
+  };
   serial.getPorts = async () => [bridge.port];
   Object.defineProperty(Navigator.prototype, "serial", { configurable: true, get: () => serial });
-  window.__installPortPush = (bytes) => bridge.port.push(bytes);
-  window.__installPortUnplug = () => bridge.port.unplug();
-  window.__installPortReplug = () => {
+  window.__standInPush = (bytes) => bridge.port.push(bytes);
+  window.__standInUnplug = () => bridge.port.unplug();
+  window.__standInReplug = () => {
     bridge.port = new StandInPort();
   };
 }
@@ -133,12 +143,13 @@ export function tcpBoard(port) {
 }
 
 /**
- * Bridges `page`'s stand-in port to `board` (call before page.goto; `init` adds the page side).
+ * Bridges `page`'s stand-in port to `board` (call before page.goto; it adds the page side, with
+ * `options` for standInPort).
  * Returns { setBoard, unplug, replug, state }: `setBoard` swaps the device behind the next open,
  * `unplug` pulls the cable (node's end closes too), `replug` offers a fresh port, `state` reads
  * the page's record ({ signals, opens, closes, txBytes, rxBytes }).
  */
-export async function bridgePort(page, info, board) {
+export async function bridgePort(page, info, board, options = {}) {
   let current = board;
   let pending = [];
   let pushing = false;
@@ -150,27 +161,27 @@ export async function bridgePort(page, info, board) {
     const bytes = pending;
     pending = [];
     page
-      .evaluate((b) => window.__installPortPush(b), bytes)
+      .evaluate((b) => window.__standInPush(b), bytes)
       .catch(() => {})
       .finally(() => {
         pushing = false;
         pump();
       });
   };
-  await page.exposeFunction("__installPortOpen", async () => {
+  await page.exposeFunction("__standInOpen", async () => {
     pending = [];
     await current.open((data) => {
       pending.push(...data);
       pump();
     });
   });
-  await page.exposeFunction("__installPortWrite", async (bytes) => {
+  await page.exposeFunction("__standInWrite", async (bytes) => {
     await current.write(bytes);
   });
-  await page.exposeFunction("__installPortClose", async () => {
+  await page.exposeFunction("__standInClose", async () => {
     current.close();
   });
-  await page.addInitScript(standInPort, info);
+  await page.addInitScript(standInPort, { ...options, info });
   return {
     setBoard: (b) => {
       current = b;
@@ -178,9 +189,9 @@ export async function bridgePort(page, info, board) {
     unplug: async () => {
       current.close();
       pending = [];
-      await page.evaluate(() => window.__installPortUnplug());
+      await page.evaluate(() => window.__standInUnplug());
     },
-    replug: () => page.evaluate(() => window.__installPortReplug()),
+    replug: () => page.evaluate(() => window.__standInReplug()),
     state: () =>
       page.evaluate(() => {
         const { signals, opens, closes, txBytes, rxBytes } = window.__bridge;
