@@ -14,6 +14,8 @@ pub mod arm;
 mod error;
 pub mod joints;
 pub mod kinematics;
+#[cfg(feature = "lab")]
+pub mod lab;
 pub mod math;
 pub mod metrics;
 pub mod motion;

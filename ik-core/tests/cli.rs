@@ -1367,3 +1367,208 @@ fn csv_rows_are_answered_while_stdin_is_still_open() {
     drop(stdin);
     assert!(child.wait().unwrap().success());
 }
+
+/// How many `tag` elements of an SVG are painted `color` (a `line`'s stroke, else its fill).
+fn svg_count(svg: &str, tag: &str, color: plotters::style::RGBColor) -> usize {
+    let doc = roxmltree::Document::parse(svg).unwrap_or_else(|e| panic!("not XML ({e}): {svg}"));
+    let want = ik_core::lab::figure::palette::hex(color);
+    let paint = if tag == "line" { "stroke" } else { "fill" };
+    doc.descendants()
+        .filter(|n| n.has_tag_name(tag) && n.attribute(paint) == Some(want.as_str()))
+        .count()
+}
+
+#[test]
+fn plot_draws_the_figures_of_table_i() {
+    use ik_core::lab::figure::palette;
+    let table = ik_core::lab::read(&std::fs::read_to_string(TABLE1).unwrap()).unwrap();
+    for kind in ik_core::lab::FigureKind::ALL {
+        let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("table1-{kind}.svg"));
+        let o = reachlab(&["plot", kind.name(), TABLE1, "--svg", out.to_str().unwrap()]);
+        assert_eq!(code(&o), 0, "{kind}: {}", stderr(&o));
+        assert!(
+            stdout(&o).contains("10 row(s) written to"),
+            "{}",
+            stdout(&o)
+        );
+        let svg = std::fs::read_to_string(&out).unwrap();
+        let doc = roxmltree::Document::parse(&svg).expect("the SVG parses as XML");
+        assert!(doc.root_element().has_tag_name("svg"));
+        // The library's figure, byte for byte; `--svg -` gives the same on stdout.
+        let want = kind
+            .draw(
+                &table.experiment,
+                &ik_core::metrics::ReachClasses::default(),
+            )
+            .unwrap();
+        assert_eq!(svg, want, "{kind}");
+        let o = reachlab(&["plot", kind.name(), TABLE1, "--svg", "-"]);
+        assert_eq!(code(&o), 0);
+        assert_eq!(stdout(&o), want, "{kind} on stdout");
+        let circles = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("circle"))
+            .count();
+        match kind {
+            ik_core::lab::FigureKind::Xy => {
+                assert_eq!(svg_count(&svg, "circle", palette::TARGET), 10);
+                assert_eq!(svg_count(&svg, "circle", palette::ACTUAL), 10);
+                assert_eq!(circles, 20);
+                assert_eq!(
+                    svg_count(&svg, "line", palette::ACTUAL),
+                    10,
+                    "an arrow per row"
+                );
+                assert!(svg.contains("x (cm)") && svg.contains("y (cm)"));
+            }
+            ik_core::lab::FigureKind::Reach => {
+                assert_eq!(circles, 10);
+                // Python's statistics.correlation(reach, error)**2 on Table I: 0.9097.
+                assert!(svg.contains("R² = 0.910 (n = 10)"), "{svg}");
+                assert!(svg.contains("e = 0.714 r + 1.124 cm"));
+                assert!(svg.contains("error (cm)"));
+            }
+            ik_core::lab::FigureKind::Axes => {
+                assert_eq!(circles, 0);
+                for c in palette::AXES {
+                    assert_eq!(svg_count(&svg, "rect", c), 10 + 1, "ten bars and a swatch");
+                }
+                assert!(svg.contains("z: RMS 6.31 cm"));
+            }
+        }
+    }
+}
+
+#[test]
+fn plot_reports_a_bad_row_with_its_line_and_column_and_draws_the_rest() {
+    use ik_core::lab::figure::palette;
+    let text = std::fs::read_to_string(TABLE1).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.insert(3, "11,0,0,thirty,0,0,27");
+    lines.insert(6, "12,5,5,30,NaN,7,25");
+    let path = scratch("table1-bad-for-plot.csv", &(lines.join("\n") + "\n"));
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("table1-bad-xy.svg");
+    let o = reachlab(&[
+        "plot",
+        "xy",
+        path.to_str().unwrap(),
+        "--svg",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(
+        code(&o),
+        1,
+        "malformed rows make the exit code 1: {}",
+        stderr(&o)
+    );
+    let err = stderr(&o);
+    for needle in [
+        "line 4: target_z_cm = \"thirty\" is not a number",
+        "line 7: actual_x_cm = \"NaN\" is not a finite number",
+        "2 malformed row(s) left out",
+    ] {
+        assert!(err.contains(needle), "{needle:?} missing from\n{err}");
+    }
+    let v = json(&o);
+    let at: Vec<(u64, u64)> = v["skipped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| (s["line"].as_u64().unwrap(), s["column"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(at, [(4, 4), (7, 5)]);
+    assert_eq!(
+        (v["figure"].as_str(), v["rows"].as_u64()),
+        (Some("xy"), Some(10))
+    );
+    let svg = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(
+        svg_count(&svg, "circle", palette::TARGET),
+        10,
+        "the good rows are drawn"
+    );
+    assert_eq!(v["bytes"].as_u64(), Some(svg.len() as u64));
+    // `stats` refuses the same rows, and says where too.
+    let v = json(&reachlab(&["stats", path.to_str().unwrap(), "--json"]));
+    assert_eq!(v["skipped"][0]["column"], 4);
+    assert_eq!(v["overall"]["n"], 10);
+}
+
+#[test]
+fn plot_refuses_what_it_cannot_draw_with_exit_2() {
+    let planned = scratch(
+        "planned.csv",
+        "# reachlab experiment, version 1\nno,target_x_cm,target_y_cm,target_z_cm\n1,10,0,30\n",
+    );
+    let p = planned.to_str().unwrap();
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("planned.svg");
+    let o = reachlab(&["plot", "reach", p, "--svg", out.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["code"], "nothing_to_plot");
+    assert!(
+        v["error"]
+            .as_str()
+            .unwrap()
+            .contains("no row has an actual position"),
+        "{v}"
+    );
+    // The targets alone are a figure in the XY plane.
+    let o = reachlab(&["plot", "xy", p, "--svg", out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    // A newer file, an unknown figure, two outputs on stdout, a folder that is not there.
+    let newer = scratch(
+        "v9.csv",
+        "# reachlab experiment, version 9\nno,target_x_cm,target_y_cm,target_z_cm\n",
+    );
+    let o = reachlab(&["plot", "xy", newer.to_str().unwrap(), "--svg", "-"]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).contains("this experiment file is version 9; this reachlab reads up to version 1: update reachlab to read it"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stdout(&o).is_empty());
+    for args in [
+        &["plot", "pie", TABLE1, "--svg", "-"][..],
+        &["plot", "xy", TABLE1],
+        &["plot", "xy", TABLE1, "--svg", "-", "--json"],
+        &["plot", "xy", TABLE1, "--svg", "/nonexistent/dir/fig.svg"],
+    ] {
+        let o = reachlab(args);
+        assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));
+        assert!(
+            !stderr(&o).is_empty() && !stderr(&o).contains("panicked"),
+            "{args:?}"
+        );
+    }
+    let o = reachlab(&["plot", "xy", TABLE1, "--svg", "/nonexistent/dir/fig.svg"]);
+    assert!(
+        stderr(&o).contains("cannot write /nonexistent/dir/fig.svg"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn stats_reads_a_versioned_file_and_leaves_out_targets_not_measured() {
+    let text = std::fs::read_to_string(TABLE1).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.insert(0, "# reachlab experiment, version 1");
+    lines.push("11,10,10,30,,,");
+    let path = scratch("table1-v1-planned.csv", &(lines.join("\n") + "\n"));
+    let o = reachlab(&["stats", path.to_str().unwrap()]);
+    assert_eq!(
+        code(&o),
+        0,
+        "a planned target is no malformed row: {}",
+        stderr(&o)
+    );
+    assert_eq!(stdout(&o), stdout(&reachlab(&["stats", TABLE1])));
+    assert!(
+        stderr(&o).contains("1 target(s) not measured yet"),
+        "{}",
+        stderr(&o)
+    );
+}

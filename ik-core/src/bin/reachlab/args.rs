@@ -14,6 +14,7 @@ Examples:
   reachlab solve --csv targets.csv       many targets at once (CSV in, CSV out)
   reachlab fk 0 90 0 0 --json            where the tool tip is for four joint angles
   reachlab stats table1.csv              positioning error table and summary (paper's Table II/IV)
+  reachlab plot reach table1.csv --svg fig3.svg   the paper's Figure 3 as SVG (also xy, axes)
   reachlab arm > my-arm.json             the paper's arm as a file to edit; then
   reachlab --arm my-arm.json solve 10 0 30
   reachlab urdf > reachlab.urdf          the arm for RViz, MoveIt or Gazebo
@@ -50,6 +51,9 @@ pub enum Command {
     /// Positioning error of measured against target positions: per-row table and summary.
     #[command(after_help = STATS_HELP)]
     Stats(StatsArgs),
+    /// Draw a figure of an experiment (Table I format) as SVG: xy (Fig. 2), reach (Fig. 3), axes.
+    #[command(after_help = PLOT_HELP)]
+    Plot(PlotArgs),
     /// Write the arm as a URDF robot description (metres, radians) to stdout.
     #[command(after_help = URDF_HELP)]
     Urdf,
@@ -119,6 +123,24 @@ blank lines are fine.
 Examples:
   reachlab stats tests/data/table1-target-vs-actual.csv
   reachlab stats measured.csv --tolerance 2 --json";
+
+const PLOT_HELP: &str = "\
+Figures:
+  xy     the paper's Figure 2: targets and measured tips in the XY plane, an arrow per row
+  reach  the paper's Figure 3: error against the target's horizontal reach sqrt(x^2 + y^2),
+         points coloured by reach class, with the least-squares line and its R^2
+  axes   actual - target along x, y and z per row, and each axis's RMS: where the error is
+
+Input: the CSV that `stats` reads (the paper's Table I; optionally a first line
+`# reachlab experiment, version 1`, and columns j1_deg..j4_deg). Rows whose actual position
+is empty are targets not measured yet: xy shows their target only, reach and axes leave them
+out. Malformed rows are reported as `line N: ...` on stderr (the column, with --json, as
+`column`), left out of the figure, and make the exit code 1. The same input gives the same
+SVG, byte for byte, here and in the page.
+
+Examples:
+  reachlab plot xy tests/data/table1-target-vs-actual.csv --svg fig2.svg
+  reachlab plot reach measured.csv --svg - > fig3.svg";
 
 const URDF_HELP: &str = "\
 Joints base, shoulder, elbow, wrist_pitch, wrist_roll, gripper (revolute, limits from the arm)
@@ -228,6 +250,41 @@ pub struct StatsArgs {
     pub tolerance: f32,
 
     /// Largest horizontal reach (cm) of a "vertical" target.
+    #[arg(long, value_name = "CM", default_value_t = 0.5, value_parser = non_negative)]
+    pub vertical_max: f32,
+
+    /// Largest horizontal reach (cm) of a "moderate" target; beyond it, "extended".
+    #[arg(long, value_name = "CM", default_value_t = 8.0, value_parser = non_negative)]
+    pub moderate_max: f32,
+}
+
+/// The figures `plot` draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlotKind {
+    /// Figure 2: target and actual in the XY plane.
+    Xy,
+    /// Figure 3: error against horizontal reach, with the trend.
+    Reach,
+    /// The deviation along x, y and z per row.
+    Axes,
+}
+
+/// `reachlab plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Which figure.
+    #[arg(value_name = "KIND", value_enum)]
+    pub kind: PlotKind,
+
+    /// CSV file in the paper's Table I format (`-` reads stdin).
+    #[arg(value_name = "FILE.csv")]
+    pub file: PathBuf,
+
+    /// Where to write the SVG (`-` writes it to stdout).
+    #[arg(long, value_name = "OUT.svg|-")]
+    pub svg: PathBuf,
+
+    /// Largest horizontal reach (cm) of a "vertical" target (the reach figure's colours).
     #[arg(long, value_name = "CM", default_value_t = 0.5, value_parser = non_negative)]
     pub vertical_max: f32,
 

@@ -18,6 +18,8 @@
 use std::io::{self, Read};
 use std::path::Path;
 
+use ik_core::lab::field::{self, Described, FieldProblem};
+
 use crate::output::Failure;
 
 /// Largest coordinate the CSV readers accept (cm): 100 m, far beyond any tabletop arm. A larger
@@ -28,8 +30,6 @@ pub const MAX_PITCH_DEG: f32 = 360.0;
 /// Longest row read (bytes), quoted line breaks included. A row of numbers is tens of bytes; a
 /// longer one is refused with its line, and nothing more of it is held.
 pub const MAX_ROW_BYTES: usize = 1_000_000;
-/// How much of a bad field a message quotes (characters); the rest is elided.
-const SHOWN_CHARS: usize = 40;
 /// The CSV reader's buffer (bytes): how far it may read past the row it is on.
 const READ_AHEAD: usize = 8 * 1024;
 /// Bytes already read, kept until this many can be dropped at once.
@@ -52,15 +52,10 @@ pub fn decode_text(bytes: Vec<u8>, name: &str) -> Result<String, Failure> {
     Ok(text)
 }
 
-/// A field as a message quotes it: Rust-escaped (control characters visible), at most
-/// [`SHOWN_CHARS`] characters of it.
+/// A field as a message quotes it: Rust-escaped (control characters visible), at most 40
+/// characters of it (the lab's rule, shared with the page).
 pub fn shown(field: &str) -> String {
-    if field.chars().count() <= SHOWN_CHARS {
-        format!("{field:?}")
-    } else {
-        let head: String = field.chars().take(SHOWN_CHARS).collect();
-        format!("{head:?}… ({} characters)", field.chars().count())
-    }
+    ik_core::lab::shown(field)
 }
 
 /// At most `max` characters of a message, the middle elided (the end of a parser's message says
@@ -76,53 +71,35 @@ pub fn abridged(message: &str, max: usize) -> String {
     format!("{head} … {end}")
 }
 
-/// Parses a field as a finite number, or says why not (naming the column); `what` completes the
-/// hint ("cm", "degrees, or `auto`").
-pub fn number(column: &str, field: &str, what: &str) -> Result<f32, String> {
-    if field.is_empty() {
-        return Err(format!("{column} is empty; give a number of {what}"));
-    }
-    match field.parse::<f32>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        // Digits beyond f32 (1e40, 1e400), not a spelled-out infinity or NaN.
-        Ok(v) if !v.is_nan() && !field.to_ascii_lowercase().contains("inf") => Err(format!(
-            "{column} = {} is too large to be a usable number; give an ordinary number of {what}",
-            shown(field)
-        )),
-        Ok(_) => Err(format!(
-            "{column} = {} is not a finite number; give an ordinary number of {what}",
-            shown(field)
-        )),
-        Err(_) => Err(format!(
-            "{column} = {} is not a number; give a number of {what}, written like 12.5 or -3",
-            shown(field)
-        )),
-    }
-}
-
 /// Parses a coordinate (cm): a finite number within ±[`MAX_COORDINATE_CM`].
 pub fn coordinate(column: &str, field: &str) -> Result<f32, String> {
-    let v = number(column, field, "cm")?;
-    if v.abs() > MAX_COORDINATE_CM {
-        return Err(format!(
-            "{column} = {} is beyond ±{MAX_COORDINATE_CM:.0} cm, not a plausible coordinate; \
-             give centimetres (a tabletop arm reaches tens of cm)",
-            shown(field)
-        ));
-    }
-    Ok(v)
+    field::bounded(field, MAX_COORDINATE_CM).map_err(|problem| {
+        let beyond = format!(
+            "is beyond ±{MAX_COORDINATE_CM:.0} cm, not a plausible coordinate; give centimetres \
+             (a tabletop arm reaches tens of cm)"
+        );
+        describe(problem, column, field, "cm", &beyond)
+    })
 }
 
 /// Parses a pitch (°): a finite number within ±[`MAX_PITCH_DEG`].
 pub fn pitch_degrees(column: &str, field: &str) -> Result<f32, String> {
-    let v = number(column, field, "degrees, or `auto`")?;
-    if v.abs() > MAX_PITCH_DEG {
-        return Err(format!(
-            "{column} = {} is beyond ±{MAX_PITCH_DEG:.0}°; give degrees (-90 points down), or `auto`",
-            shown(field)
-        ));
+    field::bounded(field, MAX_PITCH_DEG).map_err(|problem| {
+        let beyond =
+            format!("is beyond ±{MAX_PITCH_DEG:.0}°; give degrees (-90 points down), or `auto`");
+        describe(problem, column, field, "degrees, or `auto`", &beyond)
+    })
+}
+
+fn describe(problem: FieldProblem, column: &str, field: &str, unit: &str, beyond: &str) -> String {
+    Described {
+        problem,
+        column,
+        field,
+        unit,
+        beyond,
     }
-    Ok(v)
+    .to_string()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -706,31 +683,15 @@ mod tests {
 
     #[test]
     fn numbers_must_be_finite() {
-        assert_eq!(number("x", "1.5", "cm"), Ok(1.5));
-        assert!(number("x", "", "cm").unwrap_err().contains("empty"));
+        assert_eq!(coordinate("x", "1.5"), Ok(1.5));
+        assert!(coordinate("x", "").unwrap_err().contains("empty"));
+        assert!(coordinate("x", "abc").unwrap_err().contains("not a number"));
+        assert!(coordinate("x", "inf").unwrap_err().contains("not a finite"));
+        assert!(coordinate("x", "NaN").unwrap_err().contains("not a finite"));
+        assert!(coordinate("x", "1e40").unwrap_err().contains("too large"));
+        assert!(coordinate("x", "-1e400").unwrap_err().contains("too large"));
         assert!(
-            number("x", "abc", "cm")
-                .unwrap_err()
-                .contains("not a number")
-        );
-        assert!(
-            number("x", "inf", "cm")
-                .unwrap_err()
-                .contains("not a finite")
-        );
-        assert!(
-            number("x", "NaN", "cm")
-                .unwrap_err()
-                .contains("not a finite")
-        );
-        assert!(number("x", "1e40", "cm").unwrap_err().contains("too large"));
-        assert!(
-            number("x", "-1e400", "cm")
-                .unwrap_err()
-                .contains("too large")
-        );
-        assert!(
-            number("x", "-Infinity", "cm")
+            coordinate("x", "-Infinity")
                 .unwrap_err()
                 .contains("not a finite")
         );

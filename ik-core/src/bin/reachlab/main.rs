@@ -8,6 +8,7 @@ mod campaign;
 mod csv;
 mod fk;
 mod output;
+mod plot;
 mod solve;
 mod solve_csv;
 mod stats;
@@ -21,9 +22,11 @@ use crate::args::{Cli, Command};
 use crate::output::Failure;
 
 fn dispatch(cli: &Cli) -> Result<u8, Failure> {
-    // `stats` compares measurements with targets and needs no arm.
-    if let Command::Stats(a) = &cli.command {
-        return stats::run(a, cli.json);
+    // `stats` and `plot` compare measurements with targets and need no arm.
+    match &cli.command {
+        Command::Stats(a) => return stats::run(a, cli.json),
+        Command::Plot(a) => return plot::run(a, cli.json),
+        _ => {}
     }
     let arm = arm::load(cli.arm.as_deref())?;
     match &cli.command {
@@ -33,6 +36,7 @@ fn dispatch(cli: &Cli) -> Result<u8, Failure> {
         },
         Command::Fk(a) => fk::run(&arm, a, cli.json),
         Command::Stats(a) => stats::run(a, cli.json),
+        Command::Plot(a) => plot::run(a, cli.json),
         Command::Urdf => urdf::run(&arm),
         Command::Arm => arm::run(&arm),
     }

@@ -1,28 +1,19 @@
 //! `reachlab stats FILE.csv`: the paper's Table II (error per target) and a Table IV-style summary.
-//! The input is read a row at a time (the `csv` crate, through [`Table`]); only the rows' numbers
-//! are kept, for the table.
+//! The input is read a row at a time (the `csv` crate, through [`Table`]); each row is checked,
+//! assessed and summarised by the accuracy lab ([`ik_core::lab`]), which the page uses too, so both
+//! give the same numbers and the same reasons. Only the rows' numbers are kept, for the table.
 
 use std::fmt::Write as _;
 
-use ik_core::metrics::{
-    Accumulator, ReachClass, ReachClasses, Summary, euclidean_error_f64, horizontal_reach,
-};
+use ik_core::lab::data::{Column, Columns, Experiment, Measurement};
+use ik_core::lab::file::version_line;
+use ik_core::lab::{RowProblem, Tally, assess};
+use ik_core::metrics::{ReachClass, ReachClasses, Summary};
 use serde::Serialize;
 
 use crate::args::StatsArgs;
-use crate::csv::{Fields, Table, coordinate, shown};
+use crate::csv::{Fields, Table};
 use crate::output::{EXIT_OK, EXIT_PARTIAL, Failure, Out, warn, xyz};
-
-/// The columns, in the paper's order.
-const COLUMNS: [&str; 7] = [
-    "no",
-    "target_x_cm",
-    "target_y_cm",
-    "target_z_cm",
-    "actual_x_cm",
-    "actual_y_cm",
-    "actual_z_cm",
-];
 
 /// One measured row.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,66 +34,100 @@ pub struct Measured {
     pub error: f64,
 }
 
-/// Column index of each of [`COLUMNS`], from the header's names (any order).
-fn columns(no: usize, names: &[String]) -> Result<[usize; 7], String> {
-    let hint = format!("the header must be {}", COLUMNS.join(","));
-    let mut idx = [usize::MAX; 7];
-    for (i, name) in names.iter().enumerate() {
-        let Some(k) = COLUMNS.iter().position(|c| c == name) else {
-            return Err(format!(
-                "line {no} (header): unknown column {}; {hint}",
-                shown(name)
-            ));
-        };
-        if idx[k] != usize::MAX {
-            return Err(format!(
-                "line {no} (header): column {} appears twice; {hint}",
-                shown(name)
-            ));
-        }
-        idx[k] = i;
-    }
-    if let Some(k) = idx.iter().position(|&i| i == usize::MAX) {
-        return Err(format!(
-            "line {no} (header): column {} is missing; {hint}",
-            COLUMNS[k]
-        ));
-    }
-    Ok(idx)
+/// A table read through the lab's rules: the good rows as an experiment, the line of each, the
+/// rows refused; and whether the header has the actual position.
+pub struct Loaded {
+    /// The good rows.
+    pub experiment: Experiment,
+    /// The line each of them starts on.
+    pub lines: Vec<usize>,
+    /// The malformed rows.
+    pub skipped: Vec<SkippedJson>,
+    /// The header has `actual_x_cm` … `actual_z_cm`.
+    pub has_actual: bool,
 }
 
-/// One data row (its `line` left for the caller), or why not (without the line number).
+/// Reads a table as an experiment (`stats` and `plot`): an optional version line, the header,
+/// then every row checked by [`Columns::parse`]; a malformed row is reported with its line (and,
+/// in JSON, its column) and the rest still read. Only a missing or bad header or version (or input
+/// that cannot be read) fails.
+pub fn load(mut table: Table<'_>) -> Result<Loaded, Failure> {
+    let paper = Column::PAPER.map(Column::name).join(",");
+    let empty = |table: &Table<'_>| {
+        Failure::new(
+            "bad_header",
+            format!(
+                "{} is empty; the first line must be the header {paper}",
+                table.name()
+            ),
+        )
+    };
+    let Some(mut header) = table.header()? else {
+        return Err(empty(&table));
+    };
+    let mut version = 0;
+    if let Some(v) = version_line(&header.names.join(", "), header.line) {
+        version = v.map_err(|e| {
+            let code = match e {
+                ik_core::lab::FileError::NewerVersion { .. } => "newer_version",
+                _ => "bad_header",
+            };
+            Failure::new(code, format!("{}: {e}", table.name())).with("file", table.name())
+        })?;
+        header = table.header()?.ok_or_else(|| empty(&table))?;
+    }
+    let columns = Columns::from_header(&header.names)
+        .map_err(|e| Failure::new("bad_header", format!("line {} (header): {e}", header.line)))?;
+
+    let mut loaded = Loaded {
+        experiment: Experiment {
+            version,
+            rows: Vec::new(),
+        },
+        lines: Vec::new(),
+        skipped: Vec::new(),
+        has_actual: columns.has_actual(),
+    };
+    let mut column = None;
+    while let Some((no, parsed)) = table.next_row(|f| parse_row(f, &columns, &mut column))? {
+        match parsed {
+            Ok(m) => {
+                loaded.experiment.rows.push(m);
+                loaded.lines.push(no);
+            }
+            Err(e) => loaded.skipped.push(SkippedJson {
+                line: no,
+                column: column.take(),
+                error: format!("line {no}: {e}"),
+            }),
+        }
+    }
+    Ok(loaded)
+}
+
+/// One data row, or why not (without the line number), with the 1-based column to blame in
+/// `column` when one is. An `Err` also tells the reader that a row run over several lines by a
+/// quote is no valid row (it then reads the lines after its first as rows of their own).
 fn parse_row(
     fields: &Fields<'_>,
-    idx: &[usize; 7],
-    classes: &ReachClasses,
-) -> Result<Measured, String> {
-    if fields.len() != COLUMNS.len() {
-        return Err(format!(
-            "expected {} fields like the header, found {}",
-            COLUMNS.len(),
-            fields.len()
-        ));
+    columns: &Columns,
+    column: &mut Option<usize>,
+) -> Result<Measurement, String> {
+    *column = None;
+    if fields.len() != columns.len() {
+        let count = RowProblem::FieldCount {
+            expected: columns.len(),
+            found: fields.len(),
+        };
+        return Err(count.to_string());
     }
-    let no_text = fields.get(idx[0])?;
-    let no = no_text
-        .parse::<u64>()
-        .map_err(|_| format!("no = {} is not a row number (0, 1, 2, …)", shown(no_text)))?;
-    let mut v = [0.0f32; 6];
-    for (k, slot) in v.iter_mut().enumerate() {
-        *slot = coordinate(COLUMNS[k + 1], fields.get(idx[k + 1])?)?;
+    let mut text = Vec::with_capacity(fields.len());
+    for i in 0..fields.len() {
+        text.push(fields.get(i).inspect_err(|_| *column = Some(i + 1))?);
     }
-    let target = [v[0], v[1], v[2]];
-    let actual = [v[3], v[4], v[5]];
-    let reach = horizontal_reach(target);
-    Ok(Measured {
-        line: 0,
-        no,
-        target,
-        actual,
-        reach,
-        class: classes.classify(reach),
-        error: euclidean_error_f64(target, actual),
+    columns.parse(&text).map_err(|p| {
+        *column = p.column();
+        p.to_string()
     })
 }
 
@@ -157,6 +182,9 @@ struct ClassesJson {
 pub struct SkippedJson {
     /// 1-based line number.
     pub line: usize,
+    /// The 1-based column (field) to blame, when one is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub column: Option<usize>,
     /// `line N: …`.
     pub error: String,
 }
@@ -179,6 +207,8 @@ pub struct Report {
     pub rows: Vec<Measured>,
     /// The malformed rows.
     pub skipped: Vec<SkippedJson>,
+    /// Targets not measured yet, left out.
+    pub unmeasured: usize,
     /// Over every good row.
     pub overall: Summary,
     /// Per reach class, in [`ReachClass::ALL`] order.
@@ -189,64 +219,65 @@ pub struct Report {
     pub tolerance: f32,
 }
 
-/// The thresholds of `args`, or why they cannot work.
-pub fn classes(args: &StatsArgs) -> Result<ReachClasses, Failure> {
-    if args.moderate_max < args.vertical_max {
+/// The reach classes of `--vertical-max` and `--moderate-max`, or why they cannot work.
+pub fn classes(vertical_max: f32, moderate_max: f32) -> Result<ReachClasses, Failure> {
+    if moderate_max < vertical_max {
         return Err(Failure::new(
             "bad_arguments",
             format!(
                 "--moderate-max {} cm is below --vertical-max {} cm; the moderate class must start where the vertical one ends",
-                args.moderate_max, args.vertical_max
+                moderate_max, vertical_max
             ),
         ));
     }
     Ok(ReachClasses {
-        vertical_max_cm: args.vertical_max,
-        moderate_max_cm: args.moderate_max,
+        vertical_max_cm: vertical_max,
+        moderate_max_cm: moderate_max,
     })
 }
 
 /// Reads the whole table: every good row summarised, every malformed one reported with its line
-/// number; only a missing or bad header (or input that cannot be read) fails.
-pub fn compute(
-    mut table: Table<'_>,
-    classes: ReachClasses,
-    tolerance: f32,
-) -> Result<Report, Failure> {
-    let Some(header) = table.header()? else {
+/// number; only a missing or bad header (or input that cannot be read) fails. A target not
+/// measured yet (its actual fields empty) is left out, and counted in [`Report::unmeasured`].
+pub fn compute(table: Table<'_>, classes: ReachClasses, tolerance: f32) -> Result<Report, Failure> {
+    let name = table.name().to_owned();
+    let loaded = load(table)?;
+    if !loaded.has_actual {
         return Err(Failure::new(
             "bad_header",
             format!(
-                "{} is empty; the first line must be the header {}",
-                table.name(),
-                COLUMNS.join(",")
+                "{name} has no actual_x_cm, actual_y_cm and actual_z_cm columns: stats \
+                 compares measured positions with the targets; the header must be {}",
+                Column::PAPER.map(Column::name).join(",")
             ),
         ));
-    };
-    let idx = columns(header.line, &header.names).map_err(|e| Failure::new("bad_header", e))?;
-
-    let mut rows = Vec::new();
-    let mut skipped = Vec::new();
-    let mut overall = Accumulator::new(tolerance);
-    let mut by_class = [Accumulator::new(tolerance); 3];
-    while let Some((no, parsed)) = table.next_row(|f| parse_row(f, &idx, &classes))? {
-        match parsed {
-            Ok(m) => {
-                overall.push(m.error);
-                by_class[class_index(m.class)].push(m.error);
-                rows.push(Measured { line: no, ..m });
-            }
-            Err(e) => skipped.push(SkippedJson {
-                line: no,
-                error: format!("line {no}: {e}"),
-            }),
-        }
     }
+    let mut rows = Vec::new();
+    let mut tally = Tally::new(tolerance);
+    let mut unmeasured = 0;
+    for (m, &line) in loaded.experiment.rows.iter().zip(&loaded.lines) {
+        let Some(a) = assess(m, &classes) else {
+            unmeasured += 1;
+            continue;
+        };
+        tally.push(&a);
+        rows.push(Measured {
+            line,
+            no: a.no,
+            target: a.target_cm,
+            actual: a.actual_cm,
+            reach: a.reach_cm,
+            class: a.class,
+            error: a.error_cm,
+        });
+    }
+    let summaries = tally.summaries();
     Ok(Report {
         rows,
-        skipped,
-        overall: overall.summary(),
-        by_class: by_class.map(|a| a.summary()),
+        skipped: loaded.skipped,
+        unmeasured,
+        overall: summaries.overall,
+        by_class: summaries.by_class,
         classes,
         tolerance,
     })
@@ -254,10 +285,16 @@ pub fn compute(
 
 /// `reachlab stats`.
 pub fn run(args: &StatsArgs, json: bool) -> Result<u8, Failure> {
-    let classes = classes(args)?;
+    let classes = classes(args.vertical_max, args.moderate_max)?;
     let report = compute(Table::open(&args.file)?, classes, args.tolerance)?;
     for s in &report.skipped {
         warn(&s.error);
+    }
+    if report.unmeasured > 0 {
+        warn(format_args!(
+            "reachlab: {} target(s) not measured yet (actual position empty) left out",
+            report.unmeasured
+        ));
     }
     let mut out = Out::new();
     if json {
@@ -307,14 +344,6 @@ pub fn to_json(report: &Report) -> StatsJson {
             moderate_max_cm: report.classes.moderate_max_cm,
         },
         skipped: report.skipped.clone(),
-    }
-}
-
-fn class_index(c: ReachClass) -> usize {
-    match c {
-        ReachClass::Vertical => 0,
-        ReachClass::Moderate => 1,
-        ReachClass::Extended => 2,
     }
 }
 

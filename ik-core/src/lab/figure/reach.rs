@@ -1,0 +1,113 @@
+//! The paper's Figure 3: positioning error against the target's horizontal reach, each point
+//! coloured by its reach class, with the least-squares trend line and its R².
+
+use std::format;
+use std::string::String;
+use std::vec::Vec;
+
+use plotters::prelude::{ChartBuilder, Color, PathElement};
+
+use super::{
+    FigureError, FigureKind, LEGEND_MARGIN, Swatch, dot, fixed, label_style, legend, padded,
+    palette, svg, tick_style, title_style,
+};
+use crate::lab::data::Experiment;
+use crate::lab::stats::{class_index, summarize, trend};
+use crate::metrics::{ReachClass, ReachClasses};
+
+/// Figure 3 as SVG: a point per measured row, the trend line across the reaches, and in the
+/// legend the line's equation and R² (or why there is no line: fewer than two distinct reaches).
+///
+/// # Errors
+/// [`FigureError::Nothing`] when no row is measured, or plotters' failure.
+pub fn reach(experiment: &Experiment, classes: &ReachClasses) -> Result<String, FigureError> {
+    let (rows, _) = summarize(experiment, classes, 0.0);
+    if rows.is_empty() {
+        return Err(FigureError::Nothing {
+            kind: FigureKind::Reach,
+            measured: true,
+        });
+    }
+    let line = trend(&rows);
+    let reach = |r: &crate::lab::Assessed| f64::from(r.reach_cm);
+    let (_, x1) = padded(rows.iter().map(reach), 0.05, 1.0);
+    let x1 = x1.max(1.0);
+    let x0 = 0.0;
+    // The line's ends count toward the error range, so that all of it shows.
+    let ends = line.map(|t| [t.at(x0), t.at(x1)]).unwrap_or_default();
+    let errors = rows.iter().map(|r| r.error_cm).chain(ends).chain([0.0]);
+    let (y0, y1) = padded(errors, 0.05, 1.0);
+    // From zero, unless the line runs below it.
+    let y0 = if ends.iter().any(|e| *e < 0.0) {
+        y0
+    } else {
+        0.0
+    };
+
+    let mut entries: Vec<(Option<Swatch>, String)> = ReachClass::ALL
+        .iter()
+        .map(|c| {
+            let bound = match c {
+                ReachClass::Vertical => format!("<= {} cm", classes.vertical_max_cm),
+                ReachClass::Moderate => format!("<= {} cm", classes.moderate_max_cm),
+                ReachClass::Extended => format!("> {} cm", classes.moderate_max_cm),
+            };
+            (
+                Some(Swatch::Square(palette::CLASSES[class_index(*c)])),
+                format!("{c} ({bound})"),
+            )
+        })
+        .collect();
+    match line {
+        Some(t) => entries.extend([
+            (Some(Swatch::Line(palette::TREND)), "least squares".into()),
+            (
+                None,
+                format!(
+                    "e = {} r {} {} cm",
+                    fixed(t.slope, 3),
+                    if t.intercept < 0.0 { "-" } else { "+" },
+                    fixed(t.intercept.abs(), 3)
+                ),
+            ),
+            (
+                None,
+                format!("R² = {} (n = {})", fixed(t.r_squared, 3), t.n),
+            ),
+        ]),
+        None => entries.push((None, "no trend: needs two reaches".into())),
+    }
+
+    svg(|root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                "Positioning error against horizontal reach (Fig. 3)",
+                title_style(),
+            )
+            .margin(20)
+            .margin_right(LEGEND_MARGIN)
+            .x_label_area_size(50)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        chart
+            .configure_mesh()
+            .x_desc("horizontal reach sqrt(x² + y²) of the target (cm)")
+            .y_desc("error (cm)")
+            .axis_desc_style(label_style())
+            .label_style(tick_style())
+            .draw()?;
+        if let Some(t) = line {
+            chart.draw_series([PathElement::new(
+                [(x0, t.at(x0)), (x1, t.at(x1))],
+                palette::TREND.mix(0.9).stroke_width(2),
+            )])?;
+        }
+        chart.draw_series(rows.iter().map(|r| {
+            dot(
+                (reach(r), r.error_cm),
+                palette::CLASSES[class_index(r.class)],
+            )
+        }))?;
+        legend(root, &entries)
+    })
+}

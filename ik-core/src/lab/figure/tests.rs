@@ -1,0 +1,118 @@
+use std::string::String;
+
+use super::*;
+use crate::lab::file::{read, tests::TABLE1};
+
+fn table1() -> Experiment {
+    read(TABLE1).unwrap().experiment
+}
+
+fn draw(kind: FigureKind, e: &Experiment) -> String {
+    kind.draw(e, &ReachClasses::default()).unwrap()
+}
+
+#[test]
+fn xy_has_a_target_an_actual_and_an_arrow_per_row() {
+    let svg = draw(FigureKind::Xy, &table1());
+    assert_eq!(count(&svg, "circle", Some(palette::TARGET)), 10);
+    assert_eq!(count(&svg, "circle", Some(palette::ACTUAL)), 10);
+    assert_eq!(
+        count(&svg, "circle", None),
+        20,
+        "only data points are circles"
+    );
+    assert_eq!(
+        count(&svg, "line", Some(palette::ACTUAL)),
+        10,
+        "one arrow per row"
+    );
+    // Rows 1 and 2 land where they were aimed in XY: no room for a head.
+    assert_eq!(count(&svg, "polygon", Some(palette::ACTUAL)), 8);
+    assert_eq!(count(&svg, "polygon", None), 8);
+    for text in ["x (cm)", "y (cm)", "XY plane", "target (10)", "actual (10)"] {
+        assert!(svg.contains(text), "{text} missing");
+    }
+    // A planned row: its target, no actual, no arrow.
+    let mut e = table1();
+    e.rows[5].actual_cm = None;
+    let svg = draw(FigureKind::Xy, &e);
+    assert_eq!(count(&svg, "circle", Some(palette::TARGET)), 10);
+    assert_eq!(count(&svg, "circle", Some(palette::ACTUAL)), 9);
+    assert_eq!(count(&svg, "line", Some(palette::ACTUAL)), 9);
+}
+
+#[test]
+fn reach_has_a_point_per_row_and_the_trend_with_its_r_squared() {
+    let svg = draw(FigureKind::Reach, &table1());
+    assert_eq!(count(&svg, "circle", None), 10);
+    let by_class = palette::CLASSES.map(|c| count(&svg, "circle", Some(c)));
+    assert_eq!(by_class, [2, 3, 5]);
+    // The trend pinned in stats' tests: slope 0.7142, intercept 1.1237, R² 0.9097.
+    assert!(svg.contains("e = 0.714 r + 1.124 cm"), "{svg}");
+    assert!(svg.contains("R² = 0.910 (n = 10)"));
+    assert!(svg.contains("error (cm)") && svg.contains("reach"));
+    // Two rows on the base axis: no line, and the legend says why.
+    let mut e = table1();
+    e.rows.truncate(2);
+    let svg = draw(FigureKind::Reach, &e);
+    assert!(svg.contains("no trend: needs two reaches") && !svg.contains("R²"));
+}
+
+#[test]
+fn axes_has_three_bars_per_row_and_each_axis_rms() {
+    let svg = draw(FigureKind::Axes, &table1());
+    // Ten bars per axis, and its square in the legend.
+    for c in palette::AXES {
+        assert_eq!(count(&svg, "rect", Some(c)), 10 + 1, "{}", palette::hex(c));
+    }
+    // √7, √1.2, √39.8 (stats' tests work them out by hand).
+    for text in [
+        "x: RMS 2.65 cm",
+        "y: RMS 1.10 cm",
+        "z: RMS 6.31 cm",
+        "actual - target (cm)",
+    ] {
+        assert!(svg.contains(text), "{text} missing");
+    }
+}
+
+#[test]
+fn figures_are_deterministic_and_refuse_nothing_to_show() {
+    let e = table1();
+    for kind in FigureKind::ALL {
+        let svg = draw(kind, &e);
+        assert_eq!(svg, draw(kind, &e), "{kind}");
+        assert!(svg.starts_with("<svg") && svg.len() > 2000, "{kind}");
+    }
+    let mut planned = e.clone();
+    planned.rows.iter_mut().for_each(|m| m.actual_cm = None);
+    assert!(
+        FigureKind::Xy
+            .draw(&planned, &ReachClasses::default())
+            .is_ok()
+    );
+    for kind in [FigureKind::Reach, FigureKind::Axes] {
+        let err = kind.draw(&planned, &ReachClasses::default()).unwrap_err();
+        assert_eq!(
+            err,
+            FigureError::Nothing {
+                kind,
+                measured: true
+            }
+        );
+        assert!(err.to_string().contains("fill in actual_x_cm"), "{err}");
+    }
+    let empty = Experiment::default();
+    let err = FigureKind::Xy
+        .draw(&empty, &ReachClasses::default())
+        .unwrap_err();
+    assert!(err.to_string().contains("no rows"), "{err}");
+}
+
+#[test]
+fn text_sizes_do_not_depend_on_a_font() {
+    assert_eq!(text_size("", 16.0), (0, 13));
+    // Characters, not bytes: "R²" is two.
+    assert_eq!(text_size("R²", 16.0), text_size("R2", 16.0));
+    assert_eq!(text_size("0123456789", 16.0), (77, 13));
+}
