@@ -16,6 +16,16 @@ const CHIP = "ESP32-C3";
  * 1,5"); 1 KiB is what Python esptool gives a ROM.
  */
 const ROM_BLOCK = 0x400;
+/**
+ * How long the ROM loader may take to write a block, per MB of uncompressed data (ms), given
+ * to esptool-js as its ERASE_WRITE_TIMEOUT_PER_MB (0.7.0's own: 40 000, with a 3 s floor per
+ * block). The ROM acks a block only once it is in flash; a 1 KiB block of compressed image holds
+ * a few KiB, so 4 000 000 ms/MB gives it 8–16 s before the write counts as stalled. With the
+ * floor alone, the emulated chip missed it once ("Serial data stream stopped") in a CI run on a
+ * 2-core machine that was compiling at the same time; a board on a USB cable answers in
+ * milliseconds either way.
+ */
+const ROM_WRITE_MS_PER_MB = 4_000_000;
 /** How long a disconnect may take before the port is closed regardless (ms). */
 const RELEASE_MS = 3000;
 
@@ -157,6 +167,7 @@ export async function installFirmware(port, parts, options, hooks) {
       // read the ROM's MD5 as text.
       await loader.flashSpiAttach(0);
       loader.FLASH_WRITE_SIZE = ROM_BLOCK;
+      loader.ERASE_WRITE_TIMEOUT_PER_MB = ROM_WRITE_MS_PER_MB;
       const flashMd5sum = loader.flashMd5sum.bind(loader);
       loader.flashMd5sum = async (address, size) => romDigest(await flashMd5sum(address, size));
     } else {
