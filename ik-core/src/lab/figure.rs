@@ -299,6 +299,32 @@ fn svg(paint: impl FnOnce(&Area<'_>) -> Result<(), FigureError>) -> Result<Strin
     Ok(out)
 }
 
+/// The chart every figure draws in, over f64 axes.
+type Chart<'a, 'b> = plotters::chart::ChartContext<
+    'a,
+    Svg<'b>,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+>;
+
+/// A chart on `root` captioned `title` over `x` × `y` (cm), with room for the legend on the right.
+fn chart<'a, 'b>(
+    root: &'a Area<'b>,
+    title: &str,
+    x: core::ops::Range<f64>,
+    y: core::ops::Range<f64>,
+) -> Result<Chart<'a, 'b>, FigureError> {
+    Ok(plotters::chart::ChartBuilder::on(root)
+        .caption(title, title_style())
+        .margin(20)
+        .margin_right(LEGEND_MARGIN)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x, y)?)
+}
+
 /// A caption's style.
 fn title_style() -> plotters::style::TextStyle<'static> {
     (FONT, TITLE_SIZE).into_font().into()

@@ -6,11 +6,11 @@ use std::format;
 use std::string::String;
 use std::vec::Vec;
 
-use plotters::prelude::{ChartBuilder, Color, PathElement, Rectangle};
+use plotters::prelude::{Color, PathElement, Rectangle};
 
 use super::{
-    FigureError, FigureKind, LEGEND_MARGIN, Swatch, fixed, label_style, legend, padded, palette,
-    svg, tick_style, title_style,
+    FigureError, FigureKind, Swatch, chart, fixed, label_style, legend, padded, palette, svg,
+    tick_style,
 };
 use crate::lab::data::Experiment;
 use crate::lab::stats::{axis_rms, summarize};
@@ -59,16 +59,12 @@ pub fn axes(experiment: &Experiment, classes: &ReachClasses) -> Result<String, F
     };
 
     svg(|root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                "Deviation along each axis per row (actual - target)",
-                title_style(),
-            )
-            .margin(20)
-            .margin_right(LEGEND_MARGIN)
-            .x_label_area_size(50)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)?;
+        let mut chart = chart(
+            root,
+            "Deviation along each axis per row (actual - target)",
+            x0..x1,
+            y0..y1,
+        )?;
         chart
             .configure_mesh()
             .x_desc("row (no)")

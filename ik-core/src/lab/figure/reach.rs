@@ -5,11 +5,11 @@ use std::format;
 use std::string::String;
 use std::vec::Vec;
 
-use plotters::prelude::{ChartBuilder, Color, PathElement};
+use plotters::prelude::{Color, PathElement};
 
 use super::{
-    FigureError, FigureKind, LEGEND_MARGIN, Swatch, dot, fixed, label_style, legend, padded,
-    palette, svg, tick_style, title_style,
+    FigureError, FigureKind, Swatch, chart, dot, fixed, label_style, legend, padded, palette, svg,
+    tick_style,
 };
 use crate::lab::data::Experiment;
 use crate::lab::stats::{class_index, summarize, trend};
@@ -79,16 +79,12 @@ pub fn reach(experiment: &Experiment, classes: &ReachClasses) -> Result<String, 
     }
 
     svg(|root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                "Positioning error against horizontal reach (Fig. 3)",
-                title_style(),
-            )
-            .margin(20)
-            .margin_right(LEGEND_MARGIN)
-            .x_label_area_size(50)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)?;
+        let mut chart = chart(
+            root,
+            "Positioning error against horizontal reach (Fig. 3)",
+            x0..x1,
+            y0..y1,
+        )?;
         chart
             .configure_mesh()
             .x_desc("horizontal reach sqrt(x² + y²) of the target (cm)")

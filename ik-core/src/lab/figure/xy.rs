@@ -4,11 +4,11 @@
 use std::format;
 use std::string::String;
 
-use plotters::prelude::{ChartBuilder, Color};
+use plotters::prelude::Color;
 
 use super::{
-    Arrow, FigureError, FigureKind, LEGEND_MARGIN, Swatch, dot, label_style, legend, padded,
-    palette, svg, tick_style, title_style,
+    Arrow, FigureError, FigureKind, Swatch, chart, dot, label_style, legend, padded, palette, svg,
+    tick_style,
 };
 use crate::lab::data::Experiment;
 
@@ -44,16 +44,12 @@ pub fn xy(experiment: &Experiment) -> Result<String, FigureError> {
     let measured = rows.iter().filter(|m| m.actual_cm.is_some()).count();
 
     svg(|root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                "Target and actual tip positions in the XY plane (Fig. 2)",
-                title_style(),
-            )
-            .margin(20)
-            .margin_right(LEGEND_MARGIN)
-            .x_label_area_size(50)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)?;
+        let mut chart = chart(
+            root,
+            "Target and actual tip positions in the XY plane (Fig. 2)",
+            x0..x1,
+            y0..y1,
+        )?;
         chart
             .configure_mesh()
             .x_desc("x (cm)")
