@@ -29,6 +29,9 @@ const CP2102 = { usbVendorId: 0x10c4, usbProductId: 0xea60 };
 /** A bound on waiting for esptool-js to give up on a silent board (it takes about 6 s). */
 const GIVE_UP_MS = 60_000;
 const FLASHER = "vendor/esptool-js/bundle.js";
+/** The install's own wasm chunk: `cargo xtask dist` splits it off at `#[lazy(install_firmware)]`
+ * (app/src/link/install.rs), and the page fetches it, beside pkg/app.js, on the first click. */
+const INSTALL_CHUNK = /\/pkg\/split_install_firmware_[^/]*\.wasm$/;
 const NO_WEB_SERIAL =
   "This browser has no Web Serial, so it cannot install firmware (Safari and browsers on iPad have none): use Chrome, Edge or Firefox 151 or later on a computer.";
 
@@ -92,11 +95,17 @@ async function connectVirtualArm(page) {
 }
 
 const flasherRequests = (requests) => requests.filter((u) => u.includes(FLASHER));
+const chunkRequests = (requests) => requests.filter((u) => INSTALL_CHUNK.test(new URL(u).pathname));
 
 describe("Install firmware: the section", () => {
   it("loads nothing of the flasher until Install is clicked, and waits while a link holds the port", async () => {
     const { context, page, problems, requests } = await open({ info: CP2102 });
     assert.deepEqual(flasherRequests(requests), [], "the first load fetches no esptool-js");
+    assert.deepEqual(chunkRequests(requests), [], "nor the install's wasm chunk");
+    assert.ok(
+      requests.some((u) => new URL(u).pathname.endsWith("/pkg/app_bg.wasm")),
+      "the first load fetches the main wasm",
+    );
     assert.ok(
       requests.some((u) => /\/snippets\/.*\/js\/install\.js$/.test(u)),
       "the glue (wasm-bindgen's snippet) is loaded with the page",
@@ -114,6 +123,7 @@ describe("Install firmware: the section", () => {
     assert.equal(await page.isDisabled("#install-button"), false);
     assert.equal(await page.isVisible("#install-busy"), false);
     assert.deepEqual(flasherRequests(requests), [], "still no esptool-js");
+    assert.deepEqual(chunkRequests(requests), [], "nor the install's chunk: a session is not an install");
     assert.deepEqual(problems, []);
     await context.close();
   });
@@ -151,6 +161,7 @@ describe("Install firmware: a board that never answers", () => {
     assert.equal(before.closes, before.opens, "the link closed the port it opened");
     const signalsBefore = before.signals.length;
     assert.deepEqual(flasherRequests(requests), [], "no esptool-js before the click");
+    assert.deepEqual(chunkRequests(requests), [], "nor the install's wasm chunk");
 
     const result = await install(page);
     assert.equal(result.outcome, "error");
@@ -158,6 +169,12 @@ describe("Install firmware: a board that never answers", () => {
     assert.match(result.text, /not in download mode and nothing was written/);
     assert.match(result.text, /Hold its BOOT button, press and release RESET, let go of BOOT/);
     assert.equal(flasherRequests(requests).length, 1, "esptool-js was fetched once, on the click");
+    const chunks = chunkRequests(requests);
+    assert.equal(chunks.length, 1, `the install's wasm chunk was fetched once, on the click: ${chunks}`);
+    assert.ok(
+      chunks[0].startsWith(new URL("pkg/", pageUrl()).href),
+      `the chunk is fetched beside pkg/app.js under the page's sub-path: ${chunks[0]}`,
+    );
 
     const after = await port.state();
     const calls = after.signals.slice(signalsBefore);

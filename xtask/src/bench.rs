@@ -99,7 +99,7 @@ pub fn bench_command(ws: &Workspace, args: &[String]) -> Result<()> {
             .with_context(|| format!("reading {}", report_path.display()))?,
     )
     .context("the bench script wrote no valid JSON")?;
-    print!("{}", render(&report, &sizes)?);
+    print!("{}", render(&report, &sizes, &shipped.chunks)?);
     println!("(full figures: {})", report_path.display());
     Ok(())
 }
@@ -130,6 +130,8 @@ fn optimised_copy(wasm_opt: &Path, build: &dist::Report, dir: &Path) -> Result<d
         wasm_bytes: bytes.len() as u64,
         wasm_gzip_bytes: dist::gzip_len(&bytes)?,
         wasm,
+        // The chunks are copied as they are: wasm-opt runs on the first load only.
+        chunks: build.chunks.clone(),
     })
 }
 
@@ -156,8 +158,9 @@ fn verdict(met: bool) -> &'static str {
     if met { "met" } else { "NOT met" }
 }
 
-/// The printed table.
-fn render(report: &Value, sizes: &[(&str, u64, u64); 2]) -> Result<String> {
+/// The printed table. `sizes` are the first loads (the main wasm); `chunks` the shipped page's
+/// lazily loaded ones, which count only when their code is first used.
+fn render(report: &Value, sizes: &[(&str, u64, u64); 2], chunks: &[dist::Chunk]) -> Result<String> {
     use std::fmt::Write as _;
     let mut s = String::new();
     let chromium = report
@@ -168,12 +171,22 @@ fn render(report: &Value, sizes: &[(&str, u64, u64); 2]) -> Result<String> {
         s,
         "\nreachlab page benchmark (headless Chromium {chromium}, SwiftShader)"
     )?;
-    writeln!(s, "\nwasm size (goal ≤ {GOAL_GZIP_BYTES} B gzipped)")?;
+    writeln!(
+        s,
+        "\nwasm size, first load (goal ≤ {GOAL_GZIP_BYTES} B gzipped)"
+    )?;
     for (name, raw, gz) in sizes {
         writeln!(
             s,
             "  {name:<22} {raw:>9} B raw  {gz:>9} B gzipped  {}",
             verdict(*gz <= GOAL_GZIP_BYTES)
+        )?;
+    }
+    for chunk in chunks {
+        writeln!(
+            s,
+            "  lazy chunk {:<40} {:>9} B raw  {:>9} B gzipped  (fetched on first use)",
+            chunk.name, chunk.bytes, chunk.gzip_bytes
         )?;
     }
     let builds = report
@@ -271,8 +284,17 @@ mod tests {
         let text = render(
             &report,
             &[("dist", 2_000_000, 990_000), ("opt", 1_900_000, 1_000_001)],
+            &[dist::Chunk {
+                name: "split_install_firmware_1.wasm".to_owned(),
+                bytes: 90_000,
+                gzip_bytes: 40_000,
+            }],
         )
         .unwrap();
+        assert!(
+            text.contains("lazy chunk split_install_firmware_1.wasm"),
+            "{text}"
+        );
         // The median of [60, 1, 3] is 3: met; of [2, 4] is 3 as well.
         assert!(text.contains("median 3.0 ms"), "{text}");
         assert!(text.contains("990000 B gzipped  met"), "{text}");
@@ -282,6 +304,6 @@ mod tests {
             "{text}"
         );
         let broken = serde_json::json!({ "builds": [{ "name": "dist" }] });
-        assert!(render(&broken, &[("a", 1, 1), ("b", 1, 1)]).is_err());
+        assert!(render(&broken, &[("a", 1, 1), ("b", 1, 1)], &[]).is_err());
     }
 }

@@ -1,12 +1,20 @@
 //! `cargo xtask dist`: the page, built into `dist/`.
 //!
 //! 1. `app` for wasm32-unknown-unknown with the `wasm-release` profile (fat LTO, one codegen unit,
-//!    opt-level "s", panic = abort). `app` is a `cdylib` and nothing else: a crate that is also an
+//!    opt-level "s", panic = abort), linked with `--emit-relocs` for the splitter. `app` is a `cdylib` and nothing else: a crate that is also an
 //!    `rlib` is built without LTO, which this module checks before building.
-//! 2. JS bindings for the browser's ES-module loader (`--target web`), by wasm-bindgen's own library,
+//! 2. The linked wasm split at the page's `#[lazy]` points (Leptos's, on the `wasm_split_helpers`
+//!    crate) by `wasm_split_cli_support`, the library cargo-leptos splits with, before the
+//!    bindings, as cargo-leptos orders it: a main module, one `split_<name>.wasm` per lazy
+//!    function (and a `chunk_<n>.wasm` for code only lazy functions share), and the JS link module
+//!    `__wasm_split.js` that loads them. The main module imports the link module as
+//!    `./__wasm_split.js` (next to `app.js`), the link module imports `initSync` from `./app.js`
+//!    and fetches each chunk by `new URL("./…", import.meta.url)`: relative to `pkg/`, so the split
+//!    page works from any sub-path too. A page with no lazy function comes out whole.
+//! 3. JS bindings for the browser's ES-module loader (`--target web`), by wasm-bindgen's own library,
 //!    with the name and producers sections removed. No wasm-opt: Debian's (binaryen 108) emits a
 //!    broken module, and the page is small enough without it.
-//! 3. `dist/` = `index.html` + `assets/` + `pkg/` (with wasm-bindgen's `snippets/`: the page's own
+//! 4. `dist/` = `index.html` + `assets/` + `pkg/` (with wasm-bindgen's `snippets/`: the page's own
 //!    JS modules, app/js/install.js among them) + `vendor/` (esptool-js, npm-installed in `app/js/`
 //!    and imported only when Install is clicked: xtask/src/vendor.rs), every URL relative, so the
 //!    folder works from any sub-path (GitHub Pages serves a project under `/<repo>/`).
@@ -24,6 +32,7 @@ use anyhow::{Context, Result, bail};
 use flate2::Compression;
 use flate2::write::GzEncoder;
 use wasm_bindgen_cli_support::Bindgen;
+use wasm_split_cli_support::{Options as SplitOptions, transform};
 
 use crate::cmd;
 use crate::workspace::Workspace;
@@ -36,6 +45,9 @@ pub const RISCV_TARGET: &str = "riscv32imc-unknown-none-elf";
 const PROFILE: &str = "wasm-release";
 /// Name of the generated JS module and wasm file (`pkg/app.js`, `pkg/app_bg.wasm`).
 const OUT_NAME: &str = "app";
+/// The splitter's JS link module, in `pkg/` beside `app.js`: the main wasm imports it under this
+/// (relative) name, and it imports `initSync` from `./app.js`.
+const SPLIT_LINK: &str = "__wasm_split.js";
 
 /// The JavaScript exports only the test-only build may have (`app`'s feature `test-hooks`).
 pub const HOOKS: [&str; 3] = ["renderReference", "benchEnvelope", "benchCartesian"];
@@ -75,6 +87,15 @@ impl Page {
         };
         ws.target_dir.join("xtask").join(name)
     }
+
+    /// Where the splitter writes this build's main module, chunks and link module.
+    fn split_dir(self, ws: &Workspace) -> PathBuf {
+        let name = match self {
+            Self::Shipped => "split",
+            Self::WithHooks => "split-hooks",
+        };
+        ws.target_dir.join("xtask").join(name)
+    }
 }
 
 /// What `dist` built.
@@ -86,8 +107,22 @@ pub struct Report {
     pub wasm: PathBuf,
     /// Its size (bytes).
     pub wasm_bytes: u64,
-    /// Its size gzipped at the best level (bytes), about what a server sends.
+    /// Its size gzipped at the best level (bytes), about what a server sends: the page's first
+    /// load of wasm.
     pub wasm_gzip_bytes: u64,
+    /// The lazily loaded chunks in `dist/pkg/`, each fetched only when its code is first used.
+    pub chunks: Vec<Chunk>,
+}
+
+/// One lazily loaded wasm chunk of the page.
+#[derive(Clone, Debug)]
+pub struct Chunk {
+    /// Its file name in `pkg/` (`split_install_firmware_….wasm`, `chunk_0.wasm`).
+    pub name: String,
+    /// Its size (bytes).
+    pub bytes: u64,
+    /// Its size gzipped at the best level (bytes).
+    pub gzip_bytes: u64,
 }
 
 /// `rustup target add` for both cross targets. rustup installs `rust-toolchain.toml`'s targets only
@@ -128,9 +163,10 @@ pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
     crate::vendor::ensure(ws)?;
     let mut cargo = cmd::cargo();
     cargo.current_dir(&ws.root).args([
-        "build",
+        "rustc",
         "--package",
         "app",
+        "--lib",
         "--target",
         WASM_TARGET,
         "--profile",
@@ -139,20 +175,25 @@ pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
     if let Some(features) = page.features() {
         cargo.args(["--features", features]);
     }
+    // The splitter reads the linker's relocations (step 2); `cargo rustc` gives the flag to the
+    // crate that links alone, so the dependencies' builds stay as `cargo build` left them.
+    cargo.args(["--", "-C", "link-arg=--emit-relocs"]);
     cmd::run(&mut cargo)?;
     let input = ws
         .target_dir
         .join(WASM_TARGET)
         .join(PROFILE)
         .join("app.wasm");
+    let split = page.split_dir(ws);
+    let main = split_wasm(&input, &split)?;
     let pkg = page.pkg_dir(ws);
     remove_dir_if_present(&pkg)?;
     println!(
         "$ wasm-bindgen --target web --out-name {OUT_NAME} --remove-name-section --remove-producers-section (library) {}",
-        input.display()
+        main.display()
     );
     Bindgen::new()
-        .input_path(&input)
+        .input_path(&main)
         .out_name(OUT_NAME)
         .web(true)
         .context("wasm-bindgen rejected --target web")?
@@ -164,8 +205,35 @@ pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
         .keep_debug(false)
         .remove_name_section(true)
         .remove_producers_section(true)
+        // The splitter's link module hands the main module's function table to each chunk;
+        // without this wasm-bindgen drops its export (an lld export it deems unused).
+        .keep_lld_exports(true)
         .generate(&pkg)
-        .with_context(|| format!("wasm-bindgen failed on {}", input.display()))?;
+        .with_context(|| format!("wasm-bindgen failed on {}", main.display()))?;
+    // The chunks and the link module go beside app.js (the names they are imported and fetched
+    // by are relative to it).
+    let mut chunks = Vec::new();
+    for entry in fs::read_dir(&split).with_context(|| format!("reading {}", split.display()))? {
+        let path = entry?.path();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_owned();
+        if path == main || !(name.ends_with(".wasm") || name == SPLIT_LINK) {
+            continue;
+        }
+        copy_file(&path, &pkg.join(&name))?;
+        if name.ends_with(".wasm") {
+            let bytes = fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
+            chunks.push(Chunk {
+                bytes: bytes.len() as u64,
+                gzip_bytes: gzip_len(&bytes)?,
+                name,
+            });
+        }
+    }
+    chunks.sort_by(|a, b| a.name.cmp(&b.name));
 
     check_hooks(
         page,
@@ -192,6 +260,7 @@ pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
         wasm_gzip_bytes: gzip_len(&bytes)?,
         wasm,
         dir,
+        chunks,
     };
     for file in list_files(&report.dir)? {
         let len = fs::metadata(&file)?.len();
@@ -208,7 +277,40 @@ pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
             .unwrap_or(&report.wasm)
             .display()
     );
+    for chunk in &report.chunks {
+        println!(
+            "  lazy chunk: {} bytes raw, {} bytes gzipped (pkg/{}), fetched on first use",
+            group_digits(chunk.bytes),
+            group_digits(chunk.gzip_bytes),
+            chunk.name
+        );
+    }
     Ok(report)
+}
+
+/// Splits the linked wasm `input` at its `#[lazy]` points into `dir` (emptied first): the main
+/// module (returned; wasm-bindgen's input), the chunks and [`SPLIT_LINK`] (module docs, step 2).
+fn split_wasm(input: &Path, dir: &Path) -> Result<PathBuf> {
+    remove_dir_if_present(dir)?;
+    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let bytes = fs::read(input).with_context(|| format!("reading {}", input.display()))?;
+    let main = dir.join(format!("{OUT_NAME}.wasm"));
+    let link_name = format!("./{SPLIT_LINK}");
+    let main_module = format!("./{OUT_NAME}.js");
+    println!(
+        "$ wasm-split (wasm_split_cli_support) --link-name {link_name} --main-module {main_module} {}",
+        input.display()
+    );
+    let mut options = SplitOptions::new(&bytes);
+    options.output_dir = dir;
+    options.main_out_path = &main;
+    options.link_name = &link_name;
+    options.main_module = &main_module;
+    // `eyre`'s report, in words: anyhow cannot wrap it as a source.
+    transform(options)
+        .map_err(|e| anyhow::anyhow!("{e:#}"))
+        .with_context(|| format!("splitting {} at its #[lazy] points", input.display()))?;
+    Ok(main)
 }
 
 /// Fails when the shipped page's JS module (`js`) exports one of the [`HOOKS`], or the test-only

@@ -20,6 +20,13 @@
 //! Python esptool's stub does the same there), while its ROM writes and verifies every part; the
 //! emulator specs (tests/e2e/install-chip.test.mjs) use it. It is what `esptool --no-stub` does,
 //! and works on a board too; the stub stays the default there, as it is esptool's.
+//!
+//! The page calls [`install_lazily`], not [`install`]: Leptos's `#[lazy]` makes it a split point,
+//! and `cargo xtask dist` splits the linked wasm there (xtask/src/dist.rs), so this module — the
+//! manifest fetch and parse, the MD5, the glue calls, the error mapping and its words — is a
+//! separate wasm chunk (`pkg/split_install_firmware_*.wasm`) that the page fetches, relative to
+//! its own JS, the first time someone clicks Install. It returns an [`Outcome`] already in words,
+//! so that nothing of [`InstallError`] is needed up front.
 
 pub mod error;
 pub mod manifest;
@@ -91,6 +98,53 @@ pub struct Listener {
     pub log: Box<dyn Fn(String)>,
     /// Progress changed.
     pub progress: Box<dyn Fn(&Progress)>,
+}
+
+/// How an install ended, in the words the Install section shows.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Outcome {
+    /// Whether the firmware was written and verified.
+    pub ok: bool,
+    /// What was installed ([`Installed`]'s words), or what went wrong and what to do
+    /// ([`InstallError`]'s).
+    pub text: String,
+    /// [`InstallError::kind`]; empty when `ok`.
+    pub kind: &'static str,
+}
+
+impl From<Result<Installed, InstallError>> for Outcome {
+    fn from(result: Result<Installed, InstallError>) -> Self {
+        match result {
+            Ok(installed) => Self {
+                ok: true,
+                text: installed.to_string(),
+                kind: "",
+            },
+            Err(error) => Self {
+                ok: false,
+                text: error.to_string(),
+                kind: error.kind(),
+            },
+        }
+    }
+}
+
+/// [`install`] behind the page's split point: loads this module's wasm chunk on the first call
+/// (see the module docs), then installs on the port `chooser` resolves to. `chooser` is
+/// [`crate::link::serial`]'s `request_port`, asked for inside the click; its refusal (`Err`)
+/// comes back as the matching [`InstallError`]'s words.
+#[leptos::lazy(install_firmware)]
+pub async fn install_lazily(
+    chooser: Result<Promise, String>,
+    options: Options,
+    listener: Listener,
+) -> Outcome {
+    let result = match chooser {
+        Ok(chooser) => install(chooser, options, listener).await,
+        Err(message) if crate::link::serial::available() => Err(InstallError::PortDenied(message)),
+        Err(_) => Err(InstallError::NoWebSerial),
+    };
+    Outcome::from(result)
 }
 
 /// One part, fetched.

@@ -11,7 +11,7 @@ use leptos::prelude::*;
 
 use super::connection::{DeviceLink, Installing};
 use crate::link::LinkPhase;
-use crate::link::install::{self, InstallError, Listener, Options, Progress};
+use crate::link::install::{self, Listener, Options, Outcome, Progress};
 use crate::link::serial;
 
 /// Where an install stands.
@@ -20,7 +20,8 @@ enum Phase {
     Idle,
     Running,
     Done(String),
-    Failed(InstallError),
+    /// What went wrong and what to do, and [`InstallError::kind`](install::InstallError::kind).
+    Failed(String, &'static str),
 }
 
 /// The section. Needs the [`DeviceLink`] context.
@@ -47,18 +48,9 @@ pub fn InstallPanel() -> impl IntoView {
         if running() || linked() {
             return;
         }
-        // The chooser must be asked for inside the click itself.
-        let chooser = match serial::request_port() {
-            Ok(c) => c,
-            Err(message) => {
-                phase.set(Phase::Failed(if serial::available() {
-                    InstallError::PortDenied(message)
-                } else {
-                    InstallError::NoWebSerial
-                }));
-                return;
-            }
-        };
+        // The chooser must be asked for inside the click itself; a refusal is put in words by
+        // the install's own (lazily loaded) code.
+        let chooser = serial::request_port();
         phase.set(Phase::Running);
         progress.set(Progress::default());
         log.set("Choose the board's serial port…".to_owned());
@@ -70,27 +62,30 @@ pub fn InstallPanel() -> impl IntoView {
             progress: Box::new(move |p| progress.set(p.clone())),
         };
         wasm_bindgen_futures::spawn_local(async move {
-            let outcome = install::install(chooser, options, listener).await;
-            phase.set(match outcome {
-                Ok(installed) => Phase::Done(installed.to_string()),
-                Err(error) => Phase::Failed(error),
+            // The first call fetches the install's wasm chunk (crate::link::install's docs).
+            let Outcome { ok, text, kind } =
+                install::install_lazily(chooser, options, listener).await;
+            phase.set(if ok {
+                Phase::Done(text)
+            } else {
+                Phase::Failed(text, kind)
             });
         });
     };
 
     let result = move || match phase.get() {
         Phase::Done(text) => text,
-        Phase::Failed(e) => e.to_string(),
+        Phase::Failed(text, _) => text,
         Phase::Idle | Phase::Running => String::new(),
     };
     let outcome = move || match phase.get() {
         Phase::Idle => "idle",
         Phase::Running => "running",
         Phase::Done(_) => "ok",
-        Phase::Failed(_) => "error",
+        Phase::Failed(..) => "error",
     };
     let error_kind = move || match phase.get() {
-        Phase::Failed(e) => e.kind(),
+        Phase::Failed(_, kind) => kind,
         _ => "",
     };
     // "reachlab.bin (3 of 3): 37 %", for the part being written.
