@@ -29,15 +29,22 @@ async function open({ init } = {}) {
   const context = await browser.newContext({ viewport: { width: 1200, height: 1600 }, acceptDownloads: true });
   const page = await context.newPage();
   const problems = [];
+  const requests = [];
   page.on("pageerror", (e) => problems.push(`uncaught: ${e.message}`));
   page.on("console", (m) => {
     if (m.type() === "error") problems.push(`console.error: ${m.text()}`);
   });
+  page.on("request", (r) => requests.push(r.url()));
   if (init) await init(page);
   await page.goto(pageUrl(), { waitUntil: "load" });
   await page.waitForSelector("#link-connect", { timeout: 15_000 });
-  return { context, page, problems };
+  return { context, page, problems, requests };
 }
+
+/** The wizard body's own wasm chunk: `cargo xtask dist` splits it off at `#[lazy(setup_wizard)]`
+ * (app/src/ui/connection/setup.rs); the page fetches it, beside pkg/app.js, on the first opening. */
+const wizardChunk = (requests) =>
+  requests.filter((u) => /\/pkg\/split_setup_wizard_[^/]*\.wasm$/.test(new URL(u).pathname));
 
 const text = (page, sel) => page.evaluate((s) => document.querySelector(s)?.textContent.trim(), sel);
 const value = (page, sel) => page.evaluate((s) => document.querySelector(s)?.value, sel);
@@ -46,10 +53,13 @@ const value = (page, sel) => page.evaluate((s) => document.querySelector(s)?.val
 async function setUp(storage) {
   const sim = await startSim(["--storage", storage]);
   const bridged = await openBridged(open, sim);
-  const { page } = bridged;
+  const { page, requests } = bridged;
   await page.click("#link-connect");
   await page.waitForSelector('#link-phase[data-phase="connected"]', { timeout: 10_000 });
+  assert.deepEqual(wizardChunk(requests), [], "the wizard's chunk waits for the wizard to be opened");
   await page.click("#setup summary");
+  await page.waitForSelector("#setup-check-supply", { state: "attached", timeout: 10_000 });
+  assert.equal(wizardChunk(requests).length, 1, "opening the wizard fetched its chunk once");
   assert.ok(await page.isHidden("#setup-joints"), "the joints wait for the checklist");
   for (const id of ["#setup-check-supply", "#setup-check-ground", "#setup-check-park"]) {
     await page.check(id);

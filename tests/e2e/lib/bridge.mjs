@@ -70,7 +70,7 @@ export function ptyBoard(path) {
 export async function openBridged(open, sim) {
   const board = ptyBoard(sim.path);
   let port;
-  const { context, page, problems } = await open({
+  const { context, page, problems, requests } = await open({
     init: async (p) => {
       port = await bridgePort(p, {}, board);
     },
@@ -79,6 +79,8 @@ export async function openBridged(open, sim) {
   return {
     page,
     problems,
+    /** The page's requests, where `open` records them. */
+    requests,
     /** Closes the page and node's end of the pty, whatever the page managed to close itself. */
     close: async () => {
       await context.close();

@@ -7,10 +7,16 @@
 //! and reaches its flash only on "Write to the arm", which is then read back. "Undo" puts back
 //! what the arm had when the set-up began. "Save as arm file" writes the working copy as the
 //! same arm file the arm panel and the CLI read. The plain rules are in [`crate::setup`].
+//!
+//! Only the wizard's summary and its "Connect a USB arm" note are in the page's first load: the
+//! body (checklist, joint fields, write, undo, save, and the rules they run) is `#[lazy]`, split
+//! off by `cargo xtask dist` into its own wasm chunk (`pkg/split_setup_wizard_*.wasm`), which the
+//! page fetches the first time the wizard is opened, and keeps from then on.
 
 use ik_core::Joint;
 use ik_core::proto::{Chip, DeviceConfig, Flags, WireJoints};
 use leptos::prelude::*;
+use send_wrapper::SendWrapper;
 
 use crate::arm_edit;
 use crate::link::{LinkPhase, LinkView, Stored};
@@ -40,8 +46,16 @@ const CHECKLIST: [(&str, &str, &str); 3] = [
 /// The file name "Save as arm file" downloads.
 const FILE_NAME: &str = "arm-from-device.json";
 
+/// Whether `view` is a session with a USB arm (the wizard is for those only).
+fn usb_arm(view: RwSignal<LinkView>) -> bool {
+    view.with(|v| {
+        v.phase == LinkPhase::Connected && v.hello.is_some_and(|h| h.chip != Chip::Virtual)
+    })
+}
+
 /// The wizard. `config` and `pose` are what the link keeps the device at and streams while a
 /// set-up runs (`None` otherwise); `store` asks the link to write the configuration in force.
+/// The body is loaded on the first opening (see the module docs).
 #[component]
 pub fn SetupPanel(
     view: RwSignal<LinkView>,
@@ -49,12 +63,67 @@ pub fn SetupPanel(
     pose: RwSignal<Option<WireJoints>>,
     store: Callback<()>,
 ) -> impl IntoView {
-    let usb = move || {
-        view.with(|v| {
-            v.phase == LinkPhase::Connected && v.hello.is_some_and(|h| h.chip != Chip::Virtual)
+    let usb = move || usb_arm(view);
+    let open = RwSignal::new(false);
+    // Once opened, the body stays: closing and opening again keeps the checklist as it was.
+    let opened = Memo::new(move |was: Option<&bool>| open.get() || was.copied().unwrap_or(false));
+    let body = move || {
+        opened.get().then(|| {
+            let parts = Parts {
+                view,
+                config,
+                pose,
+                store,
+                open,
+            };
+            // The lazy chunk's loader is not `Send`; the page has one thread.
+            Suspend::new(SendWrapper::new(wizard(parts)))
         })
     };
-    let open = RwSignal::new(false);
+
+    view! {
+        <details
+            id="setup"
+            class="setup"
+            on:toggle=move |ev| {
+                use wasm_bindgen::JsCast;
+                if let Some(d) = ev
+                    .target()
+                    .and_then(|t| t.dyn_into::<web_sys::HtmlDetailsElement>().ok())
+                {
+                    open.set(d.open());
+                }
+            }
+        >
+            <summary>"Set up the arm"</summary>
+            <p id="setup-needs-usb" class="link-note" hidden=usb>
+                "Connect a USB arm to set it up. (The virtual arm follows the arm panel instead.)"
+            </p>
+            <Suspense fallback=|| ()>{body}</Suspense>
+        </details>
+    }
+}
+
+/// What the wizard's body works on: [`SetupPanel`]'s props and whether it is open.
+struct Parts {
+    view: RwSignal<LinkView>,
+    config: RwSignal<Option<DeviceConfig>>,
+    pose: RwSignal<Option<WireJoints>>,
+    store: Callback<()>,
+    open: RwSignal<bool>,
+}
+
+/// The wizard's body, behind the page's split point: its first call fetches the chunk.
+#[leptos::lazy(setup_wizard)]
+fn wizard(parts: Parts) -> AnyView {
+    let Parts {
+        view,
+        config,
+        pose,
+        store,
+        open,
+    } = parts;
+    let usb = move || usb_arm(view);
     let checked = RwSignal::new([false; 3]);
     let ready = move || checked.get().iter().all(|c| *c);
     // What the arm had when the set-up began.
@@ -214,23 +283,6 @@ pub fn SetupPanel(
     };
 
     view! {
-        <details
-            id="setup"
-            class="setup"
-            on:toggle=move |ev| {
-                use wasm_bindgen::JsCast;
-                if let Some(d) = ev
-                    .target()
-                    .and_then(|t| t.dyn_into::<web_sys::HtmlDetailsElement>().ok())
-                {
-                    open.set(d.open());
-                }
-            }
-        >
-            <summary>"Set up the arm"</summary>
-            <p id="setup-needs-usb" class="link-note" hidden=usb>
-                "Connect a USB arm to set it up. (The virtual arm follows the arm panel instead.)"
-            </p>
             <div hidden=move || !usb()>
                 <fieldset class="setup-checklist">
                     <legend>"Before the first power-up"</legend>
@@ -335,6 +387,6 @@ pub fn SetupPanel(
                     </p>
                 </div>
             </div>
-        </details>
     }
+    .into_any()
 }
