@@ -10,7 +10,7 @@
 //!    `__wasm_split.js` that loads them. The main module imports the link module as
 //!    `./__wasm_split.js` (next to `app.js`), the link module imports `initSync` from `./app.js`
 //!    and fetches each chunk by `new URL("./…", import.meta.url)`: relative to `pkg/`, so the split
-//!    page works from any sub-path too. A page with no lazy function comes out whole.
+//!    page works from any sub-path too.
 //! 3. JS bindings for the browser's ES-module loader (`--target web`), by wasm-bindgen's own library,
 //!    with the name and producers sections removed. No wasm-opt: Debian's (binaryen 108) emits a
 //!    broken module, and the page is small enough without it.
