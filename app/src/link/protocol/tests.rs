@@ -302,6 +302,15 @@ fn silent_device_times_out() {
     assert_eq!(link.poll(HELLO_TIMEOUT_MS + 1.0), Err(LinkFault::NoHello));
 }
 
+/// Whether the device's last status says its configuration is not stored.
+fn unstored(b: &Bench) -> bool {
+    b.link
+        .status()
+        .unwrap()
+        .flags
+        .contains(proto::Flags::UNSTORED)
+}
+
 /// The paper configuration with the base servo's scale changed, as a set-up would.
 fn trimmed_base() -> DeviceConfig {
     let mut c = DeviceConfig::paper();
@@ -320,13 +329,7 @@ fn a_change_applies_and_only_a_store_keeps_it_across_a_power_cycle() {
     // Applied and read back, not stored.
     assert_eq!(b.link.device_config(), Some(trimmed));
     assert_eq!(b.arm.storage().writes(), 0);
-    assert!(
-        b.link
-            .status()
-            .unwrap()
-            .flags
-            .contains(proto::Flags::UNSTORED)
-    );
+    assert!(unstored(&b));
     let cycled = Controller::new(b.arm.storage().clone(), Options::new(Chip::Virtual));
     assert_eq!(
         *cycled.config(),
@@ -340,26 +343,14 @@ fn a_change_applies_and_only_a_store_keeps_it_across_a_power_cycle() {
     assert_eq!(b.link.take_stored(), Some(Stored::Written(trimmed)));
     assert_eq!(b.link.take_stored(), None, "once");
     assert_eq!(b.arm.storage().writes(), 1);
-    assert!(
-        !b.link
-            .status()
-            .unwrap()
-            .flags
-            .contains(proto::Flags::UNSTORED)
-    );
+    assert!(!unstored(&b));
     let cycled = Controller::new(b.arm.storage().clone(), Options::new(Chip::Virtual));
     assert_eq!(*cycled.config(), trimmed, "a power cycle keeps it");
     // Undo to what the arm had: applied again, and the device flags it as not stored.
     b.link.set_config(Some(DeviceConfig::paper()));
     b.run(200);
     assert_eq!(b.link.device_config(), Some(DeviceConfig::paper()));
-    assert!(
-        b.link
-            .status()
-            .unwrap()
-            .flags
-            .contains(proto::Flags::UNSTORED)
-    );
+    assert!(unstored(&b));
 }
 
 #[test]
@@ -389,19 +380,45 @@ fn a_store_the_device_cannot_make_is_reported_and_the_stream_goes_on() {
     assert_eq!(b.link.status().unwrap().joints, target());
 }
 
+/// The host messages `link` sends over `ticks` polls (nobody answers them).
+fn sent_over(b: &mut Bench, ticks: u32) -> Vec<HostMessage> {
+    let mut bytes = Vec::new();
+    for _ in 0..ticks {
+        bytes.extend(b.link.poll(f64::from(b.now)).unwrap());
+        b.now += 20;
+    }
+    let mut decoder = Decoder::<HostMessage, { proto::MAX_LINE }>::new();
+    let mut sent = Vec::new();
+    decoder.feed(&bytes, |r| {
+        if let Received::Message(m) = r {
+            sent.push(m);
+        }
+    });
+    sent
+}
+
 #[test]
 fn items_the_device_already_holds_are_not_sent_again() {
     let mut b = Bench::new();
     b.run(200);
-    let sent = b.link.health().frames_sent;
-    // Keeping the device at what it reported: nothing to send but heartbeats.
+    // Keeping the device at what it reported: no set-config goes out.
     b.link.set_config(b.link.device_config());
-    b.step(false);
-    let mut link_out = b.link.poll(f64::from(b.now)).unwrap();
-    link_out.clear();
-    assert!(b.link.in_flight.iter().all(|f| !f.config));
+    let sent = sent_over(&mut b, 3);
     assert!(
-        b.link.health().frames_sent - sent <= 2,
-        "a heartbeat at most"
+        !sent
+            .iter()
+            .any(|m| matches!(m, HostMessage::SetConfig { .. })),
+        "{sent:?}"
     );
+    // One changed item: that item alone.
+    b.link.set_config(Some(trimmed_base()));
+    let sent = sent_over(&mut b, 1);
+    let items: Vec<_> = sent
+        .iter()
+        .filter_map(|m| match m {
+            HostMessage::SetConfig { item, .. } => Some(*item),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(items, [trimmed_base().items()[0]]);
 }
