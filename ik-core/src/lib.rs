@@ -20,6 +20,7 @@ pub mod math;
 pub mod metrics;
 pub mod motion;
 pub mod opening;
+pub mod program;
 #[cfg(feature = "proto")]
 pub mod proto;
 pub mod servo;

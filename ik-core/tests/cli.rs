@@ -1572,3 +1572,145 @@ fn stats_reads_a_versioned_file_and_leaves_out_targets_not_measured() {
         stderr(&o)
     );
 }
+
+const PICK_AND_PLACE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../assets/programs/pick-and-place.json"
+);
+
+/// A program file with the given waypoints (JSON text).
+fn program_file(name: &str, waypoints: &str) -> PathBuf {
+    scratch(
+        name,
+        &format!(
+            "{{\"format\": \"reachlab program\", \"version\": 1, \"name\": \"t\",\n\"waypoints\": [{waypoints}]}}"
+        ),
+    )
+}
+
+#[test]
+fn program_csv_has_a_row_every_20_ms_from_home_to_the_end() {
+    let summary = reachlab(&["program", PICK_AND_PLACE, "--json"]);
+    assert_eq!(code(&summary), 0, "{}", stderr(&summary));
+    let summary = json(&summary);
+    let duration = summary["duration_s"].as_f64().unwrap();
+    let o = reachlab(&["program", PICK_AND_PLACE, "--csv"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    let mut lines = out.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t_s,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,tip_x_cm,tip_y_cm,tip_z_cm")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|f| f.parse().unwrap()).collect())
+        .collect();
+    // One row per tick, the start and the end included.
+    assert_eq!(rows.len() as u64, summary["samples"].as_u64().unwrap());
+    assert_eq!(rows.len(), (duration * 50.0).round() as usize + 1);
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row.len(), 10);
+        assert!(
+            (row[0] - k as f64 * 0.02).abs() < 1e-6,
+            "row {k}: t = {}",
+            row[0]
+        );
+    }
+    // From the paper arm's home (upright, gripper half open) and back there.
+    let home = [0.0, 90.0, 0.0, 0.0, 0.0, 90.0, 0.0, 0.0, 47.5];
+    for row in [&rows[0], &rows[rows.len() - 1]] {
+        for (got, want) in row[1..].iter().zip(home) {
+            assert!((got - want).abs() < 1e-3, "{row:?}");
+        }
+    }
+    // Down to the table at A (y < 0) and B (y > 0), never under it.
+    assert!(rows.iter().all(|r| r[9] > -1e-3));
+    assert!(rows.iter().any(|r| r[8] < -7.9 && r[9] < 2.001));
+    assert!(rows.iter().any(|r| r[8] > 7.9 && r[9] < 2.001));
+    // At half speed, twice as long.
+    let o = reachlab(&["program", PICK_AND_PLACE, "--csv", "--speed", "0.5"]);
+    let half = stdout(&o).lines().count() - 1;
+    assert_eq!(half, (2.0 * duration * 50.0).round() as usize + 1);
+    let o = reachlab(&["program", PICK_AND_PLACE, "--csv", "--speed", "2"]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("at most 1"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_infeasible_program_exits_2_naming_the_waypoint_and_why() {
+    let path = program_file(
+        "program-too-far.json",
+        r#"{"name": "start", "tip": {"x_cm": 18, "y_cm": 0, "z_cm": 4}},
+{"name": "too far", "tip": {"x_cm": 60, "y_cm": 0, "z_cm": 4}, "move": "line"}"#,
+    );
+    let p = path.to_str().unwrap();
+    let o = reachlab(&["program", p, "--csv"]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stdout(&o).is_empty(),
+        "nothing is written for a refused run"
+    );
+    let err = stderr(&o);
+    assert!(
+        err.contains("waypoint 2 \"too far\", at the waypoint: target is"),
+        "{err}"
+    );
+    assert!(err.contains("beyond the arm's reach"), "{err}");
+    let o = reachlab(&["program", p, "--json"]);
+    assert_eq!(code(&o), 2);
+    let v = json(&o);
+    assert_eq!(v["code"], "out_of_reach");
+    assert_eq!(v["waypoint"], "too far");
+    assert_eq!(v["waypoint_index"], 1);
+    // Through the table, on the way: the joint move, and where along it.
+    let path = program_file(
+        "program-table.json",
+        r#"{"name": "low", "joints_deg": [0, 0, -50, 50, 0, 90]},
+{"name": "lower", "joints_deg": [0, 30, -50, -90, 0, 90]}"#,
+    );
+    let o = reachlab(&["program", path.to_str().unwrap(), "--csv"]);
+    assert_eq!(code(&o), 2);
+    let err = stderr(&o);
+    assert!(
+        err.contains("waypoint 2 \"lower\", on the joint move to it,"),
+        "{err}"
+    );
+    assert!(err.contains("below the table"), "{err}");
+}
+
+#[test]
+fn a_malformed_program_gives_the_line_and_column() {
+    let path = scratch(
+        "program-malformed.json",
+        "{\"format\": \"reachlab program\", \"version\": 1,\n\"waypoints\": [\n  {\"name\": \"a\" \"tip\": {}}\n]}",
+    );
+    let o = reachlab(&["program", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 2);
+    let v = json(&o);
+    assert_eq!(v["code"], "bad_program_json");
+    assert_eq!(
+        (v["line"].as_u64(), v["column"].as_u64()),
+        (Some(3), Some(16))
+    );
+    assert!(
+        stderr(&o).contains("line 3, column 16: expected"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn program_plans_on_the_arm_given_with_arm() {
+    let mut file: Value = serde_json::from_str(&paper_arm_file()).unwrap();
+    // A base that turns only ±20°: the template's A and B (base ∓24°) are out of its range.
+    file["base"]["min_deg"] = (-20.0).into();
+    file["base"]["max_deg"] = 20.0.into();
+    let path = scratch("narrow-base-arm.json", &file.to_string());
+    let o = reachlab(&["--arm", path.to_str().unwrap(), "program", PICK_AND_PLACE]);
+    assert_eq!(code(&o), 2);
+    let err = stderr(&o);
+    assert!(
+        err.contains("waypoint 1 \"above A\", at the waypoint: base would need"),
+        "{err}"
+    );
+}

@@ -18,6 +18,8 @@ Examples:
   reachlab arm > my-arm.json             the paper's arm as a file to edit; then
   reachlab --arm my-arm.json solve 10 0 30
   reachlab urdf > reachlab.urdf          the arm for RViz, MoveIt or Gazebo
+  reachlab program assets/programs/pick-and-place.json --csv > run.csv
+                                         a program's joint samples at 50 Hz
 
 Exit codes: 0 success; 1 some CSV rows were malformed (the rest were processed);
 2 the command failed (unreachable target, bad file, bad arguments).";
@@ -60,6 +62,9 @@ pub enum Command {
     /// Print the arm description as JSON: a file to edit and pass back with --arm.
     #[command(after_help = ARM_HELP)]
     Arm,
+    /// Plan a program (waypoints in JSON): a summary, or with --csv its joint samples at 50 Hz.
+    #[command(after_help = PROGRAM_HELP)]
+    Program(ProgramArgs),
 }
 
 const SOLVE_HELP: &str = "\
@@ -163,6 +168,46 @@ Files over 1 MB are refused unread; a UTF-8 byte-order mark (Notepad) is fine.
 Examples:
   reachlab arm > my-arm.json
   reachlab --arm my-arm.json arm      check a file: prints it back, or says what is wrong";
+
+const PROGRAM_HELP: &str = "\
+The file: {\"format\": \"reachlab program\", \"version\": 1, \"name\": ..., \"limits\": {...},
+\"waypoints\": [...]}; each waypoint has a name, either \"tip\" {x_cm, y_cm, z_cm, pitch_deg
+(a number, -90 points down, or \"auto\")} or \"joints_deg\" (six angles: base, shoulder, elbow,
+wrist pitch, wrist roll, gripper), \"move\" (\"joint\" or \"line\": a straight line of the
+tip), \"dwell_s\" and, with \"tip\", \"gripper_deg\" and \"wrist_roll_deg\" (kept from the
+waypoint before when left out). \"limits\" (optional): speed_dps, accel_dps2 for every joint,
+line_speed_cm_s, line_accel_cm_s2 for the tip along a line. Examples: assets/programs/.
+
+The run starts from the arm's home pose with a slow joint move (at most 30 deg/s) to the first
+waypoint; every later move stops at its waypoint. The whole path is checked before anything
+is printed: reach, joint limits, IK branch changes and jumps along lines, and the table (no
+part of the arm below z = 0). A program that cannot run exits with code 2 naming the waypoint,
+where on the way to it, and why; a malformed file gives the line and column.
+
+--csv writes one row per 20 ms tick, the start and the end included:
+  t_s,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,tip_x_cm,tip_y_cm,tip_z_cm
+
+Examples:
+  reachlab program assets/programs/pick-and-place.json
+  reachlab program assets/programs/pick-and-place.json --csv > run.csv
+  reachlab program my-program.json --speed 0.5 --csv
+  reachlab --arm my-arm.json program my-program.json --json";
+
+/// `reachlab program`.
+#[derive(Debug, Args)]
+pub struct ProgramArgs {
+    /// Program file (JSON, `-` reads stdin).
+    #[arg(value_name = "FILE.json")]
+    pub file: PathBuf,
+
+    /// Write the timed joint samples at 50 Hz as CSV on stdout instead of a summary.
+    #[arg(long)]
+    pub csv: bool,
+
+    /// Run at this fraction of the program's speed (above 0, at most 1).
+    #[arg(long, value_name = "SCALE", default_value_t = 1.0, value_parser = finite_number)]
+    pub speed: f32,
+}
 
 /// `reachlab solve`.
 #[derive(Debug, Args)]

@@ -9,6 +9,7 @@ mod csv;
 mod fk;
 mod output;
 mod plot;
+mod program;
 mod solve;
 mod solve_csv;
 mod stats;
@@ -39,6 +40,7 @@ fn dispatch(cli: &Cli) -> Result<u8, Failure> {
         Command::Plot(a) => plot::run(a, cli.json),
         Command::Urdf => urdf::run(&arm),
         Command::Arm => arm::run(&arm),
+        Command::Program(a) => program::run(&arm, a, cli.json),
     }
 }
 
