@@ -16,14 +16,18 @@
 //! - **Joint moves** follow one trapezoidal profile ([`Trapezoid`], which says why trapezoidal)
 //!   for all six joints, scaled per joint, so all arrive together; its rate and acceleration are
 //!   the largest that keep every joint within its speed and acceleration limits.
-//! - **Straight lines** move the tip along a line, the pitch, wrist roll and gripper turning
-//!   evenly. The planner solves IK ([`crate::Solver::solve_near`], near the last point) every
-//!   [`LINE_CHECK_STEP_CM`] along it and refuses the line where a point is out of reach or
-//!   outside a joint limit, where the solution changes branch ([`Problem::BranchChange`]), where a
-//!   joint jumps more than [`MAX_LINE_JOINT_STEP`] between points ([`Problem::Jump`]) or where the
-//!   arm would touch the table. It then times the line by the joints' largest derivatives along
-//!   it, and slows it until every 50 Hz sample keeps every joint's limits and the tip's line speed.
-//!   A sample is IK on the line's branch at its point, so every sample's tip lies on the line.
+//! - **Straight lines** move the tip along a line, the wrist roll and gripper turning evenly and
+//!   the tool pitch too: exactly so when the line's waypoint has a fixed pitch; with auto pitch
+//!   each point takes the in-limit pitch nearest the even turn, so a line may leave a waypoint
+//!   that sits on a joint limit. Every point is solved on one IK branch, the start's
+//!   ([`Line::joints_at`], the same call the sampler makes, so what runs is what was checked),
+//!   every [`LINE_CHECK_STEP_CM`] along it. The line is refused where a point is out of reach or
+//!   outside a joint limit, where only another branch reaches it ([`Problem::BranchChange`], as
+//!   [`crate::Solver::solve_near`] from the last point finds), where a joint jumps more than
+//!   [`MAX_LINE_JOINT_STEP`] between points ([`Problem::Jump`]), where the arm would touch the
+//!   table, or when the end waypoint's own pose is on another branch. It is then timed by the
+//!   joints' largest derivatives along it, and slowed until every 50 Hz sample keeps every
+//!   joint's speed and acceleration limits and the tip's line speed.
 //! - **The table.** No frame of the arm ([`crate::Chain::frames`]) may go below z = 0
 //!   ([`TABLE_Z_CM`], within [`TABLE_SLACK_CM`]), at any waypoint or check point of any move. The
 //!   links are straight between frames, so a link is above the table wherever both its ends are.
@@ -39,7 +43,16 @@
 //! caller gives ([`segments_needed`] says how big), and [`pose_at`] evaluates a slice of segments
 //! at any time. A segment is 112 bytes (64-bit host): a 64-waypoint program's 129 segments take
 //! about 14 KB. With `std`, [`Trajectory`] holds a plan and samples it at every tick; with the
-//! `program` feature, `program::file` reads and writes the JSON program file (see there for the format).
+//! `program` feature, `program::file` reads and writes the JSON program file (see there for the
+//! format).
+//!
+//! # Measured
+//!
+//! The pick-and-place template (`assets/programs/pick-and-place.json`, the paper's arm, from
+//! home): 9 waypoints, 13 segments (4 of them lines), 16.72 s, 837 samples at 50 Hz; planned in
+//! 0.15–0.2 ms by a release build of `reachlab program` (on a shared 2-core x86-64 host), the
+//! whole CSV in 4 ms. Every line check solves IK about 10 times per centimetre and once per
+//! 50 Hz sample (a 4 cm line at 4 cm/s: 41 check points, 65 samples).
 
 mod error;
 #[cfg(feature = "program")]

@@ -114,7 +114,13 @@ pub fn plan_into(
         };
         let moved = match kind {
             MoveKind::Joint => planner.joint_move(&here, &pose, &joint_limits),
-            MoveKind::Line => planner.line_move(&here, &pose),
+            MoveKind::Line => {
+                let pitch_free = matches!(
+                    waypoint.goal,
+                    Goal::Tip { target, .. } if matches!(target.pitch, PitchPolicy::Auto { .. })
+                );
+                planner.line_move(&here, &pose, pitch_free)
+            }
         }
         .map_err(|(fraction, point, problem)| {
             fail(
@@ -267,52 +273,40 @@ impl Planner<'_> {
         )))
     }
 
-    /// The IK branch `pose` is on, at its own tip and pitch, or the joint that differs from IK's
-    /// solution there.
-    fn branch_of(&self, pose: &Pose) -> Result<(Line, Branch), Problem> {
+    /// The tip (cm), tool pitch (rad) and IK branch of `pose`: the branch of IK's solution at
+    /// that tip and pitch, or the joint by which `pose` differs from every solution there.
+    fn on_branch(&self, pose: &Pose) -> Result<([f32; 3], f32, Branch), Problem> {
         let arm = self.arm();
         let j = pose.joints;
         let tip = arm.tip(&j);
         let pitch = arm.tool_pitch(&j);
         let target = Target::new(tip[0], tip[1], tip[2]).with_pitch(PitchPolicy::Fixed(pitch));
         let solution = self.solver.solve_near(target, &j).map_err(Problem::Ik)?;
-        if let Some(jump) = jump(&j, &solution.joints, SAME_POSE) {
-            return Err(jump);
+        match jump(&j, &solution.joints, SAME_POSE) {
+            Some(jump) => Err(jump),
+            None => Ok((tip, pitch, solution.branch)),
         }
-        let line = Line {
-            from: tip,
-            to: tip,
-            pitch_from: pitch,
-            pitch_to: pitch,
-            branch: solution.branch,
-        };
-        Ok((line, solution.branch))
     }
 
     /// A straight line of the tip from `from` to `to`: every check point solved near the last,
     /// on one branch, with no jump and above the table; then timed by a trapezoid whose rates come
     /// from the path's joint derivatives, slowed until the 50 Hz samples keep every limit.
-    fn line_move(&self, from: &Pose, to: &Pose) -> Result<Moved, MoveError> {
-        let (start, branch) = self
-            .branch_of(from)
+    fn line_move(&self, from: &Pose, to: &Pose, pitch_free: bool) -> Result<Moved, MoveError> {
+        let (start, pitch_from, branch) = self
+            .on_branch(from)
             .map_err(|p| (0.0, self.arm().tip(&from.joints), p))?;
-        let (end, end_branch) = self
-            .branch_of(to)
+        // The end's branch is compared after the walk along the line, so that a line that
+        // leaves its branch on the way is refused where it does.
+        let (end, pitch_to, end_branch) = self
+            .on_branch(to)
             .map_err(|p| (1.0, self.arm().tip(&to.joints), p))?;
-        if end_branch != branch {
-            return Err((
-                1.0,
-                end.from,
-                Problem::BranchChange {
-                    from: branch,
-                    to: end_branch,
-                },
-            ));
-        }
         let line = Line {
-            to: end.from,
-            pitch_to: end.pitch_from,
-            ..start
+            from: start,
+            to: end,
+            pitch_from,
+            pitch_to,
+            pitch_free,
+            branch,
         };
         let length = line.length();
         let turn = crate::math::wrap_angle(line.pitch_to - line.pitch_from).abs();
@@ -331,17 +325,10 @@ impl Planner<'_> {
         let mut slope: Option<[f32; 4]> = None;
         for k in 1..=n {
             let s = k as f32 * ds;
-            let (p, pitch) = line.point(s);
-            let target = Target::new(p[0], p[1], p[2]).with_pitch(PitchPolicy::Fixed(pitch));
-            let solution = self
-                .solver
-                .solve_near(target, &previous)
-                .map_err(|e| (s, p, Problem::Ik(e)))?;
-            if solution.branch != branch {
-                let to = solution.branch;
-                return Err((s, p, Problem::BranchChange { from: branch, to }));
-            }
-            let joints = solution.joints;
+            let p = line.point(s).0;
+            let joints = line
+                .joints_at(self.solver, s, &previous)
+                .map_err(|e| (s, p, self.why_not(&line, s, &previous, e)))?;
             if let Some(j) = jump(&previous, &joints, MAX_LINE_JOINT_STEP) {
                 return Err((s, p, j));
             }
@@ -358,6 +345,11 @@ impl Planner<'_> {
             }
             slope = Some(now);
             previous = joints;
+        }
+        if end_branch != branch {
+            // The branch reaches the end, but the waypoint's own pose there is on another.
+            let to = end_branch;
+            return Err((1.0, line.to, Problem::BranchChange { from: branch, to }));
         }
         // |q̈| ≤ |q''|·ṡ² + |q'|·|s̈|: half the acceleration budget to each term.
         let l = &self.limits.joints;
@@ -398,8 +390,22 @@ impl Planner<'_> {
                 .on_ticks();
         }
         // Still too fast after slowing: a step in the joints that no timing removes.
-        let (worst, step) = worst_step(&segment(profile), self.solver);
-        Err((0.0, line.from, Problem::Jump { joint: worst, step }))
+        let (joint, step, s) = worst_step(&segment(profile), self.solver);
+        Err((s, line.point(s).0, Problem::Jump { joint, step }))
+    }
+
+    /// Why the line's branch cannot take its point at `s`: what [`Solver::solve_near`] (near the
+    /// last point) finds there: nothing (its reason), or a pose on another branch (the line would
+    /// have to change over), or else the branch's own limit problem `own`.
+    fn why_not(&self, line: &Line, s: f32, previous: &Joints, own: crate::IkError) -> Problem {
+        match self.solver.solve_near(line.target(s), previous) {
+            Err(e) => Problem::Ik(e),
+            Ok(other) if other.branch != line.branch => Problem::BranchChange {
+                from: line.branch,
+                to: other.branch,
+            },
+            Ok(_) => Problem::Ik(own),
+        }
     }
 
     /// By how much the 50 Hz samples of `segment` exceed its limits: the factor to slow it by
@@ -433,18 +439,20 @@ impl Planner<'_> {
     }
 }
 
-/// The joint with the largest step between two 50 Hz samples of `segment`, and that step.
-fn worst_step(segment: &Segment, solver: &Solver) -> (Joint, f32) {
+/// The joint with the largest step between two 50 Hz samples of `segment`, that step, and how
+/// far along the segment's path (0–1) it is.
+fn worst_step(segment: &Segment, solver: &Solver) -> (Joint, f32, f32) {
     let dt = 1.0 / TICK_HZ;
     let ticks = (segment.duration_s() * TICK_HZ + 0.5) as u32;
-    let mut worst = (Joint::Base, 0.0f32);
+    let mut worst = (Joint::Base, 0.0f32, 0.0f32);
     let mut q = segment.from.to_array();
     for k in 1..=ticks {
-        let next = segment.pose_at(solver, k as f32 * dt).to_array();
+        let t = k as f32 * dt;
+        let next = segment.pose_at(solver, t).to_array();
         for joint in Joint::ALL {
-            let step = (next[joint.index()] - q[joint.index()]).abs();
-            if step > worst.1 {
-                worst = (joint, step);
+            let step = next[joint.index()] - q[joint.index()];
+            if step.abs() > worst.1.abs() {
+                worst = (joint, step, segment.profile.progress(t));
             }
         }
         q = next;

@@ -1,6 +1,7 @@
 //! One piece of a planned trajectory and its evaluation at a time: pure, `no_std`, no allocation,
 //! so the page's frame, the CLI's samples and (later) the firmware's tick compute the same pose.
 
+use crate::error::IkError;
 use crate::joints::{Joints, Pose};
 use crate::kinematics::inverse::Solver;
 use crate::kinematics::target::{Branch, PitchPolicy, Target};
@@ -31,17 +32,35 @@ pub struct Line {
     pub pitch_from: f32,
     /// The tool pitch at the end (rad).
     pub pitch_to: f32,
+    /// Whether the pitch may leave the even turn where a joint limit needs it to (the line's
+    /// waypoint asked for auto pitch): each point then takes the in-limit pitch nearest it, as
+    /// [`PitchPolicy::Auto`] does. Otherwise the pitch turns evenly, exactly.
+    pub pitch_free: bool,
     /// The IK branch every point is solved on (the planner checked that it holds the whole way).
     pub branch: Branch,
 }
 
 impl Line {
-    /// The tip position (cm) and tool pitch (rad) a fraction `s` (0–1) of the way along.
+    /// The tip position (cm) and the evenly turning tool pitch (rad) a fraction `s` (0–1) of the
+    /// way along.
     #[must_use]
     pub fn point(&self, s: f32) -> ([f32; 3], f32) {
         let p = core::array::from_fn(|i| lerp(self.from[i], self.to[i], s));
         let turn = wrap_angle(self.pitch_to - self.pitch_from);
         (p, self.pitch_from + s * turn)
+    }
+
+    /// The IK target a fraction `s` of the way along: the point, and its pitch fixed or preferred
+    /// ([`Line::pitch_free`]).
+    #[must_use]
+    pub fn target(&self, s: f32) -> Target {
+        let (p, pitch) = self.point(s);
+        let policy = if self.pitch_free {
+            PitchPolicy::Auto { preferred: pitch }
+        } else {
+            PitchPolicy::Fixed(pitch)
+        };
+        Target::new(p[0], p[1], p[2]).with_pitch(policy)
     }
 
     /// Length (cm).
@@ -51,17 +70,20 @@ impl Line {
         crate::math::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
     }
 
-    /// The active joints a fraction `s` of the way along, on [`Line::branch`], near `near`; `None`
-    /// when that branch cannot reach the point (the planner refuses such a line before it runs).
-    #[must_use]
-    pub fn joints_at(&self, solver: &Solver, s: f32, near: &Joints) -> Option<Joints> {
-        let (p, pitch) = self.point(s);
-        let target = Target::new(p[0], p[1], p[2]).with_pitch(PitchPolicy::Fixed(pitch));
+    /// The active joints a fraction `s` of the way along, on [`Line::branch`] (the base yaw near
+    /// `near`'s where the tip is on the base axis), or why that branch cannot take the point. The
+    /// sampler and the planner's check both call this: what was checked is what runs.
+    ///
+    /// # Errors
+    /// The [`IkError`]: out of reach, or the branch's pose outside a joint limit.
+    pub fn joints_at(&self, solver: &Solver, s: f32, near: &Joints) -> Result<Joints, IkError> {
         let candidate = *solver
-            .solutions_near(target, near)
-            .ok()?
+            .solutions_near(self.target(s), near)?
             .branch(self.branch);
-        candidate.in_limits().then_some(candidate.solution.joints)
+        match candidate.limit_error {
+            None => Ok(candidate.solution.joints),
+            Some(e) => Err(e),
+        }
     }
 }
 
@@ -133,8 +155,8 @@ impl Segment {
             // Solved near the joint-space blend, so even an unchecked line takes the pose nearest
             // the straight joint move; off the branch (never on a planned line) it falls back to it.
             Path::Line(line) => match line.joints_at(solver, s, &joint_space.joints) {
-                Some(joints) => joint_space.with_joints(joints),
-                None => joint_space,
+                Ok(joints) => joint_space.with_joints(joints),
+                Err(_) => joint_space,
             },
         }
     }

@@ -22,7 +22,7 @@ use crate::math::deg;
 use crate::motion::TICK_HZ;
 
 /// How far a line's 50 Hz samples may lie from the line (cm): FK of f32 IK.
-const LINE_TOLERANCE_CM: f32 = 0.01;
+const LINE_TOLERANCE_CM: f32 = 1e-3;
 const SPEED_REL: f32 = 1e-3;
 const SPEED_ABS: f32 = 1e-4;
 const ACCEL_REL: f32 = 1e-3;
@@ -144,8 +144,13 @@ fn check_lines(tr: &Trajectory, limits: &PlanLimits) -> Result<(), TestCaseError
             } else {
                 0.0
             };
-            let off2 = rel.iter().map(|r| r * r).sum::<f32>() - along * along;
-            let off = off2.max(0.0).sqrt();
+            // The distance to the nearest point of the line, taken directly: |rel|² − along²
+            // loses the answer to f32 cancellation (19 cm out, about 0.01 cm of noise).
+            let u = if len > 0.0 { along / len } else { 0.0 };
+            let off = (0..3)
+                .map(|i| (rel[i] - u * d[i]).powi(2))
+                .sum::<f32>()
+                .sqrt();
             prop_assert!(off <= LINE_TOLERANCE_CM, "tick {k}: {off} cm off the line");
             prop_assert!(
                 along >= last_along - LINE_TOLERANCE_CM,
@@ -319,6 +324,77 @@ fn a_line_through_an_unreachable_point_is_refused_naming_the_waypoint() {
         text.starts_with("waypoint 2, on the straight line to it,"),
         "{text}"
     );
+}
+
+#[test]
+fn a_line_past_the_base_axis_is_refused_for_the_jump() {
+    let arm = Arm::paper();
+    // 3 mm from the base axis the base would have to turn about 19° per millimetre.
+    let waypoints = [
+        tip(0.3, -10.0, 25.0, PitchPolicy::auto(), MoveKind::Joint),
+        tip(0.3, 10.0, 25.0, PitchPolicy::auto(), MoveKind::Line),
+    ];
+    let e = Trajectory::plan(&arm, &PlanLimits::default(), arm.home, &waypoints).unwrap_err();
+    assert_eq!(e.waypoint, 1);
+    assert!(
+        matches!(e.problem, Problem::Jump { joint: crate::Joint::Base, step } if step.abs() > MAX_LINE_JOINT_STEP),
+        "{e}"
+    );
+    let Location::Path {
+        fraction, point, ..
+    } = e.location
+    else {
+        panic!("{e}")
+    };
+    assert!(
+        (0.4..0.55).contains(&fraction) && point[1].abs() < 1.0,
+        "{e}"
+    );
+    // Further out, 5 cm, the same line is fine.
+    let waypoints = [
+        tip(5.0, -10.0, 25.0, PitchPolicy::auto(), MoveKind::Joint),
+        tip(5.0, 10.0, 25.0, PitchPolicy::auto(), MoveKind::Line),
+    ];
+    Trajectory::plan(&arm, &PlanLimits::default(), arm.home, &waypoints).unwrap();
+}
+
+#[test]
+fn a_line_that_would_change_branch_is_refused_where_it_would() {
+    let arm = Arm::paper();
+    // Past x = 0 the base would need more than its 90°: only reaching over the shoulder (the
+    // other branch) gets there, and a straight line cannot change over on the way.
+    let waypoints = [
+        tip(5.0, 10.0, 30.0, PitchPolicy::auto(), MoveKind::Joint),
+        tip(-5.0, 10.0, 30.0, PitchPolicy::auto(), MoveKind::Line),
+    ];
+    let e = Trajectory::plan(&arm, &PlanLimits::default(), arm.home, &waypoints).unwrap_err();
+    assert_eq!(e.waypoint, 1);
+    let Problem::BranchChange { from, to } = e.problem else {
+        panic!("{e}")
+    };
+    assert_eq!(
+        (from.name(), to.name()),
+        ("front-elbow-up", "over-elbow-up")
+    );
+    let Location::Path {
+        fraction, point, ..
+    } = e.location
+    else {
+        panic!("{e}")
+    };
+    assert!(
+        (0.45..0.55).contains(&fraction) && point[0].abs() < 0.2,
+        "{e}"
+    );
+    // A joint move gets there.
+    let waypoints = [
+        waypoints[0],
+        Waypoint {
+            kind: MoveKind::Joint,
+            ..waypoints[1]
+        },
+    ];
+    Trajectory::plan(&arm, &PlanLimits::default(), arm.home, &waypoints).unwrap();
 }
 
 #[test]
