@@ -45,7 +45,8 @@ pub enum Problem {
     Table {
         /// Which frame: "shoulder", "elbow", "wrist" or "tool tip".
         frame: &'static str,
-        /// How high it would be (cm, negative).
+        /// The lowest it would go (cm, negative): at the point for a waypoint or a line, over the
+        /// whole move for a joint move (whose first point below is the location).
         z_cm: f32,
     },
     /// A joint would jump between two neighbouring points of a line: the IK solution changes
@@ -141,7 +142,7 @@ impl fmt::Display for Problem {
             Self::Ik(e) => fmt::Display::fmt(&e, f),
             Self::Table { frame, z_cm } => write!(
                 f,
-                "the {frame} would be {:.1} cm below the table; raise the waypoint, or add one above the table to go round",
+                "the {frame} would go below the table ({:.2} cm under it at the lowest); raise the waypoint, or add one above the table to go round",
                 -z_cm
             ),
             Self::Jump { joint, step } => write!(

@@ -263,8 +263,20 @@ impl Planner<'_> {
         for k in 0..=n {
             let s = k as f32 / n as f32;
             let joints = lerp_pose(*from, *to, s).joints;
-            if let Some(p) = self.below_table(&joints) {
-                return Err((s, self.arm().tip(&joints), p));
+            if let Some(Problem::Table { frame, z_cm }) = self.below_table(&joints) {
+                // Refused where it first goes under; the depth is the deepest the move would go.
+                let index = FRAME_NAMES.iter().position(|f| *f == frame).unwrap_or(4);
+                let deepest = (k..=n)
+                    .map(|m| {
+                        let later = lerp_pose(*from, *to, m as f32 / n as f32).joints;
+                        self.arm().forward(&later).frames()[index].origin.z - TABLE_Z_CM
+                    })
+                    .fold(z_cm, f32::min);
+                let problem = Problem::Table {
+                    frame,
+                    z_cm: deepest,
+                };
+                return Err((s, self.arm().tip(&joints), problem));
             }
         }
         Ok(Some((

@@ -408,9 +408,15 @@ fn a_move_through_the_table_is_refused_before_it_starts() {
     ];
     let e = Trajectory::plan(&arm, &PlanLimits::default(), arm.home, &waypoints).unwrap_err();
     assert_eq!(e.waypoint, 1, "{e}");
-    assert!(matches!(e.problem, Problem::Table { .. }), "{e}");
+    // Refused where the tip first goes under, with the deepest it would go (3.1 cm, a little
+    // past halfway).
     assert!(
-        matches!(e.location, Location::Path { kind: MoveKind::Joint, point, .. } if point[2] < 0.0)
+        matches!(e.problem, Problem::Table { frame: "tool tip", z_cm } if (-3.2..-3.0).contains(&z_cm)),
+        "{e}"
+    );
+    assert!(
+        matches!(e.location, Location::Path { kind: MoveKind::Joint, point, fraction } if point[2] < 0.0 && fraction < 0.5),
+        "{e}"
     );
     // A target under the table is refused at the waypoint itself.
     let below = [tip(18.0, 0.0, -1.0, PitchPolicy::auto(), MoveKind::Joint)];
