@@ -136,7 +136,7 @@ pub fn plan_into(
             writer.push(here, pose, path, profile, index, phase);
         }
         if waypoint.dwell_s > 0.0 {
-            let profile = Trapezoid::fastest(1.0 / waypoint.dwell_s, f32::INFINITY).on_ticks();
+            let profile = Trapezoid::hold(waypoint.dwell_s);
             writer.push(pose, pose, Path::Hold, profile, index, Phase::Dwell);
         }
         here = pose;

@@ -58,6 +58,17 @@ impl Trapezoid {
         }
     }
 
+    /// A profile for staying put `seconds` long, rounded up to whole ticks (at least one).
+    #[must_use]
+    pub fn hold(seconds: f32) -> Self {
+        let duration = whole_ticks(seconds);
+        Self {
+            duration,
+            ramp: 0.0,
+            peak: 1.0 / duration,
+        }
+    }
+
     /// This profile slowed to last `duration` seconds (no shorter than it is): time scaled by
     /// `k = duration / self.duration`, so its rate falls by `k` and its acceleration by `k²`.
     #[must_use]
@@ -172,5 +183,7 @@ mod tests {
         assert!((Trapezoid::fastest(1.0, 2.0).on_ticks().duration() - 1.5).abs() < 1e-6);
         assert!((whole_ticks(0.0201) - 0.04).abs() < 1e-6);
         assert!((whole_ticks(0.0) - 0.02).abs() < 1e-6);
+        assert!((Trapezoid::hold(1e-30).duration() - 0.02).abs() < 1e-6);
+        assert!((Trapezoid::hold(0.5).duration() - 0.5).abs() < 1e-6);
     }
 }

@@ -546,6 +546,8 @@ mod files {
             .iter()
             .find(|s| s.waypoint == release && s.phase == Phase::Move)
             .unwrap();
+        // The template's gripper timing: half a second to close and to open, whole ticks.
+        assert!((g.duration_s() - 0.5).abs() < 1e-6 && (r.duration_s() - 0.5).abs() < 1e-6);
         // The gripper closes at A, at the table, and opens at B.
         assert!(g.to.gripper < deg(90.0) && r.to.gripper > deg(90.0));
         let (ta, tb) = (arm.tip(&g.to.joints), arm.tip(&r.to.joints));
