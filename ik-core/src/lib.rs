@@ -37,4 +37,7 @@ pub use kinematics::target::{
     Solutions, Target,
 };
 pub use servo::{Calibration, ServoChannel, ServoError};
-pub use workspace::{EnvelopeGrid, MapSizeMismatch, PlaneGrid, PlaneMap, Sensitivity};
+pub use workspace::{
+    DexterityMap, DexteritySummary, EnvelopeGrid, MapSizeMismatch, PitchInterval, PitchSet,
+    PlaneGrid, PlaneMap, Sensitivity,
+};

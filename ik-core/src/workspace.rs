@@ -6,7 +6,9 @@
 //!
 //! Two kinds of map: [`Solver::map_plane`] over any planar grid (the page's cross-sections
 //! through the target), and the 3D envelope ([`EnvelopeGrid`], [`Solver::map_section`]) built from
-//! one section in the arm's own plane swept over the base's range.
+//! one section in the arm's own plane swept over the base's range. The dexterity map
+//! ([`Solver::map_dexterity`], [`Solver::pitch_set`]) gives per point the exact set of tool
+//! pitches that reach it within the limits, and its total width.
 
 use glam::Vec3;
 
@@ -17,8 +19,10 @@ use crate::kinematics::inverse::Solver;
 use crate::kinematics::target::{PitchPolicy, Target};
 use crate::math::{PI, sqrt};
 
+mod dexterity;
 mod envelope;
 
+pub use dexterity::{DexterityMap, DexteritySummary, PitchInterval, PitchSet};
 pub use envelope::EnvelopeGrid;
 
 /// How far the tip moves per degree of error on each active servo, for one pose (cm/°).

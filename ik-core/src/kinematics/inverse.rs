@@ -97,9 +97,9 @@ pub(crate) struct Plane {
 
 /// Front-frame planar joints for both elbows at one pitch.
 #[derive(Clone, Copy, Debug)]
-struct PlanarPair {
-    up: [f32; 3],
-    down: [f32; 3],
+pub(crate) struct PlanarPair {
+    pub up: [f32; 3],
+    pub down: [f32; 3],
 }
 
 impl Solver {
@@ -217,7 +217,7 @@ impl Solver {
 
     /// The base angle of a branch, wrapped into the base's range.
     #[inline(always)]
-    fn base_angle(&self, p: &Plane, branch: Branch) -> f32 {
+    pub(crate) fn base_angle(&self, p: &Plane, branch: Branch) -> f32 {
         let raw = match branch.reach {
             Reach::Front => p.yaw,
             Reach::Over => p.yaw + PI,
@@ -227,7 +227,7 @@ impl Solver {
 
     /// Both elbows' front-frame (θ2, θ3, θ4) for pitch `phi` with `(sin φ, cos φ)` given.
     #[inline(always)]
-    fn planar(&self, p: &Plane, phi: f32, sin_phi: f32, cos_phi: f32) -> PlanarPair {
+    pub(crate) fn planar(&self, p: &Plane, phi: f32, sin_phi: f32, cos_phi: f32) -> PlanarPair {
         let wr = p.r - self.l3 * cos_phi;
         let wh = p.h - self.l3 * sin_phi;
         let c3 = ((wr * wr + wh * wh - self.l1l2_sq) * self.inv_2l1l2).clamp(-1.0, 1.0);
@@ -246,7 +246,7 @@ impl Solver {
 
     /// The joints of one branch from the planar pair.
     #[inline(always)]
-    fn branch_joints(&self, p: &Plane, pair: &PlanarPair, branch: Branch) -> Joints {
+    pub(crate) fn branch_joints(&self, p: &Plane, pair: &PlanarPair, branch: Branch) -> Joints {
         let q = match branch.elbow {
             Elbow::Up => pair.up,
             Elbow::Down => pair.down,
@@ -268,7 +268,7 @@ impl Solver {
     }
 
     #[inline(always)]
-    fn in_limits(&self, j: &Joints) -> bool {
+    pub(crate) fn in_limits(&self, j: &Joints) -> bool {
         let l = &self.arm.limits;
         l[0].contains(j.base)
             && l[1].contains(j.shoulder)

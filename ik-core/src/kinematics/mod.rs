@@ -3,5 +3,5 @@
 pub mod batch;
 pub mod forward;
 pub mod inverse;
-mod pitch;
+pub(crate) mod pitch;
 pub mod target;

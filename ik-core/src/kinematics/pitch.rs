@@ -43,7 +43,7 @@ pub(crate) struct Dir {
 impl Dir {
     /// Rotates by the angle whose cosine and sine are given.
     #[inline]
-    fn rotated(self, c: f32, s: f32) -> Dir {
+    pub(crate) fn rotated(self, c: f32, s: f32) -> Dir {
         Dir {
             c: self.c * c - self.s * s,
             s: self.s * c + self.c * s,
