@@ -1,12 +1,13 @@
 //! `cargo bench -p ik-core`: the closed form against the `k` crate's Jacobian IK, side by side on the
 //! same targets, plus the batch kernel. Criterion times each; a closing table prints success rate,
-//! worst tip error and the speed ratio from medians measured in this same run.
+//! worst tip error and the speed ratio from medians measured in this same run. The `dexterity`
+//! group times the dexterity map over a 100 × 100 section and prints its median.
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group};
-use ik_core::{Arm, BatchStatus, Joints, PitchPolicy, Solver, Target};
+use ik_core::{Arm, BatchStatus, DexterityMap, Joints, PitchPolicy, PlaneGrid, Solver, Target};
 use k::prelude::*;
 
 const TARGETS: usize = 100_000;
@@ -129,8 +130,46 @@ fn columns(ts: &[[f32; 3]]) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     )
 }
 
+/// The dexterity map (`Solver::map_dexterity`) over the page's vertical section at 100 × 100:
+/// 10⁴ points, each an exact pitch set. Criterion's estimate, then the median of 21 runs.
+fn bench_dexterity(c: &mut Criterion, arm: &Arm) {
+    let solver = Solver::new(arm);
+    let grid = PlaneGrid::vertical(0.3, arm.max_reach() + 2.0, -5.0, 50.0, [100, 100]);
+    let mut status = vec![BatchStatus::Solved; grid.len()];
+    let mut width = vec![0.0f32; grid.len()];
+    let mut map = || {
+        solver
+            .map_dexterity(
+                black_box(&grid),
+                DexterityMap {
+                    status: &mut status,
+                    width: &mut width,
+                },
+            )
+            .unwrap()
+    };
+    let mut g = c.benchmark_group("dexterity");
+    g.sample_size(20);
+    g.throughput(criterion::Throughput::Elements(grid.len() as u64));
+    g.bench_function("map_100x100", |b| b.iter(&mut map));
+    g.finish();
+    let summary = map();
+    let ns = median_ns(21, grid.len(), || {
+        black_box(map());
+    });
+    println!(
+        "dexterity map, {} points ({} reachable, {} at one pitch, widest {:.1}°): median {:.2} ms ({ns:.0} ns a point)",
+        grid.len(),
+        summary.reachable,
+        summary.single_pitch,
+        summary.widest.to_degrees(),
+        ns * grid.len() as f64 / 1e6
+    );
+}
+
 fn bench(c: &mut Criterion) {
     let arm = Arm::paper();
+    bench_dexterity(c, &arm);
     let solver = Solver::new(&arm);
     let ts = targets(&arm, TARGETS);
     let (xs, ys, zs) = columns(&ts);
