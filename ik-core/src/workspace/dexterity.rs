@@ -26,8 +26,10 @@
 //! is tried itself with the same joints and check: that is how a point reached at exactly one
 //! pitch (the outer shell, a limit touched tangentially) keeps its single pitch, an interval of
 //! width 0, while an unreachable point has none. Nothing is swept; the ends are as exact as the
-//! f32 closed forms. Against a 0.1° sweep of the solver's fixed pitch on 3000 seeded random arms
-//! and points (the tests), 4 of 10.8 million samples disagree, each within 5.6e-6 rad of an end.
+//! f32 closed forms. Against a 0.1° sweep of the solver's fixed pitch on seeded random arms and
+//! points: in the 3000 cases the tests run, 4 of 10.8 million samples disagree, each within
+//! 5.6e-6 rad of an end; in 30 000 (run once), 49 of 108 million, within 3.7e-4 rad (0.021°) —
+//! where a nearly straight elbow or a nearly tangent limit makes the boundary ill-conditioned.
 //!
 //! The reach window is taken exactly: the solver's fixed-pitch check lets a pitch a rounding
 //! allowance past it through (about 1e-6 in cos(φ − ψ), which on the outer shell is ±1.4e-3 rad

@@ -198,6 +198,26 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
 
+    /// Random valid arms, points on or next to the base axis (where the yaw is the home's) and
+    /// within a millimetre of the shoulder (where ψ is barely defined): the same agreement.
+    #[test]
+    fn random_arms_agree_on_the_axis_and_at_the_shoulder(
+        (arm, [u, v, w], on_axis) in random_arm().prop_flat_map(|arm| {
+            (Just(arm), proptest::array::uniform3(-1.0f32..=1.0), any::<bool>())
+        }),
+    ) {
+        let point = if on_axis {
+            [u * 1e-3, v * 1e-3, arm.base_height + w * arm.max_reach()]
+        } else {
+            [u * 0.1, v * 0.1, arm.base_height + w * 0.1]
+        };
+        check_point(&arm, point)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
     /// The paper's arm, points over its reach: the same agreement.
     #[test]
     fn paper_arm_agrees_with_a_sweep(point in point_for(Arm::paper())) {
