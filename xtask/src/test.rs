@@ -331,6 +331,24 @@ pub(crate) fn ensure_chromium(_: &Workspace) -> Result<()> {
     Ok(())
 }
 
+/// Builds the `reachlab` CLI (the lab spec checks the page's numbers against `reachlab stats` on
+/// the file the page exported) and returns its path.
+fn build_cli(ws: &Workspace) -> Result<std::path::PathBuf> {
+    cargo(
+        ws,
+        &[
+            "build",
+            "--package",
+            "ik-core",
+            "--features",
+            "cli",
+            "--bin",
+            "reachlab",
+        ],
+    )?;
+    Ok(ws.target_dir.join("debug").join("reachlab"))
+}
+
 /// Builds `firmware-sim` (the `serial` and `e2e` steps run it) and returns its path.
 fn build_sim(ws: &Workspace) -> Result<std::path::PathBuf> {
     cargo(
@@ -383,13 +401,14 @@ pub(crate) fn npm_ci(ws: &Workspace) -> Result<()> {
 }
 
 /// Writes the fixture, builds `firmware-sim` (the Web Serial specs bridge a stand-in port to it,
-/// path in `FIRMWARE_SIM`), serves `dist/` (`REACHLAB_URL`) and the test-only page with the hooks
+/// path in `FIRMWARE_SIM`) and the CLI (`REACHLAB_CLI`), serves `dist/` (`REACHLAB_URL`) and the test-only page with the hooks
 /// (`REACHLAB_HOOKS_URL`, only the specs that call a hook use it) under [`E2E_MOUNT`] on free
 /// ports in this process, and runs every `tests/e2e/*.test.mjs` with node's test runner; the
 /// [`EMULATOR_SPECS`] get the emulator in `REACHLAB_ESP_QEMU` (and `REACHLAB_ESP_QEMU_BIOS`), or,
 /// without one, are left out and the step says so and counts as not run.
 fn e2e(ws: &Workspace) -> Result<()> {
     let sim = build_sim(ws)?;
+    let cli = build_cli(ws)?;
     let dir = ws.e2e_dir();
     let fixture_path = ws.target_dir.join("e2e").join("expected.json");
     fixture::write(&fixture_path)?;
@@ -440,7 +459,8 @@ fn e2e(ws: &Workspace) -> Result<()> {
         .env("REACHLAB_HOOKS_URL", &hooks_url)
         .env("REACHLAB_FIXTURE", &fixture_path)
         .env("REACHLAB_SCREENSHOTS", &screenshots)
-        .env("FIRMWARE_SIM", &sim);
+        .env("FIRMWARE_SIM", &sim)
+        .env("REACHLAB_CLI", &cli);
     if let Some(emulator) = &emulator {
         println!(
             "emulator for {}: {}",

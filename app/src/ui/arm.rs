@@ -9,16 +9,13 @@
 use ik_core::{Arm, Joint};
 use leptos::prelude::*;
 use wasm_bindgen::JsCast;
-use web_sys::{HtmlAnchorElement, HtmlInputElement};
+use web_sys::HtmlInputElement;
 
 use crate::arm_edit::{
     self, ArmForm, EditError, FILE_NAME, Field, JOINTS, LENGTHS, Row, STORAGE_KEY, short,
 };
 
-/// The browser's `localStorage`, when the page may use it.
-fn storage() -> Option<web_sys::Storage> {
-    window().local_storage().ok().flatten()
-}
+use super::files::storage;
 
 /// The arm the page opens with: the copy saved in this browser, or the paper's arm; and, when a
 /// saved copy could not be used, the notice that says why.
@@ -37,19 +34,9 @@ fn save(arm: &Arm) -> Result<(), String> {
         .map_err(|_| refused.to_owned())
 }
 
-/// Hands `text` to the browser as a file download named `name`.
+/// Hands the arm file `text` to the browser as a download named `name`.
 pub(super) fn download(name: &str, text: &str) -> Result<(), String> {
-    let failed = || format!("The browser did not start the download of {name}.");
-    let anchor: HtmlAnchorElement = document()
-        .create_element("a")
-        .map_err(|_| failed())?
-        .dyn_into()
-        .map_err(|_| failed())?;
-    let encoded = String::from(js_sys::encode_uri_component(text));
-    anchor.set_href(&format!("data:application/json;charset=utf-8,{encoded}"));
-    anchor.set_download(name);
-    anchor.click();
-    Ok(())
+    super::files::download(name, "application/json", text)
 }
 
 /// The id of the element that shows a row's reason (`None`: the form's as a whole).

@@ -9,7 +9,11 @@
 
 mod arm;
 pub mod context;
+// Downloads, chosen files and the browser's storage, for every panel that keeps a file.
+mod files;
+// The accuracy lab (app/src/lab/): its body a lazy chunk.
 mod joints;
+mod lab;
 mod readout;
 mod target;
 mod viewport;
@@ -134,6 +138,8 @@ pub fn App() -> impl IntoView {
                 <connection::ConnectionPanel view=device_link />
                 <install::InstallPanel />
             </section>
+            // The accuracy lab (app/src/lab/); its body loads on the first opening.
+            <lab::LabPanel />
         </main>
         <footer class="footer">
             <p>

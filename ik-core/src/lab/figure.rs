@@ -18,6 +18,7 @@
 //! here.
 
 mod axes;
+mod marks;
 mod reach;
 mod xy;
 
@@ -39,6 +40,7 @@ use super::data::Experiment;
 use crate::metrics::ReachClasses;
 
 pub use axes::axes;
+pub use marks::{Figure, Mark, PICK_SLACK_PX, Plot};
 pub use reach::reach;
 pub use xy::xy;
 
@@ -76,6 +78,18 @@ impl FigureKind {
         experiment: &Experiment,
         classes: &ReachClasses,
     ) -> Result<String, FigureError> {
+        self.figure(experiment, classes).map(|f| f.svg)
+    }
+
+    /// The figure of an experiment: its SVG, and its plot area and marks for a reader's pointer.
+    ///
+    /// # Errors
+    /// [`FigureError`]: nothing to plot, or plotters failed.
+    pub fn figure(
+        self,
+        experiment: &Experiment,
+        classes: &ReachClasses,
+    ) -> Result<Figure, FigureError> {
         match self {
             Self::Xy => xy(experiment),
             Self::Reach => reach(experiment, classes),
@@ -297,6 +311,74 @@ fn svg(paint: impl FnOnce(&Area<'_>) -> Result<(), FigureError>) -> Result<Strin
         root.present()?;
     }
     Ok(out)
+}
+
+/// What a figure's drawing records besides the SVG: the plot area and the marks.
+#[derive(Default)]
+struct Record {
+    plot: Option<Plot>,
+    marks: std::vec::Vec<Mark>,
+}
+
+impl Record {
+    /// Notes `chart`'s plot area over `x` × `y`, whose quantities and units are `names`.
+    fn plot(
+        &mut self,
+        chart: &Chart<'_, '_>,
+        x: &core::ops::Range<f64>,
+        y: &core::ops::Range<f64>,
+        names: [(&'static str, &'static str); 2],
+    ) {
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
+        self.plot = Some(Plot {
+            px: [xs.start, ys.start, xs.end, ys.end],
+            x: [x.start, x.end],
+            y: [y.start, y.end],
+            x_name: names[0],
+            y_name: names[1],
+        });
+    }
+
+    /// A point mark of row `no` at data `at`, [`DOT`] in radius.
+    fn point(&mut self, chart: &Chart<'_, '_>, no: u64, at: (f64, f64), text: String) {
+        let (x, y) = chart.backend_coord(&at);
+        let r = DOT as i32;
+        self.marks.push(Mark {
+            no,
+            center: [x, y],
+            half: [r, r],
+            text,
+        });
+    }
+
+    /// A bar mark of row `no` between data corners `a` and `b`.
+    fn bar(&mut self, chart: &Chart<'_, '_>, no: u64, a: (f64, f64), b: (f64, f64), text: String) {
+        let (a, b) = (chart.backend_coord(&a), chart.backend_coord(&b));
+        self.marks.push(Mark {
+            no,
+            center: [(a.0 + b.0) / 2, (a.1 + b.1) / 2],
+            half: [(a.0 - b.0).abs() / 2, (a.1 - b.1).abs() / 2],
+            text,
+        });
+    }
+
+    /// The figure: `svg` with what was recorded.
+    fn finish(self, svg: String) -> Result<Figure, FigureError> {
+        let plot = self
+            .plot
+            .ok_or_else(|| FigureError::Drawing("the figure drew no plot area".into()))?;
+        Ok(Figure {
+            svg,
+            plot,
+            marks: self.marks,
+        })
+    }
+}
+
+/// A point `[x, y, z]` (cm) in words, one decimal.
+fn place(p: [f32; 3]) -> String {
+    let [x, y, z] = p.map(|v| fixed(f64::from(v), 1));
+    std::format!("({x}, {y}, {z}) cm")
 }
 
 /// The chart every figure draws in, over f64 axes.

@@ -9,8 +9,8 @@ use std::vec::Vec;
 use plotters::prelude::{Color, PathElement, Rectangle};
 
 use super::{
-    FigureError, FigureKind, Swatch, chart, fixed, label_style, legend, padded, palette, svg,
-    tick_style,
+    Figure, FigureError, FigureKind, Record, Swatch, chart, fixed, label_style, legend, padded,
+    palette, svg, tick_style,
 };
 use crate::lab::data::Experiment;
 use crate::lab::stats::{axis_rms, summarize};
@@ -24,7 +24,7 @@ const BAR: f64 = 0.26;
 ///
 /// # Errors
 /// [`FigureError::Nothing`] when no row is measured, or plotters' failure.
-pub fn axes(experiment: &Experiment, classes: &ReachClasses) -> Result<String, FigureError> {
+pub fn axes(experiment: &Experiment, classes: &ReachClasses) -> Result<Figure, FigureError> {
     let (rows, _) = summarize(experiment, classes, 0.0);
     if rows.is_empty() {
         return Err(FigureError::Nothing {
@@ -58,7 +58,8 @@ pub fn axes(experiment: &Experiment, classes: &ReachClasses) -> Result<String, F
         }
     };
 
-    svg(|root| {
+    let mut record = Record::default();
+    let svg = svg(|root| {
         let mut chart = chart(
             root,
             "Deviation along each axis per row (actual - target)",
@@ -75,6 +76,19 @@ pub fn axes(experiment: &Experiment, classes: &ReachClasses) -> Result<String, F
             .axis_desc_style(label_style())
             .label_style(tick_style())
             .draw()?;
+        record.plot(
+            &chart,
+            &(x0..x1),
+            &(y0..y1),
+            [("row", ""), ("deviation", "cm")],
+        );
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            for (i, d) in deviations.iter().enumerate() {
+                let left = (i + 1) as f64 + (k as f64 - 1.5) * BAR;
+                let text = format!("row {}: {axis} {} cm", nos[i], fixed(d[k], 2));
+                record.bar(&chart, nos[i], (left, 0.0), (left + BAR, d[k]), text);
+            }
+        }
         chart.draw_series([PathElement::new(
             [(x0, 0.0), (x1, 0.0)],
             plotters::prelude::BLACK.mix(0.6).stroke_width(1),
@@ -86,5 +100,6 @@ pub fn axes(experiment: &Experiment, classes: &ReachClasses) -> Result<String, F
             }))?;
         }
         legend(root, &entries)
-    })
+    })?;
+    record.finish(svg)
 }

@@ -8,8 +8,8 @@ use std::vec::Vec;
 use plotters::prelude::{Color, PathElement};
 
 use super::{
-    FigureError, FigureKind, Swatch, chart, dot, fixed, label_style, legend, padded, palette, svg,
-    tick_style,
+    Figure, FigureError, FigureKind, Record, Swatch, chart, dot, fixed, label_style, legend,
+    padded, palette, svg, tick_style,
 };
 use crate::lab::data::Experiment;
 use crate::lab::stats::{class_index, summarize, trend};
@@ -20,7 +20,7 @@ use crate::metrics::{ReachClass, ReachClasses};
 ///
 /// # Errors
 /// [`FigureError::Nothing`] when no row is measured, or plotters' failure.
-pub fn reach(experiment: &Experiment, classes: &ReachClasses) -> Result<String, FigureError> {
+pub fn reach(experiment: &Experiment, classes: &ReachClasses) -> Result<Figure, FigureError> {
     let (rows, _) = summarize(experiment, classes, 0.0);
     if rows.is_empty() {
         return Err(FigureError::Nothing {
@@ -78,13 +78,30 @@ pub fn reach(experiment: &Experiment, classes: &ReachClasses) -> Result<String, 
         None => entries.push((None, "no trend: needs two reaches".into())),
     }
 
-    svg(|root| {
+    let mut record = Record::default();
+    let svg = svg(|root| {
         let mut chart = chart(
             root,
             "Positioning error against horizontal reach (Fig. 3)",
             x0..x1,
             y0..y1,
         )?;
+        record.plot(
+            &chart,
+            &(x0..x1),
+            &(y0..y1),
+            [("reach", "cm"), ("error", "cm")],
+        );
+        for r in &rows {
+            let text = format!(
+                "row {}: reach {} cm, error {} cm ({})",
+                r.no,
+                fixed(reach(r), 2),
+                fixed(r.error_cm, 2),
+                r.class
+            );
+            record.point(&chart, r.no, (reach(r), r.error_cm), text);
+        }
         chart
             .configure_mesh()
             .x_desc("horizontal reach sqrt(x² + y²) of the target (cm)")
@@ -105,5 +122,6 @@ pub fn reach(experiment: &Experiment, classes: &ReachClasses) -> Result<String, 
             )
         }))?;
         legend(root, &entries)
-    })
+    })?;
+    record.finish(svg)
 }

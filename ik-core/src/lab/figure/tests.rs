@@ -116,3 +116,92 @@ fn text_sizes_do_not_depend_on_a_font() {
     assert_eq!(text_size("R²", 16.0), text_size("R2", 16.0));
     assert_eq!(text_size("0123456789", 16.0), (77, 13));
 }
+
+/// Every `tag` element's centre in an SVG, as pixels (`cx`/`cy` of a circle, the middle of a
+/// rect), filled in `color`.
+fn centres(svg: &str, tag: &str, color: RGBColor) -> std::vec::Vec<[i32; 2]> {
+    let doc = roxmltree::Document::parse(svg).expect("the figure is XML");
+    let num = |n: &roxmltree::Node<'_, '_>, a: &str| -> i32 {
+        n.attribute(a).and_then(|v| v.parse().ok()).unwrap_or(0)
+    };
+    doc.descendants()
+        .filter(|n| n.has_tag_name(tag) && n.attribute("fill") == Some(&*palette::hex(color)))
+        .map(|n| match tag {
+            "circle" => [num(&n, "cx"), num(&n, "cy")],
+            _ => [
+                num(&n, "x") + num(&n, "width") / 2,
+                num(&n, "y") + num(&n, "height") / 2,
+            ],
+        })
+        .collect()
+}
+
+#[test]
+fn marks_sit_on_what_they_describe() {
+    let e = table1();
+    let classes = ReachClasses::default();
+    let xy = FigureKind::Xy.figure(&e, &classes).unwrap();
+    assert_eq!(xy.marks.len(), 20, "a target and an actual per row");
+    let mut drawn = centres(&xy.svg, "circle", palette::TARGET);
+    drawn.extend(centres(&xy.svg, "circle", palette::ACTUAL));
+    let mut marked: std::vec::Vec<[i32; 2]> = xy.marks.iter().map(|m| m.center).collect();
+    drawn.sort_unstable();
+    marked.sort_unstable();
+    assert_eq!(marked, drawn, "every mark on a circle, every circle marked");
+    // Row 3: aimed at (10, 0, 30), landed at (11, 0, 22), 8.06 cm off.
+    let actual = &xy.marks[12];
+    assert_eq!(actual.no, 3);
+    assert_eq!(
+        actual.text,
+        "row 3: actual (11.0, 0.0, 22.0) cm, error 8.06 cm"
+    );
+    let [cx, cy] = actual.center.map(f64::from);
+    assert_eq!(
+        xy.describe_at(cx + 3.0, cy - 2.0).as_deref(),
+        Some(&*actual.text)
+    );
+    // The plot's mapping undoes the chart's: back to (11, 0) within a pixel's worth.
+    let [x, y] = xy.plot.value_at(cx, cy).unwrap();
+    let per_px = (xy.plot.x[1] - xy.plot.x[0]) / f64::from(xy.plot.px[2] - xy.plot.px[0]);
+    assert!(
+        (x - 11.0).abs() <= 1.5 * per_px && y.abs() <= 1.5 * per_px,
+        "{x} {y}"
+    );
+    // Off every mark but inside the plot: the coordinates; outside it: nothing.
+    let [l, t, r, b] = xy.plot.px.map(f64::from);
+    let corner = xy.describe_at(l + 1.0, b - 1.0).unwrap();
+    assert!(
+        corner.starts_with("x ") && corner.contains(" cm, y "),
+        "{corner}"
+    );
+    assert_eq!(xy.describe_at(l - 10.0, t), None);
+    assert_eq!(xy.describe_at(r + 10.0, b), None);
+
+    let reach = FigureKind::Reach.figure(&e, &classes).unwrap();
+    assert_eq!(reach.marks.len(), 10);
+    assert_eq!(
+        reach.marks[2].text,
+        "row 3: reach 10.00 cm, error 8.06 cm (extended)"
+    );
+    let axes = FigureKind::Axes.figure(&e, &classes).unwrap();
+    assert_eq!(axes.marks.len(), 30, "three bars per row");
+    for (k, c) in palette::AXES.into_iter().enumerate() {
+        let mut bars = centres(&axes.svg, "rect", c);
+        // The legend's square is a rect of the colour too, and carries no mark.
+        bars.retain(|p| p[0] < (super::SIZE.0 - super::LEGEND_MARGIN) as i32);
+        let mut marked: std::vec::Vec<[i32; 2]> = axes.marks[k * 10..k * 10 + 10]
+            .iter()
+            .map(|m| m.center)
+            .collect();
+        bars.sort_unstable();
+        marked.sort_unstable();
+        for (a, b) in bars.iter().zip(&marked) {
+            assert!(
+                (a[0] - b[0]).abs() <= 1 && (a[1] - b[1]).abs() <= 1,
+                "{a:?} {b:?}"
+            );
+        }
+        assert_eq!(bars.len(), marked.len());
+    }
+    assert_eq!(axes.marks[20 + 2].text, "row 3: z -8.00 cm");
+}

@@ -2,13 +2,12 @@
 //! from each target to where the tip went.
 
 use std::format;
-use std::string::String;
 
 use plotters::prelude::Color;
 
 use super::{
-    Arrow, FigureError, FigureKind, Swatch, chart, dot, label_style, legend, padded, palette, svg,
-    tick_style,
+    Arrow, Figure, FigureError, FigureKind, Record, Swatch, chart, dot, fixed, label_style, legend,
+    padded, palette, place, svg, tick_style,
 };
 use crate::lab::data::Experiment;
 
@@ -20,7 +19,7 @@ const ASPECT: f64 = 590.0 / 470.0;
 ///
 /// # Errors
 /// [`FigureError::Nothing`] for an experiment without rows, or plotters' failure.
-pub fn xy(experiment: &Experiment) -> Result<String, FigureError> {
+pub fn xy(experiment: &Experiment) -> Result<Figure, FigureError> {
     let rows = &experiment.rows;
     if rows.is_empty() {
         return Err(FigureError::Nothing {
@@ -43,13 +42,36 @@ pub fn xy(experiment: &Experiment) -> Result<String, FigureError> {
     let (y0, y1) = (my - span_y / 2.0, my + span_y / 2.0);
     let measured = rows.iter().filter(|m| m.actual_cm.is_some()).count();
 
-    svg(|root| {
+    let mut record = Record::default();
+    let svg = svg(|root| {
         let mut chart = chart(
             root,
             "Target and actual tip positions in the XY plane (Fig. 2)",
             x0..x1,
             y0..y1,
         )?;
+        record.plot(&chart, &(x0..x1), &(y0..y1), [("x", "cm"), ("y", "cm")]);
+        for m in rows {
+            let t = m.target_cm;
+            let at = (f64::from(t[0]), f64::from(t[1]));
+            record.point(
+                &chart,
+                m.no,
+                at,
+                format!("row {}: target {}", m.no, place(t)),
+            );
+        }
+        for m in rows {
+            let Some(a) = m.actual_cm else { continue };
+            let e = crate::metrics::euclidean_error_f64(m.target_cm, a);
+            let text = format!(
+                "row {}: actual {}, error {} cm",
+                m.no,
+                place(a),
+                fixed(e, 2)
+            );
+            record.point(&chart, m.no, (f64::from(a[0]), f64::from(a[1])), text);
+        }
         chart
             .configure_mesh()
             .x_desc("x (cm)")
@@ -93,5 +115,6 @@ pub fn xy(experiment: &Experiment) -> Result<String, FigureError> {
                 ),
             ],
         )
-    })
+    })?;
+    record.finish(svg)
 }

@@ -1,0 +1,64 @@
+//! Files and the browser's storage, for the panels that keep or hand out a file: downloads (a text
+//! or a picture), reading a chosen file, and `localStorage`.
+
+use leptos::prelude::*;
+use wasm_bindgen::JsCast;
+use web_sys::{HtmlAnchorElement, HtmlInputElement};
+
+/// The browser's `localStorage`, when the page may use it.
+pub fn storage() -> Option<web_sys::Storage> {
+    window().local_storage().ok().flatten()
+}
+
+/// Hands `text` to the browser as a file download named `name`, of media type `mime`.
+///
+/// # Errors
+/// The words for a person when the browser did not start it.
+pub fn download(name: &str, mime: &str, text: &str) -> Result<(), String> {
+    let encoded = String::from(js_sys::encode_uri_component(text));
+    download_url(name, &format!("data:{mime};charset=utf-8,{encoded}"))
+}
+
+/// Hands the resource at `url` (a `data:` URL) to the browser as a download named `name`.
+///
+/// # Errors
+/// The words for a person when the browser did not start it.
+pub fn download_url(name: &str, url: &str) -> Result<(), String> {
+    let failed = || format!("The browser did not start the download of {name}.");
+    let anchor: HtmlAnchorElement = document()
+        .create_element("a")
+        .map_err(|_| failed())?
+        .dyn_into()
+        .map_err(|_| failed())?;
+    anchor.set_href(url);
+    anchor.set_download(name);
+    anchor.click();
+    Ok(())
+}
+
+/// The file a file input's `change` event chose, with the input cleared (so that choosing the
+/// same file again, after fixing it, reads it again).
+#[must_use]
+pub fn chosen(ev: &leptos::ev::Event) -> Option<web_sys::File> {
+    let input = ev.target()?.dyn_into::<HtmlInputElement>().ok()?;
+    let file = input.files().and_then(|list| list.get(0))?;
+    input.set_value("");
+    Some(file)
+}
+
+/// A chosen file's text, or the words for why not (too large to read: refused before a byte of
+/// it is in memory; unreadable).
+pub async fn text_of(file: &web_sys::File, max_bytes: f64) -> Result<String, String> {
+    if file.size() > max_bytes {
+        return Err(format!(
+            "it is {:.0} KB, larger than the {:.0} KB a file here may be",
+            file.size() / 1024.0,
+            max_bytes / 1024.0
+        ));
+    }
+    wasm_bindgen_futures::JsFuture::from(file.text())
+        .await
+        .ok()
+        .and_then(|t| t.as_string())
+        .ok_or_else(|| "the browser could not read it".to_owned())
+}

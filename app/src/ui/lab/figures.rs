@@ -1,0 +1,176 @@
+//! The lab's figures — the paper's Figures 2 and 3 and the error per axis — drawn by ik-core's
+//! `lab::figure` (the SVG `reachlab plot` writes, byte for byte), with what lies under the pointer
+//! in words, and SVG and PNG downloads.
+
+use ik_core::lab::FigureKind;
+use ik_core::lab::figure::{Figure, SIZE};
+use leptos::prelude::*;
+use wasm_bindgen::JsCast;
+use wasm_bindgen::closure::Closure;
+
+use super::Lab;
+use crate::ui::files::{download, download_url};
+
+/// A figure's tab label.
+const fn label(kind: FigureKind) -> &'static str {
+    match kind {
+        FigureKind::Xy => "Fig. 2: target and actual in XY",
+        FigureKind::Reach => "Fig. 3: error against reach",
+        FigureKind::Axes => "Error per axis",
+    }
+}
+
+/// The PNG's pixels per SVG pixel: sharp on a worksheet.
+const PNG_SCALE: u32 = 2;
+
+/// Draws `svg` into a canvas `PNG_SCALE` times its size and downloads it as `name`; `done` gets
+/// the outcome in words.
+fn download_png(svg: &str, name: String, done: impl Fn(bool, String) + 'static) {
+    let Ok(image) = web_sys::HtmlImageElement::new() else {
+        done(
+            true,
+            "The browser could not make an image to draw the PNG.".into(),
+        );
+        return;
+    };
+    let done = std::rc::Rc::new(done);
+    let failed = done.clone();
+    let drawn = image.clone();
+    let on_load = Closure::once_into_js(move || {
+        let result = (|| -> Option<String> {
+            let canvas: web_sys::HtmlCanvasElement =
+                document().create_element("canvas").ok()?.dyn_into().ok()?;
+            canvas.set_width(SIZE.0 * PNG_SCALE);
+            canvas.set_height(SIZE.1 * PNG_SCALE);
+            let ctx: web_sys::CanvasRenderingContext2d =
+                canvas.get_context("2d").ok()??.dyn_into().ok()?;
+            let (w, h) = (f64::from(canvas.width()), f64::from(canvas.height()));
+            ctx.draw_image_with_html_image_element_and_dw_and_dh(&drawn, 0.0, 0.0, w, h)
+                .ok()?;
+            canvas.to_data_url_with_type("image/png").ok()
+        })();
+        match result.map(|url| download_url(&name, &url)) {
+            Some(Ok(())) => done(false, format!("Downloaded {name}.")),
+            Some(Err(why)) => done(true, why),
+            None => done(
+                true,
+                "The browser could not draw the figure as a PNG.".into(),
+            ),
+        }
+    });
+    let on_error = Closure::once_into_js(move || {
+        failed(
+            true,
+            "The browser could not read the figure to draw the PNG.".into(),
+        );
+    });
+    image.set_onload(Some(on_load.unchecked_ref()));
+    image.set_onerror(Some(on_error.unchecked_ref()));
+    let encoded = String::from(js_sys::encode_uri_component(svg));
+    image.set_src(&format!("data:image/svg+xml;charset=utf-8,{encoded}"));
+}
+
+/// The figures panel.
+#[component]
+pub(super) fn Figures(lab: Lab) -> impl IntoView {
+    let kind = RwSignal::new(FigureKind::Xy);
+    let figure = Memo::new(move |_| {
+        let k = kind.get();
+        lab.notebook.with(|n| {
+            k.figure(n.experiment(), &n.settings.classes)
+                .map_err(|e| e.to_string())
+        })
+    });
+    let pointer = RwSignal::new(None::<String>);
+    let on_move = move |ev: leptos::ev::PointerEvent| {
+        let Some(el) = ev
+            .current_target()
+            .and_then(|t| t.dyn_into::<web_sys::Element>().ok())
+        else {
+            return;
+        };
+        // The SVG's own box: the container may be wider than the figure it holds.
+        let Some(svg) = el.query_selector("svg").ok().flatten() else {
+            return;
+        };
+        let rect = svg.get_bounding_client_rect();
+        if rect.width() <= 0.0 {
+            return;
+        }
+        // The SVG scales to the box's width, keeping its aspect ratio.
+        let scale = f64::from(SIZE.0) / rect.width();
+        let px = (f64::from(ev.client_x()) - rect.left()) * scale;
+        let py = (f64::from(ev.client_y()) - rect.top()) * scale;
+        pointer.set(
+            figure.with_untracked(|f| f.as_ref().ok().and_then(|f: &Figure| f.describe_at(px, py))),
+        );
+    };
+    let tab = move |k: FigureKind| {
+        view! {
+            <button
+                type="button"
+                class="view-button"
+                id=format!("lab-figure-{}", k.name())
+                aria-pressed=move || if kind.get() == k { "true" } else { "false" }
+                on:click=move |_| {
+                    pointer.set(None);
+                    kind.set(k);
+                }
+            >
+                {label(k)}
+            </button>
+        }
+    };
+    let file_name = move |ext: &str| format!("reachlab-{}.{ext}", kind.get_untracked().name());
+    let on_svg = move |_| {
+        let Some(svg) = figure.with_untracked(|f| f.as_ref().ok().map(|f| f.svg.clone())) else {
+            return;
+        };
+        let name = file_name("svg");
+        match download(&name, "image/svg+xml", &svg) {
+            Ok(()) => lab.say(false, format!("Downloaded {name}.")),
+            Err(why) => lab.say(true, why),
+        }
+    };
+    let on_png = move |_| {
+        let Some(svg) = figure.with_untracked(|f| f.as_ref().ok().map(|f| f.svg.clone())) else {
+            return;
+        };
+        download_png(&svg, file_name("png"), move |fault, text| {
+            lab.say(fault, text)
+        });
+    };
+    let drawable = move || figure.with(Result::is_ok);
+    view! {
+        <div class="lab-figures">
+            <div class="lab-tabs" role="group" aria-label="Figure">
+                {FigureKind::ALL.map(tab).to_vec()}
+            </div>
+            <div
+                id="lab-figure"
+                class="lab-figure"
+                role="img"
+                aria-label=move || label(kind.get())
+                data-kind=move || kind.get().name()
+                hidden=move || !drawable()
+                on:pointermove=on_move
+                on:pointerleave=move |_| pointer.set(None)
+                inner_html=move || figure.with(|f| f.as_ref().map(|f| f.svg.clone()).unwrap_or_default())
+            ></div>
+            <p id="lab-pointer" class="lab-pointer" aria-live="polite">
+                {move || pointer.get().unwrap_or_else(|| "Point at the figure to read a value.".into())}
+            </p>
+            <p id="lab-figure-empty" class="link-note" hidden=drawable>
+                {move || figure.with(|f| f.as_ref().err().cloned())}
+            </p>
+            <div class="lab-actions">
+                <button type="button" id="lab-figure-svg" class="link-button" disabled=move || !drawable() on:click=on_svg>
+                    "Download SVG"
+                </button>
+                <button type="button" id="lab-figure-png" class="link-button" disabled=move || !drawable() on:click=on_png>
+                    "Download PNG"
+                </button>
+            </div>
+        </div>
+    }
+}
