@@ -1,10 +1,12 @@
 //! Measurements `cargo xtask bench` takes inside the page's own wasm, so the figures are the ones
-//! a browser gets: the workspace envelope at a given size, and a Cartesian grid solved point by
-//! point for comparison. Exported to JavaScript only in the test-only build (feature
+//! a browser gets: the workspace envelope at a given size, the dexterity map of a section, and a
+//! Cartesian grid solved point by point for comparison. Exported to JavaScript only in the test-only build (feature
 //! `test-hooks`, `cargo xtask dist --hooks`); the page itself never calls them, and the shipped
 //! `dist/` does not carry them.
 
-use ik_core::{Arm, BatchStatus, EnvelopeGrid, PitchPolicy, PlaneMap, Solver};
+use ik_core::{
+    Arm, BatchStatus, DexterityMap, EnvelopeGrid, PitchPolicy, PlaneGrid, PlaneMap, Solver,
+};
 
 /// What one envelope measurement found.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,6 +49,29 @@ pub fn envelope_run(size: [usize; 3], pitch: PitchPolicy, clock: impl Fn() -> f6
         samples: grid.len(),
         reachable,
     }
+}
+
+/// The dexterity map of the paper arm's vertical section through the base, `size` points (the
+/// page's map mode on a finer grid). Returns (ms, reachable).
+#[must_use]
+pub fn dexterity_run(size: [usize; 2], clock: impl Fn() -> f64) -> (f64, usize) {
+    let arm = Arm::paper();
+    let solver = Solver::new(&arm);
+    let reach = arm.max_reach() + 2.0;
+    let grid = PlaneGrid::vertical(0.0, reach, -5.0, 50.0, size);
+    let mut status = vec![BatchStatus::Solved; grid.len()];
+    let mut width = vec![0.0f32; grid.len()];
+    let t0 = clock();
+    let reachable = solver
+        .map_dexterity(
+            &grid,
+            DexterityMap {
+                status: &mut status,
+                width: &mut width,
+            },
+        )
+        .map_or(0, |s| s.reachable);
+    (clock() - t0, reachable)
 }
 
 /// The comparison: `n`³ Cartesian points over the arm's reach, each solved on its own (batched,
@@ -112,7 +137,7 @@ mod hook {
     use ik_core::PitchPolicy;
     use wasm_bindgen::prelude::wasm_bindgen;
 
-    use super::{cartesian_run, envelope_run};
+    use super::{cartesian_run, dexterity_run, envelope_run};
 
     fn pitch_policy(fixed_deg: f64) -> PitchPolicy {
         if fixed_deg.is_finite() {
@@ -142,6 +167,14 @@ mod hook {
         ]
     }
 
+    /// `[ms, reachable]` for the dexterity map of a `u × z` vertical section.
+    #[wasm_bindgen(js_name = benchDexterity)]
+    #[must_use]
+    pub fn bench_dexterity(u: usize, z: usize) -> Vec<f64> {
+        let (ms, reachable) = dexterity_run([u, z], performance_now);
+        vec![ms, reachable as f64]
+    }
+
     /// `[ms, reachable]` for `n`³ Cartesian points solved one by one; auto pitch when
     /// `fixed_pitch_deg` is NaN.
     #[wasm_bindgen(js_name = benchCartesian)]
@@ -169,5 +202,7 @@ mod tests {
         assert_eq!((run.section_ms, run.fill_ms), (1.0, 1.0));
         let (_, reachable) = cartesian_run(9, PitchPolicy::auto(), || 0.0);
         assert!(reachable > 0 && reachable < 729, "{reachable}");
+        let (_, reachable) = dexterity_run([20, 12], || 0.0);
+        assert!(reachable > 0 && reachable < 240, "{reachable}");
     }
 }

@@ -1,11 +1,14 @@
 //! The workspace the page shows: reachability and sensitivity over two planes through the target
-//! (ik-core's [`Solver::map_plane`]), the 3D envelope's rim as dots for the 3D view
-//! ([`Solver::map_section`]), and the heatmap's colour scale.
+//! (ik-core's [`Solver::map_plane`]) or, as the other map mode, dexterity — how wide a range of
+//! tool pitches reaches each point ([`Solver::map_dexterity`]) —, the 3D envelope's rim as dots
+//! for the 3D view ([`Solver::map_section`]), and the heatmap's colour scale.
 //!
 //! Plain data, tested on the host; `ui::workspace` only paints it.
 
 use ik_core::math::{PI, atan2};
-use ik_core::{Arm, BatchStatus, EnvelopeGrid, PitchPolicy, PlaneGrid, PlaneMap, Solver};
+use ik_core::{
+    Arm, BatchStatus, DexterityMap, EnvelopeGrid, PitchPolicy, PlaneGrid, PlaneMap, Solver,
+};
 
 use crate::render::EnvelopeDot;
 
@@ -16,15 +19,52 @@ pub const HORIZONTAL_SIZE: [usize; 2] = [72, 72];
 /// Lowest and highest height the vertical section shows (cm).
 pub const Z_RANGE: [f32; 2] = [-5.0, 50.0];
 
+/// What the sections' colours say.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapMode {
+    /// How far the tip moves per degree of servo error (cm/°), with the page's pitch policy.
+    Sensitivity,
+    /// How wide a range of tool pitches reaches the point within the limits (°), any pitch.
+    Dexterity,
+}
+
+impl MapMode {
+    /// Both, in the select's order.
+    pub const ALL: [Self; 2] = [Self::Sensitivity, Self::Dexterity];
+
+    /// The select option's value.
+    #[must_use]
+    pub const fn key(self) -> &'static str {
+        match self {
+            Self::Sensitivity => "sensitivity",
+            Self::Dexterity => "dexterity",
+        }
+    }
+
+    /// The mode a select value names.
+    #[must_use]
+    pub fn from_key(key: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.key() == key)
+    }
+}
+
+/// The top of the dexterity scale (°): a range of 180° of tool pitch and more shows in the top
+/// colour. (A full turn is possible in principle; on hobby-servo arms the wrist's range keeps it
+/// far below.)
+pub const DEXTERITY_TOP_DEG: f32 = 180.0;
+
 /// One computed section.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Section {
     /// The grid the values lie on.
     pub grid: PlaneGrid,
-    /// Combined sensitivity (cm/°) per cell, row-major (`i` fastest); NaN where unreachable.
+    /// Per cell, row-major (`i` fastest): combined sensitivity (cm/°), or for a dexterity section
+    /// the width of the reaching pitches (°); NaN where unreachable.
     pub values: Vec<f32>,
     /// Reachable cells.
     pub reachable: usize,
+    /// Cells reached at exactly one pitch (dexterity sections; 0 otherwise).
+    pub single_pitch: usize,
 }
 
 impl Section {
@@ -47,6 +87,33 @@ impl Section {
             grid,
             values,
             reachable,
+            single_pitch: 0,
+        }
+    }
+
+    /// The dexterity of `grid`: per cell the total width (°) of the tool pitches that reach it
+    /// within the limits, exact intervals from ik-core ([`Solver::pitch_set`]).
+    #[must_use]
+    pub fn dexterity(solver: &Solver, grid: PlaneGrid) -> Self {
+        let mut status = vec![BatchStatus::default(); grid.len()];
+        let mut values = vec![0.0; grid.len()];
+        let summary = solver
+            .map_dexterity(
+                &grid,
+                DexterityMap {
+                    status: &mut status,
+                    width: &mut values,
+                },
+            )
+            .ok();
+        for v in &mut values {
+            *v = v.to_degrees();
+        }
+        Self {
+            grid,
+            values,
+            reachable: summary.map_or(0, |s| s.reachable),
+            single_pitch: summary.map_or(0, |s| s.single_pitch),
         }
     }
 
@@ -277,6 +344,43 @@ mod tests {
             })
             .fold(0.0f32, f32::max);
         assert!(far > arm.max_reach() - 1.5, "{far}");
+    }
+
+    #[test]
+    fn the_dexterity_section_is_the_pitch_sets_in_degrees() {
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let target = [20.0, 0.0, 10.0];
+        let grid = vertical_grid(&arm, target);
+        let d = Section::dexterity(&solver, grid);
+        let auto = Section::compute(&solver, grid, PitchPolicy::auto());
+        // Any pitch reaches at least what auto pitch reaches (auto finds one where one exists).
+        assert_eq!(d.reachable, auto.reachable);
+        assert!(d.reachable > 0);
+        // Each cell's width is ik-core's pitch set's, in degrees.
+        let mut checked = 0;
+        for j in (0..grid.size[1]).step_by(7) {
+            for i in (0..grid.size[0]).step_by(9) {
+                let v = d.at(i, j);
+                match solver.pitch_set(grid.point(i, j)) {
+                    Ok(set) if !set.is_empty() => {
+                        assert!((v - set.width().to_degrees()).abs() < 1e-3, "{v}");
+                        checked += 1;
+                    }
+                    _ => assert!(v.is_nan()),
+                }
+            }
+        }
+        assert!(checked > 10, "{checked}");
+        let widest = d
+            .values
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(0.0, f32::max);
+        assert!(widest > 30.0 && widest <= 360.0, "{widest}");
+        assert_eq!(MapMode::from_key("dexterity"), Some(MapMode::Dexterity));
+        assert_eq!(MapMode::from_key("nope"), None);
     }
 
     #[test]

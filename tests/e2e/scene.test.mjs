@@ -217,6 +217,32 @@ describe("workspace maps", () => {
     const [fixed] = (await page.getAttribute("#workspace", "data-reachable")).split(" ").map(Number);
     assert.ok(fixed < vertical, `fixed pitch reaches ${fixed} cells, auto ${vertical}`);
     await saveShot(page, "workspace-fixed-pitch.png");
+
+    // Dexterity: any pitch, so the pitch policy no longer narrows what is coloured; the vertical
+    // section reaches what auto pitch reaches (the auto search finds a pitch wherever one exists).
+    // A digest of the whole canvas (FNV-1a over its RGBA bytes).
+    const pixels = (sel) =>
+      page.evaluate((s) => {
+        const c = document.querySelector(s);
+        const data = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+        let h = 0x811c9dc5;
+        for (let i = 0; i < data.length; i++) h = Math.imul(h ^ data[i], 0x01000193) >>> 0;
+        return h;
+      }, sel);
+    const before = await pixels("#map-vertical");
+    await page.selectOption("#map-mode", "dexterity");
+    await page.waitForSelector('#workspace[data-mode="dexterity"]');
+    await settle(page);
+    const [dexterous] = (await page.getAttribute("#workspace", "data-reachable")).split(" ").map(Number);
+    assert.equal(dexterous, vertical, "dexterity colours every point some pitch reaches");
+    assert.match(await page.textContent("#map-legend"), /Range of tool pitches.*0° \(one pitch only\).*180° or more/);
+    assert.match(await page.textContent("#map-dexterity-note"), /\d+ points of these sections are reached at one pitch only/);
+    assert.ok(await page.isHidden("#map-dexterity-note") === false);
+    assert.notEqual(await pixels("#map-vertical"), before, "the section was repainted");
+    await saveShot(page, "workspace-dexterity.png");
+    await page.selectOption("#map-mode", "sensitivity");
+    await page.waitForSelector('#workspace[data-mode="sensitivity"]');
+    assert.match(await page.textContent("#map-legend"), /cm\/°/);
     assert.deepEqual(problems, []);
     await page.close();
   });

@@ -39,6 +39,8 @@ const WASM_FEATURES: &[&str] = &[
 
 /// The goals the issue sets.
 const GOAL_MAP_MS: f64 = 50.0;
+/// The dexterity map of a 10⁴-point section, in the page.
+const GOAL_DEXTERITY_MS: f64 = 20.0;
 const GOAL_FRAME_SCRIPT_MS: f64 = 4.0;
 const GOAL_FIRST_FRAME_MS: f64 = 1500.0;
 const GOAL_GZIP_BYTES: u64 = 1_000_000;
@@ -207,6 +209,13 @@ fn render(report: &Value, sizes: &[(&str, u64, u64); 2], chunks: &[dist::Chunk])
                 verdict(total <= GOAL_MAP_MS)
             )?;
         }
+        let dex = median_of(build, &["maps", "dexterity", "ms"])?;
+        let dex_reachable = number(build, &["maps", "dexterity", "reachable"])?;
+        writeln!(
+            s,
+            "  dexterity map, 10^4-point section ({dex_reachable:.0} reachable): median {dex:.1} ms  goal ≤ {GOAL_DEXTERITY_MS} ms {}",
+            verdict(dex <= GOAL_DEXTERITY_MS)
+        )?;
         let cart = number(build, &["maps", "cartesian", "ms"])?;
         writeln!(
             s,
@@ -272,6 +281,7 @@ mod tests {
                 "maps": {
                     "auto": { "samples": 1e6, "reachable": 5e5, "total": [total, 1.0, 3.0], "section": [1.0, 1.0, 1.0] },
                     "fixed -90": { "samples": 1e6, "reachable": 1e5, "total": [2.0, 4.0], "section": [1.0, 1.0] },
+                    "dexterity": { "ms": [12.0, 30.0, 14.0], "reachable": 5e3 },
                     "cartesian": { "ms": 900.0 }
                 },
                 "backends": {
@@ -297,6 +307,10 @@ mod tests {
         );
         // The median of [60, 1, 3] is 3: met; of [2, 4] is 3 as well.
         assert!(text.contains("median 3.0 ms"), "{text}");
+        assert!(
+            text.contains("dexterity map, 10^4-point section (5000 reachable): median 14.0 ms  goal ≤ 20 ms met"),
+            "{text}"
+        );
         assert!(text.contains("990000 B gzipped  met"), "{text}");
         assert!(text.contains("1000001 B gzipped  NOT met"), "{text}");
         assert!(

@@ -1,6 +1,7 @@
 //! The workspace panel: two cross-sections of the reachable envelope, coloured by how far the tip
-//! moves per degree of servo error, recomputed whenever the target, the pitch policy or the arm
-//! changes.
+//! moves per degree of servo error or — the other map mode — by how wide a range of tool pitches
+//! reaches each point (dexterity), recomputed whenever the target, the pitch policy, the mode or
+//! the arm changes.
 
 use ik_core::{PitchPolicy, Solver};
 use leptos::html::Canvas;
@@ -9,7 +10,7 @@ use wasm_bindgen::{Clamped, JsCast};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
 use super::context::{PageArm, PageRequest};
-use crate::maps::{self, Section};
+use crate::maps::{self, DEXTERITY_TOP_DEG, MapMode, Section};
 use crate::state::{PitchMode, fixed};
 
 /// Drawing-buffer sizes (px) of the two canvases; CSS scales them to the card.
@@ -35,7 +36,12 @@ pub fn WorkspacePanel() -> impl IntoView {
     let horizontal_ref = NodeRef::<Canvas>::new();
     let (ms, set_ms) = signal(None::<f64>);
     let (counts, set_counts) = signal((0usize, 0usize));
-    let top = move || arm.with(maps::scale_max);
+    let (single, set_single) = signal(0usize);
+    let mode = RwSignal::new(MapMode::Sensitivity);
+    let top = move || match mode.get() {
+        MapMode::Sensitivity => format!("{:.2} cm/°", arm.with(maps::scale_max)),
+        MapMode::Dexterity => format!("{DEXTERITY_TOP_DEG:.0}° or more"),
+    };
 
     // Recompute only when what a map depends on changes: the arm, the plane (yaw, height) and the
     // pitch.
@@ -48,20 +54,35 @@ pub fn WorkspacePanel() -> impl IntoView {
             };
             let target = [r.x, r.y, r.z];
             let ok = target.iter().all(|v| v.is_finite());
-            (arm, ok.then_some(target), pitch)
+            (arm, ok.then_some(target), pitch, mode.get())
         })
     });
     Effect::new(move |_| {
-        let (arm, target, pitch) = key.get();
-        let top = maps::scale_max(&arm);
+        let (arm, target, pitch, mode) = key.get();
+        let top = match mode {
+            MapMode::Sensitivity => maps::scale_max(&arm),
+            MapMode::Dexterity => DEXTERITY_TOP_DEG,
+        };
         let (Some(vc), Some(hc)) = (vertical_ref.get(), horizontal_ref.get()) else {
             return;
         };
         let target = target.unwrap_or([20.0, 0.0, 5.0]);
         let start = now_ms();
         let solver = Solver::new(&arm);
-        let vertical = Section::compute(&solver, maps::vertical_grid(&arm, target), pitch);
-        let horizontal = Section::compute(&solver, maps::horizontal_grid(&arm, target), pitch);
+        let (vg, hg) = (
+            maps::vertical_grid(&arm, target),
+            maps::horizontal_grid(&arm, target),
+        );
+        let (vertical, horizontal) = match mode {
+            MapMode::Sensitivity => (
+                Section::compute(&solver, vg, pitch),
+                Section::compute(&solver, hg, pitch),
+            ),
+            MapMode::Dexterity => (
+                Section::dexterity(&solver, vg),
+                Section::dexterity(&solver, hg),
+            ),
+        };
         let took = now_ms() - start;
         let outward = target[0].hypot(target[1]);
         let reach = arm.max_reach() + 2.0;
@@ -89,6 +110,7 @@ pub fn WorkspacePanel() -> impl IntoView {
         );
         set_ms.set(Some(took));
         set_counts.set((vertical.reachable, horizontal.reachable));
+        set_single.set(vertical.single_pitch + horizontal.single_pitch);
     });
 
     view! {
@@ -101,8 +123,24 @@ pub fn WorkspacePanel() -> impl IntoView {
                 let (v, h) = counts.get();
                 format!("{v} {h}")
             }
+            data-mode=move || mode.get().key()
         >
             <h2 id="workspace-title">"Where the arm can reach"</h2>
+            <label class="map-mode">
+                <span>"Colour by"</span>
+                <select
+                    id="map-mode"
+                    prop:value=move || mode.get().key()
+                    on:change=move |ev| {
+                        if let Some(m) = MapMode::from_key(&event_target_value(&ev)) {
+                            mode.set(m);
+                        }
+                    }
+                >
+                    <option value="sensitivity">"Sensitivity: tip error per degree of servo error"</option>
+                    <option value="dexterity">"Dexterity: range of tool pitches that reach"</option>
+                </select>
+            </label>
             <p class="explain">
                 "The coloured area is the arm's "
                 <strong>"workspace"</strong>
@@ -143,15 +181,29 @@ pub fn WorkspacePanel() -> impl IntoView {
                 </figure>
             </div>
             <div class="legend" id="map-legend">
-                <span class="legend-title">"Tip error per degree of servo error"</span>
+                <span class="legend-title">
+                    {move || match mode.get() {
+                        MapMode::Sensitivity => "Tip error per degree of servo error",
+                        MapMode::Dexterity => "Range of tool pitches that reach the point",
+                    }}
+                </span>
                 <span class="legend-bar" style=format!("background: {}", maps::css_gradient())></span>
                 <span class="legend-ends">
-                    <span>"0 cm/°"</span>
-                    <span id="map-scale-top">{move || format!("{:.2} cm/°", top())}</span>
+                    <span>
+                        {move || match mode.get() {
+                            MapMode::Sensitivity => "0 cm/°",
+                            MapMode::Dexterity => "0° (one pitch only)",
+                        }}
+                    </span>
+                    <span id="map-scale-top">{top}</span>
                 </span>
             </div>
-            <p class="explain">
+            <p class="explain" hidden=move || mode.get() != MapMode::Sensitivity>
                 "The colour says how far the tip moves when each servo is off by one degree (from the arm's Jacobian). Dark: a small error; yellow: a large one. Far from the base every degree swings a longer lever, which is why the errors in the paper grow with reach."
+            </p>
+            <p class="explain" id="map-dexterity-note" hidden=move || mode.get() != MapMode::Dexterity>
+                "The colour says from how many directions the tool can reach the point: the total range of tool pitches (any pitch, whatever the pitch policy) at which the tip gets there within the joint limits, computed exactly from the arm's geometry. Dark purple: only one pitch, as on the outer shell; yellow: a wide choice, where a gripper can approach from above or from the side. "
+                {move || format!("{} points of these sections are reached at one pitch only.", single.get())}
             </p>
             <p class="timing">
                 {move || {

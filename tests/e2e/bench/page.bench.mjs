@@ -64,7 +64,8 @@ async function firstFrame(browser, url, backend) {
   return summary(times);
 }
 
-/** The 10⁶-sample envelope and the Cartesian comparison, timed inside the page's wasm. */
+/** The 10⁶-sample envelope, the 10⁴-point dexterity map and the Cartesian comparison, timed
+ * inside the page's wasm. */
 async function maps(page) {
   return page.evaluate(
     async ({ runs }) => {
@@ -86,6 +87,13 @@ async function maps(page) {
         }
         result[name] = { section, fill, total, samples: last[2], reachable: last[3] };
       }
+      const dexterity = [];
+      let dex;
+      for (let i = 0; i < runs; i++) {
+        dex = wasm.benchDexterity(100, 100);
+        dexterity.push(dex[0]);
+      }
+      result.dexterity = { ms: dexterity, samples: 1e4, reachable: dex[1] };
       const cart = wasm.benchCartesian(100, NaN);
       result.cartesian = { ms: cart[0], samples: 1e6, reachable: cart[1] };
       return result;
