@@ -211,6 +211,53 @@ describe("the hardware link: virtual arm", () => {
   });
 });
 
+describe("the hardware link: Stop", () => {
+  it("Escape stops the arm at once, nothing moves while stopped, Resume goes on", async () => {
+    const { context, page, problems } = await open();
+    assert.ok(await page.isHidden("#stop-bar"), "no Stop without an arm");
+    await connect(page);
+    await waitForPulses(page, caseNamed("default").expected.pulses_us, "default target");
+    assert.ok(await page.isVisible("#link-stop"), "Stop is in view while connected");
+    // Scrolled to the other end of the page, Stop is still in the window.
+    await page.evaluate(() => window.scrollTo(0, 0));
+    const box = await page.locator("#link-stop").boundingBox();
+    const viewport = page.viewportSize();
+    assert.ok(box && box.y >= 0 && box.y + box.height <= viewport.height, `Stop at ${JSON.stringify(box)}`);
+
+    // On the way to a far target, Escape.
+    const target = caseNamed("link-target");
+    await enter(page, target.input);
+    await page.waitForFunction(() => document.querySelector("#device-state")?.textContent.trim() === "moving", null, {
+      timeout: 10_000,
+    });
+    await page.keyboard.press("Escape");
+    await page.waitForFunction(() => document.querySelector("#device-state")?.textContent.trim() === "stopped", null, {
+      timeout: 5_000,
+    });
+    assert.ok(await page.isVisible("#link-resume"));
+    assert.match(await text(page, "#link-stopped"), /nothing moves until you resume/);
+    const held = await devicePulses(page);
+    assert.ok(!within(held, target.expected.pulses_us), "stopped short of the target");
+    // A new target while stopped: nothing moves, nothing is refused (nothing was sent).
+    const nacks = Number(await text(page, "#link-nacks"));
+    await enter(page, caseNamed("default").input);
+    await page.waitForTimeout(1500);
+    assert.deepEqual(await devicePulses(page), held, "nothing moved while stopped");
+    assert.equal(await text(page, "#device-state"), "stopped");
+    assert.equal(Number(await text(page, "#link-nacks")), nacks);
+    // Resume: on to what the page wants now.
+    await page.click("#link-resume");
+    await waitForPulses(page, caseNamed("default").expected.pulses_us, "default target after resume");
+    assert.ok(await page.isHidden("#link-resume"));
+    assert.equal(await text(page, "#device-state"), "idle");
+    await page.click("#link-disconnect");
+    await page.waitForSelector('#link-phase[data-phase="off"]');
+    assert.ok(await page.isHidden("#stop-bar"));
+    assert.deepEqual(problems, []);
+    await context.close();
+  });
+});
+
 describe("the hardware link: a browser without Web Serial", () => {
   it("says so clearly, and the virtual arm still works", async () => {
     const { context, page, problems } = await open({

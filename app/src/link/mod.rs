@@ -122,6 +122,8 @@ pub struct LinkView {
     pub fault: Option<LinkFault>,
     /// How the last "write to the arm" ended; `None` while one is under way or before the first.
     pub stored: Option<Stored>,
+    /// Whether the person stopped the arm ([`Link::stop`]) and has not resumed.
+    pub halted: bool,
 }
 
 impl LinkView {
@@ -188,6 +190,7 @@ impl Link {
             v.config = None;
             v.fault = None;
             v.stored = None;
+            v.halted = false;
         });
         let weak: Weak<Inner> = Rc::downgrade(&inner);
         let timer = Interval::new(TICK_MS, move || {
@@ -268,6 +271,7 @@ impl Link {
         let (hello, status, health) = (protocol.hello(), protocol.status(), protocol.health());
         let config = protocol.device_config();
         let line = protocol.last_line().map(str::to_owned);
+        let halted = protocol.is_halted();
         drop(protocol);
         self.inner.view.update(|v| {
             v.phase = phase;
@@ -276,6 +280,7 @@ impl Link {
             v.health = health;
             v.line = line;
             v.config = config;
+            v.halted = halted;
             if stored.is_some() {
                 v.stored = stored;
             }
@@ -295,6 +300,25 @@ impl Link {
         }
         self.inner.protocol.borrow_mut().store_config();
         self.inner.view.update(|v| v.stored = None);
+        self.tick();
+    }
+
+    /// Stops the arm at once, through the firmware's stop: the frame goes out now, ahead of
+    /// anything else, and nothing is streamed until [`Link::resume`].
+    pub fn stop(&self) {
+        if self.inner.closed.get() {
+            return;
+        }
+        self.inner.protocol.borrow_mut().stop();
+        self.tick();
+    }
+
+    /// Leaves a stop at the person's word: the arm goes on to the page's target.
+    pub fn resume(&self) {
+        if self.inner.closed.get() {
+            return;
+        }
+        self.inner.protocol.borrow_mut().resume();
         self.tick();
     }
 

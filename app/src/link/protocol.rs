@@ -179,6 +179,21 @@ pub struct LinkCore {
     store_acked: bool,
     /// How the last store request ended, until [`LinkCore::take_stored`].
     stored: Option<Stored>,
+    /// Whether the person stopped the arm, and what is due to the device about it.
+    halt: Halt,
+}
+
+/// The person's Stop, and the way back from it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Halt {
+    /// Streaming as usual.
+    Running,
+    /// A stop goes out at the next poll, ahead of everything else.
+    StopDue,
+    /// Stopped: nothing but heartbeats goes out (the firmware would refuse moves anyway).
+    Stopped,
+    /// An attach goes out at the next poll, then the wanted joints again.
+    ResumeDue,
 }
 
 impl LinkCore {
@@ -212,7 +227,27 @@ impl LinkCore {
             store_due: false,
             store_acked: false,
             stored: None,
+            halt: Halt::Running,
         }
+    }
+
+    /// Stops the arm where it is, at the next poll and ahead of anything else (the firmware's
+    /// stop: it holds and refuses moves); no joints are streamed until [`LinkCore::resume`].
+    pub fn stop(&mut self) {
+        self.halt = Halt::StopDue;
+    }
+
+    /// Leaves the stop at the person's word: an attach, then the wanted joints again.
+    pub fn resume(&mut self) {
+        if self.halt != Halt::Running {
+            self.halt = Halt::ResumeDue;
+        }
+    }
+
+    /// Whether the person has stopped the arm (and not resumed).
+    #[must_use]
+    pub fn is_halted(&self) -> bool {
+        matches!(self.halt, Halt::StopDue | Halt::Stopped)
     }
 
     /// The configuration the device should hold from now on; `None` to leave it alone (a real
@@ -434,6 +469,24 @@ impl LinkCore {
             }
             return Ok(out);
         }
+        match self.halt {
+            Halt::StopDue => {
+                let seq = self.seq();
+                self.frame(&HostMessage::Stop { seq }, now_ms, &mut out);
+                self.in_flight.push_back(InFlight::new(seq, now_ms));
+                self.halt = Halt::Stopped;
+            }
+            Halt::ResumeDue => {
+                let seq = self.seq();
+                self.frame(&HostMessage::Attach { seq }, now_ms, &mut out);
+                self.in_flight.push_back(InFlight::new(seq, now_ms));
+                self.halt = Halt::Running;
+                // The arm stopped short of what was sent: send it again.
+                self.sent = None;
+                self.refused = None;
+            }
+            Halt::Running | Halt::Stopped => {}
+        }
         // Unanswered frames.
         while let Some(f) = self.in_flight.front() {
             if now_ms - f.sent_ms < DROP_AFTER_MS {
@@ -466,7 +519,7 @@ impl LinkCore {
                 ..InFlight::new(seq, now_ms)
             });
         }
-        if let Some(joints) = self.wanted {
+        if let Some(joints) = self.wanted.filter(|_| self.halt == Halt::Running) {
             let changed = self.sent.is_none_or(|(s, _)| s != joints);
             let retry = self.accepted != Some(joints)
                 && self.refused != Some(joints)
@@ -490,7 +543,9 @@ impl LinkCore {
                 return Ok(out);
             }
         }
-        if now_ms - self.last_send_ms >= HEARTBEAT_MS && self.wanted == self.sent.map(|(j, _)| j) {
+        if now_ms - self.last_send_ms >= HEARTBEAT_MS
+            && (self.halt == Halt::Stopped || self.wanted == self.sent.map(|(j, _)| j))
+        {
             let seq = self.seq();
             self.frame(&HostMessage::Heartbeat { seq }, now_ms, &mut out);
             self.in_flight.push_back(InFlight::new(seq, now_ms));

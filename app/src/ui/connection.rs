@@ -160,6 +160,25 @@ pub fn ConnectionPanel(
             l.close();
         }
     });
+    let connected = move || view.with(|v| v.phase == LinkPhase::Connected);
+    let halted = move || view.with(|v| v.halted);
+    let stop = move || {
+        if let Some(l) = link.get_value() {
+            l.stop();
+        }
+    };
+    let resume = move |_| {
+        if let Some(l) = link.get_value() {
+            l.resume();
+        }
+    };
+    // Escape stops a connected arm from anywhere on the page.
+    let escape = window_event_listener(leptos::ev::keydown, move |ev| {
+        if ev.key() == "Escape" && connected() {
+            stop();
+        }
+    });
+    on_cleanup(move || escape.remove());
 
     let phase = move || view.with(|v| v.phase.clone());
     let busy = move || phase() != LinkPhase::Off;
@@ -231,6 +250,24 @@ pub fn ConnectionPanel(
                         LinkPhase::Connecting => "connecting…",
                         LinkPhase::Connected => "connected",
                     }}
+                </span>
+            </div>
+            // Always in view while an arm is connected (fixed to the window's corner).
+            <div class="stop-bar" id="stop-bar" hidden=move || !connected()>
+                <button
+                    id="link-stop"
+                    type="button"
+                    class="stop-button"
+                    aria-keyshortcuts="Escape"
+                    on:click=move |_| stop()
+                >
+                    "Stop (Esc)"
+                </button>
+                <button id="link-resume" type="button" hidden=move || !halted() on:click=resume>
+                    "Resume"
+                </button>
+                <span id="link-stopped" role="status" hidden=move || !halted()>
+                    "Stopped: the arm holds where it is; nothing moves until you resume."
                 </span>
             </div>
             <p

@@ -422,3 +422,47 @@ fn items_the_device_already_holds_are_not_sent_again() {
         .collect();
     assert_eq!(items, [trimmed_base().items()[0]]);
 }
+
+#[test]
+fn stop_halts_the_arm_at_once_and_nothing_moves_until_resumed() {
+    let mut b = Bench::new();
+    b.link.set_wanted(Some(target()));
+    b.run(6000);
+    assert_eq!(b.link.status().unwrap().joints, target());
+    // On its way to another target, the person stops it.
+    let other = {
+        let arm = ik_core::Arm::paper();
+        let s = arm.solve(ik_core::Target::new(10.0, -15.0, 25.0)).unwrap();
+        proto::config::pose_to_wire(arm.held(s.joints))
+    };
+    b.link.set_wanted(Some(other));
+    b.run(200);
+    b.link.stop();
+    assert!(b.link.is_halted());
+    // The stop is the first frame of the next poll, however recent the last one.
+    let out = b.link.poll(f64::from(b.now)).unwrap();
+    let body = out.split(|&x| x == 0).find(|f| !f.is_empty()).unwrap();
+    let first: HostMessage = proto::frame::decode(body).unwrap();
+    assert!(matches!(first, HostMessage::Stop { .. }), "{first:?}");
+    b.arm.receive(&out);
+    b.run(200);
+    let held = b.link.status().unwrap();
+    assert_eq!(held.state, State::Stopped);
+    assert_ne!(held.joints, other, "stopped short of the target");
+    // Stopped: a new target is not streamed; the watchdog is still fed; nothing moves.
+    b.link.set_wanted(Some(target()));
+    let nacks = b.link.health().nacks;
+    b.run(3000);
+    let still = b.link.status().unwrap();
+    assert_eq!(still.state, State::Stopped);
+    assert_eq!(still.joints, held.joints);
+    assert_eq!(b.link.health().nacks, nacks, "no move was even tried");
+    // The person resumes: the arm goes on to what is wanted now.
+    b.link.resume();
+    assert!(!b.link.is_halted());
+    b.run(6000);
+    let s = b.link.status().unwrap();
+    assert_eq!(s.state, State::Idle);
+    assert_eq!(s.joints, target());
+    assert_eq!(b.link.health().dropped, 0);
+}
