@@ -11,8 +11,11 @@ compile_error!(
 );
 
 pub mod arm;
+#[cfg(feature = "calibrate")]
+pub mod calibrate;
 mod error;
 pub mod joints;
+pub mod error_model;
 pub mod kinematics;
 #[cfg(feature = "lab")]
 pub mod lab;
