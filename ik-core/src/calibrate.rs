@@ -65,7 +65,7 @@ pub enum Parameter {
     Length(usize),
 }
 
-const LENGTH_NAMES: [&str; 4] = ["base height", "L1", "L2", "L3"];
+const LENGTH_NAMES: [&str; 4] = ["base height", "L1 length", "L2 length", "L3 length"];
 
 impl Parameter {
     /// Every parameter, in the priority the identifiability test admits them.
@@ -115,7 +115,7 @@ impl fmt::Display for Parameter {
         match *self {
             Self::Offset(j) => write!(f, "{j} offset"),
             Self::Sag(j) => write!(f, "{j} sag"),
-            Self::Length(k) => write!(f, "{} length", LENGTH_NAMES[k]),
+            Self::Length(k) => f.write_str(LENGTH_NAMES[k]),
         }
     }
 }

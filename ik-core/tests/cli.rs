@@ -1714,3 +1714,140 @@ fn program_plans_on_the_arm_given_with_arm() {
         "{err}"
     );
 }
+
+/// Two JSON values equal but for numbers within 1e-4 of each other.
+fn assert_close(a: &Value, b: &Value) {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!((x - y).abs() <= 1e-4 * x.abs().max(1.0), "{x} vs {y}");
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            assert_eq!(x.len(), y.len(), "{a} vs {b}");
+            for (k, v) in x {
+                assert_close(v, &y[k]);
+            }
+        }
+        _ => assert_eq!(a, b),
+    }
+}
+
+/// A measured table with recorded joints: 24 poses across the ranges, each target the nominal
+/// arm's tip and each "actual" tip the arm's with `offsets` (°) added to the joints.
+fn offset_table(offsets: [f32; 4]) -> String {
+    let arm = Arm::paper();
+    let mut t = String::from(
+        "no,target_x_cm,target_y_cm,target_z_cm,actual_x_cm,actual_y_cm,actual_z_cm,j1_deg,j2_deg,j3_deg,j4_deg\n",
+    );
+    for i in 0..24 {
+        let f = i as f32;
+        let d = [
+            -70.0 + 6.0 * f,
+            30.0 + (f * 37.0) % 120.0,
+            -70.0 + (f * 23.0) % 120.0,
+            -80.0 + (f * 41.0) % 150.0,
+        ];
+        let target = arm.tip(&ik_core::Joints::from_degrees(d));
+        let actual = arm.tip(&ik_core::Joints::from_degrees(std::array::from_fn(|j| {
+            d[j] + offsets[j]
+        })));
+        t += &format!(
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
+            i + 1,
+            target[0],
+            target[1],
+            target[2],
+            actual[0],
+            actual[1],
+            actual[2],
+            d[0],
+            d[1],
+            d[2],
+            d[3]
+        );
+    }
+    t
+}
+
+#[test]
+fn calibrate_json_recovers_offsets_and_its_arm_reads_back() {
+    let offsets = [1.5, -2.0, 2.5, -1.0];
+    let path = scratch("offsets.csv", &offset_table(offsets));
+    let o = reachlab(&["calibrate", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v = json(&o);
+    let got = nums(&v["offsets_deg"]);
+    assert_eq!(got.len(), 4);
+    for (g, w) in got.iter().zip(offsets) {
+        assert!((g - f64::from(w)).abs() < 0.01, "{got:?} vs {offsets:?}");
+    }
+    assert!(v["rms_before_cm"].as_f64().unwrap() > 0.5);
+    assert!(v["rms_after_cm"].as_f64().unwrap() < 0.01);
+    assert!(v["cross_validated_rms_cm"].as_f64().unwrap() < 0.01);
+    for key in ["fitted", "unidentifiable", "warnings", "rows", "error_model"] {
+        assert!(!v[key].is_null(), "{key} missing");
+    }
+    // The corrected arm is an arm file: `--arm` reads it and prints it back, the same to f32
+    // rounding (the file's degrees go through radians).
+    let arm_path = scratch("calibrated-arm.json", &v["arm"].to_string());
+    let back = reachlab(&["--arm", arm_path.to_str().unwrap(), "arm"]);
+    assert_eq!(code(&back), 0, "{}", stderr(&back));
+    assert_close(&json(&back), &v["arm"]);
+    // Its servo zeros carry the offsets: p0' = p0 - 11.11 us/deg * offset.
+    let p0 = v["arm"]["shoulder"]["servo"]["pulse_at_zero_us"].as_f64().unwrap();
+    assert!((p0 - (500.0 + 2000.0 / 180.0 * 2.0)).abs() < 0.2, "{p0}");
+}
+
+#[test]
+fn calibrate_on_table_one_reports_and_warns() {
+    let o = reachlab(&["calibrate", TABLE1]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("before 6.93 cm"), "{out}");
+    assert!(out.contains("Leave-one-out RMS"), "{out}");
+    assert!(out.contains("Error model fitted"), "{out}");
+    let err = stderr(&o);
+    assert!(err.contains("cannot identify the"), "{err}");
+    assert!(err.contains("only 10 rows"), "{err}");
+}
+
+#[test]
+fn calibrate_on_the_base_axis_warns_about_the_base_offset() {
+    let mut t = String::from("no,target_x_cm,target_y_cm,target_z_cm,actual_x_cm,actual_y_cm,actual_z_cm\n");
+    for i in 0..8 {
+        let z = 20.0 + 3.0 * i as f32;
+        t += &format!("{},0,0,{z},0.3,-0.2,{}\n", i + 1, z - 1.0);
+    }
+    let path = scratch("on-axis.csv", &t);
+    let o = reachlab(&["calibrate", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v = json(&o);
+    let warnings: Vec<&str> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.starts_with("cannot identify the base offset: it moves no measured tip")),
+        "{warnings:?}"
+    );
+}
+
+#[test]
+fn calibrate_exit_codes_follow_stats() {
+    let mut t = offset_table([1.0, 0.0, 0.0, 0.0]);
+    t += "25,1,2,three,4,5,6,0,90,0,0\n";
+    let path = scratch("offsets-broken.csv", &t);
+    let o = reachlab(&["calibrate", path.to_str().unwrap()]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    assert!(stderr(&o).contains("line 26"), "{}", stderr(&o));
+    let missing = reachlab(&["calibrate", "no-such-file.csv", "--json"]);
+    assert_eq!(code(&missing), 2);
+    let one = scratch("one-row.csv", "no,target_x_cm,target_y_cm,target_z_cm,actual_x_cm,actual_y_cm,actual_z_cm\n1,10,0,30,11,0,29\n");
+    let o = reachlab(&["calibrate", one.to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 2);
+    assert_eq!(json(&o)["code"], "cannot_calibrate");
+}

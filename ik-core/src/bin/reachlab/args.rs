@@ -20,6 +20,8 @@ Examples:
   reachlab urdf > reachlab.urdf          the arm for RViz, MoveIt or Gazebo
   reachlab program assets/programs/pick-and-place.json --csv > run.csv
                                          a program's joint samples at 50 Hz
+  reachlab calibrate measured.csv --json > cal.json
+                                         joint offsets fitted to measurements, a corrected arm
 
 Exit codes: 0 success; 1 some CSV rows were malformed (the rest were processed);
 2 the command failed (unreachable target, bad file, bad arguments).";
@@ -65,6 +67,55 @@ pub enum Command {
     /// Plan a program (waypoints in JSON): a summary, or with --csv its joint samples at 50 Hz.
     #[command(after_help = PROGRAM_HELP)]
     Program(ProgramArgs),
+    /// Fit joint offsets (and where the data allow, gravity sag and link lengths) to measured
+    /// positions (Table I format): before/after error and the corrected arm.
+    #[command(after_help = CALIBRATE_HELP)]
+    Calibrate(CalibrateArgs),
+}
+
+const CALIBRATE_HELP: &str = "\
+Input: the CSV that `stats` reads (the paper's Table I; optionally columns j1_deg..j4_deg,
+the joints commanded). A row without joints is taken as commanded by the IK solution of its
+target on the arm (--arm, else the paper's), with auto pitch nearest straight down, as `solve`
+gives it. Rows not measured yet are left out; malformed rows are reported as for `stats` and
+make the exit code 1.
+
+The model: actual joint = commanded + offset, plus gravity sag (compliance x gravity torque of
+the link and servo masses, ik_core::error_model's defaults), on an arm whose base height and
+link lengths may be off. Levenberg-Marquardt fits what the rows can identify, in the order
+offsets, sag, lengths; every parameter they cannot (its effect lost in the noise, or tangled
+with the others: condition number over 100) is held at zero and named in a warning.
+
+Output (cm and degrees): the offsets (base first, in `solve`'s convention: actual = commanded +
+offset), the RMS error before and after, leave-one-out cross-validated RMS (each row predicted
+by a fit of the others: what to expect on new targets), the error model's sag scale and
+backlash and the share of the error they explain, and the corrected arm: offsets in the
+servos' zero pulses, corrected lengths, limits narrowed where a shifted servo no longer
+reaches them. The arm file has no place for sag: it is reported, not applied.
+
+JSON keys: offsets_deg, rms_before_cm, rms_after_cm, rms_arm_cm, cross_validated_rms_cm,
+sag_deg_per_nm, length_corrections_cm, fitted, unidentifiable, uncertain, condition_number,
+warnings, rows, error_model, arm (pass it back with --arm), skipped.
+
+Examples:
+  reachlab calibrate tests/data/table1-target-vs-actual.csv
+  reachlab calibrate measured.csv --json | jq .arm > calibrated-arm.json
+  reachlab --arm calibrated-arm.json solve 10 0 30";
+
+/// `reachlab calibrate`.
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    /// CSV file in the paper's Table I format (`-` reads stdin).
+    #[arg(value_name = "FILE.csv")]
+    pub file: PathBuf,
+
+    /// Fit no gravity-sag compliances.
+    #[arg(long)]
+    pub no_sag: bool,
+
+    /// Fit no base-height or link-length corrections.
+    #[arg(long)]
+    pub no_lengths: bool,
 }
 
 const SOLVE_HELP: &str = "\

@@ -3,6 +3,7 @@
 
 mod args;
 mod arm;
+mod calibrate;
 #[cfg(test)]
 mod campaign;
 mod csv;
@@ -41,6 +42,7 @@ fn dispatch(cli: &Cli) -> Result<u8, Failure> {
         Command::Urdf => urdf::run(&arm),
         Command::Arm => arm::run(&arm),
         Command::Program(a) => program::run(&arm, a, cli.json),
+        Command::Calibrate(a) => calibrate::run(&arm, a, cli.json),
     }
 }
 
