@@ -1,7 +1,9 @@
 //! `cargo bench -p ik-core`: the closed form against the `k` crate's Jacobian IK, side by side on the
 //! same targets, plus the batch kernel. Criterion times each; a closing table prints success rate,
 //! worst tip error and the speed ratio from medians measured in this same run. The `dexterity`
-//! group times the dexterity map over a 100 × 100 section and prints its median.
+//! group times the dexterity map over a 100 × 100 section and prints its median. With the
+//! `error-model` feature, the `error_model` group times the Monte Carlo of 10⁴ samples at one
+//! target (the page's goal: ≤ 50 ms in wasm) and the linearised prediction at the same pose.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -167,8 +169,36 @@ fn bench_dexterity(c: &mut Criterion, arm: &Arm) {
     );
 }
 
+#[cfg(feature = "error-model")]
+fn bench_error_model(c: &mut Criterion, arm: &Arm) {
+    use ik_core::error_model::{ErrorModel, MIN_SAMPLES};
+    let model = ErrorModel::HOBBY;
+    let joints = arm.solve(Target::new(15.0, 5.0, 20.0)).unwrap().joints;
+    let mut g = c.benchmark_group("error_model");
+    g.sample_size(30);
+    g.bench_function("monte_carlo_10k", |b| {
+        b.iter(|| model.monte_carlo(arm, black_box(&joints), MIN_SAMPLES, 1))
+    });
+    g.bench_function("linearised", |b| {
+        b.iter(|| model.linearised(arm, black_box(&joints)))
+    });
+    g.finish();
+    let mc_ns = median_ns(31, 1, || {
+        black_box(model.monte_carlo(arm, &joints, MIN_SAMPLES, 1));
+    });
+    let lin_ns = median_ns(1001, 1, || {
+        black_box(model.linearised(arm, &joints));
+    });
+    println!(
+        "error model at (15, 5, 20) cm: Monte Carlo of {MIN_SAMPLES} samples median {:.2} ms, linearised {lin_ns:.0} ns",
+        mc_ns / 1e6
+    );
+}
+
 fn bench(c: &mut Criterion) {
     let arm = Arm::paper();
+    #[cfg(feature = "error-model")]
+    bench_error_model(c, &arm);
     bench_dexterity(c, &arm);
     let solver = Solver::new(&arm);
     let ts = targets(&arm, TARGETS);

@@ -400,7 +400,7 @@ pub fn calibrate(
             .enumerate()
             .filter(|(_, (k, _))| **k >= SAG)
             .map(|(i, (&k, &e))| (i, e / least_squares::Model::scale(&model, k)))
-            .filter(|(_, r)| !(*r <= least_squares::UNCERTAIN))
+            .filter(|(_, r)| r.is_nan() || *r > least_squares::UNCERTAIN)
             .max_by(|a, b| a.1.total_cmp(&b.1));
         match worst {
             Some((i, ratio)) => held.push((free.remove(i), Held::Uncertain(ratio))),
@@ -418,8 +418,13 @@ pub fn calibrate(
     let uncertain = free
         .iter()
         .zip(&errors)
-        .map(|(&k, &e)| (Parameter::ALL[k], e / least_squares::Model::scale(&model, k)))
-        .filter(|(_, r)| !(*r <= least_squares::UNCERTAIN))
+        .map(|(&k, &e)| {
+            (
+                Parameter::ALL[k],
+                e / least_squares::Model::scale(&model, k),
+            )
+        })
+        .filter(|(_, r)| r.is_nan() || *r > least_squares::UNCERTAIN)
         .collect();
     let condition_number = least_squares::scaled_condition(&model, &rows, &zero, &free);
     let parameter = |k: usize| Parameter::ALL[k];

@@ -26,7 +26,7 @@
 //!   and the random part through the position Jacobian there ([`Arm::position_jacobian`]),
 //!   `Cov[e] ≈ J·diag(Var δ)·Jᵀ`; cheap enough for a map ([`ErrorModel::map_linearised`]), no
 //!   allocation, no_std;
-//! - Monte Carlo ([`ErrorModel::monte_carlo`], feature `error-model`): `δ` drawn from a seeded
+//! - Monte Carlo (`ErrorModel::monte_carlo`, feature `error-model`): `δ` drawn from a seeded
 //!   PCG generator, the full FK per sample, percentiles of `|e|`. The tests check the two agree
 //!   at five poses across the workspace, for the default model and one with 2.5 times its sag and
 //!   four times its backlash: the Euclidean RMS within 1 % (measured: 0.36 % at worst), each
@@ -36,12 +36,12 @@
 //!
 //! Units at the interface: cm, degrees, µs, kg, N·m; radians inside.
 
+use crate::Solver;
 use crate::arm::Arm;
 use crate::joints::Joints;
 use crate::kinematics::target::{PitchPolicy, Target};
 use crate::math::{deg, sqrt};
 use crate::workspace::{MapSizeMismatch, PlaneGrid};
-use crate::Solver;
 
 #[cfg(feature = "error-model")]
 mod monte_carlo;
@@ -49,7 +49,7 @@ mod monte_carlo;
 mod tests;
 
 #[cfg(feature = "error-model")]
-pub use monte_carlo::{AxisSpread, MonteCarlo, MIN_SAMPLES};
+pub use monte_carlo::{AxisSpread, MIN_SAMPLES, MonteCarlo};
 
 /// Standard gravity (m/s²).
 pub const GRAVITY: f32 = 9.806_65;

@@ -14,8 +14,8 @@ pub mod arm;
 #[cfg(feature = "calibrate")]
 pub mod calibrate;
 mod error;
-pub mod joints;
 pub mod error_model;
+pub mod joints;
 pub mod kinematics;
 #[cfg(feature = "lab")]
 pub mod lab;

@@ -1784,7 +1784,13 @@ fn calibrate_json_recovers_offsets_and_its_arm_reads_back() {
     assert!(v["rms_before_cm"].as_f64().unwrap() > 0.5);
     assert!(v["rms_after_cm"].as_f64().unwrap() < 0.01);
     assert!(v["cross_validated_rms_cm"].as_f64().unwrap() < 0.01);
-    for key in ["fitted", "unidentifiable", "warnings", "rows", "error_model"] {
+    for key in [
+        "fitted",
+        "unidentifiable",
+        "warnings",
+        "rows",
+        "error_model",
+    ] {
         assert!(!v[key].is_null(), "{key} missing");
     }
     // The corrected arm is an arm file: `--arm` reads it and prints it back, the same to f32
@@ -1794,7 +1800,9 @@ fn calibrate_json_recovers_offsets_and_its_arm_reads_back() {
     assert_eq!(code(&back), 0, "{}", stderr(&back));
     assert_close(&json(&back), &v["arm"]);
     // Its servo zeros carry the offsets: p0' = p0 - 11.11 us/deg * offset.
-    let p0 = v["arm"]["shoulder"]["servo"]["pulse_at_zero_us"].as_f64().unwrap();
+    let p0 = v["arm"]["shoulder"]["servo"]["pulse_at_zero_us"]
+        .as_f64()
+        .unwrap();
     assert!((p0 - (500.0 + 2000.0 / 180.0 * 2.0)).abs() < 0.2, "{p0}");
 }
 
@@ -1813,7 +1821,9 @@ fn calibrate_on_table_one_reports_and_warns() {
 
 #[test]
 fn calibrate_on_the_base_axis_warns_about_the_base_offset() {
-    let mut t = String::from("no,target_x_cm,target_y_cm,target_z_cm,actual_x_cm,actual_y_cm,actual_z_cm\n");
+    let mut t = String::from(
+        "no,target_x_cm,target_y_cm,target_z_cm,actual_x_cm,actual_y_cm,actual_z_cm\n",
+    );
     for i in 0..8 {
         let z = 20.0 + 3.0 * i as f32;
         t += &format!("{},0,0,{z},0.3,-0.2,{}\n", i + 1, z - 1.0);
@@ -1846,7 +1856,10 @@ fn calibrate_exit_codes_follow_stats() {
     assert!(stderr(&o).contains("line 26"), "{}", stderr(&o));
     let missing = reachlab(&["calibrate", "no-such-file.csv", "--json"]);
     assert_eq!(code(&missing), 2);
-    let one = scratch("one-row.csv", "no,target_x_cm,target_y_cm,target_z_cm,actual_x_cm,actual_y_cm,actual_z_cm\n1,10,0,30,11,0,29\n");
+    let one = scratch(
+        "one-row.csv",
+        "no,target_x_cm,target_y_cm,target_z_cm,actual_x_cm,actual_y_cm,actual_z_cm\n1,10,0,30,11,0,29\n",
+    );
     let o = reachlab(&["calibrate", one.to_str().unwrap(), "--json"]);
     assert_eq!(code(&o), 2);
     assert_eq!(json(&o)["code"], "cannot_calibrate");

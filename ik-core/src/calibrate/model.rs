@@ -126,7 +126,10 @@ mod tests {
             let t = torques(&nominal.lengths, &Masses::HOBBY, &q);
             let e = ErrorModel::HOBBY.gravity_torques_nm(&arm, &j);
             for k in 0..3 {
-                assert!((t[k] - f64::from(e[k])).abs() < 1e-5, "{d:?}: {t:?} vs {e:?}");
+                assert!(
+                    (t[k] - f64::from(e[k])).abs() < 1e-5,
+                    "{d:?}: {t:?} vs {e:?}"
+                );
             }
         }
     }

@@ -89,10 +89,15 @@ pub fn fit_model(
     }
     let sources = SourcesModel {
         nominal: Nominal::new(arm, error_model.masses),
-        compliance: error_model.sag_deg_per_nm.map(|c| f64::from(c).to_radians()),
+        compliance: error_model
+            .sag_deg_per_nm
+            .map(|c| f64::from(c).to_radians()),
     };
     let rows: Vec<Row> = rows_of(observations);
-    let start = [1.0, f64::from(error_model.servos[1].backlash_deg).to_radians()];
+    let start = [
+        1.0,
+        f64::from(error_model.servos[1].backlash_deg).to_radians(),
+    ];
     let p = least_squares::fit(&sources, &rows, &[0, 1], &start)
         .map_err(|reason| CalibrateError::NotConverged { reason })?;
     let errors = least_squares::standard_errors(&sources, &rows, &p, &[0, 1]);

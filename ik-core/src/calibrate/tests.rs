@@ -142,7 +142,11 @@ fn table_one_runs_and_reports() {
     let fit = calibrate(&arm, &rows, &Options::default()).unwrap();
     eprintln!("Table I: {fit:#?}");
     // Table II's errors, their RMS: √(Σe²/10) = 6.93 cm.
-    assert!((fit.rms_before_cm - 6.93).abs() < 0.01, "{}", fit.rms_before_cm);
+    assert!(
+        (fit.rms_before_cm - 6.93).abs() < 0.01,
+        "{}",
+        fit.rms_before_cm
+    );
     assert!(fit.rms_after_cm < fit.rms_before_cm);
     assert!(fit.cross_validated_rms_cm.is_some());
     let model = fit_model(&arm, &rows, &ErrorModel::HOBBY).unwrap();
@@ -171,8 +175,15 @@ fn targets_on_the_base_axis_cannot_identify_the_base_offset() {
     let (rows, _) = observations(&arm, &experiment);
     let fit = calibrate(&arm, &rows, &Options::default()).unwrap();
     eprintln!("held on a line: {:?}", fit.held);
-    assert!(fit.held.contains(&(Parameter::Offset(Joint::Base), Held::NoEffect)));
-    assert!(!fit.fitted.iter().any(|(p, _)| *p == Parameter::Offset(Joint::Base)));
+    assert!(
+        fit.held
+            .contains(&(Parameter::Offset(Joint::Base), Held::NoEffect))
+    );
+    assert!(
+        !fit.fitted
+            .iter()
+            .any(|(p, _)| *p == Parameter::Offset(Joint::Base))
+    );
 }
 
 #[test]
@@ -195,7 +206,11 @@ fn the_error_model_fit_recovers_its_own_sag_and_backlash() {
     let fit = fit_model(&arm, &rows, &ErrorModel::HOBBY).unwrap();
     eprintln!("{fit:#?}");
     assert!((fit.sag_scale - 2.0).abs() < 0.01, "{}", fit.sag_scale);
-    assert!((fit.backlash_deg - 1.0).abs() < 0.02, "{}", fit.backlash_deg);
+    assert!(
+        (fit.backlash_deg - 1.0).abs() < 0.02,
+        "{}",
+        fit.backlash_deg
+    );
     assert!(fit.explained_fraction > 0.999);
 }
 

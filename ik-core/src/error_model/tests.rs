@@ -1,6 +1,6 @@
 use super::*;
-use std::eprintln;
 use crate::joints::Joints;
+use std::eprintln;
 
 fn poses() -> [Joints; 5] {
     [
@@ -110,7 +110,11 @@ fn map_gives_nan_where_unreachable_and_checks_its_buffer() {
         .unwrap();
     assert!(reached > 0 && reached < 35);
     assert_eq!(out.iter().filter(|v| v.is_nan()).count(), 35 - reached);
-    assert!(out.iter().filter(|v| !v.is_nan()).all(|&v| v > 0.0 && v < 5.0));
+    assert!(
+        out.iter()
+            .filter(|v| !v.is_nan())
+            .all(|&v| v > 0.0 && v < 5.0)
+    );
     let mut short = [0.0f32; 3];
     assert!(
         ErrorModel::HOBBY

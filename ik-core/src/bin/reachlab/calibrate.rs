@@ -143,16 +143,14 @@ fn warnings(fit: &Fit, narrowed: &[bool; 4], corrected: &Arm, rows: usize) -> Ve
             "only {rows} rows: each parameter rests on a handful of measurements; 20 or more spread over the workspace would pin them"
         ));
     }
-    for j in 0..4 {
-        if narrowed[j] {
-            let joint = ik_core::Joint::ALL[j];
-            let l = corrected.limit(joint);
-            w.push(format!(
-                "{joint} limits narrowed to {:.1}..{:.1} deg in the corrected arm: its servo's shifted travel reaches no further",
-                l.min.to_degrees(),
-                l.max.to_degrees()
-            ));
-        }
+    let joints = ik_core::Joint::ALL.iter().zip(narrowed);
+    for (&joint, _) in joints.filter(|(_, n)| **n) {
+        let l = corrected.limit(joint);
+        w.push(format!(
+            "{joint} limits narrowed to {:.1}..{:.1} deg in the corrected arm: its servo's shifted travel reaches no further",
+            l.min.to_degrees(),
+            l.max.to_degrees()
+        ));
     }
     if fit.sag_deg_per_nm.iter().any(|&s| s != 0.0) {
         w.push(format!(
@@ -192,8 +190,7 @@ pub fn run(arm: &Arm, args: &CalibrateArgs, json: bool) -> Result<u8, Failure> {
         ..Options::default()
     };
     let cannot = |e: &dyn std::fmt::Display| {
-        Failure::new("cannot_calibrate", format!("{name}: {e}"))
-            .with("rows", observations.len())
+        Failure::new("cannot_calibrate", format!("{name}: {e}")).with("rows", observations.len())
     };
     let fit = calibrate::calibrate(arm, &observations, &options).map_err(|e| cannot(&e))?;
     let model = calibrate::fit_model(arm, &observations, &ErrorModel::HOBBY).ok();
@@ -202,7 +199,12 @@ pub fn run(arm: &Arm, args: &CalibrateArgs, json: bool) -> Result<u8, Failure> {
             "the corrected arm does not validate ({e}); fit fewer parameters (--no-lengths)"
         ))
     })?;
-    let warnings = warnings(&fit, &corrected.narrowed, &corrected.arm, observations.len());
+    let warnings = warnings(
+        &fit,
+        &corrected.narrowed,
+        &corrected.arm,
+        observations.len(),
+    );
     let mut out = Out::new();
     if json {
         out.json(&to_json(
@@ -344,7 +346,11 @@ fn write_text(
         None => writeln!(out, "Leave-one-out: too few rows")?,
     }
     writeln!(out)?;
-    writeln!(out, "{:<22} {:>10} {:>10}  unit", "fitted", "value", "std err")?;
+    writeln!(
+        out,
+        "{:<22} {:>10} {:>10}  unit",
+        "fitted", "value", "std err"
+    )?;
     for &(p, e) in &fit.fitted {
         writeln!(
             out,
