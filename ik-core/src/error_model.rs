@@ -142,12 +142,12 @@ pub struct JointDeviation {
     pub backlash_random: [bool; 4],
 }
 
-/// The linearised tip error at a pose (cm).
+/// The tip error at a pose, the bias through FK and the random part linearised (cm).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TipPrediction {
-    /// `E[e]` ≈ J·E[δ] (cm).
+    /// `E[e] ≈ FK(θ + E[δ]) − FK(θ)` (cm).
     pub mean_cm: [f32; 3],
-    /// `Cov[e]` ≈ J·diag(Var δ)·Jᵀ (cm²).
+    /// `Cov[e] ≈ J·diag(Var δ)·Jᵀ`, `J` at the biased pose (cm²).
     pub covariance_cm2: [[f32; 3]; 3],
 }
 
@@ -158,7 +158,7 @@ impl TipPrediction {
         sqrt((0..3).map(|k| self.axis_rms_sq(k)).sum())
     }
 
-    /// Root mean square of the error along axis `k` (0 = x), √(E[e_k]² + Cov_kk) (cm).
+    /// Root mean square of the error along axis `k` (0 = x), `√(E[e_k]² + Cov_kk)` (cm).
     #[must_use]
     pub fn axis_rms_cm(&self, k: usize) -> f32 {
         sqrt(self.axis_rms_sq(k))

@@ -179,10 +179,20 @@ pub fn run(arm: &Arm, args: &CalibrateArgs, json: bool) -> Result<u8, Failure> {
         warn(&s.error);
     }
     let (observations, left_out) = calibrate::observations(arm, &loaded.experiment);
-    for s in &left_out {
-        if !matches!(s, Skipped::NotMeasured { .. }) {
-            warn(format_args!("reachlab: {s}"));
-        }
+    let unmeasured = left_out
+        .iter()
+        .filter(|s| matches!(s, Skipped::NotMeasured { .. }))
+        .count();
+    if unmeasured > 0 {
+        warn(format_args!(
+            "reachlab: {unmeasured} target(s) not measured yet (actual position empty) left out"
+        ));
+    }
+    for s in left_out
+        .iter()
+        .filter(|s| !matches!(s, Skipped::NotMeasured { .. }))
+    {
+        warn(format_args!("reachlab: {s}"));
     }
     let options = Options {
         sag: !args.no_sag,
