@@ -11,7 +11,10 @@ compile_error!(
 );
 
 pub mod arm;
+#[cfg(feature = "calibrate")]
+pub mod calibrate;
 mod error;
+pub mod error_model;
 pub mod joints;
 pub mod kinematics;
 #[cfg(feature = "lab")]
