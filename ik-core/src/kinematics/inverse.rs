@@ -17,7 +17,7 @@
 //! |w|² = P² + L3² − 2 L3 P cos(φ − ψ), so they form the closed intervals δ_lo ≤ |φ − ψ| ≤ δ_hi
 //! (computed by one `acos` each). Auto pitch takes the point of those intervals nearest the preferred
 //! pitch; when that pose breaks a joint limit, the in-limit pitch nearest the preference is found
-//! exactly among the closed-form pitches at which some limit is active ([`super::pitch`]).
+//! exactly among the closed-form pitches at which some limit is active (`kinematics/pitch.rs`).
 
 use core::cell::OnceCell;
 

@@ -8,7 +8,6 @@
 //! [`LINE_TOLERANCE_CM`] of the line.
 
 use std::format;
-use std::string::String;
 use std::vec::Vec;
 
 use proptest::prelude::*;
@@ -467,6 +466,8 @@ fn the_plan_fits_a_buffer_without_allocating() {
 
 #[cfg(feature = "program")]
 mod files {
+    use std::string::String;
+
     use super::*;
     use crate::program::file::{Program, ProgramError, ProgramFile};
 
