@@ -5,6 +5,7 @@
 //!
 //! Plain data, tested on the host; `ui::workspace` only paints it.
 
+use ik_core::error_model::ErrorModel;
 use ik_core::math::{PI, atan2};
 use ik_core::{
     Arm, BatchStatus, DexterityMap, EnvelopeGrid, PitchPolicy, PlaneGrid, PlaneMap, Solver,
@@ -26,11 +27,14 @@ pub enum MapMode {
     Sensitivity,
     /// How wide a range of tool pitches reaches the point within the limits (°), any pitch.
     Dexterity,
+    /// The tip error ik-core's error model predicts for a hobby-servo arm (cm RMS, linearised),
+    /// with the page's pitch policy.
+    Predicted,
 }
 
 impl MapMode {
     /// Both, in the select's order.
-    pub const ALL: [Self; 2] = [Self::Sensitivity, Self::Dexterity];
+    pub const ALL: [Self; 3] = [Self::Sensitivity, Self::Dexterity, Self::Predicted];
 
     /// The select option's value.
     #[must_use]
@@ -38,6 +42,7 @@ impl MapMode {
         match self {
             Self::Sensitivity => "sensitivity",
             Self::Dexterity => "dexterity",
+            Self::Predicted => "predicted",
         }
     }
 
@@ -52,6 +57,10 @@ impl MapMode {
 /// colour. (A full turn is possible in principle; on hobby-servo arms the wrist's range keeps it
 /// far below.)
 pub const DEXTERITY_TOP_DEG: f32 = 180.0;
+
+/// The top of the predicted-error scale (cm RMS): errors of this much and more show in the top
+/// colour. Fixed, so colours compare between targets and arms.
+pub const PREDICTED_TOP_CM: f32 = 2.0;
 
 /// One computed section.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,6 +123,23 @@ impl Section {
             values,
             reachable: summary.map_or(0, |s| s.reachable),
             single_pitch: summary.map_or(0, |s| s.single_pitch),
+        }
+    }
+
+    /// The tip error ik-core's error model ([`ErrorModel::HOBBY`]: hobby servos' dead band,
+    /// resolution and backlash, the PWM step, gravity sag) predicts over `grid` with `pitch`: RMS
+    /// (cm), linearised through the position Jacobian.
+    #[must_use]
+    pub fn predicted(solver: &Solver, grid: PlaneGrid, pitch: PitchPolicy) -> Self {
+        let mut values = vec![0.0; grid.len()];
+        let reachable = ErrorModel::HOBBY
+            .map_linearised(solver, &grid, pitch, &mut values)
+            .unwrap_or(0);
+        Self {
+            grid,
+            values,
+            reachable,
+            single_pitch: 0,
         }
     }
 
@@ -381,6 +407,25 @@ mod tests {
         assert!(widest > 30.0 && widest <= 360.0, "{widest}");
         assert_eq!(MapMode::from_key("dexterity"), Some(MapMode::Dexterity));
         assert_eq!(MapMode::from_key("nope"), None);
+    }
+
+    #[test]
+    fn the_predicted_section_is_the_error_model_s() {
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let grid = vertical_grid(&arm, [20.0, 0.0, 10.0]);
+        let p = Section::predicted(&solver, grid, PitchPolicy::auto());
+        let s = Section::compute(&solver, grid, PitchPolicy::auto());
+        assert_eq!(p.reachable, s.reachable, "the same points are reached");
+        let finite: Vec<f32> = p.values.iter().copied().filter(|v| v.is_finite()).collect();
+        assert_eq!(finite.len(), p.reachable);
+        let (lo, hi) = finite
+            .iter()
+            .fold((f32::INFINITY, 0.0f32), |(a, b), v| (a.min(*v), b.max(*v)));
+        // Every reached point errs a little; far out, under its own weight, more.
+        assert!(lo > 0.0 && hi > 2.0 * lo, "{lo} {hi}");
+        assert!(hi < 5.0 * PREDICTED_TOP_CM, "{hi}");
+        eprintln!("predicted error over the section: {lo:.3} to {hi:.3} cm");
     }
 
     #[test]

@@ -240,6 +240,16 @@ describe("workspace maps", () => {
     assert.ok(await page.isHidden("#map-dexterity-note") === false);
     assert.notEqual(await pixels("#map-vertical"), before, "the section was repainted");
     await saveShot(page, "workspace-dexterity.png");
+    // Predicted error: the error model with the page's pitch policy (still fixed here).
+    await page.selectOption("#map-mode", "predicted");
+    await page.waitForSelector('#workspace[data-mode="predicted"]');
+    await settle(page);
+    const [predicted] = (await page.getAttribute("#workspace", "data-reachable")).split(" ").map(Number);
+    assert.equal(predicted, fixed, "the prediction covers what the pitch policy reaches");
+    assert.match(await page.textContent("#map-legend"), /Predicted tip error.*0 cm.*2\.0 cm or more/);
+    assert.ok(await page.isVisible("#map-predicted-note"));
+    assert.ok(await page.isHidden("#map-dexterity-note"));
+    await saveShot(page, "workspace-predicted.png");
     await page.selectOption("#map-mode", "sensitivity");
     await page.waitForSelector('#workspace[data-mode="sensitivity"]');
     assert.match(await page.textContent("#map-legend"), /cm\/°/);

@@ -10,7 +10,7 @@ use wasm_bindgen::{Clamped, JsCast};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
 use super::context::{PageArm, PageRequest};
-use crate::maps::{self, DEXTERITY_TOP_DEG, MapMode, Section};
+use crate::maps::{self, DEXTERITY_TOP_DEG, MapMode, PREDICTED_TOP_CM, Section};
 use crate::state::{PitchMode, fixed};
 
 /// Drawing-buffer sizes (px) of the two canvases; CSS scales them to the card.
@@ -41,6 +41,7 @@ pub fn WorkspacePanel() -> impl IntoView {
     let top = move || match mode.get() {
         MapMode::Sensitivity => format!("{:.2} cm/°", arm.with(maps::scale_max)),
         MapMode::Dexterity => format!("{DEXTERITY_TOP_DEG:.0}° or more"),
+        MapMode::Predicted => format!("{PREDICTED_TOP_CM:.1} cm or more"),
     };
 
     // Recompute only when what a map depends on changes: the arm, the plane (yaw, height) and the
@@ -62,6 +63,7 @@ pub fn WorkspacePanel() -> impl IntoView {
         let top = match mode {
             MapMode::Sensitivity => maps::scale_max(&arm),
             MapMode::Dexterity => DEXTERITY_TOP_DEG,
+            MapMode::Predicted => PREDICTED_TOP_CM,
         };
         let (Some(vc), Some(hc)) = (vertical_ref.get(), horizontal_ref.get()) else {
             return;
@@ -81,6 +83,10 @@ pub fn WorkspacePanel() -> impl IntoView {
             MapMode::Dexterity => (
                 Section::dexterity(&solver, vg),
                 Section::dexterity(&solver, hg),
+            ),
+            MapMode::Predicted => (
+                Section::predicted(&solver, vg, pitch),
+                Section::predicted(&solver, hg, pitch),
             ),
         };
         let took = now_ms() - start;
@@ -139,6 +145,7 @@ pub fn WorkspacePanel() -> impl IntoView {
                 >
                     <option value="sensitivity">"Sensitivity: tip error per degree of servo error"</option>
                     <option value="dexterity">"Dexterity: range of tool pitches that reach"</option>
+                    <option value="predicted">"Predicted error: what hobby servos and gravity do to the tip"</option>
                 </select>
             </label>
             <p class="explain">
@@ -185,6 +192,7 @@ pub fn WorkspacePanel() -> impl IntoView {
                     {move || match mode.get() {
                         MapMode::Sensitivity => "Tip error per degree of servo error",
                         MapMode::Dexterity => "Range of tool pitches that reach the point",
+                        MapMode::Predicted => "Predicted tip error (RMS) of a hobby-servo arm",
                     }}
                 </span>
                 <span class="legend-bar" style=format!("background: {}", maps::css_gradient())></span>
@@ -193,6 +201,7 @@ pub fn WorkspacePanel() -> impl IntoView {
                         {move || match mode.get() {
                             MapMode::Sensitivity => "0 cm/°",
                             MapMode::Dexterity => "0° (one pitch only)",
+                            MapMode::Predicted => "0 cm",
                         }}
                     </span>
                     <span id="map-scale-top">{top}</span>
@@ -200,6 +209,9 @@ pub fn WorkspacePanel() -> impl IntoView {
             </div>
             <p class="explain" hidden=move || mode.get() != MapMode::Sensitivity>
                 "The colour says how far the tip moves when each servo is off by one degree (from the arm's Jacobian). Dark: a small error; yellow: a large one. Far from the base every degree swings a longer lever, which is why the errors in the paper grow with reach."
+            </p>
+            <p class="explain" id="map-predicted-note" hidden=move || mode.get() != MapMode::Predicted>
+                "The colour is the tip error ik-core's error model predicts at each point for a typical hobby-servo arm: each servo's dead band (5 µs), resolution (0.2°) and backlash (0.5°, taken up by gravity where it pulls one way), the 1.22 µs PWM step, and the links sagging under their own weight, sent through the arm's Jacobian. Far out, gravity's lever and the servos' errors grow together. The paper's measured errors (the accuracy lab below) are several times larger than these sources explain: most of its error comes from what they do not cover, such as servo zero offsets (which reachlab calibrate fits)."
             </p>
             <p class="explain" id="map-dexterity-note" hidden=move || mode.get() != MapMode::Dexterity>
                 "The colour says from how many directions the tool can reach the point: the total range of tool pitches (any pitch, whatever the pitch policy) at which the tip gets there within the joint limits, computed exactly from the arm's geometry. Dark purple: only one pitch, as on the outer shell; yellow: a wide choice, where a gripper can approach from above or from the side. "
