@@ -249,7 +249,10 @@ describe("the hardware link: Stop", () => {
     await page.click("#link-resume");
     await waitForPulses(page, caseNamed("default").expected.pulses_us, "default target after resume");
     assert.ok(await page.isHidden("#link-resume"));
-    assert.equal(await text(page, "#device-state"), "idle");
+    // Within a microsecond of the target a tick before it holds there.
+    await page.waitForFunction(() => document.querySelector("#device-state")?.textContent.trim() === "idle", null, {
+      timeout: 5_000,
+    });
     await page.click("#link-disconnect");
     await page.waitForSelector('#link-phase[data-phase="off"]');
     assert.ok(await page.isHidden("#stop-bar"));
