@@ -67,6 +67,31 @@ pub fn LabPanel() -> impl IntoView {
     }
 }
 
+/// A number box of the lab, its label and its text; `then` runs after each keystroke.
+pub(super) fn number_box(
+    id: &'static str,
+    label: &'static str,
+    text: RwSignal<String>,
+    then: impl Fn() + 'static,
+) -> impl IntoView {
+    view! {
+        <label class="lab-box">
+            <span>{label}</span>
+            <input
+                id=id
+                type="text"
+                inputmode="decimal"
+                autocomplete="off"
+                prop:value=move || text.get()
+                on:input=move |ev| {
+                    text.set(event_target_value(&ev));
+                    then();
+                }
+            />
+        </label>
+    }
+}
+
 /// A message for the person: whether it reports a fault, and its words.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct Notice {
@@ -118,48 +143,39 @@ fn restored() -> (Notebook, Option<Notice>) {
             }
         })
         .unwrap_or_default();
-    let Some(text) = s.get_item(STORAGE_KEY).ok().flatten() else {
-        let mut n = Notebook::default();
-        n.settings = settings;
-        return (n, None);
-    };
-    match Notebook::restore(&text) {
-        Ok((mut n, rejected)) => {
-            n.settings = settings;
-            let notice = (!rejected.is_empty()).then(|| {
+    let (mut notebook, notice) = match s.get_item(STORAGE_KEY).ok().flatten() {
+        None => (Notebook::default(), None),
+        Some(text) => match Notebook::restore(&text) {
+            Ok((n, rejected)) if rejected.is_empty() => (n, None),
+            Ok((n, rejected)) => {
                 // Kept aside whole: the rows that read are in the notebook, the text as it was
                 // is not lost.
                 let _ = s.set_item(DAMAGED_KEY, &text);
-                Notice {
+                let reasons: Vec<String> = rejected.iter().map(ToString::to_string).collect();
+                let notice = Notice {
                     fault: true,
                     text: format!(
                         "{} stored row(s) would not read and were left out ({}); the text as stored is kept under {DAMAGED_KEY} in this browser.",
                         rejected.len(),
-                        rejected
-                            .iter()
-                            .map(ToString::to_string)
-                            .collect::<Vec<_>>()
-                            .join("; ")
+                        reasons.join("; ")
                     ),
-                }
-            });
-            (n, notice)
-        }
-        Err(e) => {
-            let _ = s.set_item(DAMAGED_KEY, &text);
-            let mut n = Notebook::default();
-            n.settings = settings;
-            (
-                n,
-                Some(Notice {
+                };
+                (n, Some(notice))
+            }
+            Err(e) => {
+                let _ = s.set_item(DAMAGED_KEY, &text);
+                let notice = Notice {
                     fault: true,
                     text: format!(
                         "The rows this browser kept would not read ({e}); the lab starts empty, and the text as stored is kept under {DAMAGED_KEY}."
                     ),
-                }),
-            )
-        }
-    }
+                };
+                (Notebook::default(), Some(notice))
+            }
+        },
+    };
+    notebook.settings = settings;
+    (notebook, notice)
 }
 
 /// Keeps `notebook` in the browser's storage; the words for a person when it could not.

@@ -4,7 +4,7 @@
 use ik_core::lab::Column;
 use leptos::prelude::*;
 
-use super::Lab;
+use super::{Lab, number_box};
 use crate::lab::plan::{Grid, paper_table, paper_targets};
 use crate::lab::point;
 use crate::ui::context::{PageArm, PageRequest};
@@ -14,23 +14,6 @@ use crate::ui::files::{chosen, download, text_of};
 pub const EXPORT_NAME: &str = "reachlab-experiment.csv";
 /// The largest experiment file read (bytes): thousands of rows, far more than a person measures.
 const MAX_FILE_BYTES: f64 = 1024.0 * 1024.0;
-
-/// A text box of the plan, its label and its text.
-fn number_box(id: &'static str, label: &'static str, text: RwSignal<String>) -> impl IntoView {
-    view! {
-        <label class="lab-box">
-            <span>{label}</span>
-            <input
-                id=id
-                type="text"
-                inputmode="decimal"
-                autocomplete="off"
-                prop:value=move || text.get()
-                on:input=move |ev| text.set(event_target_value(&ev))
-            />
-        </label>
-    }
-}
 
 /// The plan's bar.
 #[component]
@@ -199,22 +182,22 @@ pub(super) fn PlanBar(lab: Lab) -> impl IntoView {
             </div>
             <fieldset class="lab-grid">
                 <legend>"A grid at one height (cm), with the page's pitch choice"</legend>
-                {number_box("lab-grid-x0", "x from", grid[0])}
-                {number_box("lab-grid-x1", "x to", grid[1])}
-                {number_box("lab-grid-y0", "y from", grid[2])}
-                {number_box("lab-grid-y1", "y to", grid[3])}
-                {number_box("lab-grid-z", "z", grid[4])}
-                {number_box("lab-grid-nx", "points along x", grid[5])}
-                {number_box("lab-grid-ny", "points along y", grid[6])}
+                {number_box("lab-grid-x0", "x from", grid[0], || ())}
+                {number_box("lab-grid-x1", "x to", grid[1], || ())}
+                {number_box("lab-grid-y0", "y from", grid[2], || ())}
+                {number_box("lab-grid-y1", "y to", grid[3], || ())}
+                {number_box("lab-grid-z", "z", grid[4], || ())}
+                {number_box("lab-grid-nx", "points along x", grid[5], || ())}
+                {number_box("lab-grid-ny", "points along y", grid[6], || ())}
                 <button type="button" id="lab-plan-grid" class="link-button" on:click=on_grid>
                     "Plan the grid"
                 </button>
             </fieldset>
             <fieldset class="lab-typed">
                 <legend>"One target (cm)"</legend>
-                {number_box("lab-add-x", "x", typed[0])}
-                {number_box("lab-add-y", "y", typed[1])}
-                {number_box("lab-add-z", "z", typed[2])}
+                {number_box("lab-add-x", "x", typed[0], || ())}
+                {number_box("lab-add-y", "y", typed[1], || ())}
+                {number_box("lab-add-z", "z", typed[2], || ())}
                 <button type="button" id="lab-add" class="link-button" on:click=on_add>
                     "Add target"
                 </button>

@@ -5,7 +5,7 @@ use ik_core::lab::summarize;
 use ik_core::metrics::{ReachClass, Summary};
 use leptos::prelude::*;
 
-use super::Lab;
+use super::{Lab, number_box};
 use crate::lab::Settings;
 use crate::state::fixed;
 
@@ -49,47 +49,36 @@ pub(super) fn SummaryTable(lab: Lab) -> impl IntoView {
             "{e}. The summaries keep the last good thresholds."
         ))),
     };
-    let threshold = move |id: &'static str, label: &'static str, signal: RwSignal<String>| {
-        view! {
-            <label class="lab-box">
-                <span>{label}</span>
-                <input
-                    id=id
-                    type="text"
-                    inputmode="decimal"
-                    autocomplete="off"
-                    prop:value=move || signal.get()
-                    on:input=move |ev| {
-                        signal.set(event_target_value(&ev));
-                        apply();
-                    }
-                />
-            </label>
-        }
-    };
-    let table = move || {
+    // Summarised once per change of the rows or the thresholds; the table and the note read it.
+    let summarized = Memo::new(move |_| {
         lab.notebook.with(|n| {
             let s = n.settings;
             let (rows, summaries) = summarize(n.experiment(), &s.classes, s.tolerance_cm);
-            let unmeasured = n.rows().len() - rows.len();
-            let mut body = vec![summary_row("overall", summaries.overall).into_any()];
-            body.extend(
-                ReachClass::ALL
-                    .iter()
-                    .map(|c| summary_row(c.name(), *summaries.class(*c)).into_any()),
-            );
-            let note = (unmeasured > 0)
-                .then(|| format!("{unmeasured} row(s) without a measured position are left out."));
-            (body, note)
+            (summaries, n.rows().len() - rows.len())
         })
+    });
+    let table = move || {
+        let (summaries, _) = summarized.get();
+        let mut body = vec![summary_row("overall", summaries.overall).into_any()];
+        body.extend(
+            ReachClass::ALL
+                .iter()
+                .map(|c| summary_row(c.name(), *summaries.class(*c)).into_any()),
+        );
+        body
+    };
+    let unmeasured = move || {
+        let (_, unmeasured) = summarized.get();
+        (unmeasured > 0)
+            .then(|| format!("{unmeasured} row(s) without a measured position are left out."))
     };
     view! {
         <div class="lab-summary">
             <fieldset class="lab-thresholds">
                 <legend>"Thresholds (cm)"</legend>
-                {threshold("lab-tolerance", "success: error at most", tolerance)}
-                {threshold("lab-vertical-max", "vertical: reach at most", vertical)}
-                {threshold("lab-moderate-max", "moderate: reach at most", moderate)}
+                {number_box("lab-tolerance", "success: error at most", tolerance, apply)}
+                {number_box("lab-vertical-max", "vertical: reach at most", vertical, apply)}
+                {number_box("lab-moderate-max", "moderate: reach at most", moderate, apply)}
                 <p id="lab-thresholds-error" class="field-error" role="alert" hidden=move || problem.with(Option::is_none)>
                     {move || problem.get()}
                 </p>
@@ -106,9 +95,9 @@ pub(super) fn SummaryTable(lab: Lab) -> impl IntoView {
                         <th scope="col">"success"</th>
                     </tr>
                 </thead>
-                <tbody>{move || table().0}</tbody>
+                <tbody>{table}</tbody>
             </table>
-            <p class="link-note" id="lab-unmeasured">{move || table().1}</p>
+            <p class="link-note" id="lab-unmeasured">{unmeasured}</p>
             <p class="lab-explain">
                 "Reach is the target's horizontal distance from the base axis, √(x² + y²). A target is vertical up to the first bound, moderate up to the second, extended beyond; a test succeeds when its error is at most the tolerance. The paper gives neither, so they are yours to set; the defaults (0.5 cm, 8 cm, 1 cm) split the paper's targets as it describes them. These are the numbers "
                 <code>"reachlab stats"</code>
