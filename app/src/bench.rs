@@ -1,5 +1,6 @@
 //! Measurements `cargo xtask bench` takes inside the page's own wasm, so the figures are the ones
-//! a browser gets: the workspace envelope at a given size, the dexterity map of a section, and a
+//! a browser gets: the workspace envelope at a given size, the dexterity map of a section, the
+//! error model's Monte Carlo at one pose, and a
 //! Cartesian grid solved point by point for comparison. Exported to JavaScript only in the test-only build (feature
 //! `test-hooks`, `cargo xtask dist --hooks`); the page itself never calls them, and the shipped
 //! `dist/` does not carry them.
@@ -74,6 +75,17 @@ pub fn dexterity_run(size: [usize; 2], clock: impl Fn() -> f64) -> (f64, usize) 
     (clock() - t0, reachable)
 }
 
+/// The error model's Monte Carlo of `samples` draws at one stretched-out pose of the paper arm
+/// (what Figure 3's band runs per row). Returns (ms, 95th percentile in cm).
+#[must_use]
+pub fn monte_carlo_run(samples: usize, clock: impl Fn() -> f64) -> (f64, f32) {
+    let arm = Arm::paper();
+    let joints = ik_core::Joints::from_degrees([20.0, 30.0, -40.0, -50.0]);
+    let t0 = clock();
+    let m = ik_core::error_model::ErrorModel::HOBBY.monte_carlo(&arm, &joints, samples, 7);
+    (clock() - t0, m.p95_cm)
+}
+
 /// The comparison: `n`³ Cartesian points over the arm's reach, each solved on its own (batched,
 /// [`Solver::solve_columns`]). Returns (ms, reachable).
 #[must_use]
@@ -137,7 +149,7 @@ mod hook {
     use ik_core::PitchPolicy;
     use wasm_bindgen::prelude::wasm_bindgen;
 
-    use super::{cartesian_run, dexterity_run, envelope_run};
+    use super::{cartesian_run, dexterity_run, envelope_run, monte_carlo_run};
 
     fn pitch_policy(fixed_deg: f64) -> PitchPolicy {
         if fixed_deg.is_finite() {
@@ -175,6 +187,14 @@ mod hook {
         vec![ms, reachable as f64]
     }
 
+    /// `[ms, p95 cm]` for the error model's Monte Carlo of `samples` draws at one pose.
+    #[wasm_bindgen(js_name = benchMonteCarlo)]
+    #[must_use]
+    pub fn bench_monte_carlo(samples: usize) -> Vec<f64> {
+        let (ms, p95) = monte_carlo_run(samples, performance_now);
+        vec![ms, f64::from(p95)]
+    }
+
     /// `[ms, reachable]` for `n`³ Cartesian points solved one by one; auto pitch when
     /// `fixed_pitch_deg` is NaN.
     #[wasm_bindgen(js_name = benchCartesian)]
@@ -204,5 +224,7 @@ mod tests {
         assert!(reachable > 0 && reachable < 729, "{reachable}");
         let (_, reachable) = dexterity_run([20, 12], || 0.0);
         assert!(reachable > 0 && reachable < 240, "{reachable}");
+        let (_, p95) = monte_carlo_run(10_000, || 0.0);
+        assert!(p95 > 0.01 && p95 < 2.0, "{p95}");
     }
 }

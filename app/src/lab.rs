@@ -8,9 +8,13 @@
 //!   every change undoable; the reach classes and the tolerance the summaries use; CSV import
 //!   (bad rows with line and column, good rows kept) and export in the versioned file format.
 //!
+//! - [`calibration`]: the measured rows fitted by ik-core's calibration, and the corrected
+//!   configuration a device is written (only a fit made on its own arm).
+//!
 //! The page keeps the notebook in the browser's storage after every change
 //! (`ui/lab`), so nothing typed is lost on a reload.
 
+pub mod calibration;
 pub mod notebook;
 pub mod plan;
 

@@ -8,20 +8,27 @@
 //!   written back so that export → import → export gives the same bytes;
 //! - [`stats`]: the error per row (Table II), summaries by reach class (Table IV-style) and the
 //!   least-squares trend of error against horizontal reach (Figure 3), on [`crate::metrics`];
+//! - [`commanded`]: each measured row with the joints it was commanded (recorded, or solved);
+//! - [`predicted`]: the error model's distribution of each row's error (Monte Carlo), the band
+//!   Figure 3 draws against the measured points;
 //! - [`figure`]: Figures 2 and 3 and the error per axis, as SVG text (plotters' SVG backend).
 //!
 //! Text in, text out: nothing here touches a file, a clock or a thread, so the same code runs in
 //! the CLI and in the browser, and the same input gives the same bytes on both. Centimetres and
 //! degrees throughout, as a person reads the paper's tables.
 
+pub mod commanded;
 pub mod data;
 pub mod field;
 pub mod figure;
 pub mod file;
+pub mod predicted;
 pub mod stats;
 
+pub use commanded::{Commanded, Observation, Skipped, observations};
 pub use data::{Column, Columns, Experiment, HeaderError, Measurement, RowProblem};
 pub use field::{FieldProblem, shown};
 pub use figure::{FigureError, FigureKind};
 pub use file::{EXPERIMENT_VERSION, FileError, Import, RowError, read, write};
+pub use predicted::{RowPrediction, predict};
 pub use stats::{Assessed, Summaries, Tally, Trend, assess, summarize, trend};

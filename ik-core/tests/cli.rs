@@ -1440,6 +1440,60 @@ fn plot_draws_the_figures_of_table_i() {
 }
 
 #[test]
+fn plot_reach_predicted_draws_the_error_models_band_on_the_arm_given() {
+    use ik_core::error_model::ErrorModel;
+    use ik_core::lab::{FigureKind, predict};
+    let table = ik_core::lab::read(&std::fs::read_to_string(TABLE1).unwrap()).unwrap();
+    let classes = ik_core::metrics::ReachClasses::default();
+    let o = reachlab(&["plot", "reach", TABLE1, "--predicted", "--svg", "-"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let (bands, _) = predict(
+        &ik_core::Arm::paper(),
+        &ErrorModel::HOBBY,
+        &table.experiment,
+    );
+    let want = FigureKind::Reach
+        .figure_predicted(&table.experiment, &classes, &bands)
+        .unwrap()
+        .svg;
+    assert_eq!(stdout(&o), want);
+    assert!(want.contains("error model: 5-95 %"));
+    // On another arm, another band: the flag reads --arm.
+    let mut arm = ik_core::Arm::paper();
+    arm.l2 += 3.0;
+    let file = scratch(
+        "longer-forearm.json",
+        &serde_json::to_string(&ik_core::arm::ArmFile::from(&arm)).unwrap(),
+    );
+    let o = reachlab(&[
+        "--arm",
+        file.to_str().unwrap(),
+        "plot",
+        "reach",
+        TABLE1,
+        "--predicted",
+        "--svg",
+        "-",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_ne!(stdout(&o), want);
+    // Only the reach figure draws it; asking for another is refused, and nothing is written.
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("xy-predicted.svg");
+    let _ = std::fs::remove_file(&out);
+    let o = reachlab(&[
+        "plot",
+        "xy",
+        TABLE1,
+        "--predicted",
+        "--svg",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("reach figure only"), "{}", stderr(&o));
+    assert!(!out.exists());
+}
+
+#[test]
 fn plot_reports_a_bad_row_with_its_line_and_column_and_draws_the_rest() {
     use ik_core::lab::figure::palette;
     let text = std::fs::read_to_string(TABLE1).unwrap();

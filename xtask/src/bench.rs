@@ -41,6 +41,8 @@ const WASM_FEATURES: &[&str] = &[
 const GOAL_MAP_MS: f64 = 50.0;
 /// The dexterity map of a 10⁴-point section, in the page.
 const GOAL_DEXTERITY_MS: f64 = 20.0;
+/// The error model's Monte Carlo of 10⁴ samples at one pose, in the page.
+const GOAL_MONTE_CARLO_MS: f64 = 50.0;
 const GOAL_FRAME_SCRIPT_MS: f64 = 4.0;
 const GOAL_FIRST_FRAME_MS: f64 = 1500.0;
 const GOAL_GZIP_BYTES: u64 = 1_000_000;
@@ -216,6 +218,13 @@ fn render(report: &Value, sizes: &[(&str, u64, u64); 2], chunks: &[dist::Chunk])
             "  dexterity map, 10^4-point section ({dex_reachable:.0} reachable): median {dex:.1} ms  goal ≤ {GOAL_DEXTERITY_MS} ms {}",
             verdict(dex <= GOAL_DEXTERITY_MS)
         )?;
+        let mc = median_of(build, &["maps", "monteCarlo", "ms"])?;
+        let p95 = number(build, &["maps", "monteCarlo", "p95Cm"])?;
+        writeln!(
+            s,
+            "  error model Monte Carlo, 10^4 samples at one pose (p95 {p95:.2} cm): median {mc:.1} ms  goal ≤ {GOAL_MONTE_CARLO_MS} ms {}",
+            verdict(mc <= GOAL_MONTE_CARLO_MS)
+        )?;
         let cart = number(build, &["maps", "cartesian", "ms"])?;
         writeln!(
             s,
@@ -282,6 +291,7 @@ mod tests {
                     "auto": { "samples": 1e6, "reachable": 5e5, "total": [total, 1.0, 3.0], "section": [1.0, 1.0, 1.0] },
                     "fixed -90": { "samples": 1e6, "reachable": 1e5, "total": [2.0, 4.0], "section": [1.0, 1.0] },
                     "dexterity": { "ms": [12.0, 30.0, 14.0], "reachable": 5e3 },
+                    "monteCarlo": { "ms": [9.0, 8.0, 60.0], "samples": 1e4, "p95Cm": 0.42 },
                     "cartesian": { "ms": 900.0 }
                 },
                 "backends": {
@@ -309,6 +319,10 @@ mod tests {
         assert!(text.contains("median 3.0 ms"), "{text}");
         assert!(
             text.contains("dexterity map, 10^4-point section (5000 reachable): median 14.0 ms  goal ≤ 20 ms met"),
+            "{text}"
+        );
+        assert!(
+            text.contains("error model Monte Carlo, 10^4 samples at one pose (p95 0.42 cm): median 9.0 ms  goal ≤ 50 ms met"),
             "{text}"
         );
         assert!(text.contains("990000 B gzipped  met"), "{text}");

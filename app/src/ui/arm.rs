@@ -186,6 +186,17 @@ pub fn ArmPanel(
         say(false, said);
     };
 
+    // An arm set from elsewhere (the lab's "Use in the page") becomes the form's too.
+    Effect::new(move |_| {
+        let current = arm.get();
+        if form.with_untracked(|f| f.arm().ok()) != Some(current) {
+            form.set(ArmForm::new(current));
+            for box_text in rewrite {
+                box_text.notify();
+            }
+        }
+    });
+
     // Every change after the first (the arm the page opened with) is saved.
     Effect::new(move |opened: Option<()>| {
         let current = arm.get();

@@ -34,13 +34,29 @@ pub struct DeviceLink(pub ReadSignal<LinkView>);
 #[derive(Clone, Copy)]
 pub struct Installing(pub RwSignal<bool>);
 
-/// Makes the link's signal and provides it as [`DeviceLink`], and [`Installing`]; call once, in
-/// the page's root.
+/// The way to change a USB arm's settings, for the panels that do (the set-up wizard, the lab's
+/// calibration): while `config` holds one, the link keeps the device at it; `store` asks the
+/// link to write the settings in force to the flash and read them back (the outcome arrives in
+/// [`LinkView::stored`]). One at a time: whoever sets `config` clears it when done.
+#[derive(Clone, Copy)]
+pub struct DeviceSettings {
+    /// The configuration to keep a USB arm at; `None`: what it has.
+    pub config: RwSignal<Option<DeviceConfig>>,
+    /// Notified to store the settings in force.
+    pub store: Trigger,
+}
+
+/// Makes the link's signal and provides it as [`DeviceLink`], and [`Installing`] and
+/// [`DeviceSettings`]; call once, in the page's root.
 #[must_use]
 pub fn provide_device_link() -> RwSignal<LinkView> {
     let view = RwSignal::new(LinkView::default());
     provide_context(DeviceLink(view.read_only()));
     provide_context(Installing(RwSignal::new(false)));
+    provide_context(DeviceSettings {
+        config: RwSignal::new(None),
+        store: Trigger::new(),
+    });
     view
 }
 
@@ -76,8 +92,10 @@ pub fn ConnectionPanel(
         let watchdog = DeviceConfig::paper().watchdog;
         Some(arm.with(|a| DeviceConfig::from_arm(a, DEFAULT_MAX_SPEED_DPS, watchdog)))
     });
-    // While the set-up wizard runs: the configuration to keep a USB arm at, and its pose.
-    let setup_config = RwSignal::new(None::<DeviceConfig>);
+    // While the set-up wizard (or the lab's calibration) writes: the configuration to keep a
+    // USB arm at; and while the wizard runs, its pose.
+    let settings: DeviceSettings = expect_context();
+    let setup_config = settings.config;
     let setup_pose = RwSignal::new(None::<WireJoints>);
     let usb_wanted = Signal::derive(move || setup_pose.get().or_else(|| wanted.get()));
     let usb_config = Signal::from(setup_config);
@@ -150,8 +168,13 @@ pub fn ConnectionPanel(
             l.close();
         }
     };
-    let store = Callback::new(move |()| {
-        if let Some(l) = link.get_value() {
+    let store = Callback::new(move |()| settings.store.notify());
+    // Whoever asks (the wizard, the lab), the link stores; not on the first run.
+    Effect::new(move |first: Option<()>| {
+        settings.store.track();
+        if first.is_some()
+            && let Some(l) = link.get_value()
+        {
             l.store_config();
         }
     });

@@ -16,6 +16,11 @@ use crate::state::{Readout, Request, fixed};
 #[derive(Clone, Copy)]
 pub struct PageArm(pub ReadSignal<Arm>);
 
+/// The one other writer of the page's arm: the lab's "Use in the page" puts a calibrated arm in
+/// (the arm panel takes it into its form and saves it as it saves its own edits).
+#[derive(Clone, Copy)]
+pub struct ReplaceArm(pub WriteSignal<Arm>);
+
 /// The request in use: each target box's last good value.
 #[derive(Clone, Copy)]
 pub struct PageRequest(pub Signal<Request>);

@@ -12,6 +12,7 @@
 //! reload or a crash loses nothing typed; stored text that no longer reads is kept aside
 //! ([`DAMAGED_KEY`]) rather than overwritten.
 
+mod calibrate;
 mod figures;
 mod plan;
 mod rows;
@@ -252,6 +253,7 @@ fn lab_body() -> AnyView {
             <rows::RowTable lab=lab />
             <summary::SummaryTable lab=lab />
             <figures::Figures lab=lab />
+            <calibrate::Calibrate lab=lab />
         </div>
     }
     .into_any()

@@ -25,7 +25,9 @@ mod install;
 
 use leptos::prelude::*;
 
-use self::context::{Drive, PageArm, PageDrive, PageReadout, PageRequest, SliderAngles};
+use self::context::{
+    Drive, PageArm, PageDrive, PageReadout, PageRequest, ReplaceArm, SliderAngles,
+};
 use crate::state::{Form, Solved};
 
 pub use arm::{ArmPanel, saved_arm};
@@ -57,6 +59,7 @@ pub fn App() -> impl IntoView {
     let drive = RwSignal::new(Drive::Target);
     let sliders = RwSignal::new(opening_arm.home.joints.to_degrees());
     provide_context(PageArm(arm.read_only()));
+    provide_context(ReplaceArm(arm.write_only()));
     provide_context(PageRequest(request.into()));
     provide_context(PageReadout(readout));
     provide_context(PageDrive(drive.into()));

@@ -6,8 +6,9 @@ use rand_core::Rng;
 use rand_pcg::Mcg128Xsl64;
 
 use super::*;
+use crate::Joints;
 use crate::error_model::ErrorModel;
-use crate::lab::data::Measurement;
+use crate::lab::data::{Experiment, Measurement};
 use crate::math::deg;
 
 const TABLE_I: &str = include_str!("../../../tests/data/table1-target-vs-actual.csv");

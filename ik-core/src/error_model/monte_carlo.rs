@@ -42,6 +42,8 @@ pub struct MonteCarlo {
     pub mean_cm: f32,
     /// Root mean square of |e| (cm).
     pub rms_cm: f32,
+    /// 5th percentile of |e| (cm).
+    pub p05_cm: f32,
     /// Median of |e| (cm).
     pub p50_cm: f32,
     /// 95th percentile of |e| (cm).
@@ -131,6 +133,7 @@ impl ErrorModel {
             samples,
             mean_cm: (total / n) as f32,
             rms_cm: (total_sq / n).sqrt() as f32,
+            p05_cm: pct(0.05),
             p50_cm: pct(0.50),
             p95_cm: pct(0.95),
             p99_cm: pct(0.99),

@@ -96,7 +96,12 @@ fn monte_carlo_is_seeded_and_ordered() {
     assert_eq!(a.samples, MIN_SAMPLES);
     assert_eq!(a, ErrorModel::HOBBY.monte_carlo(&arm, &q, 10, 1));
     assert_ne!(a, ErrorModel::HOBBY.monte_carlo(&arm, &q, 10, 2));
-    assert!(a.p50_cm <= a.p95_cm && a.p95_cm <= a.p99_cm && a.p99_cm <= a.max_cm);
+    assert!(
+        a.p05_cm <= a.p50_cm
+            && a.p50_cm <= a.p95_cm
+            && a.p95_cm <= a.p99_cm
+            && a.p99_cm <= a.max_cm
+    );
     assert!(a.mean_cm <= a.rms_cm);
 }
 

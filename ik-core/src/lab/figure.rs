@@ -37,6 +37,7 @@ use plotters_backend::{
 };
 
 use super::data::Experiment;
+use super::predicted::RowPrediction;
 use crate::metrics::ReachClasses;
 
 pub use axes::axes;
@@ -81,6 +82,23 @@ impl FigureKind {
         self.figure(experiment, classes).map(|f| f.svg)
     }
 
+    /// [`FigureKind::figure`] with the error model's band per row on Figure 3 (the other figures
+    /// do not draw it).
+    ///
+    /// # Errors
+    /// [`FigureError`]: nothing to plot, or plotters failed.
+    pub fn figure_predicted(
+        self,
+        experiment: &Experiment,
+        classes: &ReachClasses,
+        predicted: &[RowPrediction],
+    ) -> Result<Figure, FigureError> {
+        match self {
+            Self::Reach => reach(experiment, classes, Some(predicted)),
+            _ => self.figure(experiment, classes),
+        }
+    }
+
     /// The figure of an experiment: its SVG, and its plot area and marks for a reader's pointer.
     ///
     /// # Errors
@@ -92,7 +110,7 @@ impl FigureKind {
     ) -> Result<Figure, FigureError> {
         match self {
             Self::Xy => xy(experiment),
-            Self::Reach => reach(experiment, classes),
+            Self::Reach => reach(experiment, classes, None),
             Self::Axes => axes(experiment, classes),
         }
     }
@@ -156,6 +174,8 @@ pub mod palette {
     pub const ACTUAL: RGBColor = RGBColor(0xd6, 0x27, 0x28);
     /// The trend line (Figure 3).
     pub const TREND: RGBColor = RGBColor(0x44, 0x44, 0x44);
+    /// The error model's predicted band (Figure 3).
+    pub const PREDICTED: RGBColor = RGBColor(0x17, 0xbe, 0xcf);
     /// The reach classes, vertical, moderate, extended (Figure 3).
     pub const CLASSES: [RGBColor; 3] = [
         RGBColor(0x2c, 0xa0, 0x2c),

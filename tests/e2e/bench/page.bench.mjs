@@ -64,7 +64,8 @@ async function firstFrame(browser, url, backend) {
   return summary(times);
 }
 
-/** The 10⁶-sample envelope, the 10⁴-point dexterity map and the Cartesian comparison, timed
+/** The 10⁶-sample envelope, the 10⁴-point dexterity map, the error model's 10⁴-sample Monte
+ * Carlo and the Cartesian comparison, timed
  * inside the page's wasm. */
 async function maps(page) {
   return page.evaluate(
@@ -94,6 +95,13 @@ async function maps(page) {
         dexterity.push(dex[0]);
       }
       result.dexterity = { ms: dexterity, samples: 1e4, reachable: dex[1] };
+      const monteCarlo = [];
+      let mc;
+      for (let i = 0; i < runs; i++) {
+        mc = wasm.benchMonteCarlo(10000);
+        monteCarlo.push(mc[0]);
+      }
+      result.monteCarlo = { ms: monteCarlo, samples: 1e4, p95Cm: mc[1] };
       const cart = wasm.benchCartesian(100, NaN);
       result.cartesian = { ms: cart[0], samples: 1e6, reachable: cart[1] };
       return result;

@@ -1,14 +1,18 @@
 //! The lab's figures — the paper's Figures 2 and 3 and the error per axis — drawn by ik-core's
 //! `lab::figure` (the SVG `reachlab plot` writes, byte for byte), with what lies under the pointer
-//! in words, and SVG and PNG downloads.
+//! in words, and SVG and PNG downloads. Figure 3 carries the error model's band per row
+//! (`lab::predicted`, as `reachlab plot reach --predicted` draws it) unless it is switched off;
+//! it is computed on the page's arm, only while Figure 3 shows it.
 
-use ik_core::lab::FigureKind;
+use ik_core::error_model::ErrorModel;
 use ik_core::lab::figure::{Figure, SIZE};
+use ik_core::lab::{FigureKind, predict};
 use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::closure::Closure;
 
 use super::Lab;
+use crate::ui::context::PageArm;
 use crate::ui::files::{download, download_url};
 
 /// A figure's tab label.
@@ -73,11 +77,25 @@ fn download_png(svg: &str, name: String, done: impl Fn(bool, String) + 'static) 
 /// The figures panel.
 #[component]
 pub(super) fn Figures(lab: Lab) -> impl IntoView {
+    let PageArm(arm) = expect_context();
     let kind = RwSignal::new(FigureKind::Xy);
+    let banded = RwSignal::new(true);
+    // The error model's Monte Carlo per measured row: only while Figure 3 shows it.
+    let bands = Memo::new(move |_| {
+        (kind.get() == FigureKind::Reach && banded.get()).then(|| {
+            let arm = arm.get();
+            lab.notebook
+                .with(|n| predict(&arm, &ErrorModel::HOBBY, n.experiment()).0)
+        })
+    });
     let figure = Memo::new(move |_| {
         let k = kind.get();
         lab.notebook.with(|n| {
-            k.figure(n.experiment(), &n.settings.classes)
+            bands
+                .with(|b| match b {
+                    Some(b) => k.figure_predicted(n.experiment(), &n.settings.classes, b),
+                    None => k.figure(n.experiment(), &n.settings.classes),
+                })
                 .map_err(|e| e.to_string())
         })
     });
@@ -146,6 +164,17 @@ pub(super) fn Figures(lab: Lab) -> impl IntoView {
             <div class="lab-tabs" role="group" aria-label="Figure">
                 {FigureKind::ALL.map(tab).to_vec()}
             </div>
+            <label class="lab-band" hidden=move || kind.get() != FigureKind::Reach>
+                <input
+                    type="checkbox"
+                    id="lab-predicted"
+                    prop:checked=move || banded.get()
+                    on:change=move |ev| banded.set(event_target_checked(&ev))
+                />
+                " The error model's prediction per row (5–95 % of 10"
+                <sup>"4"</sup>
+                " Monte Carlo samples, on the page's arm): what dead band, resolution, backlash, the PWM step and sag explain"
+            </label>
             <div
                 id="lab-figure"
                 class="lab-figure"

@@ -194,9 +194,17 @@ out. Malformed rows are reported as `line N: ...` on stderr (the column, with --
 `column`), left out of the figure, and make the exit code 1. The same input gives the same
 SVG, byte for byte, here and in the page.
 
+--predicted (reach only): behind each point, the error model's prediction for that row — the
+5th to 95th percentile of its Euclidean error by Monte Carlo (10^4 samples, seeded by the row's
+number) at the joints it was commanded (its j1_deg..j4_deg, or its target solved on the arm) —
+and in the legend how many rows lie inside. The servo sources the model holds (dead band,
+resolution, backlash, PWM step, gravity sag) give millimetres; rows far outside point at
+what it does not hold (zero offsets, lengths): see `reachlab calibrate`.
+
 Examples:
   reachlab plot xy tests/data/table1-target-vs-actual.csv --svg fig2.svg
-  reachlab plot reach measured.csv --svg - > fig3.svg";
+  reachlab plot reach measured.csv --svg - > fig3.svg
+  reachlab plot reach measured.csv --predicted --svg fig3-predicted.svg";
 
 const URDF_HELP: &str = "\
 Joints base, shoulder, elbow, wrist_pitch, wrist_roll, gripper (revolute, limits from the arm)
@@ -387,6 +395,11 @@ pub struct PlotArgs {
     /// Largest horizontal reach (cm) of a "moderate" target; beyond it, "extended".
     #[arg(long, value_name = "CM", default_value_t = 8.0, value_parser = non_negative)]
     pub moderate_max: f32,
+
+    /// reach only: draw the error model's predicted 5-95 % band and median per row (on the
+    /// paper's arm, or the one --arm gives).
+    #[arg(long)]
+    pub predicted: bool,
 }
 
 /// The `--pitch` value.

@@ -6,9 +6,7 @@
 use std::fmt::Write as _;
 
 use ik_core::Arm;
-use ik_core::calibrate::{
-    self, CONDITION_LIMIT, Commanded, Fit, Held, ModelFit, Options, Parameter, Skipped,
-};
+use ik_core::calibrate::{self, CONDITION_LIMIT, Commanded, Fit, ModelFit, Options, Skipped};
 use ik_core::error_model::ErrorModel;
 use ik_core::lab::data::Column;
 use serde::Serialize;
@@ -83,84 +81,6 @@ struct CalibrateJson {
     skipped: Vec<SkippedJson>,
 }
 
-/// Why a parameter was held, in words.
-fn reason(held: Held) -> String {
-    match held {
-        Held::NoEffect => "it moves no measured tip (under 0.01 mm for a typical size)".into(),
-        Held::Conditioning(k) => format!(
-            "the rows cannot tell it from the parameters before it (condition number {k:.0}, over {CONDITION_LIMIT:.0})"
-        ),
-        Held::TooFewRows => "too few rows: no more residuals than parameters".into(),
-        Held::Uncertain(r) => {
-            format!("lost in the noise (standard error {r:.1} times its typical size)")
-        }
-    }
-}
-
-/// The value of a fitted parameter in its unit.
-fn value(fit: &Fit, p: Parameter) -> f64 {
-    match p {
-        Parameter::Offset(j) => fit.offsets_deg[j.index()],
-        Parameter::Sag(j) => fit.sag_deg_per_nm[j.index() - 1],
-        Parameter::Length(k) => fit.length_corrections_cm[k],
-    }
-}
-
-/// Everything a person should be told about the fit.
-fn warnings(fit: &Fit, narrowed: &[bool; 4], corrected: &Arm, rows: usize) -> Vec<String> {
-    let mut w = Vec::new();
-    for &(p, h) in &fit.held {
-        w.push(format!(
-            "cannot identify the {p}: {}; held at 0 (measure targets spread over x, y, z and reach to identify it)",
-            reason(h)
-        ));
-    }
-    for (p, r) in &fit.uncertain {
-        w.push(format!(
-            "the {p} is only loosely identified: its standard error is {r:.1} times 1 deg; treat it with care"
-        ));
-    }
-    if let Some(cv) = fit.cross_validated_rms_cm
-        && cv >= fit.rms_before_cm
-    {
-        w.push(format!(
-            "leave-one-out RMS {cv:.2} cm is no better than the uncalibrated {:.2} cm: the fit does not carry over to new targets; measure more rows",
-            fit.rms_before_cm
-        ));
-    }
-    if let Some(cv) = fit.cross_validated_rms_cm
-        && cv < fit.rms_before_cm
-        && cv > 2.0 * fit.rms_after_cm
-        && fit.rms_after_cm > 0.1
-    {
-        w.push(format!(
-            "leave-one-out RMS {cv:.2} cm is over twice the fitted {:.2} cm: most of the improvement is the fit bending to these rows; check it on new measurements before writing it to the arm",
-            fit.rms_after_cm
-        ));
-    }
-    if rows < 20 {
-        w.push(format!(
-            "only {rows} rows: each parameter rests on a handful of measurements; 20 or more spread over the workspace would pin them"
-        ));
-    }
-    let joints = ik_core::Joint::ALL.iter().zip(narrowed);
-    for (&joint, _) in joints.filter(|(_, n)| **n) {
-        let l = corrected.limit(joint);
-        w.push(format!(
-            "{joint} limits narrowed to {:.1}..{:.1} deg in the corrected arm: its servo's shifted travel reaches no further",
-            l.min.to_degrees(),
-            l.max.to_degrees()
-        ));
-    }
-    if fit.sag_deg_per_nm.iter().any(|&s| s != 0.0) {
-        w.push(format!(
-            "the arm file has no place for sag: the corrected arm alone gives {:.2} cm RMS, the full model {:.2} cm",
-            fit.rms_arm_cm, fit.rms_after_cm
-        ));
-    }
-    w
-}
-
 /// `reachlab calibrate`.
 pub fn run(arm: &Arm, args: &CalibrateArgs, json: bool) -> Result<u8, Failure> {
     let loaded = stats::load(Table::open(&args.file)?)?;
@@ -209,12 +129,7 @@ pub fn run(arm: &Arm, args: &CalibrateArgs, json: bool) -> Result<u8, Failure> {
             "the corrected arm does not validate ({e}); fit fewer parameters (--no-lengths)"
         ))
     })?;
-    let warnings = warnings(
-        &fit,
-        &corrected.narrowed,
-        &corrected.arm,
-        observations.len(),
-    );
+    let warnings = fit.warnings(&corrected, observations.len());
     let mut out = Out::new();
     if json {
         out.json(&to_json(
@@ -273,7 +188,7 @@ fn to_json(
             .iter()
             .map(|&(p, e)| FittedJson {
                 parameter: p.to_string(),
-                value: value(fit, p),
+                value: fit.value(p),
                 standard_error: e.is_finite().then_some(e),
                 unit: p.unit(),
             })
@@ -283,7 +198,7 @@ fn to_json(
             .iter()
             .map(|&(p, h)| HeldJson {
                 parameter: p.to_string(),
-                reason: reason(h),
+                reason: h.to_string(),
             })
             .collect(),
         uncertain: fit.uncertain.iter().map(|(p, _)| p.to_string()).collect(),
@@ -366,13 +281,13 @@ fn write_text(
             out,
             "{:<22} {:>10.3} {:>10.3}  {}",
             p.to_string(),
-            value(fit, p),
+            fit.value(p),
             e,
             p.unit()
         )?;
     }
     for &(p, h) in &fit.held {
-        writeln!(out, "{:<22} {:>10}  {}", p.to_string(), "held 0", reason(h))?;
+        writeln!(out, "{:<22} {:>10}  {}", p.to_string(), "held 0", h)?;
     }
     writeln!(
         out,

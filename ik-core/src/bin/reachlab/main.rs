@@ -24,10 +24,11 @@ use crate::args::{Cli, Command};
 use crate::output::Failure;
 
 fn dispatch(cli: &Cli) -> Result<u8, Failure> {
-    // `stats` and `plot` compare measurements with targets and need no arm.
+    // `stats` and `plot` compare measurements with targets and need no arm (but the predicted
+    // band does).
     match &cli.command {
         Command::Stats(a) => return stats::run(a, cli.json),
-        Command::Plot(a) => return plot::run(a, cli.json),
+        Command::Plot(a) if !a.predicted => return plot::run(a, None, cli.json),
         _ => {}
     }
     let arm = arm::load(cli.arm.as_deref())?;
@@ -38,7 +39,7 @@ fn dispatch(cli: &Cli) -> Result<u8, Failure> {
         },
         Command::Fk(a) => fk::run(&arm, a, cli.json),
         Command::Stats(a) => stats::run(a, cli.json),
-        Command::Plot(a) => plot::run(a, cli.json),
+        Command::Plot(a) => plot::run(a, Some(&arm), cli.json),
         Command::Urdf => urdf::run(&arm),
         Command::Arm => arm::run(&arm),
         Command::Program(a) => program::run(&arm, a, cli.json),

@@ -1,10 +1,13 @@
 //! `reachlab plot KIND FILE.csv --svg OUT`: one of the lab's figures ([`ik_core::lab::figure`])
 //! of an experiment, as SVG, to a file or stdout. The table is read as `stats` reads it
-//! ([`stats::load`]): the same rows kept, the same ones refused with the same reasons.
+//! ([`stats::load`]): the same rows kept, the same ones refused with the same reasons. With
+//! `--predicted`, Figure 3 carries the error model's band per row ([`ik_core::lab::predicted`]).
 
 use std::path::Path;
 
-use ik_core::lab::FigureKind;
+use ik_core::Arm;
+use ik_core::error_model::ErrorModel;
+use ik_core::lab::{FigureKind, predict};
 use serde::Serialize;
 
 use crate::args::{PlotArgs, PlotKind};
@@ -22,8 +25,9 @@ struct PlotJson<'a> {
     skipped: &'a [SkippedJson],
 }
 
-/// `reachlab plot`.
-pub fn run(args: &PlotArgs, json: bool) -> Result<u8, Failure> {
+/// `reachlab plot`; `arm` is the arm the predicted band is computed on (given with
+/// `--predicted`).
+pub fn run(args: &PlotArgs, arm: Option<&Arm>, json: bool) -> Result<u8, Failure> {
     let to_stdout = args.svg.as_os_str() == "-";
     if to_stdout && json {
         return Err(Failure::new(
@@ -37,11 +41,30 @@ pub fn run(args: &PlotArgs, json: bool) -> Result<u8, Failure> {
         PlotKind::Reach => FigureKind::Reach,
         PlotKind::Axes => FigureKind::Axes,
     };
+    if args.predicted && kind != FigureKind::Reach {
+        return Err(Failure::new(
+            "bad_arguments",
+            format!("--predicted draws on the reach figure only, not on {kind}"),
+        ));
+    }
     let loaded = stats::load(Table::open(&args.file)?)?;
     for s in &loaded.skipped {
         warn(&s.error);
     }
-    let svg = kind.draw(&loaded.experiment, &classes).map_err(|e| {
+    let drawn = match arm.filter(|_| args.predicted) {
+        Some(arm) => {
+            let (bands, left_out) = predict(arm, &ErrorModel::HOBBY, &loaded.experiment);
+            for s in left_out
+                .iter()
+                .filter(|s| !matches!(s, ik_core::lab::Skipped::NotMeasured { .. }))
+            {
+                warn(format_args!("reachlab: no prediction for {s}"));
+            }
+            kind.figure_predicted(&loaded.experiment, &classes, &bands)
+        }
+        None => kind.figure(&loaded.experiment, &classes),
+    };
+    let svg = drawn.map(|f| f.svg).map_err(|e| {
         let input = args.file.display();
         Failure::new("nothing_to_plot", format!("{input}: {e}"))
     })?;

@@ -1,3 +1,4 @@
+use std::format;
 use std::string::String;
 
 use super::*;
@@ -56,6 +57,58 @@ fn reach_has_a_point_per_row_and_the_trend_with_its_r_squared() {
     e.rows.truncate(2);
     let svg = draw(FigureKind::Reach, &e);
     assert!(svg.contains("no trend: needs two reaches") && !svg.contains("R²"));
+}
+
+#[test]
+fn reach_draws_the_error_models_band_behind_each_row_and_counts_what_it_covers() {
+    use crate::Arm;
+    use crate::error_model::ErrorModel;
+    use crate::lab::predicted::predict;
+
+    let e = table1();
+    let (bands, _) = predict(&Arm::paper(), &ErrorModel::HOBBY, &e);
+    let classes = ReachClasses::default();
+    let plain = FigureKind::Reach.figure(&e, &classes).unwrap();
+    let with = FigureKind::Reach
+        .figure_predicted(&e, &classes, &bands)
+        .unwrap();
+    // A bar per row, and the legend's swatch; none without the band.
+    assert_eq!(count(&with.svg, "rect", Some(palette::PREDICTED)), 11);
+    assert_eq!(count(&plain.svg, "rect", Some(palette::PREDICTED)), 0);
+    // Table I's errors are centimetres; the model's spread millimetres: the legend says how many
+    // rows it covers, and it is the count the rows give.
+    let inside = e
+        .rows
+        .iter()
+        .zip(&bands)
+        .filter(|(m, b)| {
+            let a = m.actual_cm.unwrap();
+            let d: f64 = (0..3)
+                .map(|k| (f64::from(a[k]) - f64::from(m.target_cm[k])).powi(2))
+                .sum();
+            b.covers(d.sqrt())
+        })
+        .count();
+    assert!(
+        with.svg.contains(&format!("{inside} of 10 rows inside")),
+        "{}",
+        with.svg
+    );
+    // The pointer's text names the band.
+    let m = &with.marks[0];
+    assert!(
+        m.text.contains("predicted") && m.text.contains("median"),
+        "{}",
+        m.text
+    );
+    assert!(!plain.marks[0].text.contains("predicted"));
+    // The other figures are drawn as without it.
+    assert_eq!(
+        FigureKind::Xy
+            .figure_predicted(&e, &classes, &bands)
+            .unwrap(),
+        FigureKind::Xy.figure(&e, &classes).unwrap()
+    );
 }
 
 #[test]
