@@ -19,6 +19,8 @@ pub mod joints;
 pub mod kinematics;
 #[cfg(feature = "lab")]
 pub mod lab;
+#[cfg(feature = "lesson")]
+pub mod lesson;
 pub mod math;
 pub mod metrics;
 pub mod motion;

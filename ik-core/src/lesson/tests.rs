@@ -1,0 +1,1 @@
+//! The lesson reader and checker, and the shipped lessons.
