@@ -46,6 +46,8 @@ pub mod situation;
 pub mod text;
 
 #[cfg(test)]
+mod reader_tests;
+#[cfg(test)]
 mod tests;
 
 pub use check::{Check, CheckResult, Comparison, Miss, Test};

@@ -363,9 +363,10 @@ impl Quantity {
     pub fn parse(name: &str, pitch_deg: Option<f32>) -> Result<Self, NameProblem> {
         let q = Self::parse_name(name, pitch_deg).ok_or_else(|| unknown(name))?;
         match (q, pitch_deg) {
-            (Self::ReachableAtPitch(_), None) => Err(format!(
+            (Self::ReachableAtPitch(_), None) => Err(
                 "\"reachable_at_pitch\" needs \"pitch_deg\": the fixed tool pitch to try (−90 points down, 0 straight out)"
-            )),
+                    .to_owned(),
+            ),
             (Self::ReachableAtPitch(_) | Self::InLimitBranches(_), Some(_)) | (_, None) => Ok(q),
             (_, Some(_)) => Err(format!(
                 "\"{name}\" takes no \"pitch_deg\" (only reachable_at_pitch and in_limit_branches do); remove it"
