@@ -1864,3 +1864,48 @@ fn calibrate_exit_codes_follow_stats() {
     assert_eq!(code(&o), 2);
     assert_eq!(json(&o)["code"], "cannot_calibrate");
 }
+
+#[test]
+fn lesson_check_lists_the_steps_and_refuses_a_bad_file_at_its_line() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../assets/lessons/joint-limits.json"
+    );
+    let o = reachlab(&["lesson", "check", file]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("lesson \"joint-limits\""), "{text}");
+    assert!(text.contains("3 steps: loads"), "{text}");
+    assert!(
+        text.contains("   check: failure \"joint_limit\" and answer the same as failure.joint"),
+        "{text}"
+    );
+    let o = reachlab(&["lesson", "check", file, "--json"]);
+    assert_eq!(code(&o), 0);
+    let v = json(&o);
+    assert_eq!(v["id"], "joint-limits");
+    assert_eq!(v["steps"].as_array().unwrap().len(), 3);
+    assert_eq!(v["steps"][2]["choices"][3], "wrist_pitch");
+
+    let bad = scratch(
+        "bad-lesson.json",
+        "{\n  \"format\": \"reachlab lesson\", \"version\": 1, \"id\": \"x\", \"title\": \"X\",\n  \"steps\": [{ \"explanation\": \"E\", \"task\": \"T\", \"hint\": \"H\",\n    \"check\": { \"quantity\": \"elbow\", \"is\": true } }]\n}\n",
+    );
+    let path = bad.to_str().unwrap();
+    let o = reachlab(&["lesson", "check", path]);
+    assert_eq!(code(&o), 2);
+    let err = stderr(&o);
+    assert!(
+        err.contains("line 4, column 48: unknown quantity \"elbow\""),
+        "{err}"
+    );
+    let o = reachlab(&["lesson", "check", path, "--json"]);
+    assert_eq!(code(&o), 2);
+    let v: Value = serde_json::from_str(stdout(&o).trim())
+        .unwrap_or_else(|_| serde_json::from_str(stderr(&o).trim()).unwrap());
+    assert_eq!(v["code"], "bad_lesson_file");
+    assert_eq!(
+        (v["line"].as_u64(), v["column"].as_u64()),
+        (Some(4), Some(48))
+    );
+}

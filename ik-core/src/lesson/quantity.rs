@@ -484,6 +484,12 @@ impl Quantity {
 
 /// "unknown quantity", with the names that share its first part when there are any.
 fn unknown(name: &str) -> NameProblem {
+    if let Some(j) = joint(name) {
+        let k = j.key();
+        return format!(
+            "unknown quantity \"{name}\"; a joint's quantities are joints.{k}_deg, limits.{k}.min_deg, limits.{k}.max_deg, limits.{k}.span_deg and pulse_us.{k}"
+        );
+    }
     let head = name.split('.').next().unwrap_or(name);
     let near: Vec<&str> = QUANTITIES
         .iter()

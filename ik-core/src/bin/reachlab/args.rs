@@ -22,6 +22,7 @@ Examples:
                                          a program's joint samples at 50 Hz
   reachlab calibrate measured.csv --json > cal.json
                                          joint offsets fitted to measurements, a corrected arm
+  reachlab lesson check my-lesson.json   validate a lesson file and list its steps
 
 Exit codes: 0 success; 1 some CSV rows were malformed (the rest were processed);
 2 the command failed (unreachable target, bad file, bad arguments).";
@@ -71,6 +72,33 @@ pub enum Command {
     /// positions (Table I format): before/after error and the corrected arm.
     #[command(after_help = CALIBRATE_HELP)]
     Calibrate(CalibrateArgs),
+    /// Lesson files (the page's guided lessons): `check` validates one and lists its steps.
+    #[command(subcommand)]
+    Lesson(LessonCommand),
+}
+
+const LESSON_CHECK_HELP: &str = "\
+The file format is in docs/LESSONS.md; assets/lessons/ has examples. A bad file exits 2 with
+the reason, and its line and column (in --json, as \"line\" and \"column\").
+
+Examples:
+  reachlab lesson check assets/lessons/joint-limits.json
+  reachlab lesson check my-lesson.json --json";
+
+/// `reachlab lesson …`.
+#[derive(Debug, Subcommand)]
+pub enum LessonCommand {
+    /// Validate a lesson file and list its steps with their tasks and checks.
+    #[command(after_help = LESSON_CHECK_HELP)]
+    Check(LessonCheckArgs),
+}
+
+/// `reachlab lesson check`.
+#[derive(Debug, Args)]
+pub struct LessonCheckArgs {
+    /// Lesson file (JSON, `-` reads stdin).
+    #[arg(value_name = "FILE.json")]
+    pub file: PathBuf,
 }
 
 const CALIBRATE_HELP: &str = "\

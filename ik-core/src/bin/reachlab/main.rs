@@ -8,6 +8,7 @@ mod calibrate;
 mod campaign;
 mod csv;
 mod fk;
+mod lesson;
 mod output;
 mod plot;
 mod program;
@@ -24,10 +25,11 @@ use crate::args::{Cli, Command};
 use crate::output::Failure;
 
 fn dispatch(cli: &Cli) -> Result<u8, Failure> {
-    // `stats` and `plot` compare measurements with targets and need no arm.
+    // `stats` and `plot` compare measurements with targets, and `lesson` reads a file: no arm.
     match &cli.command {
         Command::Stats(a) => return stats::run(a, cli.json),
         Command::Plot(a) => return plot::run(a, cli.json),
+        Command::Lesson(a) => return lesson::run(a, cli.json),
         _ => {}
     }
     let arm = arm::load(cli.arm.as_deref())?;
@@ -43,6 +45,7 @@ fn dispatch(cli: &Cli) -> Result<u8, Failure> {
         Command::Arm => arm::run(&arm),
         Command::Program(a) => program::run(&arm, a, cli.json),
         Command::Calibrate(a) => calibrate::run(&arm, a, cli.json),
+        Command::Lesson(a) => lesson::run(a, cli.json),
     }
 }
 
