@@ -420,3 +420,41 @@ fn the_docs_example_lesson_loads_and_checks() {
     assert!(lesson.check(1, &s.clone().with_answer("above")).passed);
     assert!(!lesson.check(1, &s.with_answer("behind")).passed);
 }
+
+#[test]
+fn tolerances_widen_every_numeric_test_by_exactly_their_amount() {
+    // The target's x is 20 cm; each test is tried just inside and just outside its tolerance.
+    let s = Situation::solve(Arm::paper(), Target::new(20.0, 0.0, 5.0));
+    let holds = |test: &str| {
+        check(&format!(r#"{{ "quantity": "target.x_cm", {test} }}"#))
+            .evaluate(&s)
+            .passed
+    };
+    for (inside, outside) in [
+        (
+            r#""at_least": 20.9, "tolerance": 1"#,
+            r#""at_least": 21.1, "tolerance": 1"#,
+        ),
+        (
+            r#""at_most": 19.1, "tolerance": 1"#,
+            r#""at_most": 18.9, "tolerance": 1"#,
+        ),
+        (
+            r#""equals": 20.9, "tolerance": 1"#,
+            r#""equals": 21.1, "tolerance": 1"#,
+        ),
+        (
+            r#""between": [20.5, 30], "tolerance": 1"#,
+            r#""between": [21.5, 30], "tolerance": 1"#,
+        ),
+        (
+            r#""between": [10, 19.5], "tolerance": 1"#,
+            r#""between": [10, 18.5], "tolerance": 1"#,
+        ),
+        (r#""at_least": 20"#, r#""at_least": 20.01"#),
+        (r#""at_most": 20"#, r#""at_most": 19.99"#),
+    ] {
+        assert!(holds(inside), "{inside}");
+        assert!(!holds(outside), "{outside}");
+    }
+}
