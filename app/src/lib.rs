@@ -12,6 +12,7 @@ pub mod arm_edit;
 pub mod bench;
 pub mod defaults;
 pub mod lab;
+pub mod lessons;
 pub mod link;
 pub mod maps;
 pub mod render;

@@ -20,38 +20,8 @@ pub const HORIZONTAL_SIZE: [usize; 2] = [72, 72];
 /// Lowest and highest height the vertical section shows (cm).
 pub const Z_RANGE: [f32; 2] = [-5.0, 50.0];
 
-/// What the sections' colours say.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MapMode {
-    /// How far the tip moves per degree of servo error (cm/°), with the page's pitch policy.
-    Sensitivity,
-    /// How wide a range of tool pitches reaches the point within the limits (°), any pitch.
-    Dexterity,
-    /// The tip error ik-core's error model predicts for a hobby-servo arm (cm RMS, linearised),
-    /// with the page's pitch policy.
-    Predicted,
-}
-
-impl MapMode {
-    /// Both, in the select's order.
-    pub const ALL: [Self; 3] = [Self::Sensitivity, Self::Dexterity, Self::Predicted];
-
-    /// The select option's value.
-    #[must_use]
-    pub const fn key(self) -> &'static str {
-        match self {
-            Self::Sensitivity => "sensitivity",
-            Self::Dexterity => "dexterity",
-            Self::Predicted => "predicted",
-        }
-    }
-
-    /// The mode a select value names.
-    #[must_use]
-    pub fn from_key(key: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.key() == key)
-    }
-}
+/// What the sections' colours say: ik-core's one list of map modes (the lessons name them too).
+pub use ik_core::workspace::MapMode;
 
 /// The top of the dexterity scale (°): a range of 180° of tool pitch and more shows in the top
 /// colour. (A full turn is possible in principle; on hobby-servo arms the wrist's range keeps it

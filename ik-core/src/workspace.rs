@@ -21,9 +21,11 @@ use crate::math::{PI, sqrt};
 
 mod dexterity;
 mod envelope;
+mod map_mode;
 
 pub use dexterity::{DexterityMap, DexteritySummary, PitchInterval, PitchSet};
 pub use envelope::EnvelopeGrid;
+pub use map_mode::MapMode;
 
 /// How far the tip moves per degree of error on each active servo, for one pose (cm/°).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -6,10 +6,11 @@
 //! the mode and the sliders their angles.
 
 use ik_core::Arm;
+use ik_core::workspace::MapMode;
 use leptos::prelude::*;
 
 use crate::stage::Pick;
-use crate::state::{Readout, Request, fixed};
+use crate::state::{PitchMode, Readout, Request, fixed};
 
 /// The page's arm, read-only; the arm panel writes it. The 3D view, the readouts, the maps and
 /// the link follow it.
@@ -45,6 +46,43 @@ pub struct PageDrive(pub Signal<Drive>);
 /// The joint sliders' angles (°, base first), read-only; joint mode draws the arm at them.
 #[derive(Clone, Copy)]
 pub struct SliderAngles(pub Signal<[f32; 4]>);
+
+/// The map the workspace panel shows: its select writes it, and so does a lesson's step that
+/// asks for a map.
+#[derive(Clone, Copy)]
+pub struct PageMap(pub RwSignal<MapMode>);
+
+/// Puts a target and a pitch policy in the target form's boxes, as if typed (a lesson's step
+/// setting up where it starts).
+#[derive(Clone, Copy)]
+pub struct PlaceTarget {
+    /// The X, Y and Z boxes' text (cm).
+    pub xyz: [WriteSignal<String>; 3],
+    /// The pitch policy select.
+    pub mode: WriteSignal<PitchMode>,
+    /// The pitch box's text (°).
+    pub pitch: WriteSignal<String>,
+}
+
+impl PlaceTarget {
+    /// Writes `target_cm` (when given) into the boxes, and the pitch: `None` leaves it, `Some(None)`
+    /// is auto, `Some(Some(deg))` fixed at `deg`.
+    pub fn place(self, target_cm: Option<[f32; 3]>, pitch: Option<Option<f32>>) {
+        if let Some(t) = target_cm {
+            for (w, v) in self.xyz.iter().zip(t) {
+                w.set(fixed(v, 1));
+            }
+        }
+        match pitch {
+            Some(None) => self.mode.set(PitchMode::Auto),
+            Some(Some(deg)) => {
+                self.pitch.set(fixed(deg, 1));
+                self.mode.set(PitchMode::Fixed);
+            }
+            None => {}
+        }
+    }
+}
 
 /// Moves the target where the table was clicked, through the target form's X, Y and Z boxes.
 #[derive(Clone, Copy)]

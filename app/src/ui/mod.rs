@@ -14,6 +14,7 @@ mod files;
 // The accuracy lab (app/src/lab/): its body a lazy chunk.
 mod joints;
 mod lab;
+mod lessons;
 mod readout;
 mod target;
 mod viewport;
@@ -26,7 +27,7 @@ mod install;
 use leptos::prelude::*;
 
 use self::context::{
-    Drive, PageArm, PageDrive, PageReadout, PageRequest, ReplaceArm, SliderAngles,
+    Drive, PageArm, PageDrive, PageMap, PageReadout, PageRequest, ReplaceArm, SliderAngles,
 };
 use crate::state::{Form, Solved};
 
@@ -65,6 +66,10 @@ pub fn App() -> impl IntoView {
     provide_context(PageDrive(drive.into()));
     provide_context(SliderAngles(sliders.into()));
     provide_context(boxes.aim());
+    provide_context(boxes.place());
+    provide_context(PageMap(RwSignal::new(
+        ik_core::workspace::MapMode::Sensitivity,
+    )));
     // The hardware link: the device-reported pose, also provided as context (connection.rs).
     let device_link = connection::provide_device_link();
 
@@ -133,6 +138,8 @@ pub fn App() -> impl IntoView {
                 <JointTable />
                 <ServoTable />
             </section>
+            // Guided lessons (app/src/lessons.rs); their body loads on the first opening.
+            <lessons::LessonsPanel />
             <ArmPanel arm=arm notice=arm_notice />
             <WorkspacePanel />
             // The hardware link (connection.rs).

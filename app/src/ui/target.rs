@@ -2,7 +2,7 @@
 
 use leptos::prelude::*;
 
-use super::context::{AimTarget, Drive, PageDrive, PageReadout};
+use super::context::{AimTarget, Drive, PageDrive, PageReadout, PlaceTarget};
 use crate::defaults;
 use crate::state::{Form, NumberBox, PitchMode, Typed, pitch_note};
 
@@ -61,6 +61,20 @@ impl TargetBoxes {
                 })
             })
         })
+    }
+
+    /// The write halves a lesson's setup needs.
+    #[must_use]
+    pub fn place(self) -> PlaceTarget {
+        PlaceTarget {
+            xyz: [
+                self.x.write_only(),
+                self.y.write_only(),
+                self.z.write_only(),
+            ],
+            mode: self.mode.write_only(),
+            pitch: self.pitch.write_only(),
+        }
     }
 
     /// The write halves a click on the table needs.
@@ -271,6 +285,8 @@ pub fn TargetForm(
                     <select
                         id="pitch-mode"
                         disabled=move || off.get()
+                        // A lesson's step may set the policy too.
+                        prop:value=move || boxes.mode.get().key()
                         on:change=move |ev| {
                             boxes.mode.set(PitchMode::from_key(&event_target_value(&ev)))
                         }

@@ -9,7 +9,7 @@ use leptos::prelude::*;
 use wasm_bindgen::{Clamped, JsCast};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
-use super::context::{PageArm, PageRequest};
+use super::context::{PageArm, PageMap, PageRequest};
 use crate::maps::{self, DEXTERITY_TOP_DEG, MapMode, PREDICTED_TOP_CM, Section};
 use crate::state::{PitchMode, fixed};
 
@@ -37,7 +37,7 @@ pub fn WorkspacePanel() -> impl IntoView {
     let (ms, set_ms) = signal(None::<f64>);
     let (counts, set_counts) = signal((0usize, 0usize));
     let (single, set_single) = signal(0usize);
-    let mode = RwSignal::new(MapMode::Sensitivity);
+    let PageMap(mode) = expect_context();
     let top = move || match mode.get() {
         MapMode::Sensitivity => format!("{:.2} cm/°", arm.with(maps::scale_max)),
         MapMode::Dexterity => format!("{DEXTERITY_TOP_DEG:.0}° or more"),

@@ -500,7 +500,13 @@ impl<'de> Deserialize<'de> for Check {
                             });
                         }
                         "not" => logic = Some(Check::Not(Box::new(map.next_value()?))),
-                        "quantity" => raw.quantity = Some(map.next_value()?),
+                        "quantity" => {
+                            let name: String = map.next_value()?;
+                            if let Some(problem) = super::quantity::Quantity::unknown_name(&name) {
+                                return Err(A::Error::custom(problem));
+                            }
+                            raw.quantity = Some(name);
+                        }
                         "pitch_deg" => {
                             let p: f32 = map.next_value()?;
                             if !(p.is_finite() && p.abs() <= 360.0) {

@@ -374,6 +374,14 @@ impl Quantity {
         }
     }
 
+    /// Why `name` names no quantity at all (whatever its parameter), if it does not: the
+    /// reader says so where the name is written, not at the end of its comparison.
+    pub(crate) fn unknown_name(name: &str) -> Option<NameProblem> {
+        Self::parse_name(name, Some(0.0))
+            .is_none()
+            .then(|| unknown(name))
+    }
+
     fn parse_name(name: &str, pitch_deg: Option<f32>) -> Option<Self> {
         let q = match name {
             "target.x_cm" => Self::Target(0),

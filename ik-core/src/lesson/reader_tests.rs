@@ -52,10 +52,12 @@ fn bad_json_is_refused_at_its_line_and_column() {
 }
 
 #[test]
-fn an_unknown_quantity_is_refused_where_its_comparison_ends() {
+fn an_unknown_quantity_is_refused_where_its_name_is_written() {
+    // Column 33 is the end of "target.w_cm", not of its comparison (49): a teacher is sent to
+    // the name, even when the comparison spans lines.
     let text = lesson_with("", r#"{ "quantity": "target.w_cm", "at_most": 3 }"#);
     let (line, column, message) = refusal(&text);
-    assert_eq!((line, column), (9, 49));
+    assert_eq!((line, column), (9, 33));
     assert!(
         message.contains("unknown quantity \"target.w_cm\""),
         "{message}"

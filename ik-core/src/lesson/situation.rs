@@ -17,39 +17,7 @@ use crate::kinematics::target::{PitchPolicy, Solution, Target};
 use crate::math::{deg, to_deg};
 
 use super::quantity::Quantity;
-
-/// The map the page shows under the arm.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum MapMode {
-    /// How far the tip moves per degree of servo error.
-    #[default]
-    Sensitivity,
-    /// How wide a range of tool pitches reaches each point.
-    Dexterity,
-    /// The tip error the error model predicts.
-    Predicted,
-}
-
-impl MapMode {
-    /// All three, in the page's order.
-    pub const ALL: [Self; 3] = [Self::Sensitivity, Self::Dexterity, Self::Predicted];
-
-    /// The name a lesson file uses: `sensitivity`, `dexterity`, `predicted`.
-    #[must_use]
-    pub const fn key(self) -> &'static str {
-        match self {
-            Self::Sensitivity => "sensitivity",
-            Self::Dexterity => "dexterity",
-            Self::Predicted => "predicted",
-        }
-    }
-
-    /// The mode a name means.
-    #[must_use]
-    pub fn from_key(key: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.key() == key)
-    }
-}
+pub use crate::workspace::MapMode;
 
 /// The page's state, as a check sees it. Centimetres and radians, as in the rest of ik-core.
 #[derive(Clone, Debug, PartialEq)]
