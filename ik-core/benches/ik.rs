@@ -4,6 +4,10 @@
 //! group times the dexterity map over a 100 × 100 section and prints its median. With the
 //! `error-model` feature, the `error_model` group times the Monte Carlo of 10⁴ samples at one
 //! target (the page's goal: ≤ 50 ms in wasm) and the linearised prediction at the same pose.
+//!
+//! The `floor` group and the table's first row time [`Naive`], a one-branch fixed-pitch closed
+//! form written here as the floor reference: what the solver's speed is measured against, never
+//! shipped.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -11,6 +15,10 @@ use std::time::Instant;
 use criterion::{Criterion, criterion_group};
 use ik_core::{Arm, BatchStatus, DexterityMap, Joints, PitchPolicy, PlaneGrid, Solver, Target};
 use k::prelude::*;
+
+#[path = "support/naive.rs"]
+mod naive;
+use naive::Naive;
 
 const TARGETS: usize = 100_000;
 /// Targets per iteration for `k` (it is far slower; the per-solve figure is what matters).
@@ -210,6 +218,20 @@ fn bench(c: &mut Criterion) {
     let mut cols = Columns::new(TARGETS);
     let mut gcols = Columns::new(gx.len());
 
+    let naive = Naive::new(&arm);
+    let fixed = PitchPolicy::fixed_degrees(0.0);
+    let mut g = c.benchmark_group("floor");
+    g.sample_size(20);
+    g.throughput(criterion::Throughput::Elements(TARGETS as u64));
+    g.bench_function("naive_fixed_pitch", |b| {
+        b.iter(|| {
+            ts.iter()
+                .filter(|t| naive.solve(black_box(**t), black_box(0.0)).is_some())
+                .count()
+        })
+    });
+    g.finish();
+
     let mut g = c.benchmark_group("random_poses");
     g.sample_size(20);
     g.throughput(criterion::Throughput::Elements(TARGETS as u64));
@@ -231,6 +253,20 @@ fn bench(c: &mut Criterion) {
                 .count()
         })
     });
+    g.bench_function("solver_reused_fixed_pitch", |b| {
+        b.iter(|| {
+            ts.iter()
+                .filter(|t| {
+                    solver
+                        .solve_near(
+                            black_box(Target::new(t[0], t[1], t[2]).with_pitch(fixed)),
+                            &arm.home.joints,
+                        )
+                        .is_ok()
+                })
+                .count()
+        })
+    });
     g.bench_function("arm_solve_fixed_pitch", |b| {
         let p = PitchPolicy::fixed_degrees(0.0);
         b.iter(|| {
@@ -246,6 +282,13 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             solver
                 .solve_columns(PitchPolicy::auto(), black_box(&xs), &ys, &zs, cols.view())
+                .unwrap()
+        })
+    });
+    g.bench_function("batch_fixed_pitch", |b| {
+        b.iter(|| {
+            solver
+                .solve_columns(fixed, black_box(&xs), &ys, &zs, cols.view())
                 .unwrap()
         })
     });
@@ -286,6 +329,7 @@ fn bench(c: &mut Criterion) {
 
     summary(
         &arm,
+        &naive,
         &solver,
         &ts,
         [&kk, &kk100],
@@ -333,8 +377,30 @@ fn median_ns(runs: usize, items: usize, mut f: impl FnMut()) -> f64 {
     v[runs / 2]
 }
 
+/// Medians (ns per item) of `rounds` rounds in which every timed job runs once, in turn: on a noisy
+/// machine each round's load falls on every row alike, so the ratios hold better than the times.
+fn interleaved_medians(rounds: usize, jobs: &mut [(usize, &mut dyn FnMut())]) -> Vec<f64> {
+    let mut times = vec![Vec::with_capacity(rounds); jobs.len()];
+    for _ in 0..rounds {
+        for (t, (items, job)) in times.iter_mut().zip(jobs.iter_mut()) {
+            let start = Instant::now();
+            job();
+            t.push(start.elapsed().as_nanos() as f64 / *items as f64);
+        }
+    }
+    times
+        .into_iter()
+        .map(|mut v| {
+            v.sort_by(f64::total_cmp);
+            v[rounds / 2]
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
 fn summary(
     arm: &Arm,
+    naive: &Naive,
     solver: &Solver,
     ts: &[[f32; 3]],
     peers: [&KSetup; 2],
@@ -343,14 +409,28 @@ fn summary(
     gcols: &mut Columns,
 ) {
     let n = ts.len() as f64;
+    let home = arm.home.joints;
+    let fixed = PitchPolicy::fixed_degrees(0.0);
     // Quality over every target.
     let (mut ok, mut worst) = (0usize, 0.0f32);
     for t in ts {
-        if let Ok(s) = arm.solve(Target::new(t[0], t[1], t[2])) {
+        if let Ok(s) = solver.solve_near(Target::new(t[0], t[1], t[2]), &home) {
             ok += 1;
             worst = worst.max(ik_core::metrics::euclidean_error(arm.tip(&s.joints), *t));
         }
     }
+    let naive_ok = ts
+        .iter()
+        .filter(|t| naive.solve(**t, 0.0).is_some())
+        .count();
+    let fixed_ok = ts
+        .iter()
+        .filter(|t| {
+            solver
+                .solve_near(Target::new(t[0], t[1], t[2]).with_pitch(fixed), &home)
+                .is_ok()
+        })
+        .count();
     // The peer's quality over the first K_QUALITY targets (it is slow).
     let quality = |kk: &KSetup| {
         let (mut ok, mut worst) = (0usize, 0.0f32);
@@ -369,44 +449,76 @@ fn summary(
     let batch_ok = solver
         .solve_columns(PitchPolicy::auto(), &xs, &ys, &zs, cols.view())
         .unwrap();
+    let batch_fixed_ok = solver
+        .solve_columns(fixed, &xs, &ys, &zs, cols.view())
+        .unwrap();
     let grid_ok = solver
         .solve_columns(PitchPolicy::auto(), grid.0, grid.1, grid.2, gcols.view())
         .unwrap();
-    // Speed: medians of repeated runs, all in this process.
-    let solve_ns = median_ns(11, ts.len(), || {
-        for t in ts {
-            black_box(arm.solve(black_box(Target::new(t[0], t[1], t[2]))).ok());
-        }
-    });
-    let fixed = PitchPolicy::fixed_degrees(0.0);
-    let fixed_ns = median_ns(11, ts.len(), || {
-        for t in ts {
-            black_box(
-                arm.solve(black_box(Target::new(t[0], t[1], t[2]).with_pitch(fixed)))
-                    .ok(),
-            );
-        }
-    });
-    let batch_ns = median_ns(11, ts.len(), || {
-        black_box(
-            solver
-                .solve_columns(PitchPolicy::auto(), black_box(&xs), &ys, &zs, cols.view())
-                .ok(),
-        );
-    });
-    let grid_ns = median_ns(11, grid.0.len(), || {
-        black_box(
-            solver
-                .solve_columns(
-                    PitchPolicy::auto(),
-                    black_box(grid.0),
-                    grid.1,
-                    grid.2,
-                    gcols.view(),
-                )
-                .ok(),
-        );
-    });
+    let gn = grid.0.len();
+    let mut cols2 = Columns::new(ts.len());
+    // Speed: medians of interleaved rounds, all in this process.
+    let m = interleaved_medians(
+        11,
+        &mut [
+            (ts.len(), &mut || {
+                for t in ts {
+                    black_box(naive.solve(black_box(*t), black_box(0.0)));
+                }
+            }),
+            (ts.len(), &mut || {
+                for t in ts {
+                    black_box(
+                        solver
+                            .solve_near(black_box(Target::new(t[0], t[1], t[2])), &home)
+                            .ok(),
+                    );
+                }
+            }),
+            (ts.len(), &mut || {
+                for t in ts {
+                    let t = Target::new(t[0], t[1], t[2]).with_pitch(fixed);
+                    black_box(solver.solve_near(black_box(t), &home).ok());
+                }
+            }),
+            (ts.len(), &mut || {
+                for t in ts {
+                    black_box(arm.solve(black_box(Target::new(t[0], t[1], t[2]))).ok());
+                }
+            }),
+            (ts.len(), &mut || {
+                for t in ts {
+                    let t = Target::new(t[0], t[1], t[2]).with_pitch(fixed);
+                    black_box(arm.solve(black_box(t)).ok());
+                }
+            }),
+            (ts.len(), &mut || {
+                let auto = PitchPolicy::auto();
+                black_box(solver.solve_columns(auto, black_box(&xs), &ys, &zs, cols.view())).ok();
+            }),
+            (ts.len(), &mut || {
+                black_box(solver.solve_columns(fixed, black_box(&xs), &ys, &zs, cols2.view())).ok();
+            }),
+            (gn, &mut || {
+                let auto = PitchPolicy::auto();
+                let (x, y, z) = grid;
+                black_box(solver.solve_columns(auto, black_box(x), y, z, gcols.view())).ok();
+            }),
+        ],
+    );
+    let [
+        naive_ns,
+        near_ns,
+        near_fixed_ns,
+        solve_ns,
+        fixed_ns,
+        batch_ns,
+        batch_fixed_ns,
+        grid_ns,
+    ] = m[..]
+    else {
+        unreachable!()
+    };
     let k_ns = median_ns(5, K_TARGETS, || {
         for t in &ts[..K_TARGETS] {
             black_box(kk.solve(*t));
@@ -419,45 +531,72 @@ fn summary(
     });
     println!();
     println!(
-        "{} reachable targets (tips of random in-limit poses, fixed seed); medians of repeated runs",
+        "{} reachable targets (tips of random in-limit poses, fixed seed); medians of 11 interleaved rounds; fixed pitch is 0°",
         ts.len()
     );
     println!(
-        "| solver | per target | success | max tip error | faster than k (10 steps) | faster than k (100 steps) |"
+        "| solver | per target | success | max tip error | × naive (time ratio) | faster than k (10 steps) | faster than k (100 steps) |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
     let pct = |k: usize, n: f64| 100.0 * k as f64 / n;
-    let ratios = |ns: f64| format!("{:.0}× | {:.0}×", k_ns / ns, k100_ns / ns);
+    let ratios = |ns: f64| {
+        format!(
+            "{:.2} | {:.0}× | {:.0}×",
+            ns / naive_ns,
+            k_ns / ns,
+            k100_ns / ns
+        )
+    };
     println!(
-        "| ik-core `Arm::solve`, auto pitch | {solve_ns:.0} ns | {:.2} % | {worst:.1e} cm | {} |",
+        "| naive one-branch fixed-pitch closed form (floor reference, bench only) | {naive_ns:.1} ns | {:.2} % | — | {} |",
+        pct(naive_ok, n),
+        ratios(naive_ns)
+    );
+    println!(
+        "| ik-core `Solver::solve_near`, auto pitch | {near_ns:.1} ns | {:.2} % | {worst:.1e} cm | {} |",
         pct(ok, n),
+        ratios(near_ns)
+    );
+    println!(
+        "| ik-core `Solver::solve_near`, fixed pitch 0° | {near_fixed_ns:.1} ns | {:.2} % | — | {} |",
+        pct(fixed_ok, n),
+        ratios(near_fixed_ns)
+    );
+    println!(
+        "| ik-core `Arm::solve`, auto pitch | {solve_ns:.1} ns | (as above) | — | {} |",
         ratios(solve_ns)
     );
     println!(
-        "| ik-core `Arm::solve`, fixed pitch 0° | {fixed_ns:.0} ns | (only some reach at 0°) | — | {} |",
+        "| ik-core `Arm::solve`, fixed pitch 0° | {fixed_ns:.1} ns | (as above) | — | {} |",
         ratios(fixed_ns)
     );
     println!(
-        "| ik-core `solve_columns`, auto pitch | {batch_ns:.0} ns | {:.2} % | same poses as `solve` | {} |",
+        "| ik-core `solve_columns`, auto pitch | {batch_ns:.1} ns | {:.2} % | same poses as `solve` | {} |",
         pct(batch_ok, n),
         ratios(batch_ns)
     );
     println!(
-        "| ik-core `solve_columns`, grid of {} points ({:.1} % reachable) | {grid_ns:.0} ns | — | — | {} |",
-        grid.0.len(),
-        pct(grid_ok, grid.0.len() as f64),
+        "| ik-core `solve_columns`, fixed pitch 0° | {batch_fixed_ns:.1} ns | {:.2} % | same poses as `solve` | {} |",
+        pct(batch_fixed_ok, n),
+        ratios(batch_fixed_ns)
+    );
+    println!(
+        "| ik-core `solve_columns`, auto, grid of {gn} points ({:.1} % reachable) | {grid_ns:.1} ns | — | — | {} |",
+        pct(grid_ok, gn as f64),
         ratios(grid_ns)
     );
     let kq = K_QUALITY as f64;
     println!(
-        "| k 0.32 `JacobianIkSolver::default()` (10 steps) from home | {:.1} µs | {:.2} % | {k_worst:.1e} cm (of successes) | 1× | — |",
+        "| k 0.32 `JacobianIkSolver::default()` (10 steps) from home | {:.1} µs | {:.2} % | {k_worst:.1e} cm (of successes) | {:.0} | 1× | — |",
         k_ns / 1000.0,
-        pct(k_ok, kq)
+        pct(k_ok, kq),
+        k_ns / naive_ns
     );
     println!(
-        "| k 0.32 `JacobianIkSolver::new(0.001, 0.005, 0.5, 100)` from home | {:.1} µs | {:.2} % | {k100_worst:.1e} cm (of successes) | — | 1× |",
+        "| k 0.32 `JacobianIkSolver::new(0.001, 0.005, 0.5, 100)` from home | {:.1} µs | {:.2} % | {k100_worst:.1e} cm (of successes) | {:.0} | — | 1× |",
         k100_ns / 1000.0,
-        pct(k100_ok, kq)
+        pct(k100_ok, kq),
+        k100_ns / naive_ns
     );
     println!(
         "(k's success and error over the first {K_QUALITY} targets; its time over the first {K_TARGETS})"

@@ -1,0 +1,131 @@
+//! Instruction counts per solve, for callgrind (issue 17). The solves run inside `counted`, so
+//!
+//! ```text
+//! cargo build -p ik-core --profile bench --example ik_count
+//! valgrind --tool=callgrind --toggle-collect='*counted*' target/bench/examples/ik_count MODE
+//! ```
+//!
+//! counts only them; divide the total by the number of targets it prints. MODE is one of
+//! `naive`, `near-auto`, `near-fixed`, `columns-auto`, `columns-fixed`, `dexterity`.
+
+use std::hint::black_box;
+
+use ik_core::{
+    Arm, BatchStatus, DexterityMap, JointColumns, Joints, PitchPolicy, PlaneGrid, Solver, Target,
+};
+
+#[path = "../benches/support/naive.rs"]
+mod naive;
+
+/// Targets counted: the tips of random in-limit poses (the bench's generator and seed).
+const TARGETS: usize = 20_000;
+
+fn targets(arm: &Arm, n: usize) -> Vec<[f32; 3]> {
+    let mut seed = 0x2545_f491u32;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed as f32 / u32::MAX as f32
+    };
+    let l = arm.limits;
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n {
+        let mut a = [0.0f32; 4];
+        for (i, v) in a.iter_mut().enumerate() {
+            *v = l[i].min + next() * (l[i].max - l[i].min);
+        }
+        let tip = arm.tip(&Joints::new(a[0], a[1], a[2], a[3]));
+        if tip[0].hypot(tip[1]) > 0.01 {
+            out.push(tip);
+        }
+    }
+    out
+}
+
+/// The region callgrind counts.
+#[inline(never)]
+fn counted(f: &mut dyn FnMut() -> usize) -> usize {
+    f()
+}
+
+fn main() {
+    let mode = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "near-auto".into());
+    let arm = Arm::paper();
+    let solver = Solver::new(&arm);
+    let home = arm.home.joints;
+    let ts = targets(&arm, TARGETS);
+    let (xs, ys, zs): (Vec<f32>, Vec<f32>, Vec<f32>) = (
+        ts.iter().map(|t| t[0]).collect(),
+        ts.iter().map(|t| t[1]).collect(),
+        ts.iter().map(|t| t[2]).collect(),
+    );
+    let mut j: [Vec<f32>; 4] = std::array::from_fn(|_| vec![0.0; TARGETS]);
+    let mut status = vec![BatchStatus::Solved; TARGETS];
+    let fixed = PitchPolicy::fixed_degrees(0.0);
+    let naive = naive::Naive::new(&arm);
+    // The dexterity map's items are its grid points.
+    let grid = PlaneGrid::vertical(0.3, arm.max_reach() + 2.0, -5.0, 50.0, [100, 100]);
+    let mut dex_status = vec![BatchStatus::Solved; grid.len()];
+    let mut width = vec![0.0f32; grid.len()];
+    let mut columns = |policy: PitchPolicy| {
+        let [b, s, e, w] = &mut j;
+        let out = JointColumns {
+            base: b,
+            shoulder: s,
+            elbow: e,
+            wrist_pitch: w,
+            status: &mut status,
+        };
+        solver
+            .solve_columns(policy, black_box(&xs), &ys, &zs, out)
+            .unwrap()
+    };
+    let (items, solved) = match mode.as_str() {
+        "naive" => (
+            TARGETS,
+            counted(&mut || {
+                ts.iter()
+                    .filter(|t| naive.solve(black_box(**t), black_box(0.0)).is_some())
+                    .count()
+            }),
+        ),
+        "near-auto" | "near-fixed" => {
+            let pitch = if mode == "near-auto" {
+                PitchPolicy::auto()
+            } else {
+                fixed
+            };
+            (
+                TARGETS,
+                counted(&mut || {
+                    ts.iter()
+                        .filter(|t| {
+                            let t = Target::new(t[0], t[1], t[2]).with_pitch(pitch);
+                            solver.solve_near(black_box(t), &home).is_ok()
+                        })
+                        .count()
+                }),
+            )
+        }
+        "columns-auto" => (TARGETS, counted(&mut || columns(PitchPolicy::auto()))),
+        "columns-fixed" => (TARGETS, counted(&mut || columns(fixed))),
+        "dexterity" => (
+            grid.len(),
+            counted(&mut || {
+                let out = DexterityMap {
+                    status: &mut dex_status,
+                    width: &mut width,
+                };
+                solver
+                    .map_dexterity(black_box(&grid), out)
+                    .unwrap()
+                    .reachable
+            }),
+        ),
+        other => panic!("unknown mode {other}"),
+    };
+    println!("{mode}: {items} items, {solved} solved");
+}
