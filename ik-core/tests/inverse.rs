@@ -807,3 +807,86 @@ fn batch_rejects_mismatched_columns() {
     );
     assert_eq!(b, vec![0.0; 3]);
 }
+
+/// Checks `solve_columns` against `solve` target by target: the same status, and bit for bit the
+/// same joints when solved.
+fn assert_batch_is_scalar(
+    arm: &Arm,
+    policy: PitchPolicy,
+    xs: &[f32],
+    ys: &[f32],
+    zs: &[f32],
+) -> Result<(), TestCaseError> {
+    let batch = Batch::solve(&Solver::new(arm), policy, xs, ys, zs);
+    for i in 0..xs.len() {
+        let t = Target::new(xs[i], ys[i], zs[i]).with_pitch(policy);
+        match arm.solve(t) {
+            Ok(sol) => {
+                prop_assert_eq!(batch.status[i], ik_core::BatchStatus::Solved, "{:?}", t);
+                prop_assert_eq!(batch.joints(i), sol.joints, "{:?}", t);
+            }
+            Err(e) => {
+                prop_assert_eq!(
+                    batch.status[i],
+                    ik_core::BatchStatus::from_error(&e),
+                    "{:?}",
+                    t
+                );
+                prop_assert!(batch.columns[0][i].is_nan());
+            }
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    /// The batch's lane kernel and its lane search (auto pitch, no branch within the limits at
+    /// the reaching pitch) against the scalar solver on random valid arms: 96 targets each, the
+    /// tips of random in-limit poses and random points around the arm, with a random preferred
+    /// pitch and a random fixed pitch.
+    #[test]
+    fn random_arms_batch_matches_scalar(
+        arm in random_arm(),
+        unit in proptest::collection::vec((0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0), 96),
+        preferred in -180.0f32..180.0,
+        fixed in -180.0f32..180.0,
+    ) {
+        let l = arm.limits;
+        let reach = arm.max_reach();
+        let (mut xs, mut ys, mut zs) = (vec![], vec![], vec![]);
+        for (i, &(a, b, c, d)) in unit.iter().enumerate() {
+            let p = if i % 3 == 2 {
+                [(2.0 * a - 1.0) * reach, (2.0 * b - 1.0) * reach, arm.base_height + (2.0 * c - 1.0) * reach]
+            } else {
+                let at = |q: usize, u: f32| l[q].min + u * (l[q].max - l[q].min);
+                arm.tip(&Joints::new(at(0, a), at(1, b), at(2, c), at(3, d)))
+            };
+            xs.push(p[0]);
+            ys.push(p[1]);
+            zs.push(p[2]);
+        }
+        for policy in [
+            PitchPolicy::auto(),
+            PitchPolicy::auto_preferring_degrees(preferred),
+            PitchPolicy::fixed_degrees(fixed),
+        ] {
+            assert_batch_is_scalar(&arm, policy, &xs, &ys, &zs)?;
+        }
+    }
+}
+
+/// A pitch policy that is not finite makes every target `NotFinite`, in the batch as in `solve`.
+#[test]
+fn batch_with_a_pitch_not_finite_reports_it() {
+    let arm = Arm::paper();
+    let (xs, ys, zs) = ([20.0, 0.0, 15.0], [5.0, 20.0, -3.0], [10.0, 20.0, 30.0]);
+    for p in [f32::NAN, f32::INFINITY] {
+        for policy in [PitchPolicy::Fixed(p), PitchPolicy::Auto { preferred: p }] {
+            assert_batch_is_scalar(&arm, policy, &xs, &ys, &zs).unwrap();
+            let batch = Batch::solve(&Solver::new(&arm), policy, &xs, &ys, &zs);
+            assert_eq!(batch.solved, 0, "{policy:?}");
+        }
+    }
+}

@@ -6,11 +6,13 @@
 //! (SSE/AVX on the host, simd128 in wasm); lanes the kernel cannot settle fall back to the scalar
 //! solver.
 
+mod search;
+
 use core::fmt;
 
 use crate::arm::LIMIT_SLACK;
 use crate::error::IkError;
-use crate::kinematics::inverse::{AXIS_EPS_CM, REACH_SLACK, Solver};
+use crate::kinematics::inverse::{AXIS_EPS_CM, PlanarPair, REACH_SLACK, Solver};
 use crate::kinematics::target::{PitchPolicy, Target};
 use crate::math::{PI, atan2, sin_cos, sqrt, wrap_angle};
 
@@ -110,6 +112,16 @@ const LANE_NOT_FINITE: u32 = 2;
 const LANE_OUT_OF_REACH: u32 = 3;
 /// Too close to the shoulder, as the scalar solver would report.
 const LANE_TOO_CLOSE: u32 = 4;
+/// The fixed pitch cannot reach, as the scalar solver would report.
+const LANE_PITCH_INFEASIBLE: u32 = 5;
+/// The fixed pitch reaches but no branch is within the limits, as the scalar solver would report.
+const LANE_JOINT_LIMIT: u32 = 6;
+/// Auto pitch with no branch within the limits at the reaching pitch: for the lane search.
+const LANE_SEARCH: u32 = 7;
+
+/// Targets the kernel runs before the lane search takes the ones it left (a multiple of
+/// [`LANES`]): the search's lanes are then all searching ones.
+const CHUNK: usize = 256;
 
 impl Solver {
     /// Solves every target `(xs[i], ys[i], zs[i])` with one pitch policy, from the home pose.
@@ -143,52 +155,97 @@ impl Solver {
             }
         }
         let k = self.kernel_constants(pitch);
+        let geometry = if k.fixed {
+            None
+        } else {
+            Some(self.limit_geometry())
+        };
         let mut solved = 0;
-        let mut i = 0;
-        while i < n {
-            let m = LANES.min(n - i);
-            let mut x = [0.0f32; LANES];
-            let mut y = [0.0f32; LANES];
-            let mut z = [0.0f32; LANES];
-            x[..m].copy_from_slice(&xs[i..i + m]);
-            y[..m].copy_from_slice(&ys[i..i + m]);
-            z[..m].copy_from_slice(&zs[i..i + m]);
-            // Structure of arrays in and out, one loop over the lanes: the shape LLVM vectorises.
-            let mut joints = [[0.0f32; LANES]; 4];
-            let mut verdict = [LANE_SCALAR; LANES];
-            for l in 0..LANES {
-                let lane = self.lane(&k, x[l], y[l], z[l]);
-                joints[0][l] = lane.joints[0];
-                joints[1][l] = lane.joints[1];
-                joints[2][l] = lane.joints[2];
-                joints[3][l] = lane.joints[3];
-                verdict[l] = lane.verdict;
+        let mut write = |idx: usize, j: [f32; 4], status: BatchStatus| {
+            solved += status.is_solved() as usize;
+            out.base[idx] = j[0];
+            out.shoulder[idx] = j[1];
+            out.elbow[idx] = j[2];
+            out.wrist_pitch[idx] = j[3];
+            out.status[idx] = status;
+        };
+        let scalar = |idx: usize| {
+            self.scalar_fallback(Target {
+                x: xs[idx],
+                y: ys[idx],
+                z: zs[idx],
+                pitch,
+            })
+        };
+        for start in (0..n).step_by(CHUNK) {
+            let end = n.min(start + CHUNK);
+            // Targets of this chunk the lane search takes.
+            let mut pending = [0usize; CHUNK];
+            let mut waiting = 0;
+            for i in (start..end).step_by(LANES) {
+                let m = LANES.min(end - i);
+                let mut x = [0.0f32; LANES];
+                let mut y = [0.0f32; LANES];
+                let mut z = [0.0f32; LANES];
+                x[..m].copy_from_slice(&xs[i..i + m]);
+                y[..m].copy_from_slice(&ys[i..i + m]);
+                z[..m].copy_from_slice(&zs[i..i + m]);
+                // Structure of arrays in and out, one loop over the lanes: the shape LLVM
+                // vectorises.
+                let mut joints = [[0.0f32; LANES]; 4];
+                let mut verdict = [LANE_SCALAR; LANES];
+                for l in 0..LANES {
+                    let lane = self.lane(&k, x[l], y[l], z[l]);
+                    joints[0][l] = lane.joints[0];
+                    joints[1][l] = lane.joints[1];
+                    joints[2][l] = lane.joints[2];
+                    joints[3][l] = lane.joints[3];
+                    verdict[l] = lane.verdict;
+                }
+                for l in 0..m {
+                    let idx = i + l;
+                    let (j, status) = match verdict[l] {
+                        LANE_SOLVED => (
+                            [joints[0][l], joints[1][l], joints[2][l], joints[3][l]],
+                            BatchStatus::Solved,
+                        ),
+                        LANE_NOT_FINITE => ([f32::NAN; 4], BatchStatus::NotFinite),
+                        LANE_OUT_OF_REACH => ([f32::NAN; 4], BatchStatus::OutOfReach),
+                        LANE_TOO_CLOSE => ([f32::NAN; 4], BatchStatus::TooClose),
+                        LANE_PITCH_INFEASIBLE => ([f32::NAN; 4], BatchStatus::PitchInfeasible),
+                        LANE_JOINT_LIMIT => ([f32::NAN; 4], BatchStatus::JointLimit),
+                        LANE_SEARCH if geometry.is_some() => {
+                            pending[waiting] = idx;
+                            waiting += 1;
+                            continue;
+                        }
+                        _ => scalar(idx),
+                    };
+                    write(idx, j, status);
+                }
             }
-            for l in 0..m {
-                let idx = i + l;
-                let (j, status) = match verdict[l] {
-                    LANE_SOLVED => (
-                        [joints[0][l], joints[1][l], joints[2][l], joints[3][l]],
-                        BatchStatus::Solved,
-                    ),
-                    LANE_NOT_FINITE => ([f32::NAN; 4], BatchStatus::NotFinite),
-                    LANE_OUT_OF_REACH => ([f32::NAN; 4], BatchStatus::OutOfReach),
-                    LANE_TOO_CLOSE => ([f32::NAN; 4], BatchStatus::TooClose),
-                    _ => self.scalar_fallback(Target {
-                        x: x[l],
-                        y: y[l],
-                        z: z[l],
-                        pitch,
-                    }),
-                };
-                solved += status.is_solved() as usize;
-                out.base[idx] = j[0];
-                out.shoulder[idx] = j[1];
-                out.elbow[idx] = j[2];
-                out.wrist_pitch[idx] = j[3];
-                out.status[idx] = status;
+            let Some(geometry) = geometry else {
+                continue;
+            };
+            for group in pending[..waiting].chunks(LANES) {
+                // A short group repeats its last target in the spare lanes.
+                let at = |l: usize| group[l.min(group.len() - 1)];
+                let x: [f32; LANES] = core::array::from_fn(|l| xs[at(l)]);
+                let y: [f32; LANES] = core::array::from_fn(|l| ys[at(l)]);
+                let z: [f32; LANES] = core::array::from_fn(|l| zs[at(l)]);
+                let found = self.search_lanes(&k, geometry, &x, &y, &z);
+                for (l, &idx) in group.iter().enumerate() {
+                    let (j, status) = if found.settled[l] {
+                        (
+                            core::array::from_fn(|q| found.joints[q][l]),
+                            BatchStatus::Solved,
+                        )
+                    } else {
+                        scalar(idx)
+                    };
+                    write(idx, j, status);
+                }
             }
-            i += m;
         }
         Ok(solved)
     }
@@ -205,6 +262,8 @@ impl Solver {
 #[derive(Clone, Copy)]
 struct KernelConstants {
     fixed: bool,
+    /// Whether the policy's pitch is finite (else the scalar solver reports it).
+    pitch_finite: bool,
     pitch: f32,
     sin_pitch: f32,
     cos_pitch: f32,
@@ -217,6 +276,10 @@ struct KernelConstants {
     lo: [f32; 4],
     hi: [f32; 4],
     home: [f32; 4],
+    /// The lane search's wrist-range test: the elbow's folded and stretched lengths squared,
+    /// widened by 1e-5 relative (as the scalar search's).
+    w_lo_sq: f32,
+    w_hi_sq: f32,
 }
 
 /// Selects `a` where `c`, else `b` (kept as a function so every lane runs the same instructions).
@@ -245,6 +308,7 @@ impl Solver {
         }
         KernelConstants {
             fixed: matches!(pitch, PitchPolicy::Fixed(_)),
+            pitch_finite: raw.is_finite(),
             pitch: p,
             sin_pitch,
             cos_pitch,
@@ -256,7 +320,32 @@ impl Solver {
             lo,
             hi,
             home: arm.home.joints.to_array(),
+            w_lo_sq: self.w_min * self.w_min * (1.0 - 1e-5),
+            w_hi_sq: self.w_max * self.w_max * (1.0 + 1e-5),
         }
+    }
+
+    /// The base angle facing the target (yaw `yaw`) and reaching over, each in the turn centred on
+    /// the base's range (as `Solver::base_angle`).
+    #[inline(always)]
+    fn base_angles(&self, yaw: f32) -> [f32; 2] {
+        let c = self.centres[0];
+        [c + wrap_angle(yaw - c), c + wrap_angle(yaw + PI - c)]
+    }
+
+    /// The four branches' joints (in `Branch::ALL` order) from the planar pair, each angle in the
+    /// turn centred on its joint's range: `Solver::branch_joints` for all four.
+    #[inline(always)]
+    fn branch_poses(&self, yaw: f32, pair: &PlanarPair) -> [[f32; 4]; 4] {
+        let yaw_over = yaw + PI;
+        let (u, d) = (pair.up, pair.down);
+        let raw = [
+            [yaw, u[0], u[1], u[2]],
+            [yaw, d[0], d[1], d[2]],
+            [yaw_over, PI - u[0], -u[1], -u[2]],
+            [yaw_over, PI - d[0], -d[1], -d[2]],
+        ];
+        raw.map(|q| core::array::from_fn(|i| self.centres[i] + wrap_angle(q[i] - self.centres[i])))
     }
 
     /// The common case of `solve_near(target, home)` without branches: every lane runs the same
@@ -290,8 +379,13 @@ impl Solver {
         let below = cos_u < cos_hi;
         let above = cos_u > cos_lo;
         let interior = !below & !above;
-        // A fixed pitch must lie clearly inside its window; near the edge the scalar path decides.
-        let fixed_ok = (cos_u >= cos_hi + 1e-6) & (cos_u <= cos_lo - 1e-6);
+        // The fixed-pitch window test of `Solver::check_fixed_pitch`, on its own arithmetic (so the
+        // verdict is the scalar solver's, edge included).
+        let cos_u_fixed = k.cos_pitch * r * inv + k.sin_pitch * h * inv;
+        let tol = 1e-6
+            + 4.0 * f32::EPSILON * (safe_dist * safe_dist + self.l3 * self.l3 + k.w_max_sq)
+                / (2.0 * self.l3 * safe_dist);
+        let fixed_ok = (cos_u_fixed >= cos_hi - tol) & (cos_u_fixed <= cos_lo + tol);
         let bound = pick(below, cos_hi, cos_lo);
         let sin_u = k.sin_pitch * cos_psi - k.cos_pitch * sin_psi;
         let side = pick(sin_u >= 0.0, 1.0, -1.0);
@@ -346,7 +440,7 @@ impl Solver {
                 best[q] = pick(take, c[q], best[q]);
             }
         }
-        let pitch_ok = pick(k.fixed, fixed_ok as u8 as f32, 1.0) > 0.5;
+        let pitch_ok = k.pitch_finite && pick(k.fixed, fixed_ok as u8 as f32, 1.0) > 0.5;
         Lane {
             joints: best,
             verdict: if !finite {
@@ -357,8 +451,16 @@ impl Solver {
                 LANE_OUT_OF_REACH
             } else if too_close {
                 LANE_TOO_CLOSE
-            } else if geometric & pitch_ok & best_d.is_finite() {
+            } else if !geometric {
+                LANE_SCALAR
+            } else if k.fixed & k.pitch_finite & !fixed_ok {
+                LANE_PITCH_INFEASIBLE
+            } else if pitch_ok & best_d.is_finite() {
                 LANE_SOLVED
+            } else if k.fixed & k.pitch_finite {
+                LANE_JOINT_LIMIT
+            } else if k.pitch_finite & !best_d.is_finite() {
+                LANE_SEARCH
             } else {
                 LANE_SCALAR
             },

@@ -28,7 +28,7 @@ use crate::kinematics::pitch::{Candidates, Dir, LimitGeometry, MAX_CANDIDATES};
 use crate::kinematics::target::{
     Branch, Candidate, Elbow, PitchPolicy, Reach, Solution, Solutions, Target,
 };
-use crate::math::{PI, acos, atan2, norm2, sin_cos, sqrt, wrap_angle};
+use crate::math::{PI, atan2, norm2, sin_cos, sqrt, wrap_angle};
 
 /// Below this horizontal distance (cm) from the base axis the base yaw is undefined and the
 /// previous yaw is kept.
@@ -37,10 +37,10 @@ pub(crate) const AXIS_EPS_CM: f32 = 1e-4;
 pub(crate) const REACH_SLACK: f32 = 1e-6;
 
 /// A limit-boundary pitch that misses its limit by at most this much (rad) is retried nudged.
-const NUDGE_EXCESS: f32 = 2e-3;
+pub(crate) const NUDGE_EXCESS: f32 = 2e-3;
 /// (cos, sin) of the nudges tried after the exact boundary pitch: ±1e-4 rad, then ±1e-3 rad
 /// (cos 1e-4 rounds to 1 in f32).
-const NUDGES: [(f32, f32); 5] = [
+pub(crate) const NUDGES: [(f32, f32); 5] = [
     (1.0, 0.0),
     (1.0, 1e-4),
     (1.0, -1e-4),
@@ -51,7 +51,7 @@ const NUDGES: [(f32, f32); 5] = [
 /// How far past a limit (rad, summed over the joints) a pose built exactly on a limit boundary
 /// may land from rounding and still count as on it; a candidate further out is in limits only
 /// within [`LIMIT_SLACK`], and auto pitch then also tries the boundaries of the widened limits.
-const BOUNDARY_ROUNDING: f32 = 1e-4;
+pub(crate) const BOUNDARY_ROUNDING: f32 = 1e-4;
 
 /// How far (rad) the second pass widens each limit: 0.99 of [`LIMIT_SLACK`] (see
 /// [`super::pitch`]).
@@ -78,6 +78,15 @@ pub struct Solver {
     slack_geometry: OnceCell<LimitGeometry>,
     /// Middle of each active joint's range (rad).
     pub(crate) centres: [f32; 4],
+    /// Each active joint's range widened by [`LIMIT_SLACK`]: what [`crate::JointLimit::contains`]
+    /// accepts, computed once.
+    pub(crate) lo: [f32; 4],
+    pub(crate) hi: [f32; 4],
+    /// The reach bounds `plane` tests against, with [`REACH_SLACK`]: beyond the stretched arm, and
+    /// within the folded one (hand outside, hand inside).
+    reach_hi: f32,
+    reach_lo: f32,
+    reach_lo_hand: f32,
 }
 
 /// Branch-independent geometry of one target.
@@ -116,19 +125,33 @@ impl Solver {
             e.min.abs().min(e.max.abs())
         };
         let law = |m: f32| sqrt((l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * sin_cos(m).1).max(0.0));
+        let w_max = if mag_lo == 0.0 { l1 + l2 } else { law(mag_lo) };
+        let w_min = law(mag_hi);
+        let slack = REACH_SLACK * (w_max + l3);
         Self {
             arm: *arm,
             l1,
             l2,
             l3,
-            w_max: if mag_lo == 0.0 { l1 + l2 } else { law(mag_lo) },
-            w_min: law(mag_hi),
+            w_max,
+            w_min,
+            reach_hi: w_max + l3 + slack,
+            reach_lo: w_min - slack,
+            reach_lo_hand: l3 - w_max - slack,
+            lo: core::array::from_fn(|i| arm.limits[i].min - LIMIT_SLACK),
+            hi: core::array::from_fn(|i| arm.limits[i].max + LIMIT_SLACK),
             l1l2_sq: l1 * l1 + l2 * l2,
             inv_2l1l2: 1.0 / (2.0 * l1 * l2),
             limit_geometry: OnceCell::new(),
             slack_geometry: OnceCell::new(),
             centres: core::array::from_fn(|i| 0.5 * (arm.limits[i].min + arm.limits[i].max)),
         }
+    }
+
+    /// The geometry of the limits themselves, for the first pass of the in-limit pitch search.
+    pub(crate) fn limit_geometry(&self) -> &LimitGeometry {
+        self.limit_geometry
+            .get_or_init(|| LimitGeometry::new(&self.arm))
     }
 
     /// The arm this solver was built for.
@@ -165,14 +188,13 @@ impl Solver {
         let h = z - self.arm.base_height;
         let dist = norm2(r, h);
         let l3 = self.l3;
-        let slack = REACH_SLACK * (self.w_max + l3);
-        if dist > self.w_max + l3 + slack {
+        if dist > self.reach_hi {
             return Err(IkError::OutOfReach {
                 distance_cm: dist,
                 max_reach_cm: self.max_reach(),
             });
         }
-        if dist + l3 < self.w_min - slack || dist < l3 - self.w_max - slack {
+        if dist + l3 < self.reach_lo || dist < self.reach_lo_hand {
             return Err(IkError::TooClose {
                 distance_cm: dist,
                 min_reach_cm: self.min_reach(),
@@ -269,11 +291,15 @@ impl Solver {
 
     #[inline(always)]
     pub(crate) fn in_limits(&self, j: &Joints) -> bool {
-        let l = &self.arm.limits;
-        l[0].contains(j.base)
-            && l[1].contains(j.shoulder)
-            && l[2].contains(j.elbow)
-            && l[3].contains(j.wrist_pitch)
+        let (lo, hi) = (&self.lo, &self.hi);
+        (j.base >= lo[0])
+            & (j.base <= hi[0])
+            & (j.shoulder >= lo[1])
+            & (j.shoulder <= hi[1])
+            & (j.elbow >= lo[2])
+            & (j.elbow <= hi[2])
+            & (j.wrist_pitch >= lo[3])
+            & (j.wrist_pitch <= hi[3])
     }
 
     /// Total excess over the limits (rad), for ranking poses that break them.
@@ -283,11 +309,6 @@ impl Solver {
             + l[1].excess(j.shoulder)
             + l[2].excess(j.elbow)
             + l[3].excess(j.wrist_pitch)
-    }
-
-    /// The direction ψ of the target from the shoulder, and δ_lo, δ_hi.
-    fn pitch_window(p: &Plane) -> (f32, f32, f32) {
-        (atan2(p.h, p.r), acos(p.cos_lo), acos(p.cos_hi))
     }
 
     /// The reaching pitch nearest `preferred`, with its sine and cosine. Trigonometry-free when
@@ -336,29 +357,35 @@ impl Solver {
         let p = self.plane(target.x, target.y, target.z, previous.base)?;
         let (phi, sin_phi, cos_phi) = self.first_pitch(&p, target.pitch)?;
         let pair = self.planar(&p, phi, sin_phi, cos_phi);
-        let mut best: Option<(f32, Solution)> = None;
-        for branch in Branch::ALL {
-            // The base angle alone rules out half the branches when its range is under 180°.
-            if !self.arm.limits[0].contains(self.base_angle(&p, branch)) {
-                continue;
-            }
-            let joints = self.branch_joints(&p, &pair, branch);
-            if self.in_limits(&joints) {
+        // The base angle alone rules out half the branches when its range is under 180°: front
+        // and reaching over are each tested once.
+        let open = [Reach::Front, Reach::Over].map(|reach| {
+            let b = self.base_angle(
+                &p,
+                Branch {
+                    reach,
+                    elbow: Elbow::Up,
+                },
+            );
+            (b >= self.lo[0]) & (b <= self.hi[0])
+        });
+        let poses = Branch::ALL.map(|b| self.branch_joints(&p, &pair, b));
+        let mut best = None;
+        let mut best_d = f32::INFINITY;
+        for (i, joints) in poses.iter().enumerate() {
+            if open[i / 2] && self.in_limits(joints) {
                 let d = joints.distance_squared(*previous);
-                if best.is_none_or(|(bd, _)| d < bd) {
-                    best = Some((
-                        d,
-                        Solution {
-                            joints,
-                            pitch: phi,
-                            branch,
-                        },
-                    ));
+                if best.is_none() || d < best_d {
+                    (best, best_d) = (Some(i), d);
                 }
             }
         }
-        if let Some((_, s)) = best {
-            return Ok(s);
+        if let Some(i) = best {
+            return Ok(Solution {
+                joints: poses[i],
+                pitch: phi,
+                branch: Branch::ALL[i],
+            });
         }
         if let PitchPolicy::Auto { preferred } = target.pitch
             && let Some(s) = self.constrained(&p, preferred, previous, None)
@@ -367,7 +394,6 @@ impl Solver {
         }
         // Nothing fits. The base yaw follows from the target's direction alone, so when every
         // branch needs the base outside its range, no pitch can help: that is the reason.
-        let poses = Branch::ALL.map(|b| self.branch_joints(&p, &pair, b));
         let base = self.arm.limit(Joint::Base);
         if poses.iter().all(|j| !base.contains(j.base)) {
             let nearest = poses
@@ -430,6 +456,10 @@ impl Solver {
         // elbow) through.
         let inv = 1.0 / p.dist;
         let cos_u = cos_p * p.r * inv + sin_p * p.h * inv;
+        // The tolerance below is at least 1e-6: within that, no need to compute it.
+        if cos_u >= p.cos_hi - 1e-6 && cos_u <= p.cos_lo + 1e-6 {
+            return Ok(());
+        }
         // (dist² + L3² − |w|²)/(2·L3·dist) rounds by a few ulps of its terms, amplified by
         // dist/L3: a short hand at full reach puts a pose's own pitch past a flat 1e-6.
         let w_max_sq = self.w_max * self.w_max;
@@ -439,10 +469,9 @@ impl Solver {
         if cos_u >= p.cos_hi - tol && cos_u <= p.cos_lo + tol {
             return Ok(());
         }
-        let (psi, d_lo, d_hi) = Self::pitch_window(p);
-        let u = wrap_angle(pitch - psi);
-        let side = if u >= 0.0 { 1.0 } else { -1.0 };
-        let nearest = wrap_angle(psi + side * u.abs().clamp(d_lo, d_hi));
+        // Outside the window by more than the tolerance: the nearest end of it, by the same
+        // trigonometry-light construction auto pitch uses (one square root, one atan2).
+        let (nearest, _, _) = self.nearest_reaching_pitch(p, pitch, sin_p, cos_p);
         Err(IkError::PitchInfeasible { pitch, nearest })
     }
 
@@ -462,9 +491,7 @@ impl Solver {
         if !open.iter().any(|&o| o) {
             return None;
         }
-        let exact = self
-            .limit_geometry
-            .get_or_init(|| LimitGeometry::new(&self.arm));
+        let exact = self.limit_geometry();
         let on_limits = self.nearest_candidate(p, exact, preferred, previous, open);
         if let Some(s) = on_limits
             && self.excess(&s.joints) <= BOUNDARY_ROUNDING

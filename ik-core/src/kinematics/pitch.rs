@@ -148,38 +148,107 @@ impl LimitGeometry {
     }
 }
 
-/// Intersections of the circle (centre `a`, radius `ra`) with the circle (centre `b`, radius `rb`).
-#[inline]
-fn circles(
-    a: [f32; 2],
-    ra: f32,
-    b: [f32; 2],
-    rb: f32,
-    out: &mut Candidates,
-    f: impl Fn([f32; 2]) -> Option<Dir>,
-) {
+/// Intersections of the circle (centre `a`, radius `ra`) with the circle (centre `b`, radius `rb`),
+/// and whether they exist (tangent circles, `h2` a hair negative from rounding, still meet once).
+/// Branch-free, so the lane search runs it for eight targets at once.
+#[inline(always)]
+fn circles(a: [f32; 2], ra: f32, b: [f32; 2], rb: f32) -> ([[f32; 2]; 2], bool) {
     let dx = b[0] - a[0];
     let dy = b[1] - a[1];
     let d2 = dx * dx + dy * dy;
-    if d2 <= 1e-12 {
-        return;
-    }
     let d = sqrt(d2);
     let along = (ra * ra - rb * rb + d2) / (2.0 * d);
     let h2 = ra * ra - along * along;
-    // Tangent circles (h2 slightly negative from rounding) still meet once.
-    if h2 < -1e-4 * ra * ra {
-        return;
-    }
+    let meet = !(d2 <= 1e-12) & !(h2 < -1e-4 * ra * ra);
     let h = sqrt(h2.max(0.0));
     let (ux, uy) = (dx / d, dy / d);
     let mx = a[0] + along * ux;
     let my = a[1] + along * uy;
-    for sgn in [1.0f32, -1.0] {
-        let p = [mx - sgn * h * uy, my + sgn * h * ux];
-        if let Some(dir) = f(p) {
-            out.push(dir);
+    let at = |sgn: f32| [mx - sgn * h * uy, my + sgn * h * ux];
+    ([at(1.0), at(-1.0)], meet)
+}
+
+/// Whether a constructed pitch is a unit vector (to rounding): a degenerate construction yields NaN
+/// and is dropped.
+#[inline(always)]
+fn is_unit(d: Dir) -> bool {
+    let n = d.c * d.c + d.s * d.s;
+    (n - 1.0).abs() < 1e-3
+}
+
+/// The target's place in its vertical plane, as the candidate constructions use it.
+#[derive(Clone, Copy)]
+pub(crate) struct PlanarTarget {
+    /// (r, h) (cm).
+    pub t: [f32; 2],
+    /// Its direction ψ from the shoulder.
+    pub psi: Dir,
+    /// 1 / (2 L3 P) and P² + L3².
+    pub k: f32,
+    pub base: f32,
+}
+
+impl PlanarTarget {
+    /// For the target (r, h) at distance `dist` (> 1e-6) from the shoulder.
+    #[inline(always)]
+    pub fn new(l3: f32, r: f32, h: f32, dist: f32) -> Self {
+        Self {
+            t: [r, h],
+            psi: Dir {
+                c: r / dist,
+                s: h / dist,
+            },
+            k: 1.0 / (2.0 * l3 * dist),
+            base: dist * dist + l3 * l3,
         }
+    }
+
+    /// The two pitches at which the wrist is at |w|² = `w_sq` (reach and elbow limits), each with
+    /// whether it exists.
+    #[inline(always)]
+    pub fn reach_pair(&self, w_sq: f32) -> [(Dir, bool); 2] {
+        let c = (self.base - w_sq) * self.k;
+        let within = (-1.0..=1.0).contains(&c);
+        let s = sqrt((1.0 - c) * (1.0 + c));
+        let (a, b) = (self.psi.rotated(c, s), self.psi.rotated(c, -s));
+        [(a, within & is_unit(a)), (b, within & is_unit(b))]
+    }
+
+    /// The two pitches at which the shoulder sits on the limit putting the elbow at `elbow`: the
+    /// wrist on both circles, the hand pointing from wrist to target.
+    #[inline(always)]
+    pub fn shoulder_pair(&self, g: &LimitGeometry, l3: f32, elbow: [f32; 2]) -> [(Dir, bool); 2] {
+        let t = self.t;
+        let (w, meet) = circles(elbow, g.l2, t, l3);
+        let inv_l3 = 1.0 / l3;
+        let dir = |w: [f32; 2]| {
+            let d = Dir {
+                c: (t[0] - w[0]) * inv_l3,
+                s: (t[1] - w[1]) * inv_l3,
+            };
+            (d, meet & is_unit(d))
+        };
+        [dir(w[0]), dir(w[1])]
+    }
+
+    /// The two pitches at which the wrist sits on the limit of vector `v` (and |v|): the elbow on
+    /// both circles, (target − E) rotated back by dir(v).
+    #[inline(always)]
+    pub fn wrist_pair(&self, g: &LimitGeometry, v: [f32; 3]) -> [(Dir, bool); 2] {
+        let t = self.t;
+        let usable = v[2] > 1e-6;
+        let (vc, vs) = (v[0] / v[2], v[1] / v[2]);
+        let (e, meet) = circles([0.0, 0.0], g.l1, t, v[2]);
+        let dir = |e: [f32; 2]| {
+            let tx = (t[0] - e[0]) / v[2];
+            let ty = (t[1] - e[1]) / v[2];
+            let d = Dir {
+                c: tx * vc + ty * vs,
+                s: ty * vc - tx * vs,
+            };
+            (d, usable & meet & is_unit(d))
+        };
+        [dir(e[0]), dir(e[1])]
     }
 }
 
@@ -191,17 +260,16 @@ pub(crate) struct Candidates {
 
 impl Candidates {
     #[inline]
-    fn push(&mut self, d: Dir) {
-        // Only unit vectors (to rounding): a degenerate construction yields NaN and is dropped.
-        let n = d.c * d.c + d.s * d.s;
-        if self.len < MAX_CANDIDATES && (n - 1.0).abs() < 1e-3 {
+    fn push(&mut self, (d, ok): (Dir, bool)) {
+        if ok && self.len < MAX_CANDIDATES {
             self.dirs[self.len] = d;
             self.len += 1;
         }
     }
 
     /// Every pitch at which a limit of some branch is exactly active, for the target (r, h) at
-    /// distance `dist` from the shoulder.
+    /// distance `dist` from the shoulder: the reach and elbow limits, the shoulder's, the wrist's,
+    /// in that order (the order the lane search in `batch` keeps too).
     pub fn build(g: &LimitGeometry, l3: f32, r: f32, h: f32, dist: f32) -> Self {
         let mut out = Candidates {
             dirs: [Dir { c: 1.0, s: 0.0 }; MAX_CANDIDATES],
@@ -210,46 +278,17 @@ impl Candidates {
         if dist <= 1e-6 {
             return out;
         }
-        let psi = Dir {
-            c: r / dist,
-            s: h / dist,
-        };
-        // Reach and elbow limits: |w|² fixed ⇒ cos δ fixed.
-        let k = 1.0 / (2.0 * l3 * dist);
-        let base = dist * dist + l3 * l3;
+        let t = PlanarTarget::new(l3, r, h, dist);
         for &w_sq in &g.w_sq[..g.w_sq_len] {
-            let c = (base - w_sq) * k;
-            if (-1.0..=1.0).contains(&c) {
-                let s = sqrt((1.0 - c) * (1.0 + c));
-                out.push(psi.rotated(c, s));
-                out.push(psi.rotated(c, -s));
-            }
+            t.reach_pair(w_sq).into_iter().for_each(|d| out.push(d));
         }
-        let target = [r, h];
-        let inv_l3 = 1.0 / l3;
-        // Shoulder limits: the wrist on both circles; the hand points from wrist to target.
         for &e in &g.elbows[..g.elbows_len] {
-            circles(e, g.l2, target, l3, &mut out, |w| {
-                Some(Dir {
-                    c: (target[0] - w[0]) * inv_l3,
-                    s: (target[1] - w[1]) * inv_l3,
-                })
-            });
+            t.shoulder_pair(g, l3, e)
+                .into_iter()
+                .for_each(|d| out.push(d));
         }
-        // Wrist limits: the elbow on both circles; rotate (target − E) back by dir(v).
         for &v in &g.wrist_v[..g.wrist_v_len] {
-            if v[2] <= 1e-6 {
-                continue;
-            }
-            let (vc, vs) = (v[0] / v[2], v[1] / v[2]);
-            circles([0.0, 0.0], g.l1, target, v[2], &mut out, |e| {
-                let tx = (target[0] - e[0]) / v[2];
-                let ty = (target[1] - e[1]) / v[2];
-                Some(Dir {
-                    c: tx * vc + ty * vs,
-                    s: ty * vc - tx * vs,
-                })
-            });
+            t.wrist_pair(g, v).into_iter().for_each(|d| out.push(d));
         }
         out
     }
