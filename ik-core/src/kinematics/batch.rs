@@ -6,13 +6,11 @@
 //! (SSE/AVX on the host, simd128 in wasm); lanes the kernel cannot settle fall back to the scalar
 //! solver.
 
-mod search;
-
 use core::fmt;
 
 use crate::arm::LIMIT_SLACK;
 use crate::error::IkError;
-use crate::kinematics::inverse::{AXIS_EPS_CM, PlanarPair, REACH_SLACK, Solver};
+use crate::kinematics::inverse::{AXIS_EPS_CM, REACH_SLACK, Solver};
 use crate::kinematics::target::{PitchPolicy, Target};
 use crate::math::{PI, atan2, sin_cos, sqrt, wrap_angle};
 
@@ -116,12 +114,6 @@ const LANE_TOO_CLOSE: u32 = 4;
 const LANE_PITCH_INFEASIBLE: u32 = 5;
 /// The fixed pitch reaches but no branch is within the limits, as the scalar solver would report.
 const LANE_JOINT_LIMIT: u32 = 6;
-/// Auto pitch with no branch within the limits at the reaching pitch: for the lane search.
-const LANE_SEARCH: u32 = 7;
-
-/// Targets the kernel runs before the lane search takes the ones it left (a multiple of
-/// [`LANES`]): the search's lanes are then all searching ones.
-const CHUNK: usize = 256;
 
 impl Solver {
     /// Solves every target `(xs[i], ys[i], zs[i])` with one pitch policy, from the home pose.
@@ -155,97 +147,54 @@ impl Solver {
             }
         }
         let k = self.kernel_constants(pitch);
-        let geometry = if k.fixed {
-            None
-        } else {
-            Some(self.limit_geometry())
-        };
         let mut solved = 0;
-        let mut write = |idx: usize, j: [f32; 4], status: BatchStatus| {
-            solved += status.is_solved() as usize;
-            out.base[idx] = j[0];
-            out.shoulder[idx] = j[1];
-            out.elbow[idx] = j[2];
-            out.wrist_pitch[idx] = j[3];
-            out.status[idx] = status;
-        };
-        let scalar = |idx: usize| {
-            self.scalar_fallback(Target {
-                x: xs[idx],
-                y: ys[idx],
-                z: zs[idx],
-                pitch,
-            })
-        };
-        for start in (0..n).step_by(CHUNK) {
-            let end = n.min(start + CHUNK);
-            // Targets of this chunk the lane search takes.
-            let mut pending = [0usize; CHUNK];
-            let mut waiting = 0;
-            for i in (start..end).step_by(LANES) {
-                let m = LANES.min(end - i);
-                let mut x = [0.0f32; LANES];
-                let mut y = [0.0f32; LANES];
-                let mut z = [0.0f32; LANES];
-                x[..m].copy_from_slice(&xs[i..i + m]);
-                y[..m].copy_from_slice(&ys[i..i + m]);
-                z[..m].copy_from_slice(&zs[i..i + m]);
-                // Structure of arrays in and out, one loop over the lanes: the shape LLVM
-                // vectorises.
-                let mut joints = [[0.0f32; LANES]; 4];
-                let mut verdict = [LANE_SCALAR; LANES];
-                for l in 0..LANES {
-                    let lane = self.lane(&k, x[l], y[l], z[l]);
-                    joints[0][l] = lane.joints[0];
-                    joints[1][l] = lane.joints[1];
-                    joints[2][l] = lane.joints[2];
-                    joints[3][l] = lane.joints[3];
-                    verdict[l] = lane.verdict;
-                }
-                for l in 0..m {
-                    let idx = i + l;
-                    let (j, status) = match verdict[l] {
-                        LANE_SOLVED => (
-                            [joints[0][l], joints[1][l], joints[2][l], joints[3][l]],
-                            BatchStatus::Solved,
-                        ),
-                        LANE_NOT_FINITE => ([f32::NAN; 4], BatchStatus::NotFinite),
-                        LANE_OUT_OF_REACH => ([f32::NAN; 4], BatchStatus::OutOfReach),
-                        LANE_TOO_CLOSE => ([f32::NAN; 4], BatchStatus::TooClose),
-                        LANE_PITCH_INFEASIBLE => ([f32::NAN; 4], BatchStatus::PitchInfeasible),
-                        LANE_JOINT_LIMIT => ([f32::NAN; 4], BatchStatus::JointLimit),
-                        LANE_SEARCH if geometry.is_some() => {
-                            pending[waiting] = idx;
-                            waiting += 1;
-                            continue;
-                        }
-                        _ => scalar(idx),
-                    };
-                    write(idx, j, status);
-                }
+        let mut i = 0;
+        while i < n {
+            let m = LANES.min(n - i);
+            let mut x = [0.0f32; LANES];
+            let mut y = [0.0f32; LANES];
+            let mut z = [0.0f32; LANES];
+            x[..m].copy_from_slice(&xs[i..i + m]);
+            y[..m].copy_from_slice(&ys[i..i + m]);
+            z[..m].copy_from_slice(&zs[i..i + m]);
+            // Structure of arrays in and out, one loop over the lanes: the shape LLVM vectorises.
+            let mut joints = [[0.0f32; LANES]; 4];
+            let mut verdict = [LANE_SCALAR; LANES];
+            for l in 0..LANES {
+                let lane = self.lane(&k, x[l], y[l], z[l]);
+                joints[0][l] = lane.joints[0];
+                joints[1][l] = lane.joints[1];
+                joints[2][l] = lane.joints[2];
+                joints[3][l] = lane.joints[3];
+                verdict[l] = lane.verdict;
             }
-            let Some(geometry) = geometry else {
-                continue;
-            };
-            for group in pending[..waiting].chunks(LANES) {
-                // A short group repeats its last target in the spare lanes.
-                let at = |l: usize| group[l.min(group.len() - 1)];
-                let x: [f32; LANES] = core::array::from_fn(|l| xs[at(l)]);
-                let y: [f32; LANES] = core::array::from_fn(|l| ys[at(l)]);
-                let z: [f32; LANES] = core::array::from_fn(|l| zs[at(l)]);
-                let found = self.search_lanes(&k, geometry, &x, &y, &z);
-                for (l, &idx) in group.iter().enumerate() {
-                    let (j, status) = if found.settled[l] {
-                        (
-                            core::array::from_fn(|q| found.joints[q][l]),
-                            BatchStatus::Solved,
-                        )
-                    } else {
-                        scalar(idx)
-                    };
-                    write(idx, j, status);
-                }
+            for l in 0..m {
+                let idx = i + l;
+                let (j, status) = match verdict[l] {
+                    LANE_SOLVED => (
+                        [joints[0][l], joints[1][l], joints[2][l], joints[3][l]],
+                        BatchStatus::Solved,
+                    ),
+                    LANE_NOT_FINITE => ([f32::NAN; 4], BatchStatus::NotFinite),
+                    LANE_OUT_OF_REACH => ([f32::NAN; 4], BatchStatus::OutOfReach),
+                    LANE_TOO_CLOSE => ([f32::NAN; 4], BatchStatus::TooClose),
+                    LANE_PITCH_INFEASIBLE => ([f32::NAN; 4], BatchStatus::PitchInfeasible),
+                    LANE_JOINT_LIMIT => ([f32::NAN; 4], BatchStatus::JointLimit),
+                    _ => self.scalar_fallback(Target {
+                        x: x[l],
+                        y: y[l],
+                        z: z[l],
+                        pitch,
+                    }),
+                };
+                solved += status.is_solved() as usize;
+                out.base[idx] = j[0];
+                out.shoulder[idx] = j[1];
+                out.elbow[idx] = j[2];
+                out.wrist_pitch[idx] = j[3];
+                out.status[idx] = status;
             }
+            i += m;
         }
         Ok(solved)
     }
@@ -276,10 +225,6 @@ struct KernelConstants {
     lo: [f32; 4],
     hi: [f32; 4],
     home: [f32; 4],
-    /// The lane search's wrist-range test: the elbow's folded and stretched lengths squared,
-    /// widened by 1e-5 relative (as the scalar search's).
-    w_lo_sq: f32,
-    w_hi_sq: f32,
 }
 
 /// Selects `a` where `c`, else `b` (kept as a function so every lane runs the same instructions).
@@ -320,32 +265,7 @@ impl Solver {
             lo,
             hi,
             home: arm.home.joints.to_array(),
-            w_lo_sq: self.w_min * self.w_min * (1.0 - 1e-5),
-            w_hi_sq: self.w_max * self.w_max * (1.0 + 1e-5),
         }
-    }
-
-    /// The base angle facing the target (yaw `yaw`) and reaching over, each in the turn centred on
-    /// the base's range (as `Solver::base_angle`).
-    #[inline(always)]
-    fn base_angles(&self, yaw: f32) -> [f32; 2] {
-        let c = self.centres[0];
-        [c + wrap_angle(yaw - c), c + wrap_angle(yaw + PI - c)]
-    }
-
-    /// The four branches' joints (in `Branch::ALL` order) from the planar pair, each angle in the
-    /// turn centred on its joint's range: `Solver::branch_joints` for all four.
-    #[inline(always)]
-    fn branch_poses(&self, yaw: f32, pair: &PlanarPair) -> [[f32; 4]; 4] {
-        let yaw_over = yaw + PI;
-        let (u, d) = (pair.up, pair.down);
-        let raw = [
-            [yaw, u[0], u[1], u[2]],
-            [yaw, d[0], d[1], d[2]],
-            [yaw_over, PI - u[0], -u[1], -u[2]],
-            [yaw_over, PI - d[0], -d[1], -d[2]],
-        ];
-        raw.map(|q| core::array::from_fn(|i| self.centres[i] + wrap_angle(q[i] - self.centres[i])))
     }
 
     /// The common case of `solve_near(target, home)` without branches: every lane runs the same
@@ -459,8 +379,6 @@ impl Solver {
                 LANE_SOLVED
             } else if k.fixed & k.pitch_finite {
                 LANE_JOINT_LIMIT
-            } else if k.pitch_finite & !best_d.is_finite() {
-                LANE_SEARCH
             } else {
                 LANE_SCALAR
             },

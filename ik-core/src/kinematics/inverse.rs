@@ -37,10 +37,10 @@ pub(crate) const AXIS_EPS_CM: f32 = 1e-4;
 pub(crate) const REACH_SLACK: f32 = 1e-6;
 
 /// A limit-boundary pitch that misses its limit by at most this much (rad) is retried nudged.
-pub(crate) const NUDGE_EXCESS: f32 = 2e-3;
+const NUDGE_EXCESS: f32 = 2e-3;
 /// (cos, sin) of the nudges tried after the exact boundary pitch: ±1e-4 rad, then ±1e-3 rad
 /// (cos 1e-4 rounds to 1 in f32).
-pub(crate) const NUDGES: [(f32, f32); 5] = [
+const NUDGES: [(f32, f32); 5] = [
     (1.0, 0.0),
     (1.0, 1e-4),
     (1.0, -1e-4),
@@ -51,7 +51,7 @@ pub(crate) const NUDGES: [(f32, f32); 5] = [
 /// How far past a limit (rad, summed over the joints) a pose built exactly on a limit boundary
 /// may land from rounding and still count as on it; a candidate further out is in limits only
 /// within [`LIMIT_SLACK`], and auto pitch then also tries the boundaries of the widened limits.
-pub(crate) const BOUNDARY_ROUNDING: f32 = 1e-4;
+const BOUNDARY_ROUNDING: f32 = 1e-4;
 
 /// How far (rad) the second pass widens each limit: 0.99 of [`LIMIT_SLACK`] (see
 /// [`super::pitch`]).

@@ -150,7 +150,7 @@ impl LimitGeometry {
 
 /// Intersections of the circle (centre `a`, radius `ra`) with the circle (centre `b`, radius `rb`),
 /// and whether they exist (tangent circles, `h2` a hair negative from rounding, still meet once).
-/// Branch-free, so the lane search runs it for eight targets at once.
+/// Branch-free, so a loop over targets can vectorise it.
 #[inline(always)]
 fn circles(a: [f32; 2], ra: f32, b: [f32; 2], rb: f32) -> ([[f32; 2]; 2], bool) {
     let dx = b[0] - a[0];
@@ -269,7 +269,8 @@ impl Candidates {
 
     /// Every pitch at which a limit of some branch is exactly active, for the target (r, h) at
     /// distance `dist` from the shoulder: the reach and elbow limits, the shoulder's, the wrist's,
-    /// in that order (the order the lane search in `batch` keeps too).
+    /// in that order. Each construction is branch-free (its existence a flag), the shape a
+    /// structure-of-arrays version over many targets needs.
     pub fn build(g: &LimitGeometry, l3: f32, r: f32, h: f32, dist: f32) -> Self {
         let mut out = Candidates {
             dirs: [Dir { c: 1.0, s: 0.0 }; MAX_CANDIDATES],
