@@ -159,7 +159,8 @@ fn circles(a: [f32; 2], ra: f32, b: [f32; 2], rb: f32) -> ([[f32; 2]; 2], bool) 
     let d = sqrt(d2);
     let along = (ra * ra - rb * rb + d2) / (2.0 * d);
     let h2 = ra * ra - along * along;
-    let meet = !(d2 <= 1e-12) & !(h2 < -1e-4 * ra * ra);
+    // (With NaN either way: a NaN construction is dropped by `is_unit` whatever `meet` says.)
+    let meet = (d2 > 1e-12) & (h2 >= -1e-4 * ra * ra);
     let h = sqrt(h2.max(0.0));
     let (ux, uy) = (dx / d, dy / d);
     let mx = a[0] + along * ux;
