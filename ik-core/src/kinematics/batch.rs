@@ -110,6 +110,10 @@ const LANE_NOT_FINITE: u32 = 2;
 const LANE_OUT_OF_REACH: u32 = 3;
 /// Too close to the shoulder, as the scalar solver would report.
 const LANE_TOO_CLOSE: u32 = 4;
+/// The fixed pitch cannot reach, as the scalar solver would report.
+const LANE_PITCH_INFEASIBLE: u32 = 5;
+/// The fixed pitch reaches but no branch is within the limits, as the scalar solver would report.
+const LANE_JOINT_LIMIT: u32 = 6;
 
 impl Solver {
     /// Solves every target `(xs[i], ys[i], zs[i])` with one pitch policy, from the home pose.
@@ -174,6 +178,8 @@ impl Solver {
                     LANE_NOT_FINITE => ([f32::NAN; 4], BatchStatus::NotFinite),
                     LANE_OUT_OF_REACH => ([f32::NAN; 4], BatchStatus::OutOfReach),
                     LANE_TOO_CLOSE => ([f32::NAN; 4], BatchStatus::TooClose),
+                    LANE_PITCH_INFEASIBLE => ([f32::NAN; 4], BatchStatus::PitchInfeasible),
+                    LANE_JOINT_LIMIT => ([f32::NAN; 4], BatchStatus::JointLimit),
                     _ => self.scalar_fallback(Target {
                         x: x[l],
                         y: y[l],
@@ -205,6 +211,8 @@ impl Solver {
 #[derive(Clone, Copy)]
 struct KernelConstants {
     fixed: bool,
+    /// Whether the policy's pitch is finite (else the scalar solver reports it).
+    pitch_finite: bool,
     pitch: f32,
     sin_pitch: f32,
     cos_pitch: f32,
@@ -245,6 +253,7 @@ impl Solver {
         }
         KernelConstants {
             fixed: matches!(pitch, PitchPolicy::Fixed(_)),
+            pitch_finite: raw.is_finite(),
             pitch: p,
             sin_pitch,
             cos_pitch,
@@ -290,8 +299,13 @@ impl Solver {
         let below = cos_u < cos_hi;
         let above = cos_u > cos_lo;
         let interior = !below & !above;
-        // A fixed pitch must lie clearly inside its window; near the edge the scalar path decides.
-        let fixed_ok = (cos_u >= cos_hi + 1e-6) & (cos_u <= cos_lo - 1e-6);
+        // The fixed-pitch window test of `Solver::check_fixed_pitch`, on its own arithmetic (so the
+        // verdict is the scalar solver's, edge included).
+        let cos_u_fixed = k.cos_pitch * r * inv + k.sin_pitch * h * inv;
+        let tol = 1e-6
+            + 4.0 * f32::EPSILON * (safe_dist * safe_dist + self.l3 * self.l3 + k.w_max_sq)
+                / (2.0 * self.l3 * safe_dist);
+        let fixed_ok = (cos_u_fixed >= cos_hi - tol) & (cos_u_fixed <= cos_lo + tol);
         let bound = pick(below, cos_hi, cos_lo);
         let sin_u = k.sin_pitch * cos_psi - k.cos_pitch * sin_psi;
         let side = pick(sin_u >= 0.0, 1.0, -1.0);
@@ -346,7 +360,7 @@ impl Solver {
                 best[q] = pick(take, c[q], best[q]);
             }
         }
-        let pitch_ok = pick(k.fixed, fixed_ok as u8 as f32, 1.0) > 0.5;
+        let pitch_ok = k.pitch_finite && pick(k.fixed, fixed_ok as u8 as f32, 1.0) > 0.5;
         Lane {
             joints: best,
             verdict: if !finite {
@@ -357,8 +371,14 @@ impl Solver {
                 LANE_OUT_OF_REACH
             } else if too_close {
                 LANE_TOO_CLOSE
-            } else if geometric & pitch_ok & best_d.is_finite() {
+            } else if !geometric {
+                LANE_SCALAR
+            } else if k.fixed & k.pitch_finite & !fixed_ok {
+                LANE_PITCH_INFEASIBLE
+            } else if pitch_ok & best_d.is_finite() {
                 LANE_SOLVED
+            } else if k.fixed & k.pitch_finite {
+                LANE_JOINT_LIMIT
             } else {
                 LANE_SCALAR
             },
