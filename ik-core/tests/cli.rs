@@ -1950,7 +1950,7 @@ fn lesson_check_lists_the_steps_and_refuses_a_bad_file_at_its_line() {
     assert_eq!(code(&o), 2);
     let err = stderr(&o);
     assert!(
-        err.contains("line 4, column 48: unknown quantity \"elbow\""),
+        err.contains("line 4, column 34: unknown quantity \"elbow\""),
         "{err}"
     );
     let o = reachlab(&["lesson", "check", path, "--json"]);
@@ -1960,6 +1960,6 @@ fn lesson_check_lists_the_steps_and_refuses_a_bad_file_at_its_line() {
     assert_eq!(v["code"], "bad_lesson_file");
     assert_eq!(
         (v["line"].as_u64(), v["column"].as_u64()),
-        (Some(4), Some(48))
+        (Some(4), Some(34))
     );
 }
