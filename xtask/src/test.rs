@@ -196,7 +196,7 @@ const STEPS: &[Step] = &[
     },
     Step {
         name: "npm",
-        about: "npm ci in tests/e2e (playwright-core, pngjs, pixelmatch; no browser download)",
+        about: "npm ci in tests/e2e (playwright-core, pngjs, pixelmatch, axe-core; no browser download)",
         run: npm_ci,
     },
     Step {

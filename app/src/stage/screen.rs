@@ -33,6 +33,8 @@ pub struct Screen {
     frames: u64,
     #[cfg(target_arch = "wasm32")]
     frame_script_ms: f64,
+    /// A picture of the next frame asked for: handed its PNG `data:` URL (`None`: no renderer).
+    capture: Option<Box<dyn FnOnce(Option<String>)>>,
 }
 
 impl Screen {
@@ -54,6 +56,18 @@ impl Screen {
             frames: 0,
             #[cfg(target_arch = "wasm32")]
             frame_script_ms: 0.0,
+            capture: None,
+        }
+    }
+
+    /// Asks for a PNG of the view: the next frame is drawn whatever changed, and `done` gets its
+    /// `data:` URL, read in the same task as the drawing (before the browser may clear a WebGL
+    /// canvas), or `None` when there is no 3D view.
+    pub fn capture(&mut self, done: impl FnOnce(Option<String>) + 'static) {
+        self.capture = Some(Box::new(done));
+        #[cfg(target_arch = "wasm32")]
+        {
+            self.stale = true;
         }
     }
 
@@ -94,6 +108,9 @@ impl Screen {
             return true;
         }
         let Some(renderer) = self.renderer.as_mut() else {
+            if let Some(done) = self.capture.take() {
+                done(None);
+            }
             return false;
         };
         let canvas = &self.canvas;
@@ -109,6 +126,9 @@ impl Screen {
             return false;
         }
         renderer.render(&stage.scene());
+        if let Some(done) = self.capture.take() {
+            done(canvas.to_data_url_with_type("image/png").ok());
+        }
         if let Some(labels) = &self.labels {
             place_labels(labels, stage.camera(), w, h);
         }
@@ -133,6 +153,9 @@ impl Screen {
     #[cfg(not(target_arch = "wasm32"))]
     #[allow(clippy::unused_self)]
     fn draw(&mut self, stage: &mut Stage, _: f64) -> bool {
+        if let Some(done) = self.capture.take() {
+            done(None);
+        }
         stage.drawn();
         false
     }

@@ -103,6 +103,8 @@ pub fn Viewport() -> impl IntoView {
         });
     }
 
+    // The screen, once made: the PNG button asks it for a picture.
+    let screen_cell = StoredValue::new_local(None::<Rc<RefCell<Screen>>>);
     // The loop: started once the canvas exists, stopped on cleanup.
     let alive = Arc::new(AtomicBool::new(true));
     {
@@ -117,6 +119,7 @@ pub fn Viewport() -> impl IntoView {
             };
             let labels = labels_ref.get().map(Into::into);
             let screen = Rc::new(RefCell::new(Screen::new(canvas, labels, now_ms())));
+            screen_cell.set_value(Some(Rc::clone(&screen)));
             start_renderer(&screen, report);
             schedule(Rc::clone(&stage), screen, report, Arc::clone(&alive));
             true
@@ -124,6 +127,22 @@ pub fn Viewport() -> impl IntoView {
     }
     on_cleanup(move || alive.store(false, Ordering::Relaxed));
 
+    // A PNG of the view as drawn, for a worksheet.
+    let (png_note, set_png_note) = signal(None::<String>);
+    let on_png = move |_| {
+        let Some(screen) = screen_cell.get_value() else {
+            return;
+        };
+        screen.borrow_mut().capture(move |url| {
+            set_png_note.set(Some(match url {
+                Some(url) => match crate::ui::files::download_url("reachlab-view.png", &url) {
+                    Ok(()) => "Downloaded reachlab-view.png.".to_owned(),
+                    Err(why) => why,
+                },
+                None => "There is no 3D view to save (see the note above).".to_owned(),
+            }));
+        });
+    };
     let preset = {
         let stage = Rc::clone(&stage);
         move |view: View, label: &'static str, id: &'static str| {
@@ -255,6 +274,12 @@ pub fn Viewport() -> impl IntoView {
                     {preset(View::Front, "Front", "view-front")}
                     {preset(View::Side, "Side", "view-side")}
                     {preset(View::Top, "Top", "view-top")}
+                    <button type="button" id="view-png" class="view-button" on:click=on_png>
+                        "Save PNG"
+                    </button>
+                </span>
+                <span id="view-png-note" class="backend-chip" role="status">
+                    {move || png_note.get()}
                 </span>
             </div>
         </div>

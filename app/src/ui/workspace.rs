@@ -119,6 +119,34 @@ pub fn WorkspacePanel() -> impl IntoView {
         set_single.set(vertical.single_pitch + horizontal.single_pitch);
     });
 
+    // Both sections side by side on one PNG, with what the colours say and the scale, for a
+    // worksheet.
+    let (png_note, set_png_note) = signal(None::<String>);
+    let on_png = move |_| {
+        let (Some(v), Some(h)) = (vertical_ref.get_untracked(), horizontal_ref.get_untracked())
+        else {
+            return;
+        };
+        let m = mode.get_untracked();
+        let caption = format!(
+            "reachlab: {} (0 to {}); side section through the target, top section at z = {} cm",
+            match m {
+                MapMode::Sensitivity => "tip error per degree of servo error",
+                MapMode::Dexterity => "range of tool pitches that reach the point",
+                MapMode::Predicted => "predicted tip error (RMS)",
+            },
+            top(),
+            request.with_untracked(|r| fixed(r.z, 1)),
+        );
+        set_png_note.set(Some(match maps_png(&v, &h, &caption) {
+            Some(url) => match super::files::download_url("reachlab-maps.png", &url) {
+                Ok(()) => "Downloaded reachlab-maps.png.".to_owned(),
+                Err(why) => why,
+            },
+            None => "The browser could not draw the maps into a PNG.".to_owned(),
+        }));
+    };
+
     view! {
         <section
             class="card workspace"
@@ -217,6 +245,12 @@ pub fn WorkspacePanel() -> impl IntoView {
                 "The colour says from how many directions the tool can reach the point: the total range of tool pitches (any pitch, whatever the pitch policy) at which the tip gets there within the joint limits, computed exactly from the arm's geometry. Dark purple: only one pitch, as on the outer shell; yellow: a wide choice, where a gripper can approach from above or from the side. "
                 {move || format!("{} points of these sections are reached at one pitch only.", single.get())}
             </p>
+            <div class="map-actions">
+                <button type="button" id="map-png" class="view-button" on:click=on_png>
+                    "Save the maps as PNG"
+                </button>
+                <span id="map-png-note" role="status">{move || png_note.get()}</span>
+            </div>
             <p class="timing">
                 {move || {
                     ms.get()
@@ -233,6 +267,35 @@ pub fn WorkspacePanel() -> impl IntoView {
             </p>
         </section>
     }
+}
+
+/// The two sections side by side under a caption line, as a PNG `data:` URL.
+fn maps_png(
+    vertical: &HtmlCanvasElement,
+    horizontal: &HtmlCanvasElement,
+    caption: &str,
+) -> Option<String> {
+    const GAP: u32 = 16;
+    const CAPTION: u32 = 28;
+    let canvas: HtmlCanvasElement = document().create_element("canvas").ok()?.dyn_into().ok()?;
+    let (w, h) = (
+        vertical.width() + GAP + horizontal.width(),
+        vertical.height().max(horizontal.height()) + CAPTION,
+    );
+    canvas.set_width(w);
+    canvas.set_height(h);
+    let ctx = context(&canvas)?;
+    ctx.set_fill_style_str("#ffffff");
+    ctx.fill_rect(0.0, 0.0, f64::from(w), f64::from(h));
+    ctx.set_fill_style_str("#1e293b");
+    ctx.set_font("14px sans-serif");
+    ctx.fill_text(caption, 4.0, 18.0).ok()?;
+    let top = f64::from(CAPTION);
+    ctx.draw_image_with_html_canvas_element(vertical, 0.0, top)
+        .ok()?;
+    ctx.draw_image_with_html_canvas_element(horizontal, f64::from(vertical.width() + GAP), top)
+        .ok()?;
+    canvas.to_data_url_with_type("image/png").ok()
 }
 
 fn now_ms() -> f64 {
