@@ -48,6 +48,7 @@ extern crate std;
 
 use core::fmt;
 
+pub mod button;
 pub mod controller;
 pub mod output;
 pub mod ports;

@@ -7,12 +7,18 @@
 //!    [`firmware::PINS`], all held low (no pulses: servos limp until the soft start attaches
 //!    them one by one);
 //! 2. the stored configuration from the start of the flash's `nvs` data partition (factory
-//!    defaults when there is none; the record format is in `firmware::storage`);
+//!    defaults when there is none; the record format is in `firmware::storage`) and the stored
+//!    program from its second sector (`firmware::storage::PROGRAM_OFFSET`; the partition must be
+//!    at least 8 KiB, espflash's default is 24 KiB). A stored program never runs at power-up;
+//!    there is no autostart;
 //! 3. the serial links: on the C3 both the built-in USB-Serial-JTAG (the C3's USB port) and
 //!    UART0 at 115200 8N1 (GPIO20 RX, GPIO21 TX: the USB-UART bridge of boards like the
 //!    DevKitM-1), so one image suits every C3 board; the first port to send a valid line or frame
 //!    holds the session (`firmware::ports`). The classic ESP32 uses UART0 (its board's bridge);
-//! 4. a loop: bytes from each port go through `firmware::ports` into the controller as they
+//! 4. the BOOT button (GPIO9 on the C3, GPIO0 on the classic ESP32; low when pressed, with the
+//!    internal pull-up), read every tick through `firmware::button` (30 ms debounce): a press runs
+//!    the stored program, or stops it if it runs (`Controller::button_pressed`);
+//! 5. a loop: bytes from each port go through `firmware::ports` into the controller as they
 //!    arrive; every 20 ms it ticks and the six pulse widths go to LEDC; pending replies go out to
 //!    the holding port as it takes them, never blocking.
 //!
@@ -51,7 +57,8 @@ mod board {
     };
     use esp_hal::Blocking;
     use esp_storage::FlashStorage;
-    use firmware::storage::{MAX_RECORD, Storage, StorageError};
+    use firmware::ik_core::program::stored::MAX_PROGRAM_RECORD;
+    use firmware::storage::{MAX_RECORD, PROGRAM_OFFSET, Storage, StorageError};
 
     /// A byte link that never blocks.
     pub trait Link {
@@ -113,10 +120,13 @@ mod board {
     }
 
     /// The configuration record at the start of the `nvs` data partition (the ESP-IDF NVS
-    /// library is not used, so the partition is free; espflash's default table has one).
+    /// library is not used, so the partition is free; espflash's default table has one), and the
+    /// program record [`PROGRAM_OFFSET`] into it, a sector of its own.
     pub struct FlashRecord<'d> {
         flash: FlashStorage<'d>,
         offset: Option<u32>,
+        /// Where the program record is; `None` when the partition is too small for it.
+        program: Option<u32>,
     }
 
     impl<'d> FlashRecord<'d> {
@@ -124,38 +134,71 @@ mod board {
         pub fn new(flash: esp_hal::peripherals::FLASH<'d>) -> Self {
             let mut flash = FlashStorage::new(flash);
             let mut table = [0u8; PARTITION_TABLE_MAX_LEN];
-            let offset = read_partition_table(&mut flash, &mut table)
+            let nvs = read_partition_table(&mut flash, &mut table)
                 .ok()
                 .and_then(|t| {
                     t.find_partition(PartitionType::Data(DataPartitionSubType::Nvs))
                         .ok()
                         .flatten()
                 })
-                .filter(|p| p.len() as usize >= MAX_RECORD)
-                .map(|p| p.offset());
-            Self { flash, offset }
+                .map(|p| (p.offset(), p.len() as usize));
+            let offset = nvs.filter(|&(_, len)| len >= MAX_RECORD).map(|(at, _)| at);
+            let program = nvs
+                .filter(|&(_, len)| len >= PROGRAM_OFFSET as usize + MAX_PROGRAM_RECORD)
+                .map(|(at, _)| at + PROGRAM_OFFSET);
+            Self {
+                flash,
+                offset,
+                program,
+            }
         }
-    }
 
-    impl Storage for FlashRecord<'_> {
-        fn load(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
-            let offset = self.offset.ok_or(StorageError::Io)?;
-            let n = buf.len().min(MAX_RECORD);
+        fn read_at(
+            &mut self,
+            offset: Option<u32>,
+            buf: &mut [u8],
+            max: usize,
+        ) -> Result<usize, StorageError> {
+            let offset = offset.ok_or(StorageError::Io)?;
+            let n = buf.len().min(max);
             self.flash
                 .read(offset, &mut buf[..n])
                 .map_err(|_| StorageError::Io)?;
             Ok(n)
         }
 
-        fn store(&mut self, record: &[u8]) -> Result<(), StorageError> {
-            let offset = self.offset.ok_or(StorageError::Io)?;
-            if record.len() > MAX_RECORD {
+        fn write_at(
+            &mut self,
+            offset: Option<u32>,
+            record: &[u8],
+            max: usize,
+        ) -> Result<(), StorageError> {
+            let offset = offset.ok_or(StorageError::Io)?;
+            if record.len() > max {
                 return Err(StorageError::TooLarge);
             }
             // Read-modify-write of the 4 KiB sector, erased first (esp-storage does it).
             self.flash
                 .write(offset, record)
                 .map_err(|_| StorageError::Io)
+        }
+    }
+
+    impl Storage for FlashRecord<'_> {
+        fn load(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
+            self.read_at(self.offset, buf, MAX_RECORD)
+        }
+
+        fn store(&mut self, record: &[u8]) -> Result<(), StorageError> {
+            self.write_at(self.offset, record, MAX_RECORD)
+        }
+
+        fn load_program(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
+            self.read_at(self.program, buf, MAX_PROGRAM_RECORD)
+        }
+
+        fn store_program(&mut self, record: &[u8]) -> Result<(), StorageError> {
+            self.write_at(self.program, record, MAX_PROGRAM_RECORD)
         }
     }
 }
@@ -165,7 +208,7 @@ mod board {
 fn main() -> ! {
     use board::Link;
     use esp_hal::{
-        gpio::{AnyPin, DriveMode},
+        gpio::{AnyPin, DriveMode, Input, InputConfig, Pull},
         ledc::{
             LSGlobalClkSource, Ledc, LowSpeed,
             channel::{self, ChannelHW, ChannelIFace},
@@ -173,6 +216,7 @@ fn main() -> ! {
         },
         time::{Duration, Instant, Rate},
     };
+    use firmware::button::Button;
     use firmware::controller::TICK_MS;
     use firmware::ik_core::proto::{Build, Chip};
     use firmware::ports::Feed;
@@ -224,6 +268,19 @@ fn main() -> ! {
     }
 
     let storage = board::FlashRecord::new(peripherals.FLASH);
+
+    // The BOOT button: low when pressed (it shorts the pin to ground), high on the pull-up.
+    #[cfg(feature = "esp32c3")]
+    let boot = Input::new(
+        peripherals.GPIO9,
+        InputConfig::default().with_pull(Pull::Up),
+    );
+    #[cfg(all(feature = "esp32", not(feature = "esp32c3")))]
+    let boot = Input::new(
+        peripherals.GPIO0,
+        InputConfig::default().with_pull(Pull::Up),
+    );
+    let mut button = Button::new();
 
     // Every port the chip listens on; `firmware::ports` decides which one holds the session.
     #[cfg(feature = "esp32c3")]
@@ -278,7 +335,11 @@ fn main() -> ! {
         let now = Instant::now();
         if now >= next_tick {
             // The controller's clock: milliseconds since boot, wrapping after 49 days.
-            controller.tick(now.duration_since_epoch().as_millis() as u32);
+            let tick_ms = now.duration_since_epoch().as_millis() as u32;
+            if button.update(boot.is_low(), tick_ms) {
+                controller.button_pressed();
+            }
+            controller.tick(tick_ms);
             for (channel, pulse_us) in channels.iter_mut().zip(controller.pulses_us()) {
                 // pulse_us / 20000 µs × 2^14 steps (1.22 µs each); 0 µs keeps the line low.
                 // The controller only gives pulses in the servo's range, which always fit.

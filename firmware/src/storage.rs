@@ -13,13 +13,20 @@
 //! other firmware the version, and a record whose values do not validate the config checks: in
 //! each case the controller starts on factory defaults and says so ([`Flags::CONFIG_DEFAULTS`]).
 //!
+//! The stored program is a second record beside it, the same shape with its own magic
+//! (`"RLPG"`, the layout in [`ik_core::program::stored`]), read and written through
+//! [`Storage::load_program`] and [`Storage::store_program`]: a medium keeps the two apart (on the
+//! chip a flash sector each), so writing one can never tear the other.
+//!
 //! [`MemoryStorage`] is the implementation for tests, the simulator and the page. On the chip,
-//! `main.rs` keeps the record at the start of the flash's `nvs` data partition.
+//! `main.rs` keeps the configuration at the start of the flash's `nvs` data partition and the
+//! program in its second 4 KiB sector ([`PROGRAM_OFFSET`]).
 //!
 //! [`Flags::CONFIG_DEFAULTS`]: ik_core::proto::Flags::CONFIG_DEFAULTS
 
 use core::fmt;
 
+use ik_core::program::stored::{MAX_PROGRAM_RECORD, StoredError, StoredProgram};
 use ik_core::proto::{ConfigError, DeviceConfig, crc32};
 
 /// The record's first four bytes.
@@ -32,6 +39,10 @@ pub const RECORD_VERSION: u8 = 1;
 pub const MAX_RECORD: usize = 256;
 
 const HEADER: usize = 4 + 1 + 2;
+
+/// Where the program record starts, from the start of the configuration's region (bytes): one
+/// flash sector on, so that erasing one record's sector never touches the other's.
+pub const PROGRAM_OFFSET: u32 = 0x1000;
 
 /// A failure of the medium itself.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,6 +79,19 @@ pub trait Storage {
     /// # Errors
     /// [`StorageError`] when the medium cannot be written.
     fn store(&mut self, record: &[u8]) -> Result<(), StorageError>;
+
+    /// Reads the stored program record into `buf`, as [`Storage::load`] does the
+    /// configuration's.
+    ///
+    /// # Errors
+    /// [`StorageError`] when the medium cannot be read.
+    fn load_program(&mut self, buf: &mut [u8]) -> Result<usize, StorageError>;
+
+    /// Replaces the stored program record with `record`; the configuration record is untouched.
+    ///
+    /// # Errors
+    /// [`StorageError`] when the medium cannot be written.
+    fn store_program(&mut self, record: &[u8]) -> Result<(), StorageError>;
 }
 
 /// Why a stored record was not used.
@@ -188,11 +212,40 @@ pub fn store_config(storage: &mut impl Storage, config: &DeviceConfig) -> Result
     storage.store(&buf[..len])
 }
 
-/// A record kept in RAM: for tests, the simulator and the page's virtual arm.
+/// Loads and checks the program record from `storage`.
+///
+/// # Errors
+/// The [`StoredError`] that disqualifies it ([`StoredError::Empty`] when the medium fails).
+pub fn load_program(storage: &mut impl Storage) -> Result<StoredProgram, StoredError> {
+    let mut buf = [0u8; MAX_PROGRAM_RECORD];
+    let len = storage
+        .load_program(&mut buf)
+        .map_err(|_| StoredError::Empty)?;
+    StoredProgram::decode_record(&buf[..len.min(MAX_PROGRAM_RECORD)])
+}
+
+/// Encodes and stores `program`.
+///
+/// # Errors
+/// [`StorageError`] from the medium.
+pub fn store_program(
+    storage: &mut impl Storage,
+    program: &StoredProgram,
+) -> Result<(), StorageError> {
+    let mut buf = [0u8; MAX_PROGRAM_RECORD];
+    let len = program
+        .encode_record(&mut buf)
+        .map_err(|_| StorageError::TooLarge)?;
+    storage.store_program(&buf[..len])
+}
+
+/// The records kept in RAM: for tests, the simulator and the page's virtual arm.
 #[derive(Clone, Debug)]
 pub struct MemoryStorage {
     data: [u8; MAX_RECORD],
     len: usize,
+    program: [u8; MAX_PROGRAM_RECORD],
+    program_len: usize,
     /// When set, every [`Storage::store`] fails (to test the error path).
     pub fail_writes: bool,
     writes: u32,
@@ -211,6 +264,8 @@ impl MemoryStorage {
         Self {
             data: [0; MAX_RECORD],
             len: 0,
+            program: [0; MAX_PROGRAM_RECORD],
+            program_len: 0,
             fail_writes: false,
             writes: 0,
         }
@@ -232,7 +287,23 @@ impl MemoryStorage {
         &self.data[..self.len]
     }
 
-    /// How many successful writes there have been.
+    /// The stored program record's bytes.
+    #[must_use]
+    pub fn program_bytes(&self) -> &[u8] {
+        &self.program[..self.program_len]
+    }
+
+    /// The same configuration record, and `bytes` as the program record (cut to
+    /// [`MAX_PROGRAM_RECORD`]), as if written earlier.
+    #[must_use]
+    pub fn with_program_bytes(mut self, bytes: &[u8]) -> Self {
+        let len = bytes.len().min(MAX_PROGRAM_RECORD);
+        self.program[..len].copy_from_slice(&bytes[..len]);
+        self.program_len = len;
+        self
+    }
+
+    /// How many successful writes (of either record) there have been.
     #[must_use]
     pub const fn writes(&self) -> u32 {
         self.writes
@@ -258,6 +329,25 @@ impl Storage for MemoryStorage {
         self.writes += 1;
         Ok(())
     }
+
+    fn load_program(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
+        let len = self.program_len.min(buf.len());
+        buf[..len].copy_from_slice(&self.program[..len]);
+        Ok(len)
+    }
+
+    fn store_program(&mut self, record: &[u8]) -> Result<(), StorageError> {
+        if self.fail_writes {
+            return Err(StorageError::Io);
+        }
+        if record.len() > MAX_PROGRAM_RECORD {
+            return Err(StorageError::TooLarge);
+        }
+        self.program[..record.len()].copy_from_slice(record);
+        self.program_len = record.len();
+        self.writes += 1;
+        Ok(())
+    }
 }
 
 impl<S: Storage + ?Sized> Storage for &mut S {
@@ -267,6 +357,14 @@ impl<S: Storage + ?Sized> Storage for &mut S {
 
     fn store(&mut self, record: &[u8]) -> Result<(), StorageError> {
         (**self).store(record)
+    }
+
+    fn load_program(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
+        (**self).load_program(buf)
+    }
+
+    fn store_program(&mut self, record: &[u8]) -> Result<(), StorageError> {
+        (**self).store_program(record)
     }
 }
 

@@ -44,7 +44,8 @@
 //! at any time. A segment is 112 bytes (64-bit host): a 64-waypoint program's 129 segments take
 //! about 14 KB. With `std`, [`Trajectory`] holds a plan and samples it at every tick; with the
 //! `program` feature, `program::file` reads and writes the JSON program file (see there for the
-//! format).
+//! format); with `proto`, [`stored`] is the compact binary form the firmware keeps in flash and
+//! the wire uploads (at most [`stored::PROGRAM_CAPACITY`] = 64 waypoints).
 //!
 //! # Measured
 //!
@@ -60,6 +61,10 @@ pub mod file;
 mod plan;
 mod profile;
 mod segment;
+#[cfg(feature = "proto")]
+pub mod stored;
+#[cfg(all(test, feature = "proto", feature = "std"))]
+mod stored_tests;
 #[cfg(feature = "std")]
 mod trajectory;
 mod waypoint;

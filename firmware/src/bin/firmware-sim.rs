@@ -4,7 +4,8 @@
 //! ```text
 //! cargo run -p firmware --features sim --bin firmware-sim -- [options]
 //!
-//!   --storage FILE     keep the configuration record in FILE across runs (default: in memory)
+//!   --storage FILE     keep the configuration record in FILE and the stored program's in
+//!                      FILE.program across runs (default: in memory)
 //!   --status-every N   ticks between status frames in a binary session (default 1: 50 Hz)
 //!   --ignore-stdin     keep running when stdin closes (for `firmware-sim < /dev/null &`)
 //!   --no-banner        no power-up banner line
@@ -13,6 +14,9 @@
 //! The first line on stdout is `PTY <path>` (flushed at once); open that path at any baud rate.
 //! Nothing else goes to stdout; notes go to stderr. It ticks at 50 Hz in real time, feeds bytes
 //! to the controller the moment they arrive, and writes replies as soon as they are queued.
+//!
+//! SIGUSR1 presses the board's button (BOOT on the C3): it runs the stored program, or stops
+//! the one running ([`Controller::button_pressed`]).
 //!
 //! It exits cleanly, status 0, on SIGINT, SIGTERM or SIGHUP, and when its stdin reaches end of
 //! file (unless `--ignore-stdin`): a test harness that starts it with a pipe on stdin can never
@@ -25,12 +29,13 @@ use std::ffi::CStr;
 use std::fs;
 use std::io::{self, Read, Write};
 use std::os::raw::c_int;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::time::{Duration, Instant};
 
 use firmware::controller::TICK_MS;
+use firmware::ik_core::program::stored::MAX_PROGRAM_RECORD;
 use firmware::ik_core::proto::Chip;
 use firmware::storage::{MAX_RECORD, MemoryStorage, Storage, StorageError};
 use firmware::{Controller, Options};
@@ -39,10 +44,16 @@ use firmware::{Controller, Options};
 static SIGNAL: AtomicI32 = AtomicI32::new(0);
 /// Set when stdin reached end of file.
 static STDIN_CLOSED: AtomicBool = AtomicBool::new(false);
+/// Set by SIGUSR1: the button was pressed.
+static BUTTON: AtomicBool = AtomicBool::new(false);
 
 extern "C" fn on_signal(signal: c_int) {
     // Only an atomic store: async-signal-safe.
     SIGNAL.store(signal, Ordering::SeqCst);
+}
+
+extern "C" fn on_button(_: c_int) {
+    BUTTON.store(true, Ordering::SeqCst);
 }
 
 struct Args {
@@ -85,28 +96,56 @@ fn parse_args() -> Result<Args, String> {
     Ok(args)
 }
 
-/// The configuration record in a file, replaced atomically (write, then rename).
+/// The configuration record in a file and the program record in a second one beside it
+/// (`FILE.program`), each replaced atomically (write, then rename).
 struct FileStorage {
     path: PathBuf,
 }
 
+impl FileStorage {
+    fn program_path(&self) -> PathBuf {
+        let mut name = self.path.clone().into_os_string();
+        name.push(".program");
+        name.into()
+    }
+}
+
+/// Up to `max` bytes of the file at `path` into `buf` (none when it does not exist).
+fn read_record(path: &Path, buf: &mut [u8], max: usize) -> Result<usize, StorageError> {
+    match fs::read(path) {
+        Ok(bytes) => {
+            let n = bytes.len().min(buf.len()).min(max);
+            buf[..n].copy_from_slice(&bytes[..n]);
+            Ok(n)
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(0),
+        Err(_) => Err(StorageError::Io),
+    }
+}
+
+/// Replaces the file at `path` with `record`, atomically.
+fn write_record(path: &Path, record: &[u8]) -> Result<(), StorageError> {
+    let mut tmp = path.to_path_buf().into_os_string();
+    tmp.push(".tmp");
+    fs::write(&tmp, record).map_err(|_| StorageError::Io)?;
+    fs::rename(&tmp, path).map_err(|_| StorageError::Io)
+}
+
 impl Storage for FileStorage {
     fn load(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
-        match fs::read(&self.path) {
-            Ok(bytes) => {
-                let n = bytes.len().min(buf.len()).min(MAX_RECORD);
-                buf[..n].copy_from_slice(&bytes[..n]);
-                Ok(n)
-            }
-            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(0),
-            Err(_) => Err(StorageError::Io),
-        }
+        read_record(&self.path, buf, MAX_RECORD)
     }
 
     fn store(&mut self, record: &[u8]) -> Result<(), StorageError> {
-        let tmp = self.path.with_extension("tmp");
-        fs::write(&tmp, record).map_err(|_| StorageError::Io)?;
-        fs::rename(&tmp, &self.path).map_err(|_| StorageError::Io)
+        write_record(&self.path, record)
+    }
+
+    fn load_program(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
+        read_record(&self.program_path(), buf, MAX_PROGRAM_RECORD)
+    }
+
+    fn store_program(&mut self, record: &[u8]) -> Result<(), StorageError> {
+        write_record(&self.program_path(), record)
     }
 }
 
@@ -128,6 +167,20 @@ impl Storage for SimStorage {
         match self {
             Self::Memory(s) => s.store(record),
             Self::File(s) => s.store(record),
+        }
+    }
+
+    fn load_program(&mut self, buf: &mut [u8]) -> Result<usize, StorageError> {
+        match self {
+            Self::Memory(s) => s.load_program(buf),
+            Self::File(s) => s.load_program(buf),
+        }
+    }
+
+    fn store_program(&mut self, record: &[u8]) -> Result<(), StorageError> {
+        match self {
+            Self::Memory(s) => s.store_program(record),
+            Self::File(s) => s.store_program(record),
         }
     }
 }
@@ -220,6 +273,10 @@ fn install_signal_handlers() {
             libc::signal(sig, handler);
         }
         libc::signal(libc::SIGPIPE, libc::SIG_IGN);
+        libc::signal(
+            libc::SIGUSR1,
+            on_button as extern "C" fn(c_int) as libc::sighandler_t,
+        );
     }
 }
 
@@ -310,6 +367,9 @@ fn run(args: Args) -> Result<(), String> {
         if STDIN_CLOSED.load(Ordering::SeqCst) {
             eprintln!("firmware-sim: stopping, stdin closed");
             return Ok(());
+        }
+        if BUTTON.swap(false, Ordering::SeqCst) {
+            controller.button_pressed();
         }
         let now = Instant::now();
         if now >= next_tick {

@@ -9,6 +9,7 @@
 use ik_core::PitchPolicy;
 use ik_core::math::deg;
 use ik_core::motion::Plan;
+use ik_core::program::stored::{ProgramName, StoredLimits, StoredWaypoint};
 use ik_core::proto::config::{MAX_DURATION_MS, cdeg_to_rad, tenth_mm_to_cm, wire_to_pose};
 use ik_core::proto::text::{self, JointSettings};
 use ik_core::proto::{ConfigItem, HostMessage, Pitch, Reason};
@@ -57,6 +58,29 @@ pub(super) enum Command {
     Heartbeat,
     /// Change nothing; answer with a report.
     Report(Report),
+    /// Begin a program upload (drops one under way).
+    BeginProgram {
+        /// How many waypoints follow.
+        count: u8,
+        /// The program's name.
+        name: ProgramName,
+        /// Its limits.
+        limits: StoredLimits,
+    },
+    /// The upload's next waypoint.
+    ProgramWaypoint {
+        /// Its place, from 0.
+        index: u8,
+        /// The waypoint.
+        waypoint: StoredWaypoint,
+    },
+    /// Check the upload and store it in the flash; the CRC, if given, must match.
+    StoreProgram {
+        /// The program's CRC.
+        crc: Option<u32>,
+    },
+    /// Run the stored program from here.
+    RunProgram,
 }
 
 /// A configuration change.
@@ -87,7 +111,21 @@ impl Command {
     pub(super) const fn sets_target(&self) -> bool {
         matches!(
             self,
-            Self::MoveJoints { .. } | Self::MoveTo { .. } | Self::Home | Self::Stop
+            Self::MoveJoints { .. }
+                | Self::MoveTo { .. }
+                | Self::Home
+                | Self::Stop
+                | Self::RunProgram
+        )
+    }
+
+    /// Whether it must wait while a program runs ([`Reason::ProgramRunning`]): everything that
+    /// moves the arm, changes its configuration or touches the program. Stop, detach, attach,
+    /// heartbeats and reports go through.
+    pub(super) const fn waits_for_program(&self) -> bool {
+        !matches!(
+            self,
+            Self::Stop | Self::Detach | Self::Attach | Self::Heartbeat | Self::Report(_)
         )
     }
 }
@@ -134,6 +172,22 @@ pub(super) fn from_frame(message: HostMessage) -> Result<Command, Refusal> {
         HostMessage::FactoryReset { .. } => Command::Configure(ConfigChange::FactoryReset),
         HostMessage::StoreConfig { .. } => Command::StoreConfig,
         HostMessage::LoadConfig { .. } => Command::LoadConfig,
+        HostMessage::BeginProgram {
+            count,
+            name,
+            limits,
+            ..
+        } => Command::BeginProgram {
+            count,
+            name,
+            limits,
+        },
+        HostMessage::ProgramWaypoint {
+            index, waypoint, ..
+        } => Command::ProgramWaypoint { index, waypoint },
+        HostMessage::StoreProgram { crc, .. } => Command::StoreProgram { crc: Some(crc) },
+        HostMessage::RunProgram { .. } => Command::RunProgram,
+        HostMessage::GetProgram { .. } => Command::Report(Report::Program),
     })
 }
 
@@ -181,6 +235,21 @@ pub(super) fn from_text(command: text::Command) -> Result<Command, Refusal> {
         text::Command::SetWatchdog { timeout_ms, detach } => {
             Command::Configure(ConfigChange::Watchdog { timeout_ms, detach })
         }
+        text::Command::BeginProgram {
+            count,
+            name,
+            limits,
+        } => Command::BeginProgram {
+            count,
+            name,
+            limits,
+        },
+        text::Command::ProgramWaypoint { index, waypoint } => {
+            Command::ProgramWaypoint { index, waypoint }
+        }
+        text::Command::StoreProgram { crc } => Command::StoreProgram { crc },
+        text::Command::ReportProgram => Command::Report(Report::Program),
+        text::Command::RunProgram => Command::RunProgram,
     })
 }
 

@@ -5,6 +5,11 @@
 //! writes the configuration in force to the flash, and [`Command::LoadConfig`] puts the stored
 //! one back. The machine keeps a copy of what the flash holds, so the status can say whether a
 //! power cycle would lose anything ([`Flags::UNSTORED`]).
+//!
+//! The stored program ([`super::program`]) runs here too: while it runs, [`Machine::tick`] puts
+//! the commanded pose on its samples instead of ticking the motion, every command that would move
+//! the arm, change the configuration or touch the program is refused
+//! ([`Reason::ProgramRunning`]), and stop, detach or the watchdog end it for good.
 
 use ik_core::motion::{Limits, Motion, Plan};
 use ik_core::proto::{
@@ -13,7 +18,9 @@ use ik_core::proto::{
 use ik_core::{Arm, IkError, Joint, Pose, ServoError, Solver, Target};
 
 use super::command::{Command, ConfigChange};
+use super::program::Programs;
 use super::reply::{Done, Outcome, Refusal};
+use super::report::Report;
 use super::soft_start::SoftStart;
 use crate::storage::{self, Storage};
 
@@ -32,8 +39,10 @@ pub(super) struct Machine<S> {
     /// What the flash holds (read at power-up, written by each store); `None` when nothing
     /// usable is stored, so the arm powers up with the factory configuration.
     stored: Option<DeviceConfig>,
-    /// The last store failed.
+    /// The last store (of the configuration or a program) failed.
     storage_failed: bool,
+    /// The stored program, an upload, a run.
+    programs: Programs,
 }
 
 fn motion_limits(config: &DeviceConfig) -> Limits {
@@ -56,6 +65,7 @@ impl<S: Storage> Machine<S> {
     /// arm rests in its park pose, every output off, the soft start waiting for the first tick.
     pub(super) fn power_up(mut storage: S) -> Self {
         let stored = storage::load_config(&mut storage).ok();
+        let programs = Programs::power_up(&mut storage);
         let config = stored.unwrap_or_else(DeviceConfig::paper);
         let arm = config.to_arm();
         // A loaded configuration was validated, so its speeds and park pose make a valid motion;
@@ -77,6 +87,7 @@ impl<S: Storage> Machine<S> {
             pulses_us: [0.0; 6],
             stored,
             storage_failed: false,
+            programs,
         }
     }
 
@@ -96,6 +107,10 @@ impl<S: Storage> Machine<S> {
 
     pub(super) const fn storage(&self) -> &S {
         &self.storage
+    }
+
+    pub(super) const fn programs(&self) -> &Programs {
+        &self.programs
     }
 
     /// The commanded pose this tick.
@@ -138,6 +153,7 @@ impl<S: Storage> Machine<S> {
         bit(self.factory_defaults(), Flags::CONFIG_DEFAULTS)
             | bit(self.storage_failed, Flags::STORAGE_ERROR)
             | bit(self.unstored(), Flags::UNSTORED)
+            | bit(self.programs.is_running(), Flags::PROGRAM)
     }
 
     // ---- time -------------------------------------------------------------------------------
@@ -156,6 +172,21 @@ impl<S: Storage> Machine<S> {
             let _ = self
                 .motion
                 .set_target(self.config.home(), SoftStart::plan());
+        }
+        if self.programs.is_running() {
+            // The run's sample is the commanded pose, at rest in the motion so that a stop holds
+            // exactly there.
+            match self.programs.tick(&self.solver) {
+                Some((pose, done)) => {
+                    let _ = self.motion.reset(pose);
+                    if done {
+                        self.state = State::Idle;
+                    }
+                }
+                None => self.state = State::Idle,
+            }
+            self.update_pulses();
+            return;
         }
         self.motion.tick();
         let settled = self.motion.is_settled();
@@ -209,6 +240,7 @@ impl<S: Storage> Machine<S> {
     pub(super) fn watchdog_fired(&mut self) -> bool {
         match self.config.watchdog.action {
             WatchdogAction::Hold if matches!(self.state, State::Idle | State::Moving) => {
+                self.programs.stop();
                 self.motion.hold();
                 self.state = State::Holding;
                 true
@@ -225,6 +257,9 @@ impl<S: Storage> Machine<S> {
 
     /// Handles one command, from either front end; a refusal changes nothing.
     pub(super) fn execute(&mut self, command: Command, now_ms: u32) -> Outcome {
+        if self.programs.is_running() && command.waits_for_program() {
+            return Err(Refusal::Reason(Reason::ProgramRunning));
+        }
         match command {
             Command::MoveJoints { joints, plan } => {
                 let mut target = self.motion.target();
@@ -263,6 +298,19 @@ impl<S: Storage> Machine<S> {
             }
             Command::Heartbeat => {}
             Command::Report(report) => return Ok(Done::Report(report)),
+            Command::BeginProgram {
+                count,
+                name,
+                limits,
+            } => self.programs.begin(count, name, limits)?,
+            Command::ProgramWaypoint { index, waypoint } => {
+                self.programs.add(index, waypoint)?;
+            }
+            Command::StoreProgram { crc } => {
+                self.store_program(crc)?;
+                return Ok(Done::Report(Report::Program));
+            }
+            Command::RunProgram => self.run_program()?,
         }
         Ok(Done::Accepted)
     }
@@ -339,6 +387,7 @@ impl<S: Storage> Machine<S> {
     }
 
     fn stop(&mut self) {
+        self.programs.stop();
         self.motion.hold();
         self.soft_start.skip_home();
         if self.state != State::Detached {
@@ -368,6 +417,7 @@ impl<S: Storage> Machine<S> {
     }
 
     fn detach(&mut self) {
+        self.programs.stop();
         self.motion.hold();
         self.soft_start.power_off();
         self.state = State::Detached;
@@ -419,6 +469,45 @@ impl<S: Storage> Machine<S> {
         self.storage_failed = false;
         self.stored = written;
         Ok(())
+    }
+
+    /// Checks the upload, plans it on this arm from home and stores it (see [`Programs::store`]).
+    fn store_program(&mut self, crc: Option<u32>) -> Result<(), Refusal> {
+        let result = self.programs.store(
+            &mut self.storage,
+            crc,
+            &self.solver,
+            self.config.max_speeds(),
+            self.config.home(),
+        );
+        match result {
+            Err(Refusal::Reason(Reason::ProgramNotStored)) => self.storage_failed = true,
+            Ok(()) => self.storage_failed = false,
+            Err(_) => {}
+        }
+        result
+    }
+
+    /// Starts the stored program from where the arm rests.
+    fn run_program(&mut self) -> Result<(), Refusal> {
+        match self.state {
+            State::Starting => return Err(Refusal::Reason(Reason::Busy)),
+            State::Stopped => return Err(Refusal::Reason(Reason::Stopped)),
+            State::Detached => return Err(Refusal::Reason(Reason::Detached)),
+            State::Moving => return Err(Refusal::Reason(Reason::Moving)),
+            State::Idle | State::Holding => {}
+        }
+        let here = self.motion.position();
+        self.programs
+            .start(&self.solver, self.config.max_speeds(), here)?;
+        self.motion.hold();
+        self.state = State::Moving;
+        Ok(())
+    }
+
+    /// Whether a stored program is running.
+    pub(super) const fn program_running(&self) -> bool {
+        self.programs.is_running()
     }
 
     /// Puts `next` in force, validated: new limits, solver and speeds; a target outside the new

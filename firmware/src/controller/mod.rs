@@ -66,6 +66,7 @@
 //!   [`Flags::CONFIG_DEFAULTS`]; a failed store is refused and flagged
 //!   [`Flags::STORAGE_ERROR`]. Text refusals are ASCII (`{:#}`: "deg", "us").
 
+use ik_core::program::stored::ProgramInfo;
 use ik_core::proto::config::pose_to_wire;
 use ik_core::proto::{
     self, Build, Chip, DecodeError, Decoder, DeviceConfig, DeviceInfo, FRAME_SILENCE_MS, Flags,
@@ -77,6 +78,7 @@ use crate::storage::Storage;
 
 mod command;
 mod machine;
+mod program;
 mod reply;
 mod report;
 mod session;
@@ -345,6 +347,44 @@ impl<S: Storage> Controller<S> {
             geometry: self.machine.config().geometry,
             tick_hz: TICK_HZ as u8,
             build: self.options.build,
+        }
+    }
+
+    /// The stored program, and whether it runs ([`DeviceMessage::Program`] says the same).
+    ///
+    /// [`DeviceMessage::Program`]: ik_core::proto::DeviceMessage::Program
+    #[must_use]
+    pub fn program(&self) -> ProgramInfo {
+        self.machine.programs().info()
+    }
+
+    /// The board's button (BOOT on the C3 DevKit) was pressed, debounced: it stops a running
+    /// program (as `M0` would: the arm holds, stopped), or else runs the stored one (as `M804`).
+    /// Outside a binary session the console hears what it did.
+    pub fn button_pressed(&mut self) {
+        let command = if self.machine.program_running() {
+            command::Command::Stop
+        } else {
+            command::Command::RunProgram
+        };
+        // Nobody who pressed a button is streaming.
+        self.watchdog.disarm();
+        let outcome = self.machine.execute(command, self.now_ms);
+        let typing = !self.session.is_open(self.now_ms);
+        match outcome {
+            Ok(_) if typing => self.out.line(if command == command::Command::Stop {
+                b"button: program stopped; M17 or G28 to go on"
+            } else {
+                b"button: program running; M0 or the button stops it"
+            }),
+            Ok(_) => {}
+            Err(refusal) => {
+                self.out.flag(Flags::REJECTED);
+                if typing {
+                    self.out
+                        .line_fmt(format_args!("error: button: {refusal:#}"));
+                }
+            }
         }
     }
 

@@ -9,6 +9,8 @@
 use core::fmt::{self, Display, Write};
 
 use ik_core::IkError;
+use ik_core::program::PlanError;
+use ik_core::program::stored::StoredError;
 use ik_core::proto::{self, ConfigError, DeviceMessage, Flags, Reason, Seq, Status};
 
 use super::Controller;
@@ -52,6 +54,11 @@ pub(super) enum Refusal {
     Ik(IkError),
     /// A configuration that would not be usable; the wire says `invalid_config`, the console why.
     Config(ConfigError),
+    /// The device's planner cannot run the program; the wire names the waypoint, the console
+    /// says where and why.
+    Plan(PlanError),
+    /// A program's values are not usable; the wire says `invalid_program`, the console why.
+    Program(StoredError),
 }
 
 /// The one result type of [`Machine::execute`](super::machine::Machine::execute).
@@ -64,6 +71,18 @@ impl Refusal {
             Self::Reason(reason) => reason,
             Self::JointLimit { joint, .. } => Reason::JointLimit { joint },
             Self::Config(_) => Reason::InvalidConfig,
+            Self::Plan(error) => match error.location {
+                ik_core::program::Location::Setup => Reason::InvalidProgram,
+                _ => Reason::ProgramInfeasible {
+                    waypoint: if error.waypoint > 255 {
+                        255
+                    } else {
+                        error.waypoint as u8
+                    },
+                },
+            },
+            Self::Program(StoredError::TooManyWaypoints { .. }) => Reason::ProgramTooLong,
+            Self::Program(_) => Reason::InvalidProgram,
             Self::Ik(error) => match error {
                 IkError::OutOfReach { .. } => Reason::OutOfReach,
                 IkError::TooClose { .. } => Reason::TooClose,
@@ -95,6 +114,11 @@ impl Display for Refusal {
             // The formatter passes `{:#}` (ASCII) on to ik-core's errors.
             Self::Ik(error) => fmt::Display::fmt(&error, f),
             Self::Config(error) => fmt::Display::fmt(&error, f),
+            Self::Plan(error) => {
+                f.write_str("the program cannot run: ")?;
+                fmt::Display::fmt(&error, f)
+            }
+            Self::Program(error) => fmt::Display::fmt(&error, f),
         }
     }
 }

@@ -23,6 +23,8 @@ pub(super) enum Report {
     Config,
     /// The text commands (`help`).
     Help,
+    /// The stored program (`M803`, and after a store): a `Program` frame, or one line.
+    Program,
 }
 
 /// The power-up line.
@@ -68,6 +70,7 @@ impl<S: Storage> Controller<S> {
                     self.out.line(line.as_bytes());
                 }
             }
+            Report::Program => self.program_lines(),
         }
     }
 
@@ -83,8 +86,41 @@ impl<S: Storage> Controller<S> {
                     self.out.frame(&DeviceMessage::Config(item));
                 }
             }
+            Report::Program => {
+                let info = self.machine.programs().info();
+                self.out.frame(&DeviceMessage::Program(info));
+            }
             // No frame asks for these: a host reads the position from the status frames.
             Report::Position | Report::Help => {}
+        }
+    }
+
+    /// `M803`: the stored program (name, waypoints, CRC as `M802 C` takes it, running), and an
+    /// upload under way.
+    fn program_lines(&mut self) {
+        let programs = self.machine.programs();
+        let info = programs.info();
+        match programs.stored() {
+            Some(program) => self.out.line_fmt(format_args!(
+                "program:\"{}\" waypoints:{} crc:{:08x} {}",
+                program.name.as_str(),
+                info.waypoints,
+                info.crc,
+                if info.running { "running" } else { "stored" },
+            )),
+            None => match programs.load_error() {
+                Some(why) => self.out.line_fmt(format_args!("program: none ({why})")),
+                None => self.out.line(b"program: none stored"),
+            },
+        }
+        if info.running {
+            self.out
+                .line_fmt(format_args!("; at waypoint {}", u16::from(info.waypoint)));
+        }
+        if let Some((received, count)) = programs.upload_progress() {
+            self.out.line_fmt(format_args!(
+                "; upload: {received} of {count} waypoints received (M801 I{received} next, then M802)"
+            ));
         }
     }
 

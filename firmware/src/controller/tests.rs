@@ -1050,6 +1050,7 @@ proptest! {
 }
 
 mod hostile;
+mod program;
 
 #[test]
 fn the_build_is_in_the_hello_and_in_m115() {

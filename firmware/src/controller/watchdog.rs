@@ -23,7 +23,7 @@ impl Watchdog {
     }
 
     /// Any valid frame feeds it and clears the trip; a streamed set-joints (no duration) arms
-    /// it, and a discrete move, home, stop or detach disarms it: a host that sent one move and
+    /// it, and a discrete move, home, stop, detach or a program run disarms it: a host that sent one move and
     /// nothing since is not streaming.
     pub(super) fn frame_arrived(&mut self, message: &HostMessage) {
         self.tripped = false;
@@ -35,7 +35,8 @@ impl Watchdog {
             | HostMessage::MoveTo { .. }
             | HostMessage::Home { .. }
             | HostMessage::Stop { .. }
-            | HostMessage::Detach { .. } => self.armed = false,
+            | HostMessage::Detach { .. }
+            | HostMessage::RunProgram { .. } => self.armed = false,
             HostMessage::Hello { .. }
             | HostMessage::SetConfig { .. }
             | HostMessage::Heartbeat { .. }
@@ -43,7 +44,11 @@ impl Watchdog {
             | HostMessage::Attach { .. }
             | HostMessage::FactoryReset { .. }
             | HostMessage::StoreConfig { .. }
-            | HostMessage::LoadConfig { .. } => {}
+            | HostMessage::LoadConfig { .. }
+            | HostMessage::BeginProgram { .. }
+            | HostMessage::ProgramWaypoint { .. }
+            | HostMessage::StoreProgram { .. }
+            | HostMessage::GetProgram { .. } => {}
         }
     }
 

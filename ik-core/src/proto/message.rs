@@ -17,6 +17,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::program::stored::{ProgramInfo, ProgramName, StoredLimits, StoredWaypoint};
+
 /// A command's sequence number, chosen by the host; wraps at 65535. Acks and nacks echo it.
 pub type Seq = u16;
 
@@ -118,6 +120,51 @@ pub enum HostMessage {
         /// Sequence number to acknowledge.
         seq: Seq,
     },
+    /// Begins uploading a program of `count` waypoints (1 to
+    /// [`PROGRAM_CAPACITY`](crate::program::stored::PROGRAM_CAPACITY)); an upload already under
+    /// way is dropped. The stored program is untouched until [`HostMessage::StoreProgram`].
+    BeginProgram {
+        /// Sequence number to acknowledge.
+        seq: Seq,
+        /// How many waypoints follow.
+        count: u8,
+        /// The program's name.
+        name: ProgramName,
+        /// The limits its moves keep to.
+        limits: StoredLimits,
+    },
+    /// One waypoint of the upload, in order from 0 (a frame each: every frame carries one).
+    ProgramWaypoint {
+        /// Sequence number to acknowledge.
+        seq: Seq,
+        /// Its place, from 0; anything but the next one is refused
+        /// ([`Reason::UploadOutOfOrder`] says which is expected).
+        index: u8,
+        /// The waypoint.
+        waypoint: StoredWaypoint,
+    },
+    /// Checks the upload (every waypoint there, `crc` equal to
+    /// [`StoredProgram::crc`](crate::program::stored::StoredProgram::crc) of what arrived, and
+    /// planned on the device's arm from home), then writes it to the flash, replacing the stored
+    /// program; acked once written and read back (with a [`DeviceMessage::Program`] before the
+    /// ack). Any refusal leaves the stored program as it was.
+    StoreProgram {
+        /// Sequence number to acknowledge.
+        seq: Seq,
+        /// The program's CRC.
+        crc: u32,
+    },
+    /// Runs the stored program from the pose the arm is in (idle): a slow safe start to its first
+    /// waypoint, then its moves. [`HostMessage::Stop`] ends it at once.
+    RunProgram {
+        /// Sequence number to acknowledge.
+        seq: Seq,
+    },
+    /// Asks what program is stored: a [`DeviceMessage::Program`], then an ack.
+    GetProgram {
+        /// Sequence number to acknowledge.
+        seq: Seq,
+    },
 }
 
 impl HostMessage {
@@ -137,7 +184,12 @@ impl HostMessage {
             | Self::Detach { seq }
             | Self::FactoryReset { seq }
             | Self::StoreConfig { seq }
-            | Self::LoadConfig { seq } => Some(seq),
+            | Self::LoadConfig { seq }
+            | Self::BeginProgram { seq, .. }
+            | Self::ProgramWaypoint { seq, .. }
+            | Self::StoreProgram { seq, .. }
+            | Self::RunProgram { seq }
+            | Self::GetProgram { seq } => Some(seq),
         }
     }
 }
@@ -174,6 +226,9 @@ pub enum DeviceMessage {
     Status(Status),
     /// One configuration item, in answer to [`HostMessage::GetConfig`].
     Config(ConfigItem),
+    /// The stored program, in answer to [`HostMessage::GetProgram`] and
+    /// [`HostMessage::StoreProgram`].
+    Program(ProgramInfo),
 }
 
 /// What a device says about itself.
@@ -356,6 +411,9 @@ impl Flags {
     /// The configuration in force differs from the stored one (set-config since the last store or
     /// load): a power cycle would lose it.
     pub const UNSTORED: u8 = 1 << 6;
+    /// A stored program is running ([`HostMessage::RunProgram`], `M804` or the BOOT button); the
+    /// state reads [`State::Moving`] meanwhile.
+    pub const PROGRAM: u8 = 1 << 7;
 
     /// Whether every bit of `mask` is set.
     #[must_use]
@@ -396,6 +454,38 @@ pub enum Reason {
     StorageFailed,
     /// The move's duration is longer than [`super::config::MAX_DURATION_MS`].
     DurationTooLong,
+    /// A stored program is running: moves, configuration and uploads wait until it ends or is
+    /// stopped.
+    ProgramRunning,
+    /// No program is stored.
+    NoProgram,
+    /// More waypoints than a stored program holds.
+    ProgramTooLong,
+    /// The program's values are not usable: no waypoints, a zero limit, a dwell too long.
+    InvalidProgram,
+    /// A waypoint or store without an upload begun.
+    UploadNotBegun,
+    /// A waypoint out of order.
+    UploadOutOfOrder {
+        /// The index the device expects next (the count when all have arrived).
+        expected: u8,
+    },
+    /// A store before every waypoint arrived.
+    UploadIncomplete {
+        /// How many have arrived.
+        received: u8,
+    },
+    /// The CRC sent with the store is not that of the waypoints received.
+    ProgramCrc,
+    /// The device's planner cannot run the program on its arm.
+    ProgramInfeasible {
+        /// The first waypoint (from 0) it cannot reach or move to.
+        waypoint: u8,
+    },
+    /// The program could not be written to the flash; the stored one is unchanged.
+    ProgramNotStored,
+    /// The arm is moving; a program starts from rest.
+    Moving,
 }
 
 impl Reason {
@@ -414,6 +504,17 @@ impl Reason {
             Self::InvalidConfig => "invalid_config",
             Self::StorageFailed => "storage_failed",
             Self::DurationTooLong => "duration_too_long",
+            Self::ProgramRunning => "program_running",
+            Self::NoProgram => "no_program",
+            Self::ProgramTooLong => "program_too_long",
+            Self::InvalidProgram => "invalid_program",
+            Self::UploadNotBegun => "upload_not_begun",
+            Self::UploadOutOfOrder { .. } => "upload_out_of_order",
+            Self::UploadIncomplete { .. } => "upload_incomplete",
+            Self::ProgramCrc => "program_crc",
+            Self::ProgramInfeasible { .. } => "program_infeasible",
+            Self::ProgramNotStored => "program_not_stored",
+            Self::Moving => "moving",
         }
     }
 }
@@ -447,6 +548,37 @@ impl core::fmt::Display for Reason {
                 "move duration is longer than {} ms",
                 super::config::MAX_DURATION_MS
             ),
+            Self::ProgramRunning => {
+                f.write_str("a program is running; stop it (M0) or wait for it to end")
+            }
+            Self::NoProgram => f.write_str("no program is stored; upload one (M800, M801, M802)"),
+            Self::ProgramTooLong => write!(
+                f,
+                "a stored program holds at most {} waypoints; split the program",
+                crate::program::stored::PROGRAM_CAPACITY
+            ),
+            Self::InvalidProgram => f.write_str(
+                "the program is not usable (no waypoints, a zero limit or a dwell over an hour)",
+            ),
+            Self::UploadNotBegun => f.write_str("no program upload is under way; begin with M800"),
+            Self::UploadOutOfOrder { expected } => {
+                write!(f, "waypoint out of order; send waypoint {expected} next")
+            }
+            Self::UploadIncomplete { received } => write!(
+                f,
+                "only {received} waypoints have arrived; send the rest before storing"
+            ),
+            Self::ProgramCrc => f.write_str(
+                "the program's CRC does not match the waypoints received; upload it again",
+            ),
+            Self::ProgramInfeasible { waypoint } => write!(
+                f,
+                "the arm cannot run waypoint {waypoint} of the program (count from 0); check it with reachlab program"
+            ),
+            Self::ProgramNotStored => {
+                f.write_str("the program could not be stored; the stored one is unchanged")
+            }
+            Self::Moving => f.write_str("the arm is moving; wait for idle or stop it (M0)"),
         }
     }
 }

@@ -21,13 +21,22 @@
 //! | `M501` | put the stored configuration back in force (drops changes not stored) |
 //! | `M502` | apply the factory configuration (not stored until `M500`) |
 //! | `M503` | report the configuration (and whether it is stored) |
-//!
-//! As in Marlin, changes apply at once and reach the flash only with `M500`.
+//! | `M800 N<count> [F<°/s>] [A<°/s²>] [V<cm/s>] [C<cm/s²>] ["name"]` | begin uploading a program of 1–64 waypoints, its limits and name |
+//! | `M801 I<i> X Y Z [P] [R] [G] [L<0/1 line>] [T<dwell ms>]` or `M801 I<i> B S E W R G [L] [T]` | waypoint `i` (from 0, in order): a tip target or six joints |
+//! | `M802 [C<crc hex>]` | check the upload (count, CRC, the plan on this arm) and store it in flash |
+//! | `M803` | report the stored program: name, waypoints, CRC, running |
+//! | `M804` | run the stored program (`M0` stops it) |
 //! | `help` or `?` | list the commands |
+//!
+//! As in Marlin, changes apply at once and reach the flash only with `M500`. The program
+//! commands are in [`program`] (this module's child).
 
 use core::fmt;
 
 use super::config::{MAX_DURATION_MS, MAX_SPEED_LIMIT_DPS, MIN_SPEED_DPS};
+use crate::program::stored::{ProgramName, StoredLimits, StoredWaypoint};
+
+mod program;
 
 /// What a speed (`F`, `V`) may be, as the errors and `help` say it.
 pub const SPEED_RANGE: &str = "1 to 600 deg/s";
@@ -51,6 +60,9 @@ pub const HELP: &[&str] = &[
     "     [A<min us> B<max us>] [V<deg/s>]  set joint config",
     "M251 [T<ms, 0=off>] [D<0 hold|1 detach>]  set watchdog",
     "bounds: F and V 1-600 deg/s, T up to 60000 ms (M251 T 0 or 40-60000)",
+    "M800 N<1-64> [F<deg/s> A<deg/s2> V<cm/s> C<cm/s2>] [\"name\"]  begin program upload",
+    "M801 I<i> X Y Z [P R G] [L<0|1 line>] [T<dwell ms>]  or  M801 I<i> B S E W R G [L] [T]",
+    "M802 [C<crc hex>] check and store program   M803 report program   M804 run (M0 stops)",
     "a 0x00 byte starts a binary frame; typed text is read again at the next line end",
 ];
 
@@ -117,6 +129,31 @@ pub enum Command {
     },
     /// `help` / `?`.
     Help,
+    /// `M800`: begin a program upload.
+    BeginProgram {
+        /// How many waypoints follow (1–64).
+        count: u8,
+        /// The program's name.
+        name: ProgramName,
+        /// Its limits, in wire units.
+        limits: StoredLimits,
+    },
+    /// `M801`: one waypoint of the upload.
+    ProgramWaypoint {
+        /// Its place, from 0.
+        index: u8,
+        /// The waypoint, in wire units.
+        waypoint: StoredWaypoint,
+    },
+    /// `M802`: check and store the upload; the CRC, if given, must match.
+    StoreProgram {
+        /// The program's CRC.
+        crc: Option<u32>,
+    },
+    /// `M803`.
+    ReportProgram,
+    /// `M804`.
+    RunProgram,
 }
 
 /// The fields an `M250` line sets, in the units of [`super::JointConfig`]; `None` leaves one as
@@ -225,6 +262,8 @@ pub enum TextError {
     },
     /// A move that names no coordinate or joint.
     NothingToMove,
+    /// A program name that is not at most 24 printable characters in double quotes, last.
+    BadName,
 }
 
 impl fmt::Display for TextError {
@@ -243,6 +282,9 @@ impl fmt::Display for TextError {
             Self::Missing(c) => write!(f, "this command needs {c}"),
             Self::OutOfRange { letter, range } => write!(f, "{letter} must be {range}"),
             Self::NothingToMove => f.write_str("give at least one coordinate or joint"),
+            Self::BadName => f.write_str(
+                "the name must be at most 24 printable characters in double quotes, last on the line",
+            ),
         }
     }
 }
@@ -430,11 +472,14 @@ pub fn parse(line: &str) -> Result<Option<Command>, TextError> {
             | (b'J', None)
             | (
                 b'M',
-                Some(0 | 17 | 18 | 112 | 114 | 115 | 250 | 251 | 500 | 501 | 502 | 503)
+                Some(0 | 17 | 18 | 112 | 114 | 115 | 250 | 251 | 500 | 501 | 502 | 503 | 800..=804)
             )
     );
     if !known {
         return Err(unknown());
+    }
+    if let (b'M', Some(code @ 800..=804)) = (first, code) {
+        return program::parse(code, rest).map(Some);
     }
     let words = Words::parse(rest)?;
     let command = match (first, code) {
