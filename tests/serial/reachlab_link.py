@@ -14,15 +14,23 @@ VERSION = 3
 
 # HostMessage variant indices (declaration order in ik-core/src/proto/message.rs).
 HELLO, SET_JOINTS, MOVE_TO, HOME, STOP, SET_CONFIG, HEARTBEAT, GET_CONFIG, ATTACH, DETACH, \
-    FACTORY_RESET, STORE_CONFIG, LOAD_CONFIG = range(13)
+    FACTORY_RESET, STORE_CONFIG, LOAD_CONFIG, BEGIN_PROGRAM, PROGRAM_WAYPOINT, STORE_PROGRAM, \
+    RUN_PROGRAM, GET_PROGRAM = range(18)
 
 # DeviceMessage variants, State and Chip names, Reason names.
-DEVICE_VARIANTS = ["Hello", "Ack", "Nack", "Status", "Config"]
+DEVICE_VARIANTS = ["Hello", "Ack", "Nack", "Status", "Config", "Program"]
 STATES = ["starting", "idle", "moving", "stopped", "holding", "detached"]
 CHIPS = ["esp32c3", "esp32", "simulator", "virtual"]
 REASONS = ["joint_limit", "out_of_reach", "too_close", "pitch_infeasible", "unsolvable",
-           "busy", "stopped", "detached", "invalid_config", "storage_failed"]
-REASONS_WITH_JOINT = {"joint_limit", "unsolvable"}
+           "busy", "stopped", "detached", "invalid_config", "storage_failed", "duration_too_long",
+           "program_running", "no_program", "program_too_long", "invalid_program",
+           "upload_not_begun", "upload_out_of_order", "upload_incomplete", "program_crc",
+           "program_infeasible", "program_not_stored", "moving"]
+# Reasons with one byte after them (a joint, or an index or count).
+REASONS_WITH_JOINT = {"joint_limit", "unsolvable", "upload_out_of_order", "upload_incomplete",
+                      "program_infeasible"}
+# Status flag: a stored program is running.
+FLAG_PROGRAM = 0x80
 
 
 def varint(n):
@@ -166,6 +174,13 @@ def decode_device(message):
     elif kind == "Config":
         out["raw"] = message[r.i:]
         r.i = len(message)
+    elif kind == "Program":
+        n = r.varint()
+        out["name"] = bytes(r.byte() for _ in range(n)).decode("ascii")
+        out["waypoints"] = r.byte()
+        out["crc"] = r.varint()
+        out["running"] = bool(r.byte())
+        out["waypoint"] = r.byte()
     if r.i != len(message):
         raise ValueError("trailing bytes")
     return out
@@ -212,3 +227,39 @@ class StreamDecoder:
                 self.text = bytearray()
             else:
                 self.text.append(b)
+
+
+# ---- stored programs (ik-core/src/program/stored.rs) ----
+
+def _option(value):
+    return b"\x00" if value is None else b"\x01" + varint(zigzag(value))
+
+
+def program_body(name, limits, waypoints):
+    """A stored program's body, as ik-core encodes it: name, limits (0.01 deg/s, 0.01 deg/s2,
+    0.1 mm/s, 0.1 mm/s2), count, then each waypoint. `waypoints` are dicts: either "tip"
+    (x, y, z in 0.1 mm) with optional "pitch", "roll", "grip" (centidegrees), or "joints" (six
+    centidegrees); "line" (bool) and "dwell_ms"."""
+    out = bytearray(varint(len(name)) + name.encode("ascii"))
+    for v in limits:
+        out += varint(v)
+    out.append(len(waypoints))
+    for w in waypoints:
+        if "tip" in w:
+            out.append(0)
+            for v in w["tip"]:
+                out += varint(zigzag(v))
+            for key in ("pitch", "roll", "grip"):
+                out += _option(w.get(key))
+        else:
+            out.append(1)
+            for v in w["joints"]:
+                out += varint(zigzag(v))
+        out.append(1 if w.get("line") else 0)
+        out += varint(w.get("dwell_ms", 0))
+    return bytes(out)
+
+
+def program_crc(name, limits, waypoints):
+    """The program's CRC, as M802 C takes it and M803 reports it."""
+    return zlib.crc32(program_body(name, limits, waypoints)) & 0xFFFFFFFF

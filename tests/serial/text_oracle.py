@@ -11,7 +11,8 @@ outcome(line) returns one of:
   ("error", why)         exactly one `error: ...` line, and nothing moves
   ("ok", command, args)  ok (after any report lines); `args` says what it does
   ("device", command)    it parses, but whether it is refused depends on what only the device
-                         computes (IK for G0, a configuration's validity for M250)
+                         computes (IK for G0, a configuration's validity for M250, the upload and
+                         the stored program for M800-M802 and M804)
 """
 
 import math
@@ -24,7 +25,10 @@ JOINT_LETTERS = "BSEWRG"
 
 KNOWN = {("G", 0), ("G", 1), ("G", 28), ("J", None), ("M", 0), ("M", 17), ("M", 18),
          ("M", 112), ("M", 114), ("M", 115), ("M", 250), ("M", 251), ("M", 500), ("M", 501), ("M", 502),
-         ("M", 503)}
+         ("M", 503), ("M", 800), ("M", 801), ("M", 802), ("M", 803), ("M", 804)}
+# The stored program's commands: whether one is taken depends on the upload and what is stored,
+# which only the device knows; M803 (a report) is the exception.
+PROGRAM = {("M", 800), ("M", 801), ("M", 802), ("M", 804)}
 NO_PARAMS = {("G", 28): "home", ("M", 0): "stop", ("M", 112): "estop", ("M", 17): "attach",
              ("M", 18): "detach", ("M", 114): "report", ("M", 115): "info",
              ("M", 500): "store", ("M", 501): "load", ("M", 502): "factory",
@@ -141,8 +145,13 @@ def parse(line):
         code = int(number)
     if (first, code) not in KNOWN:
         raise TextError("unknown command")
-    values = words(rest)
     key = (first, code)
+    if key in PROGRAM:
+        return ("program", {})
+    values = words(rest)
+    if key == ("M", 803):
+        only(values, "")
+        return ("program_report", values)
     if key == ("G", 0):
         only(values, "XYZPF")
         if not any(c in values for c in "XYZ"):
@@ -207,6 +216,8 @@ def outcome(line, target=HOME):
         if t is not None and 0 < t < 40:
             return ("error", "watchdog timeout below 40 ms")
         return ("ok", name, {})
-    if name in ("move_to", "set_joint"):
+    if name in ("move_to", "set_joint", "program"):
         return ("device", name)
+    if name == "program_report":
+        return ("ok", name, {"lines": 1})
     return ("ok", name, {"lines": REPORT_LINES.get(name, 0)})

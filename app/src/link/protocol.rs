@@ -421,6 +421,9 @@ impl LinkCore {
                     .get_or_insert(self.device_config.unwrap_or_default());
                 apply_item(report, &item);
             }
+            // The stored program's report (GetProgram, StoreProgram): the page does not upload
+            // programs yet, so it has nothing to match it to.
+            DeviceMessage::Program(_) => {}
         }
         Ok(())
     }

@@ -23,7 +23,8 @@
 //! | `command.rs` | the internal `Command`, lowered from a frame or a text command |
 //! | `machine.rs` | `Machine`: state, limits, IK, motion, outputs, configuration; `execute` |
 //! | `reply.rs` | `Done`, `Refusal`, the outgoing queue, and the binary and text renderings |
-//! | `report.rs` | what `M114`, `M115`, `M503`, `help`, `Hello` and `GetConfig` say |
+//! | `report.rs` | what `M114`, `M115`, `M503`, `M803`, `help`, `Hello`, `GetConfig` and `GetProgram` say |
+//! | `program.rs` | `Programs`: the upload under way, the stored program, a run ticking through its plan |
 //! | `soft_start.rs` | `SoftStart`: attaching the servos one at a time |
 //! | `session.rs` | `Session`: the binary session and its status stream |
 //! | `watchdog.rs` | `Watchdog`: holding the arm when a streaming host goes silent |
@@ -61,6 +62,26 @@
 //!   never leaves the console deaf.
 //! - **Bounds.** Speeds 1–600 °/s, durations and the watchdog timeout up to 60 s; anything
 //!   outside is refused before it can move a servo.
+//! - **Programs.** One program of up to
+//!   [`PROGRAM_CAPACITY`](ik_core::program::stored::PROGRAM_CAPACITY) (64) waypoints is kept in
+//!   the flash beside the configuration, in the compact record of
+//!   [`ik_core::program::stored`]. It is uploaded a waypoint a frame (`BeginProgram`,
+//!   `ProgramWaypoint`, `StoreProgram`) or a line (`M800`, `M801`, `M802`) into a buffer of its
+//!   own; a store checks that every waypoint arrived, the CRC if one is given, and that the
+//!   planner ([`ik_core::program::plan_into`]) can run it on this arm from home, then writes and
+//!   reads back the record. Any refusal names its reason and leaves the stored program as it was.
+//!   It runs (`RunProgram`, `M804`, the board's button) only from rest with the servos on,
+//!   planned again from where the arm is: a slow safe start, then its moves, the commanded pose
+//!   at every tick the sample `reachlab program --csv` prints for that tick (the program's
+//!   speeds capped at each joint's configured speed). While it runs the state is
+//!   [`State::Moving`] with [`Flags::PROGRAM`], and every command that would move the arm,
+//!   change the configuration or touch the program is refused
+//!   ([`Reason::ProgramRunning`](ik_core::proto::Reason::ProgramRunning)), streamed set-joints
+//!   included: a host that wants the arm back stops the program first. Stop (`M0`, `Stop`, the
+//!   button) halts the arm at once where it is, [`State::Stopped`]; detach (`M18`, `M112`) and the
+//!   watchdog end a run too; nothing resumes it: attach leaves the arm idle where it stopped, and
+//!   only a new run starts the program again, from the beginning. A stored program never starts
+//!   at power-up (there is no autostart setting).
 //! - **Errors.** Corrupt frames are counted ([`Status::rx_errors`]) and flagged, never acted on.
 //!   A stored configuration that does not load leaves the factory defaults in use, flagged
 //!   [`Flags::CONFIG_DEFAULTS`]; a failed store is refused and flagged

@@ -71,6 +71,11 @@ pub use text::{Command, TextError};
 /// messages' layout or meaning. 2: the hello carries the firmware's [`Build`]. 3: set-config and
 /// factory reset apply without storing; [`HostMessage::StoreConfig`] stores,
 /// [`HostMessage::LoadConfig`] reverts to what is stored, [`Flags::UNSTORED`] says which holds.
+/// Still 3 with the stored program's messages (`BeginProgram` … `GetProgram`,
+/// [`DeviceMessage::Program`], the program [`Reason`]s and [`Flags::PROGRAM`]): they are
+/// appended at the ends of their enums, so every earlier message keeps its bytes (pinned in the
+/// tests) and a page of protocol 3 keeps working; firmware older than them drops a program frame
+/// as malformed (an rx error, no nack), which a host tells by `GetProgram` going unanswered.
 pub const VERSION: u8 = 3;
 
 impl<M: Clone> Received<'_, M> {

@@ -7,6 +7,7 @@ use proptest::prelude::*;
 use std::string::ToString;
 
 use super::*;
+use crate::program::stored::{ProgramInfo, ProgramName, StoredGoal, StoredLimits, StoredWaypoint};
 
 fn frame<M: serde::Serialize>(m: &M) -> Vec<u8> {
     let mut buf = [0u8; MAX_FRAME];
@@ -151,6 +152,34 @@ fn pinned() -> Vec<(Vec<u8>, &'static [u8])> {
         (
             host(HostMessage::LoadConfig { seq: 14 }),
             &[0x00, 0x08, 0x03, 0x0C, 0x0E, 0x40, 0x05, 0x0A, 0xB6, 0x00],
+        ),
+        // The program messages, appended after LoadConfig: the tags above never moved.
+        (
+            host(HostMessage::StoreProgram {
+                seq: 17,
+                crc: 0x1a2b_3c4d
+            }),
+            &[
+                0x00, 0x0D, 0x03, 0x0F, 0x11, 0xCD, 0xF8, 0xAC, 0xD1, 0x01, 0xB3, 0x0B, 0x7E, 0xB8,
+                0x00
+            ],
+        ),
+        (
+            host(HostMessage::RunProgram { seq: 15 }),
+            &[0x00, 0x08, 0x03, 0x10, 0x0F, 0x8B, 0x68, 0x7A, 0x27, 0x00],
+        ),
+        (
+            host(HostMessage::GetProgram { seq: 16 }),
+            &[0x00, 0x08, 0x03, 0x11, 0x10, 0x3F, 0x54, 0x69, 0xB3, 0x00],
+        ),
+        (
+            device(DeviceMessage::Nack {
+                seq: 4,
+                reason: Reason::ProgramRunning
+            }),
+            &[
+                0x00, 0x09, 0x03, 0x02, 0x04, 0x0B, 0x10, 0xB8, 0xCB, 0xC3, 0x00
+            ],
         ),
         (
             device(DeviceMessage::Hello(DeviceInfo {
@@ -484,7 +513,55 @@ pub(super) fn arb_host() -> impl Strategy<Value = HostMessage> {
         any::<u16>().prop_map(|seq| HostMessage::FactoryReset { seq }),
         any::<u16>().prop_map(|seq| HostMessage::StoreConfig { seq }),
         any::<u16>().prop_map(|seq| HostMessage::LoadConfig { seq }),
+        (any::<u16>(), any::<u8>(), "[ -~]{0,24}", any::<[u32; 4]>()).prop_map(
+            |(seq, count, name, l)| HostMessage::BeginProgram {
+                seq,
+                count,
+                name: ProgramName::new(&name).unwrap(),
+                limits: StoredLimits {
+                    speed_cdeg_s: l[0],
+                    accel_cdeg_s2: l[1],
+                    line_speed_tenth_mm_s: l[2],
+                    line_accel_tenth_mm_s2: l[3],
+                },
+            }
+        ),
+        (any::<u16>(), any::<u8>(), arb_waypoint()).prop_map(|(seq, index, waypoint)| {
+            HostMessage::ProgramWaypoint {
+                seq,
+                index,
+                waypoint,
+            }
+        }),
+        (any::<u16>(), any::<u32>()).prop_map(|(seq, crc)| HostMessage::StoreProgram { seq, crc }),
+        any::<u16>().prop_map(|seq| HostMessage::RunProgram { seq }),
+        any::<u16>().prop_map(|seq| HostMessage::GetProgram { seq }),
     ]
+}
+
+pub(super) fn arb_waypoint() -> impl Strategy<Value = StoredWaypoint> {
+    let goal = prop_oneof![
+        (
+            any::<[i16; 3]>(),
+            any::<Option<i16>>(),
+            any::<Option<i16>>(),
+            any::<Option<i16>>()
+        )
+            .prop_map(|(p, pitch, wrist_roll, gripper)| StoredGoal::Tip {
+                x: p[0],
+                y: p[1],
+                z: p[2],
+                pitch,
+                wrist_roll,
+                gripper,
+            }),
+        any::<[i16; 6]>().prop_map(StoredGoal::Joints),
+    ];
+    (goal, any::<bool>(), any::<u32>()).prop_map(|(goal, line, dwell_ms)| StoredWaypoint {
+        goal,
+        line,
+        dwell_ms,
+    })
 }
 
 fn arb_state() -> impl Strategy<Value = State> {
@@ -511,6 +588,17 @@ fn arb_reason() -> impl Strategy<Value = Reason> {
         Just(Reason::InvalidConfig),
         Just(Reason::StorageFailed),
         Just(Reason::DurationTooLong),
+        Just(Reason::ProgramRunning),
+        Just(Reason::NoProgram),
+        Just(Reason::ProgramTooLong),
+        Just(Reason::InvalidProgram),
+        Just(Reason::UploadNotBegun),
+        any::<u8>().prop_map(|expected| Reason::UploadOutOfOrder { expected }),
+        any::<u8>().prop_map(|received| Reason::UploadIncomplete { received }),
+        Just(Reason::ProgramCrc),
+        any::<u8>().prop_map(|waypoint| Reason::ProgramInfeasible { waypoint }),
+        Just(Reason::ProgramNotStored),
+        Just(Reason::Moving),
     ]
 }
 
@@ -566,6 +654,22 @@ pub(super) fn arb_device() -> impl Strategy<Value = DeviceMessage> {
                 })
             }),
         arb_item().prop_map(DeviceMessage::Config),
+        (
+            "[ -~]{0,24}",
+            any::<u8>(),
+            any::<u32>(),
+            any::<bool>(),
+            any::<u8>()
+        )
+            .prop_map(|(name, waypoints, crc, running, waypoint)| {
+                DeviceMessage::Program(ProgramInfo {
+                    name: ProgramName::new(&name).unwrap(),
+                    waypoints,
+                    crc,
+                    running,
+                    waypoint,
+                })
+            }),
     ]
 }
 
@@ -615,13 +719,51 @@ fn the_largest_messages_fit() {
         joints: [i16::MIN; 6],
         duration_ms: Some(u16::MAX),
     };
+    let worst_name = ProgramName::new(&"~".repeat(24)).unwrap();
+    let begin = HostMessage::BeginProgram {
+        seq: u16::MAX,
+        count: u8::MAX,
+        name: worst_name,
+        limits: StoredLimits {
+            speed_cdeg_s: u32::MAX,
+            accel_cdeg_s2: u32::MAX,
+            line_speed_tenth_mm_s: u32::MAX,
+            line_accel_tenth_mm_s2: u32::MAX,
+        },
+    };
+    let waypoint = HostMessage::ProgramWaypoint {
+        seq: u16::MAX,
+        index: u8::MAX,
+        waypoint: StoredWaypoint {
+            goal: StoredGoal::Tip {
+                x: i16::MIN,
+                y: i16::MIN,
+                z: i16::MIN,
+                pitch: Some(i16::MIN),
+                wrist_roll: Some(i16::MIN),
+                gripper: Some(i16::MIN),
+            },
+            line: true,
+            dwell_ms: u32::MAX,
+        },
+    };
+    let program = DeviceMessage::Program(ProgramInfo {
+        name: worst_name,
+        waypoints: u8::MAX,
+        crc: u32::MAX,
+        running: true,
+        waypoint: u8::MAX,
+    });
     let mut buf = [0u8; 256];
     let sizes = [
         postcard::to_slice(&status, &mut buf).unwrap().len(),
         postcard::to_slice(&config, &mut buf).unwrap().len(),
         postcard::to_slice(&set_joints, &mut buf).unwrap().len(),
+        postcard::to_slice(&begin, &mut buf).unwrap().len(),
+        postcard::to_slice(&waypoint, &mut buf).unwrap().len(),
+        postcard::to_slice(&program, &mut buf).unwrap().len(),
     ];
-    assert_eq!(sizes, [45, 34, 26]);
+    assert_eq!(sizes, [45, 34, 26, 50, 33, 34]);
     assert!(sizes.iter().all(|&n| n <= MAX_MESSAGE));
     // On the wire: + version, CRC, COBS byte, two zeros.
     assert_eq!(frame(&set_joints).len(), 26 + 1 + 4 + 1 + 2);

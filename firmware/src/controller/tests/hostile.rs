@@ -27,6 +27,7 @@ struct Snapshot {
     state: State,
     config: DeviceConfig,
     writes: u32,
+    program: ik_core::program::stored::ProgramInfo,
 }
 
 impl Rig {
@@ -38,6 +39,7 @@ impl Rig {
             state: self.c.state(),
             config: *self.c.config(),
             writes: self.c.storage().writes(),
+            program: self.c.program(),
         }
     }
 
@@ -254,6 +256,13 @@ const VALID: &[&str] = &[
     "M250 J5 V120",
     "M251 T600 D0",
     "help",
+    // A one-waypoint upload, stored, reported and run: mutated, they hit every program refusal.
+    "M800 N1 F60 \"wave\"",
+    "M801 I0 B10 S80 E-10 W0 R0 G90 T100",
+    "M801 I0 X20 Y0 Z15 P-90 L1",
+    "M802",
+    "M803",
+    "M804",
 ];
 
 /// Numbers a careless user or a noisy line produces.
@@ -420,6 +429,7 @@ fn run_case(r: &mut Rig, input: &Input, counts: &Counts) -> Result<(), TestCaseE
         prop_assert_eq!(r.line("M502"), ["ok".to_string()]);
     }
     if r.c.state() != State::Idle || r.c.target() != r.c.config().home() {
+        r.line("M0");
         r.line("M17");
         r.line("G28");
         r.run_until_idle();
@@ -450,4 +460,139 @@ fn console_campaign() {
     );
     assert!(counts.refused.get() > u64::from(cases()) / 4);
     assert!(counts.accepted.get() > u64::from(cases()) / 50);
+}
+
+/// Every frame of an upload of `waypoints` (begin, waypoints, store with their CRC).
+fn upload_frames(
+    name: &str,
+    waypoints: &[ik_core::program::stored::StoredWaypoint],
+) -> Vec<Vec<u8>> {
+    use ik_core::program::stored::{ProgramName, StoredLimits, StoredProgram};
+    let mut program = StoredProgram::new(ProgramName::lossy(name), StoredLimits::default());
+    for w in waypoints {
+        let _ = program.push(*w);
+    }
+    let mut frames = std::vec![frame(&HostMessage::BeginProgram {
+        seq: 1,
+        count: waypoints.len() as u8,
+        name: program.name,
+        limits: program.limits,
+    })];
+    for (i, w) in waypoints.iter().enumerate() {
+        frames.push(frame(&HostMessage::ProgramWaypoint {
+            seq: 2 + i as u16,
+            index: i as u8,
+            waypoint: *w,
+        }));
+    }
+    frames.push(frame(&HostMessage::StoreProgram {
+        seq: 100,
+        crc: program.crc(),
+    }));
+    frames
+}
+
+#[test]
+fn a_damaged_upload_never_stores_and_the_next_command_is_served() {
+    use ik_core::program::stored::{StoredGoal, StoredWaypoint};
+    let waypoints = [
+        StoredWaypoint {
+            goal: StoredGoal::Joints([1000, 8000, -1000, 0, 0, 9000]),
+            line: false,
+            dwell_ms: 100,
+        },
+        StoredWaypoint {
+            goal: StoredGoal::Tip {
+                x: 1700,
+                y: -400,
+                z: 600,
+                pitch: Some(-9000),
+                wrist_roll: None,
+                gripper: None,
+            },
+            line: false,
+            dwell_ms: 0,
+        },
+    ];
+    let frames = upload_frames("two", &waypoints);
+    for damaged in 1..frames.len() - 1 {
+        for at in [2, frames[damaged].len() / 2, frames[damaged].len() - 2] {
+            let mut r = Rig::ready();
+            let before = r.snapshot();
+            for (i, f) in frames.iter().enumerate() {
+                let f = if i == damaged {
+                    corrupt(f, &[(at, 5)])
+                } else {
+                    f.clone()
+                };
+                r.c.receive(&f);
+            }
+            r.tick();
+            let heard = r.hear();
+            assert_eq!(
+                heard.nacks().len(),
+                1 + frames.len() - 2 - damaged,
+                "{damaged} {at}"
+            );
+            assert!(!heard.acks().contains(&100), "a damaged upload was stored");
+            assert_eq!(r.snapshot(), before);
+            assert!(r.rx_errors() >= 1);
+            r.run_ms(BINARY_SESSION_MS + 100);
+            r.assert_served();
+        }
+    }
+    // Undamaged, the same frames store it.
+    let mut r = Rig::ready();
+    for f in &frames {
+        r.c.receive(f);
+    }
+    let heard = r.hear();
+    assert!(heard.acks().contains(&100), "{:?}", heard.nacks());
+    assert_eq!(r.c.program().waypoints, 2);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Uploads of any values by frames: never a panic; stored only when the arm can run it, and
+    /// then exactly what was sent; the arm never moves on an upload.
+    #[test]
+    fn any_upload_is_stored_whole_or_refused(
+        waypoints in proptest::collection::vec(
+            (any::<[i16; 6]>(), any::<bool>(), 0u32..5_000, any::<bool>()),
+            1..6,
+        ),
+    ) {
+        use ik_core::program::stored::{StoredGoal, StoredWaypoint};
+        let waypoints: Vec<StoredWaypoint> = waypoints
+            .iter()
+            .map(|&(v, tip, dwell_ms, line)| StoredWaypoint {
+                goal: if tip {
+                    StoredGoal::Tip {
+                        x: v[0] / 64,
+                        y: v[1] / 64,
+                        z: v[2] / 64,
+                        pitch: Some(v[3] / 2),
+                        wrist_roll: None,
+                        gripper: Some(v[5] / 4),
+                    }
+                } else {
+                    StoredGoal::Joints(v.map(|a| a / 2))
+                },
+                line,
+                dwell_ms,
+            })
+            .collect();
+        let mut r = Rig::ready();
+        let pose = r.c.pose();
+        for f in upload_frames("any", &waypoints) {
+            r.c.receive(&f);
+        }
+        r.tick();
+        let stored = r.hear().acks().contains(&100);
+        let info = r.c.program();
+        prop_assert_eq!(stored, info.waypoints as usize == waypoints.len());
+        prop_assert_eq!(r.c.pose(), pose);
+        prop_assert_eq!(r.c.state(), State::Idle);
+    }
 }

@@ -206,6 +206,21 @@ fn a_typed_upload_stores_the_same_bytes_as_a_binary_one() {
         unchecked.line(line);
     }
     assert_eq!(unchecked.line("M802")[0], reply[0]);
+
+    // The README's example, as typed there.
+    let mut readme = Rig::ready();
+    for line in [
+        "M800 N2 F60 \"wave hello\"",
+        "M801 I0 B30 S75 E-40 W50 R0 G140 T200",
+        "M801 I1 X17 Y-4 Z6 P-90 L0 T500",
+    ] {
+        assert_eq!(readme.line(line), ["ok"], "{line}");
+    }
+    let stored = readme.line("M802");
+    assert!(
+        stored[0].starts_with("program:\"wave hello\" waypoints:2 crc:") && stored[1] == "ok",
+        "{stored:?}"
+    );
 }
 
 #[test]
