@@ -1691,6 +1691,36 @@ fn program_csv_has_a_row_every_20_ms_from_home_to_the_end() {
 }
 
 #[test]
+fn program_console_prints_the_lines_that_store_it_on_the_arm() {
+    let o = reachlab(&["program", PICK_AND_PLACE, "--console"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 1 + 9 + 1, "{out}");
+    assert!(lines[0].starts_with("M800 N9 F"), "{}", lines[0]);
+    assert!(lines[1..10].iter().all(|l| l.starts_with("M801 I")));
+    // Every line parses as the arm's console reads it, and the CRC is the program's.
+    for line in &lines {
+        assert!(line.len() <= ik_core::proto::MAX_LINE, "{line}");
+        assert!(
+            ik_core::proto::text::parse(line).unwrap().is_some(),
+            "{line}"
+        );
+    }
+    let program = ik_core::program::file::Program::from_json(
+        &std::fs::read_to_string(PICK_AND_PLACE).unwrap(),
+    )
+    .unwrap();
+    let stored = ik_core::program::stored::StoredProgram::from_waypoints(
+        &program.name,
+        &program.limits,
+        &program.waypoints,
+    )
+    .unwrap();
+    assert_eq!(lines[10], format!("M802 C{:08x}", stored.crc()));
+}
+
+#[test]
 fn an_infeasible_program_exits_2_naming_the_waypoint_and_why() {
     let path = program_file(
         "program-too-far.json",

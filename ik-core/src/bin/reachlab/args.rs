@@ -288,8 +288,13 @@ pub struct ProgramArgs {
     pub file: PathBuf,
 
     /// Write the timed joint samples at 50 Hz as CSV on stdout instead of a summary.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "console")]
     pub csv: bool,
+
+    /// Write the console lines that store the program on the arm (M800, M801 per waypoint, M802
+    /// with its CRC), to paste into a serial monitor, instead of a summary.
+    #[arg(long)]
+    pub console: bool,
 
     /// Run at this fraction of the program's speed (above 0, at most 1).
     #[arg(long, value_name = "SCALE", default_value_t = 1.0, value_parser = finite_number)]

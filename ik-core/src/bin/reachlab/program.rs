@@ -1,5 +1,6 @@
 //! `reachlab program FILE.json`: plan a program on the arm from its home pose; a summary, or with
-//! `--csv` the timed joint samples at 50 Hz.
+//! `--csv` the timed joint samples at 50 Hz, or with `--console` the lines that store it on the
+//! arm (`M800`–`M802`, see `ik_core::proto::text`).
 
 use std::io::Read;
 use std::path::Path;
@@ -8,6 +9,7 @@ use std::time::Instant;
 use ik_core::Arm;
 use ik_core::motion::TICK_HZ;
 use ik_core::program::file::{Program, ProgramError};
+use ik_core::program::stored::{ProgramName, StoredGoal, StoredProgram};
 use ik_core::program::{Phase, Trajectory};
 use serde::Serialize;
 
@@ -109,7 +111,9 @@ pub fn run(arm: &Arm, args: &ProgramArgs, json: bool) -> Result<u8, Failure> {
         .with_speed_scale(args.speed)
         .map_err(|e| Failure::new("bad_arguments", format!("--speed: {e}")))?;
     let mut out = Out::new();
-    if args.csv {
+    if args.console {
+        write_console(&program, &mut out)?;
+    } else if args.csv {
         write_csv(&trajectory, &mut out)?;
     } else if json {
         out.json(&summary(&program, &trajectory, plan_ms))?;
@@ -118,6 +122,65 @@ pub fn run(arm: &Arm, args: &ProgramArgs, json: bool) -> Result<u8, Failure> {
     }
     out.finish()?;
     Ok(EXIT_OK)
+}
+
+/// The console lines that upload and store `program` on the arm (`M800`, an `M801` per
+/// waypoint, `M802` with the CRC the arm must find), in the stored program's units: what the
+/// arm stores is what was planned here, to its 0.01° and 0.1 mm.
+fn write_console(program: &Program, out: &mut Out) -> Result<(), Failure> {
+    // A name is only a label: the console's quotes and comment sign cannot be in it.
+    let name: String = program
+        .name
+        .chars()
+        .map(|c| match c {
+            '"' => '\'',
+            ';' => ',',
+            c => c,
+        })
+        .collect();
+    let name = ProgramName::lossy(&name);
+    let stored = StoredProgram::from_waypoints(name.as_str(), &program.limits, &program.waypoints)
+        .map_err(|e| Failure::new("bad_program_file", format!("cannot store on the arm: {e}")))?;
+    let centi = |v: i16| f32::from(v) / 100.0;
+    let unit = |v: u32| v as f32 / 100.0;
+    let l = stored.limits;
+    out.line(&format!(
+        "M800 N{} F{} A{} V{} C{} \"{}\"",
+        stored.len(),
+        unit(l.speed_cdeg_s),
+        unit(l.accel_cdeg_s2),
+        unit(l.line_speed_tenth_mm_s),
+        unit(l.line_accel_tenth_mm_s2),
+        stored.name.as_str()
+    ))?;
+    for (i, w) in stored.waypoints().iter().enumerate() {
+        let mut line = format!("M801 I{i}");
+        match w.goal {
+            StoredGoal::Tip {
+                x,
+                y,
+                z,
+                pitch,
+                wrist_roll,
+                gripper,
+            } => {
+                line += &format!(" X{} Y{} Z{}", centi(x), centi(y), centi(z));
+                for (letter, v) in [('P', pitch), ('R', wrist_roll), ('G', gripper)] {
+                    if let Some(v) = v {
+                        line += &format!(" {letter}{}", centi(v));
+                    }
+                }
+            }
+            StoredGoal::Joints(j) => {
+                for (letter, v) in "BSEWRG".chars().zip(j) {
+                    line += &format!(" {letter}{}", centi(v));
+                }
+            }
+        }
+        line += &format!(" L{} T{}", u8::from(w.line), w.dwell_ms);
+        out.line(&line)?;
+    }
+    out.line(&format!("M802 C{:08x}", stored.crc()))
 }
 
 /// Every tick's sample as a CSV row.
