@@ -144,7 +144,7 @@ fn write_console(program: &Program, out: &mut Out) -> Result<(), Failure> {
     let centi = |v: i16| f32::from(v) / 100.0;
     let unit = |v: u32| v as f32 / 100.0;
     let l = stored.limits;
-    out.line(&format!(
+    out.line(format!(
         "M800 N{} F{} A{} V{} C{} \"{}\"",
         stored.len(),
         unit(l.speed_cdeg_s),
@@ -180,7 +180,7 @@ fn write_console(program: &Program, out: &mut Out) -> Result<(), Failure> {
         line += &format!(" L{} T{}", u8::from(w.line), w.dwell_ms);
         out.line(&line)?;
     }
-    out.line(&format!("M802 C{:08x}", stored.crc()))
+    out.line(format!("M802 C{:08x}", stored.crc()))
 }
 
 /// Every tick's sample as a CSV row.
