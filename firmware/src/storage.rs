@@ -462,6 +462,30 @@ mod tests {
 
     use std::string::ToString;
 
+    #[test]
+    fn the_program_record_lives_beside_the_configuration() {
+        use ik_core::program::stored::{ProgramName, StoredLimits, StoredWaypoint};
+        let mut program =
+            StoredProgram::new(ProgramName::new("p").unwrap(), StoredLimits::default());
+        program.push(StoredWaypoint::default()).unwrap();
+        let mut s = MemoryStorage::new();
+        assert_eq!(load_program(&mut s), Err(StoredError::Empty));
+        store_config(&mut s, &DeviceConfig::paper()).unwrap();
+        store_program(&mut s, &program).unwrap();
+        assert_eq!(&s.program_bytes()[..5], b"RLPG\x01");
+        assert_eq!(load_program(&mut s), Ok(program));
+        assert_eq!(load_config(&mut s), Ok(DeviceConfig::paper()));
+        assert_eq!(s.writes(), 2);
+        // A torn program record costs only the program.
+        let mut torn = s.program_bytes().to_vec();
+        torn.truncate(torn.len() - 3);
+        let mut s = s.with_program_bytes(&torn);
+        assert_eq!(load_program(&mut s), Err(StoredError::Length));
+        assert_eq!(load_config(&mut s), Ok(DeviceConfig::paper()));
+        s.fail_writes = true;
+        assert_eq!(store_program(&mut s, &program), Err(StorageError::Io));
+    }
+
     proptest! {
         #[test]
         fn damaged_records_never_load_wrong(
