@@ -140,7 +140,8 @@ pub fn add_targets(ws: &Workspace) -> Result<()> {
 }
 
 /// `cargo xtask dist [--hooks]`: targets, then [`build`]; for the shipped page also the chip
-/// image's parts in `dist/firmware/` ([`crate::firmware::write`]).
+/// image's parts in `dist/firmware/` ([`crate::firmware::write`]); then the offline worker
+/// (`sw.js`, [`crate::offline`]) over all of it.
 ///
 /// # Errors
 /// As [`add_targets`], [`build`] and [`crate::firmware::write`].
@@ -150,6 +151,12 @@ pub fn dist(ws: &Workspace, page: Page) -> Result<Report> {
     if page == Page::Shipped {
         crate::firmware::write(ws)?;
     }
+    // Last, once every file of the build is in place: the offline worker lists them all.
+    let version = crate::offline::write_service_worker(&report.dir)?;
+    println!(
+        "offline: {} caches this build as {version}",
+        crate::offline::SERVICE_WORKER
+    );
     Ok(report)
 }
 

@@ -17,6 +17,7 @@ mod cmd;
 mod dist;
 mod firmware;
 mod fixture;
+mod offline;
 mod serve;
 mod test;
 mod vendor;
