@@ -15,6 +15,7 @@ pub mod lab;
 pub mod lessons;
 pub mod link;
 pub mod maps;
+pub mod programs;
 pub mod render;
 pub mod setup;
 pub mod stage;

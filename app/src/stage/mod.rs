@@ -19,7 +19,7 @@ mod screen;
 use std::collections::VecDeque;
 use std::rc::Rc;
 
-use ik_core::{Arm, Joints};
+use ik_core::{Arm, Joints, Pose};
 
 pub use self::animator::Animator;
 use self::gestures::{Gesture, Pointers};
@@ -127,6 +127,23 @@ impl Stage {
         self.animator.jump(&joints_from_sliders(&self.arm, degrees));
         self.placed = true;
         self.trail.clear();
+        self.changed = true;
+    }
+
+    /// A pose the Programs panel holds: no target marker; the arm put on a playing program's
+    /// sample at once (the trajectory is already smooth, and the view must show it exactly), or
+    /// heading for a jog's pose at the animation's speed.
+    pub fn follow_program(&mut self, pose: Pose, playback: bool) {
+        self.target = None;
+        self.reachable = true;
+        if playback || !self.placed {
+            let tip = self.arm.tip(&pose.joints);
+            self.animator.jump(&pose.joints);
+            self.placed = true;
+            self.lay_trail(tip);
+        } else {
+            self.animator.aim(&pose.joints);
+        }
         self.changed = true;
     }
 
@@ -250,6 +267,13 @@ impl Stage {
             return false;
         }
         let tip = self.arm.tip(&self.animator.joints());
+        self.lay_trail(tip);
+        self.changed = true;
+        true
+    }
+
+    /// Adds `tip` to the trail once it is far enough from the last point.
+    fn lay_trail(&mut self, tip: [f32; 3]) {
         let far = self.trail.back().is_none_or(|p| {
             (0..3).map(|k| (p[k] - tip[k]).powi(2)).sum::<f32>() > TRAIL_STEP_CM * TRAIL_STEP_CM
         });
@@ -259,8 +283,6 @@ impl Stage {
             }
             self.trail.push_back(tip);
         }
-        self.changed = true;
-        true
     }
 
     /// Whether the arm is on its way somewhere.

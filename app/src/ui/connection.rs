@@ -16,7 +16,7 @@ use ik_core::proto::{Chip, DeviceConfig, WireJoints};
 use leptos::prelude::*;
 
 use super::DASH;
-use super::context::{PageArm, PageReadout};
+use super::context::{PageArm, PageReadout, ProgramPose};
 use crate::arm_edit::short;
 use crate::link::serial::{self, NO_WEB_SERIAL, WebSerial};
 use crate::link::virtual_arm::VirtualArm;
@@ -46,8 +46,9 @@ pub struct DeviceSettings {
     pub store: Trigger,
 }
 
-/// Makes the link's signal and provides it as [`DeviceLink`], and [`Installing`] and
-/// [`DeviceSettings`]; call once, in the page's root.
+/// Makes the link's signal and provides it as [`DeviceLink`], and [`Installing`],
+/// [`DeviceSettings`] and the Programs panel's [`ProgramPose`] (what the link streams instead of
+/// the target's pose while it holds one); call once, in the page's root.
 #[must_use]
 pub fn provide_device_link() -> RwSignal<LinkView> {
     let view = RwSignal::new(LinkView::default());
@@ -57,6 +58,7 @@ pub fn provide_device_link() -> RwSignal<LinkView> {
         config: RwSignal::new(None),
         store: Trigger::new(),
     });
+    provide_context(ProgramPose(RwSignal::new(None)));
     view
 }
 
@@ -82,11 +84,16 @@ pub fn ConnectionPanel(
     /// The link's signal (from [`provide_device_link`]).
     view: RwSignal<LinkView>,
 ) -> impl IntoView {
-    // The page's solved pose, streamed; and the arm, the virtual arm's configuration.
+    // The page's solved pose, streamed (or the Programs panel's, while it holds one); and the
+    // arm, the virtual arm's configuration.
     let PageReadout(readout) = expect_context();
     let PageArm(arm) = expect_context();
     let Installing(installing) = expect_context();
-    let wanted = Signal::derive(move || readout.with(|r| r.pose.map(|p| pose_to_wire(p.pose))));
+    let held = use_context::<ProgramPose>().map(|ProgramPose(h)| h);
+    let wanted = Signal::derive(move || match held.and_then(|h| h.get()) {
+        Some(h) => Some(pose_to_wire(h.pose)),
+        None => readout.with(|r| r.pose.map(|p| pose_to_wire(p.pose))),
+    });
     // The firmware's defaults for what the arm does not describe (speeds, watchdog).
     let virtual_config = Signal::derive(move || {
         let watchdog = DeviceConfig::paper().watchdog;

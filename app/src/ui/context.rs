@@ -5,8 +5,8 @@
 //! signal as a prop instead: the arm panel the arm, the target form its boxes, the drive buttons
 //! the mode and the sliders their angles.
 
-use ik_core::Arm;
 use ik_core::workspace::MapMode;
+use ik_core::{Arm, Pose};
 use leptos::prelude::*;
 
 use crate::stage::Pick;
@@ -107,3 +107,22 @@ impl AimTarget {
         }
     }
 }
+
+/// A pose the Programs panel holds the arm at: a program's playback, or a jog.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Held {
+    /// All six joints (rad).
+    pub pose: Pose,
+    /// Whether it comes from a playing trajectory (the 3D view puts the arm on each sample as it
+    /// comes) rather than a jog (the view moves there at the animation's speed).
+    pub playback: bool,
+}
+
+/// The one override of the page's solved pose: while it holds `Some`, the 3D view draws the arm
+/// at it and the link streams it to the connected arm (the virtual one or the USB one) instead
+/// of the target's pose; `None` hands the arm back to the target form. Only the Programs panel
+/// writes it (playback samples and jogs); the 3D view and the connection panel read it.
+/// Provided with the link's contexts by `connection::provide_device_link`, which the page's root
+/// calls once before any panel.
+#[derive(Clone, Copy)]
+pub struct ProgramPose(pub RwSignal<Option<Held>>);

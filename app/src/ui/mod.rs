@@ -15,6 +15,7 @@ mod files;
 mod joints;
 mod lab;
 mod lessons;
+mod programs;
 mod readout;
 mod target;
 mod viewport;
@@ -140,6 +141,7 @@ pub fn App() -> impl IntoView {
             </section>
             // Guided lessons (app/src/lessons.rs); their body loads on the first opening.
             <lessons::LessonsPanel />
+            <programs::ProgramsPanel />
             <ArmPanel arm=arm notice=arm_notice />
             <WorkspacePanel />
             // The hardware link (connection.rs).

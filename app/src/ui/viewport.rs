@@ -17,7 +17,7 @@ use leptos::prelude::*;
 
 use super::connection::DeviceLink;
 use super::context::{
-    AimTarget, Drive, PageArm, PageDrive, PageReadout, PageRequest, SliderAngles,
+    AimTarget, Drive, PageArm, PageDrive, PageReadout, PageRequest, ProgramPose, SliderAngles,
 };
 use crate::link::now_ms;
 use crate::maps::{self, Envelope};
@@ -89,16 +89,19 @@ pub fn Viewport() -> impl IntoView {
     }
 
     // The arm (edited in the arm panel), the target marker and the motion goal follow the form,
-    // or the joint sliders in joint mode.
+    // or the joint sliders in joint mode; while the Programs panel holds a pose, that.
     {
         let stage = Rc::clone(&stage);
+        let held = use_context::<ProgramPose>().map(|ProgramPose(h)| h);
         Effect::new(move |_| {
             let drive = drive.get();
+            let held = held.and_then(|h| h.get());
             let mut s = stage.borrow_mut();
             s.set_arm(arm.get());
-            match drive {
-                Drive::Target => s.follow_target(&request.get(), &readout.get()),
-                Drive::Joints => s.follow_sliders(sliders.get()),
+            match (held, drive) {
+                (Some(h), _) => s.follow_program(h.pose, h.playback),
+                (None, Drive::Target) => s.follow_target(&request.get(), &readout.get()),
+                (None, Drive::Joints) => s.follow_sliders(sliders.get()),
             }
         });
     }
