@@ -190,3 +190,31 @@ fn a_click_picks_the_point_under_it() {
     // A canvas with no size picks nothing.
     assert_eq!(stage.pick([0.0, 0.0], [0.0, 0.0], &here, false), None);
 }
+
+#[test]
+fn a_held_program_pose_is_drawn_exactly_while_playing_and_animated_for_a_jog() {
+    let mut stage = Stage::new(Arm::paper());
+    following(&mut stage, &request(20.0, 0.0, 10.0), None);
+    settle(&mut stage);
+    let sample = Arm::paper()
+        .solve(ik_core::Target::new(18.0, -8.0, 6.0))
+        .unwrap()
+        .joints;
+    // A playback sample: the arm is on it at once, with no target marker.
+    stage.follow_program(Arm::paper().held(sample), true);
+    assert_eq!(stage.scene().target, None);
+    assert!(!stage.is_moving());
+    assert_eq!(stage.animator.joints(), sample);
+    // A jog: the arm heads there at the animation's speed.
+    let jogged = Arm::paper()
+        .solve(ik_core::Target::new(24.0, -8.0, 6.0))
+        .unwrap()
+        .joints;
+    stage.follow_program(Arm::paper().held(jogged), false);
+    assert!(stage.is_moving());
+    settle(&mut stage);
+    let at = stage.animator.joints().to_array();
+    for (a, b) in at.iter().zip(jogged.to_array()) {
+        assert!((a - b).abs() < 1e-4);
+    }
+}

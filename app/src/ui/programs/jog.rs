@@ -57,7 +57,8 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
 
     // One jog from the pose the arm holds. A plan is dropped first (the jog takes the arm; the
     // next Play plans afresh from where the jog left it, through the slow safe start).
-    let go = move |axis: Axis, amount: f32| {
+    // `fresh`: a press or a click (which clears an old reason); held moves only add one.
+    let go = move |axis: Axis, amount: f32, fresh: bool| {
         if programs.player.with_value(Option::is_some) {
             programs.forget_plan();
         }
@@ -70,7 +71,7 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                 playback: false,
             }));
         }
-        if reason.get_untracked() != j.stopped {
+        if (fresh || j.stopped.is_some()) && reason.get_untracked() != j.stopped {
             reason.set(j.stopped);
         }
     };
@@ -113,7 +114,7 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                 if ev.repeat() {
                     return;
                 }
-                go(axis, sign * step_of(axis));
+                go(axis, sign * step_of(axis), true);
                 let mut held = keys.borrow_mut();
                 held.retain(|k| k.key != name);
                 held.push(HeldKey {
@@ -163,7 +164,7 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
             for k in held {
                 if (now - k.since_ms) / 1000.0 >= f64::from(HOLD_DELAY_S) {
                     let step = STEPS[step.get_untracked()];
-                    go(k.axis, held_amount(k.axis, step, k.sign, dt));
+                    go(k.axis, held_amount(k.axis, step, k.sign, dt), false);
                 }
             }
             let (found, asks) = gamepad();
@@ -172,7 +173,7 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
             }
             for (axis, share) in asks {
                 let step = STEPS[step.get_untracked()];
-                go(axis, held_amount(axis, step, share, dt));
+                go(axis, held_amount(axis, step, share, dt), false);
             }
         });
         let interval =
@@ -197,7 +198,7 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
 
     let button = move |axis: Axis, sign: f32, label: &'static str, id: &'static str| {
         view! {
-            <button type="button" id=id class="jog-button" on:click=move |_| go(axis, sign * step_of(axis))>
+            <button type="button" id=id class="jog-button" on:click=move |_| go(axis, sign * step_of(axis), true)>
                 {label}
             </button>
         }
