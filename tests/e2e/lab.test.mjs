@@ -191,11 +191,13 @@ describe("the accuracy lab", () => {
     const dot = await page.locator("#lab-figure svg circle").nth(2).boundingBox();
     await page.mouse.move(dot.x + dot.width / 2 + 20, dot.y + dot.height / 2 + 20);
     await page.mouse.move(dot.x + dot.width / 2, dot.y + dot.height / 2, { steps: 4 });
-    const want = "row 3: reach 10.00 cm, error 8.06 cm (extended)";
+    // The row, and the error model's band for it (on by default; its numbers are the model's,
+    // checked in ik-core and in calibrate.test.mjs).
+    const want = /^row 3: reach 10\.00 cm, error 8\.06 cm \(extended\); predicted \d\.\d\d-\d\.\d\d cm, median \d\.\d\d$/;
     await page
-      .waitForFunction((w) => document.querySelector("#lab-pointer").textContent === w, want, { timeout: 5_000 })
+      .waitForFunction((w) => new RegExp(w).test(document.querySelector("#lab-pointer").textContent), want.source, { timeout: 5_000 })
       .catch(() => {});
-    assert.equal(await page.textContent("#lab-pointer"), want);
+    assert.match(await page.textContent("#lab-pointer"), want);
     const svg = await download(page, "#lab-figure-svg");
     assert.equal(svg.name, "reachlab-reach.svg");
     assert.ok(svg.bytes.toString("utf8").startsWith("<svg"));

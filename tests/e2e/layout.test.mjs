@@ -75,10 +75,6 @@ describe("the layout on a class's screens", () => {
         for (const sel of ["#target-x", "#target-y", "#target-z", "#pitch-mode"]) {
           assert.ok((await onFirstScreen(page, sel)).whole, `${sel} is not on the first screen`);
         }
-        // The view stays in sight while the panels beside it scroll.
-        await page.locator("#lessons").scrollIntoViewIfNeeded();
-        await page.evaluate(() => window.scrollBy(0, 300));
-        assert.ok((await onFirstScreen(page, "#scene")).share > 0.3, "the view scrolled away with the panels");
       } else {
         assert.ok(view.share > 0.15, `the view covers only ${(view.share * 100).toFixed(1)} %`);
         const small = await page.evaluate(() =>

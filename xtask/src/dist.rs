@@ -140,8 +140,8 @@ pub fn add_targets(ws: &Workspace) -> Result<()> {
 }
 
 /// `cargo xtask dist [--hooks]`: targets, then [`build`]; for the shipped page also the chip
-/// image's parts in `dist/firmware/` ([`crate::firmware::write`]); then the offline worker
-/// (`sw.js`, [`crate::offline`]) over all of it.
+/// image's parts in `dist/firmware/` ([`crate::firmware::write`], which lists them in the offline
+/// worker too).
 ///
 /// # Errors
 /// As [`add_targets`], [`build`] and [`crate::firmware::write`].
@@ -259,6 +259,12 @@ pub fn build(ws: &Workspace, page: Page) -> Result<Report> {
     copy_tree(&pkg, &dir.join("pkg"))?;
     crate::vendor::copy_into(ws, &dir)?;
     check_relative_urls(&dir)?;
+    // Last, once the page's files are in place: the offline worker lists them all.
+    let version = crate::offline::write_service_worker(&dir)?;
+    println!(
+        "offline: {} caches this build as {version}",
+        crate::offline::SERVICE_WORKER
+    );
 
     let wasm = dir.join("pkg").join(format!("{OUT_NAME}_bg.wasm"));
     let bytes = fs::read(&wasm).with_context(|| format!("reading {}", wasm.display()))?;

@@ -273,6 +273,12 @@ pub fn write(ws: &Workspace) -> Result<()> {
         nvs.0,
         nvs.1
     );
+    // The page's offline worker lists the firmware's parts too (installing works offline).
+    if let Some(page) = dir.parent()
+        && page.join(crate::offline::SERVICE_WORKER).exists()
+    {
+        crate::offline::write_service_worker(page)?;
+    }
     Ok(())
 }
 
