@@ -1993,3 +1993,28 @@ fn lesson_check_lists_the_steps_and_refuses_a_bad_file_at_its_line() {
         (Some(4), Some(34))
     );
 }
+
+#[test]
+fn lesson_and_program_files_over_1_mb_are_refused_before_parsing_and_the_next_file_reads() {
+    let big = scratch("huge.json", &" ".repeat(1_000_001));
+    let path = big.to_str().unwrap();
+    for (args, code_name) in [
+        (vec!["lesson", "check", path], "bad_lesson_file"),
+        (vec!["program", path, "--csv"], "bad_program_file"),
+    ] {
+        let o = reachlab(&args);
+        assert_eq!(code(&o), 2, "{args:?}");
+        assert!(stderr(&o).contains("larger than 1 MB"), "{}", stderr(&o));
+        let mut json = args.clone();
+        json.push("--json");
+        let o = reachlab(&json);
+        let v: Value = serde_json::from_str(stdout(&o).trim())
+            .unwrap_or_else(|_| serde_json::from_str(stderr(&o).trim()).unwrap());
+        assert_eq!(v["code"], code_name);
+    }
+    // The next good files are read as ever.
+    let o = reachlab(&["lesson", "check", "../assets/lessons/joint-limits.json"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let o = reachlab(&["program", "../assets/programs/square.json"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+}

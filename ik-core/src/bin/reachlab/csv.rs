@@ -52,6 +52,57 @@ pub fn decode_text(bytes: Vec<u8>, name: &str) -> Result<String, Failure> {
     Ok(text)
 }
 
+/// A JSON input file the CLI reads whole: what it is called, where its examples are, the error
+/// code when it is too large, and its size limit.
+pub struct FileKind {
+    /// "lesson", "program".
+    pub noun: &'static str,
+    /// Where the repository keeps examples of it.
+    pub examples: &'static str,
+    /// The failure code for a file over `max_bytes`.
+    pub too_large: &'static str,
+    /// The largest file taken (bytes).
+    pub max_bytes: u64,
+}
+
+/// The text of `path` (`-` for stdin), read no further than one byte past `kind.max_bytes`, so
+/// an endless input is refused without being held in memory.
+pub fn read_bounded(path: &std::path::Path, kind: &FileKind) -> Result<String, Failure> {
+    use std::io::Read;
+    let shown = path.display().to_string();
+    let noun = kind.noun;
+    let cannot = |e: std::io::Error| {
+        Failure::new(
+            "unreadable_input",
+            format!(
+                "cannot read {noun} file {shown}: {e}; give the path of a {noun} JSON file (examples in {})",
+                kind.examples
+            ),
+        )
+        .with("file", &shown)
+    };
+    let mut bytes = Vec::new();
+    let limit = kind.max_bytes + 1;
+    if path == std::path::Path::new("-") {
+        std::io::stdin()
+            .lock()
+            .take(limit)
+            .read_to_end(&mut bytes)
+            .map_err(cannot)?;
+    } else {
+        let file = std::fs::File::open(path).map_err(cannot)?;
+        file.take(limit).read_to_end(&mut bytes).map_err(cannot)?;
+    }
+    if bytes.len() as u64 > kind.max_bytes {
+        return Err(Failure::new(
+            kind.too_large,
+            format!("{noun} file {shown} is larger than 1 MB; a {noun} is a few KB of JSON"),
+        )
+        .with("file", &shown));
+    }
+    decode_text(bytes, &format!("{noun} file {shown}"))
+}
+
 /// A field as a message quotes it: Rust-escaped (control characters visible), at most 40
 /// characters of it (the lab's rule, shared with the page).
 pub fn shown(field: &str) -> String {

@@ -2,14 +2,13 @@
 //! steps, so a teacher can check a lesson before handing it out. A bad file exits 2 with the
 //! reason and its line and column.
 
-use std::io::Read;
 use std::path::Path;
 
 use ik_core::lesson::{Lesson, LessonError};
 use serde::Serialize;
 
 use crate::args::{LessonCheckArgs, LessonCommand};
-use crate::csv::decode_text;
+use crate::csv::{FileKind, read_bounded};
 use crate::output::{EXIT_OK, Failure, Out};
 
 /// Largest lesson file read (bytes): a lesson is a few KB of JSON.
@@ -33,34 +32,15 @@ struct LessonJson<'a> {
 
 /// The text of `path` (`-` for stdin), at most [`MAX_LESSON_FILE_BYTES`].
 fn read(path: &Path) -> Result<String, Failure> {
-    let shown = path.display().to_string();
-    let cannot = |e: std::io::Error| {
-        Failure::new(
-            "unreadable_input",
-            format!("cannot read lesson file {shown}: {e}; give the path of a lesson JSON file (examples in assets/lessons/)"),
-        )
-        .with("file", &shown)
-    };
-    let mut bytes = Vec::new();
-    let limit = MAX_LESSON_FILE_BYTES + 1;
-    if path == Path::new("-") {
-        std::io::stdin()
-            .lock()
-            .take(limit)
-            .read_to_end(&mut bytes)
-            .map_err(cannot)?;
-    } else {
-        let file = std::fs::File::open(path).map_err(cannot)?;
-        file.take(limit).read_to_end(&mut bytes).map_err(cannot)?;
-    }
-    if bytes.len() as u64 > MAX_LESSON_FILE_BYTES {
-        return Err(Failure::new(
-            "bad_lesson_file",
-            format!("lesson file {shown} is larger than 1 MB; a lesson is a few KB of JSON"),
-        )
-        .with("file", &shown));
-    }
-    decode_text(bytes, &format!("lesson file {shown}"))
+    read_bounded(
+        path,
+        &FileKind {
+            noun: "lesson",
+            examples: "assets/lessons/",
+            too_large: "bad_lesson_file",
+            max_bytes: MAX_LESSON_FILE_BYTES,
+        },
+    )
 }
 
 /// A lesson error as a failure: exit 2, the sentence, and the line and column where it has one.

@@ -2,7 +2,6 @@
 //! `--csv` the timed joint samples at 50 Hz, or with `--console` the lines that store it on the
 //! arm (`M800`–`M802`, see `ik_core::proto::text`).
 
-use std::io::Read;
 use std::path::Path;
 use std::time::Instant;
 
@@ -14,7 +13,7 @@ use ik_core::program::{Phase, Trajectory};
 use serde::Serialize;
 
 use crate::args::ProgramArgs;
-use crate::csv::decode_text;
+use crate::csv::{FileKind, read_bounded};
 use crate::output::{EXIT_OK, Failure, Out, fixed, write_fixed};
 
 /// Largest program file read (bytes): a program of a thousand waypoints is about 200 KB.
@@ -46,34 +45,15 @@ struct ProgramJson<'a> {
 
 /// The text of `path` (`-` for stdin), at most [`MAX_PROGRAM_FILE_BYTES`].
 fn read(path: &Path) -> Result<String, Failure> {
-    let shown = path.display().to_string();
-    let cannot = |e: std::io::Error| {
-        Failure::new(
-            "unreadable_input",
-            format!("cannot read program file {shown}: {e}; give the path of a program JSON file (examples in assets/programs/)"),
-        )
-        .with("file", &shown)
-    };
-    let mut bytes = Vec::new();
-    let limit = MAX_PROGRAM_FILE_BYTES + 1;
-    if path == Path::new("-") {
-        std::io::stdin()
-            .lock()
-            .take(limit)
-            .read_to_end(&mut bytes)
-            .map_err(cannot)?;
-    } else {
-        let file = std::fs::File::open(path).map_err(cannot)?;
-        file.take(limit).read_to_end(&mut bytes).map_err(cannot)?;
-    }
-    if bytes.len() as u64 > MAX_PROGRAM_FILE_BYTES {
-        return Err(Failure::new(
-            "bad_program_file",
-            format!("program file {shown} is larger than 1 MB; a program is a few KB of JSON"),
-        )
-        .with("file", &shown));
-    }
-    decode_text(bytes, &format!("program file {shown}"))
+    read_bounded(
+        path,
+        &FileKind {
+            noun: "program",
+            examples: "assets/programs/",
+            too_large: "bad_program_file",
+            max_bytes: MAX_PROGRAM_FILE_BYTES,
+        },
+    )
 }
 
 /// A program error as a failure: exit 2, the sentence, and for JSON the line and column or the
