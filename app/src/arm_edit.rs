@@ -383,9 +383,44 @@ impl ArmForm {
     }
 }
 
+/// What the panel says of the arm's gravity sag, which it does not edit (a calibration fits it,
+/// an arm file carries it): `None` for a rigid arm.
+#[must_use]
+pub fn sag_summary(arm: &Arm) -> Option<String> {
+    if arm.sag.is_none() {
+        return None;
+    }
+    let [s, e, w] = arm.sag.compliance_deg_per_nm;
+    Some(format!(
+        "Gravity sag is compensated in the servo pulses: shoulder {}, elbow {}, wrist pitch {} ° per N·m, with a {} g payload (from a calibration or the arm file; Reset removes it).",
+        short(s),
+        short(e),
+        short(w),
+        short(arm.sag.masses.payload_kg * 1000.0)
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_sag_is_said_only_when_there_is_one_and_kept_through_edits() {
+        assert_eq!(sag_summary(&Arm::paper()), None);
+        let mut arm = Arm::paper();
+        arm.sag.compliance_deg_per_nm = [4.0, 5.5, 3.0];
+        arm.sag.masses.payload_kg = 0.2;
+        let said = sag_summary(&arm).unwrap();
+        assert!(
+            said.contains("shoulder 4, elbow 5.5, wrist pitch 3 ° per N·m, with a 200 g payload"),
+            "{said}"
+        );
+        // Typing a length keeps the sag the form started from.
+        let mut form = ArmForm::new(arm);
+        form.enter(Field::L2, "13");
+        let edited = form.arm().unwrap();
+        assert_eq!((edited.l2, edited.sag), (13.0, arm.sag));
+    }
 
     #[test]
     fn fields_have_distinct_places_ids_and_labels() {

@@ -32,8 +32,28 @@ use ik_core::proto::{ConfigError, DeviceConfig, crc32};
 /// The record's first four bytes.
 pub const RECORD_MAGIC: [u8; 4] = *b"RLCF";
 
-/// The record layout's version; bump it when [`DeviceConfig`] changes shape.
-pub const RECORD_VERSION: u8 = 1;
+/// The record layout's version; bump it when [`DeviceConfig`] changes shape. 2: the sag
+/// ([`ik_core::proto::SagConfig`]) after the watchdog. A version-1 record (from firmware before
+/// sag) still loads, as a rigid arm: an update keeps the arm's settings.
+pub const RECORD_VERSION: u8 = 2;
+
+/// The configuration as layout version 1 stored it: the fields before the sag, in order (postcard
+/// writes a struct as its fields one after another, as it writes a tuple).
+type DeviceConfigV1 = (
+    [ik_core::proto::JointConfig; 6],
+    ik_core::proto::Geometry,
+    ik_core::proto::WatchdogConfig,
+);
+
+/// A version-1 configuration as today's: a rigid arm.
+fn from_v1((joints, geometry, watchdog): DeviceConfigV1) -> DeviceConfig {
+    DeviceConfig {
+        joints,
+        geometry,
+        watchdog,
+        sag: ik_core::proto::SagConfig::from_sag(&ik_core::arm::Sag::NONE),
+    }
+}
 
 /// Largest record (bytes): header, the largest possible config, CRC.
 pub const MAX_RECORD: usize = 256;
@@ -171,8 +191,9 @@ pub fn decode_record(bytes: &[u8]) -> Result<DeviceConfig, RecordError> {
     if bytes[..4] != RECORD_MAGIC {
         return Err(RecordError::BadMagic);
     }
-    if bytes[4] != RECORD_VERSION {
-        return Err(RecordError::Version { found: bytes[4] });
+    let version = bytes[4];
+    if !(1..=RECORD_VERSION).contains(&version) {
+        return Err(RecordError::Version { found: version });
     }
     let len = usize::from(u16::from_le_bytes([bytes[5], bytes[6]]));
     let end = HEADER + len;
@@ -183,8 +204,13 @@ pub fn decode_record(bytes: &[u8]) -> Result<DeviceConfig, RecordError> {
     if crc32(&bytes[..end]) != stored {
         return Err(RecordError::Crc);
     }
-    let (config, rest) = postcard::take_from_bytes::<DeviceConfig>(&bytes[HEADER..end])
-        .map_err(|_| RecordError::Malformed)?;
+    let body = &bytes[HEADER..end];
+    let (config, rest) = if version == 1 {
+        postcard::take_from_bytes::<DeviceConfigV1>(body).map(|(c, rest)| (from_v1(c), rest))
+    } else {
+        postcard::take_from_bytes::<DeviceConfig>(body)
+    }
+    .map_err(|_| RecordError::Malformed)?;
     if !rest.is_empty() {
         return Err(RecordError::Malformed);
     }
@@ -391,7 +417,57 @@ mod tests {
             };
         }
         c.geometry.l1 = u16::MAX;
+        c.sag = ik_core::proto::SagConfig {
+            compliance_cdeg_per_nm: [i16::MIN; 3],
+            masses_g: [u16::MAX; 6],
+        };
         c
+    }
+
+    /// A record as layout version 1 wrote it (the firmware before sag): the same header, the
+    /// configuration's fields before the sag.
+    fn v1_record(c: &DeviceConfig) -> std::vec::Vec<u8> {
+        let mut body = [0u8; MAX_RECORD];
+        let body = postcard::to_slice(&(c.joints, c.geometry, c.watchdog), &mut body).unwrap();
+        let mut out = std::vec::Vec::from(*b"RLCF\x01");
+        out.extend_from_slice(&(body.len() as u16).to_le_bytes());
+        out.extend_from_slice(body);
+        let crc = crc32(&out);
+        out.extend_from_slice(&crc.to_le_bytes());
+        out
+    }
+
+    #[test]
+    fn a_version_1_record_loads_as_a_rigid_arm() {
+        let mut c = DeviceConfig::paper();
+        c.joints[0].pulse_at_zero_us = 1483;
+        c.joints[0].min_cdeg = -8800;
+        c.geometry.l1 = 1250;
+        let mut s = MemoryStorage::with_bytes(&v1_record(&c));
+        let loaded = load_config(&mut s).unwrap();
+        assert_eq!(loaded.joints, c.joints);
+        assert_eq!(loaded.geometry, c.geometry);
+        assert!(loaded.to_arm().sag.is_none());
+        // Stored again, it is version 2 and reads back the same.
+        store_config(&mut s, &loaded).unwrap();
+        assert_eq!(s.bytes()[4], RECORD_VERSION);
+        assert_eq!(load_config(&mut s), Ok(loaded));
+    }
+
+    #[test]
+    fn a_stored_sag_survives_a_power_cycle() {
+        let mut c = DeviceConfig::paper();
+        c = c
+            .with_item(&ConfigItem::Sag(ik_core::proto::SagConfig {
+                compliance_cdeg_per_nm: [350, 500, -120],
+                masses_g: [40, 30, 60, 55, 55, 150],
+            }))
+            .unwrap();
+        let mut s = MemoryStorage::new();
+        store_config(&mut s, &c).unwrap();
+        let back = load_config(&mut s).unwrap();
+        assert_eq!(back, c);
+        assert_eq!(back.to_arm().sag.compliance_deg_per_nm, [3.5, 5.0, -1.2]);
     }
 
     #[test]
@@ -399,7 +475,7 @@ mod tests {
         let c = DeviceConfig::paper();
         let mut s = MemoryStorage::new();
         store_config(&mut s, &c).unwrap();
-        assert_eq!(&s.bytes()[..5], b"RLCF\x01");
+        assert_eq!(&s.bytes()[..5], b"RLCF\x02");
         assert_eq!(load_config(&mut s), Ok(c));
         assert_eq!(s.writes(), 1);
     }
@@ -426,6 +502,8 @@ mod tests {
         let mut v = good.to_vec();
         v[4] = 9;
         assert_eq!(decode_record(&v), Err(RecordError::Version { found: 9 }));
+        v[4] = 0;
+        assert_eq!(decode_record(&v), Err(RecordError::Version { found: 0 }));
         assert_eq!(decode_record(&good[..n - 1]), Err(RecordError::Length));
         let mut v = good.to_vec();
         v[10] ^= 0x40;

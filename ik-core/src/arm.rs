@@ -7,6 +7,10 @@ use crate::joints::{Joints, Pose};
 use crate::math::{deg, to_deg};
 use crate::servo::Calibration;
 
+pub mod sag;
+
+pub use sag::{Masses, Sag, SagProblem};
+
 /// A joint's allowed range (rad), `min ≤ max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointLimit {
@@ -75,6 +79,9 @@ pub struct Arm {
     /// default "previous pose" for solving, and its wrist roll and gripper are held during IK
     /// ([`Arm::held`]).
     pub home: Pose,
+    /// Gravity sag of the pitch joints, compensated where joints become pulses
+    /// ([`Arm::servo_pose`]); [`Sag::NONE`] for a rigid arm.
+    pub sag: Sag,
 }
 
 /// Shortest link length an arm may have (cm).
@@ -148,6 +155,8 @@ pub enum ArmError {
         /// The joint.
         joint: Joint,
     },
+    /// The gravity sag's numbers are not usable.
+    Sag(SagProblem),
 }
 
 /// The degree sign, or " deg" in the ASCII rendering (`{:#}`) the firmware's console uses.
@@ -222,6 +231,7 @@ impl fmt::Display for ArmError {
                 f,
                 "home pose puts the {joint} outside its limits; move the home angle into the range"
             ),
+            Self::Sag(p) => fmt::Display::fmt(&p, f),
         }
     }
 }
@@ -262,6 +272,7 @@ impl Arm {
             limits: [half, full, half, half, half, full],
             calibration: Calibration::paper(),
             home: Pose::new(Joints::from_degrees([0.0, 90.0, 0.0, 0.0]), 0.0, deg(90.0)),
+            sag: Sag::NONE,
         }
     }
 
@@ -330,7 +341,7 @@ impl Arm {
                 return Err(ArmError::HomeOutsideLimits { joint });
             }
         }
-        Ok(())
+        self.sag.validate(self).map_err(ArmError::Sag)
     }
 
     /// The one limit check, for every way a pose arrives (IK, a joint move, the wire, the
@@ -366,12 +377,23 @@ impl Arm {
     }
 
     /// Servo pulse widths (µs) for an IK solution's joints, with wrist roll and gripper at the
-    /// held angles ([`Arm::held`]); for any other pose, `self.calibration.pulses_us(pose)`.
+    /// held angles ([`Arm::held`]), the gravity sag compensated ([`Arm::servo_pose`]); for any
+    /// other pose, [`Arm::pose_pulses_us`].
+    ///
+    /// # Errors
+    /// [`crate::servo::ServoError`] when an angle maps outside a servo's pulse range (with sag,
+    /// a pose on a limit may be told a little past it).
+    pub fn pulses_us(&self, joints: &Joints) -> Result<[f32; 6], crate::servo::ServoError> {
+        self.pose_pulses_us(self.held(*joints))
+    }
+
+    /// Servo pulse widths (µs) that land the arm at `pose`: the servo mapping of
+    /// [`Arm::servo_pose`].
     ///
     /// # Errors
     /// [`crate::servo::ServoError`] when an angle maps outside a servo's pulse range.
-    pub fn pulses_us(&self, joints: &Joints) -> Result<[f32; 6], crate::servo::ServoError> {
-        self.calibration.pulses_us(self.held(*joints))
+    pub fn pose_pulses_us(&self, pose: Pose) -> Result<[f32; 6], crate::servo::ServoError> {
+        self.calibration.pulses_us(self.servo_pose(pose))
     }
 }
 

@@ -7,8 +7,9 @@
 //! θ' = θ + o                       o: the four joint zero offsets, base first
 //!                                  (actual joint = commanded + offset, `solve`'s convention)
 //! θ'_j += c_j · τ_j(θ + o)         gravity sag of the shoulder, elbow and wrist pitch: c_j
-//!                                  compliance (rad per N·m), τ_j the gravity torque of the
-//!                                  error model's masses (`error_model::Masses`)
+//!                                  compliance (rad per N·m: the arm's own plus the fitted
+//!                                  correction), τ_j the gravity torque of the masses (the
+//!                                  arm's when it has sag, else the options')
 //! tip = FK(d0 + Δd0, L1 + ΔL1, L2 + ΔL2, L3 + ΔL3; θ')
 //! ```
 //!
@@ -20,13 +21,16 @@
 //!
 //! Commanded joints: a row's `joints_deg` when it has them; else the IK solution of its target on
 //! the arm given, with the solver's default auto pitch (nearest straight down) — what `reachlab
-//! solve` would have sent.
+//! solve` would have sent. `θ` above is what the servos were told: on an arm with sag, those
+//! joints less its compensation ([`Arm::servo_joints`]), as the firmware told them.
 //!
-//! Where the result goes: the offsets into the servos' zero pulses and the length corrections
-//! into the arm's lengths ([`Fit::corrected_arm`]); the arm file has no place for sag yet, so it
-//! is reported ([`Fit::sag_deg_per_nm`]) and [`Fit::rms_arm_cm`] says what the corrected arm
-//! alone achieves. Cross-validation: each row left out in turn, the rest refitted with the same
-//! parameters, the left-out row predicted ([`Fit::cross_validated_rms_cm`]).
+//! Where the result goes ([`Fit::corrected_arm`]), each into one place so nothing is corrected
+//! twice: the offsets into the servos' zero pulses, the length corrections into the arm's
+//! lengths, and the compliances ([`Fit::sag_deg_per_nm`], the arm's own plus the correction)
+//! into the arm's [`crate::arm::Sag`], which the pulses compensate. [`Fit::rms_arm_cm`] says
+//! what the offsets and lengths alone achieve, the sag left at the arm's own.
+//! Cross-validation: each row left out in turn, the rest refitted with the same parameters, the
+//! left-out row predicted ([`Fit::cross_validated_rms_cm`]).
 //!
 //! [`fit_model`] fits the error model's own two numbers to the same rows — a scale on its sag
 //! compliances and the pitch joints' backlash — and reports how much of the measured error they
@@ -36,7 +40,7 @@ use core::fmt;
 use std::string::String;
 use std::vec::Vec;
 
-use crate::arm::{Arm, ArmError, Joint};
+use crate::arm::{Arm, ArmError, Joint, Sag};
 use crate::error_model::Masses;
 
 pub mod least_squares;
@@ -195,8 +199,11 @@ pub struct RowFit {
 pub struct Fit {
     /// Joint zero offsets, base first (°): actual joint = commanded + offset.
     pub offsets_deg: [f64; 4],
-    /// Sag compliance of the shoulder, elbow and wrist pitch (° per N·m).
+    /// Sag compliance of the shoulder, elbow and wrist pitch (° per N·m): the arm's own plus
+    /// the fitted correction (the arm's own where sag was not fitted).
     pub sag_deg_per_nm: [f64; 3],
+    /// The masses the sag torques came from, which the corrected arm's sag keeps.
+    pub masses: Masses,
     /// Corrections to the base height, L1, L2 and L3 (cm).
     pub length_corrections_cm: [f64; 4],
     /// The parameters fitted, each with its standard error in its own unit (NaN with no degrees
@@ -215,7 +222,7 @@ pub struct Fit {
     pub rms_before_cm: f64,
     /// The same with every fitted parameter (cm).
     pub rms_after_cm: f64,
-    /// The same with the offsets and lengths only — what [`Fit::corrected_arm`] carries (cm).
+    /// The same with the offsets and lengths only, the sag left at the arm's own (cm).
     pub rms_arm_cm: f64,
     /// Leave-one-out: each row predicted by a fit of the others (cm); `None` under 3 rows.
     pub cross_validated_rms_cm: Option<f64>,
@@ -288,7 +295,14 @@ pub fn calibrate(
     let model = CalibrationModel {
         nominal: Nominal::new(arm, options.masses),
     };
-    let rows = rows_of(observations);
+    let mut rows = rows_of(observations);
+    if !arm.sag.is_none() {
+        // What the servos were told: the joints less the arm's compensation.
+        for (row, o) in rows.iter_mut().zip(observations) {
+            let told = arm.servo_joints(&o.commanded);
+            row.q = crate::error_model::as_array(told).map(f64::from);
+        }
+    }
     let zero = [0.0; PARAMETERS];
     let priority: Vec<usize> = Parameter::ALL
         .iter()
@@ -355,7 +369,10 @@ pub fn calibrate(
     });
     Ok(Fit {
         offsets_deg: core::array::from_fn(|j| p[OFFSET + j].to_degrees()),
-        sag_deg_per_nm: core::array::from_fn(|j| p[SAG + j].to_degrees()),
+        sag_deg_per_nm: core::array::from_fn(|j| {
+            (model.nominal.compliance[j] + p[SAG + j]).to_degrees()
+        }),
+        masses: model.nominal.masses,
         length_corrections_cm: core::array::from_fn(|k| p[LENGTH + k]),
         fitted: free
             .iter()
@@ -382,7 +399,8 @@ pub fn calibrate(
 }
 
 impl Fit {
-    /// `arm` with the offsets in its servos' zero pulses and the corrected lengths. A servo whose
+    /// `arm` with the offsets in its servos' zero pulses, the corrected lengths and the fitted
+    /// sag (a rigid arm stays rigid when no sag was fitted). A servo whose
     /// zero moved may no longer reach a joint limit; that limit is narrowed to what it reaches
     /// (and the home pose kept inside), and [`Corrected::narrowed`] says which.
     ///
@@ -414,6 +432,14 @@ impl Fit {
             home[j] = home[j].clamp(limit.min, limit.max);
         }
         out.home.joints = crate::error_model::from_array(home);
+        out.sag = Sag {
+            compliance_deg_per_nm: self.sag_deg_per_nm.map(|c| c as f32),
+            masses: if self.sag_deg_per_nm.iter().all(|&c| c == 0.0) {
+                arm.sag.masses
+            } else {
+                self.masses
+            },
+        };
         out.validate()?;
         Ok(Corrected { arm: out, narrowed })
     }

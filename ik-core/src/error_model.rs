@@ -18,8 +18,9 @@
 //! `τ_j = −g Σ m_i · (p_i − o_j)·h`, `h` the horizontal outward direction of the arm's plane, so a
 //! mass held out in front makes τ negative and the joint droops (δ < 0). The masses
 //! ([`Masses`]) sit at the links' midpoints, the elbow and wrist-pitch servos at their axes and a
-//! payload at the tip; the arm file has no masses, so they live in this model's parameters, with
-//! defaults for the paper's kind of arm (MG996R-class 55 g servos, printed links).
+//! payload at the tip; they live in this model's parameters, with defaults for the paper's kind
+//! of arm (MG996R-class 55 g servos, printed links). An arm that compensates its sag
+//! ([`crate::arm::Sag`]) is left with this model's sag less its own ([`ErrorModel::sag`]).
 //!
 //! The tip error `e = FK(θ + δ) − FK(θ)` is propagated two ways:
 //! - linearised ([`ErrorModel::linearised`]): the bias through FK, `E[e] ≈ FK(θ + E δ) − FK(θ)`,
@@ -51,8 +52,7 @@ mod tests;
 #[cfg(feature = "error-model")]
 pub use monte_carlo::{AxisSpread, MIN_SAMPLES, MonteCarlo};
 
-/// Standard gravity (m/s²).
-pub const GRAVITY: f32 = 9.806_65;
+pub use crate::arm::sag::{GRAVITY, Masses};
 
 /// The ESP32-C3's LEDC step at 50 Hz with 14-bit duty: 20 000 µs / 2¹⁴ ≈ 1.22 µs.
 pub const LEDC_STEP_US: f32 = 20_000.0 / 16_384.0;
@@ -79,32 +79,6 @@ impl ServoErrors {
         deadband_us: 5.0,
         resolution_deg: 0.2,
         backlash_deg: 0.5,
-    };
-}
-
-/// The masses gravity pulls on (kg). Links are lumped at their midpoints.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Masses {
-    /// Upper arm, forearm and hand (with the wrist-roll and gripper servos and the jaws), each at
-    /// its link's midpoint (kg).
-    pub link_kg: [f32; 3],
-    /// The elbow servo, at the elbow axis (kg).
-    pub elbow_servo_kg: f32,
-    /// The wrist-pitch servo, at the wrist axis (kg).
-    pub wrist_servo_kg: f32,
-    /// What the gripper holds, at the tool tip (kg).
-    pub payload_kg: f32,
-}
-
-impl Masses {
-    /// The paper's kind of arm: printed or sheet-metal links of 40, 30 and (hand with two small
-    /// servos and jaws) 60 g, 55 g MG996R servos at the elbow and wrist, no payload.
-    pub const HOBBY: Self = Self {
-        link_kg: [0.040, 0.030, 0.060],
-        elbow_servo_kg: 0.055,
-        wrist_servo_kg: 0.055,
-        payload_kg: 0.0,
     };
 }
 
@@ -181,44 +155,26 @@ impl ErrorModel {
     };
 
     /// The gravity torque about the shoulder, elbow and wrist-pitch axes at a pose (N·m), positive
-    /// in the direction that lifts the arm.
+    /// in the direction that lifts the arm, from this model's masses.
     #[must_use]
     pub fn gravity_torques_nm(&self, arm: &Arm, joints: &Joints) -> [f32; 3] {
-        let ch = arm.forward(joints);
-        let h = ch.base.x_axis;
-        let m = &self.masses;
-        let mid = |a: glam::Vec3, b: glam::Vec3| 0.5 * (a + b);
-        // Every mass, with the first joint it hangs beyond (0 shoulder, 1 elbow, 2 wrist).
-        let points = [
-            (0, m.link_kg[0], mid(ch.shoulder.origin, ch.elbow.origin)),
-            (1, m.elbow_servo_kg, ch.elbow.origin),
-            (1, m.link_kg[1], mid(ch.elbow.origin, ch.wrist.origin)),
-            (2, m.wrist_servo_kg, ch.wrist.origin),
-            (2, m.link_kg[2], mid(ch.wrist.origin, ch.tool.origin)),
-            (2, m.payload_kg, ch.tool.origin),
-        ];
-        let axes = [ch.shoulder.origin, ch.elbow.origin, ch.wrist.origin];
-        core::array::from_fn(|j| {
-            let moment: f32 = points
-                .iter()
-                .filter(|(first, _, _)| *first >= j)
-                .map(|(_, kg, p)| kg * (*p - axes[j]).dot(h))
-                .sum();
-            // cm → m.
-            -GRAVITY * moment * 0.01
-        })
+        crate::arm::sag::gravity_torques_nm(arm, &self.masses, joints)
     }
 
-    /// Gravity sag at a pose (rad), base first (the base turns about a vertical axis: no sag).
+    /// The gravity sag left at a pose (rad), base first (the base turns about a vertical axis:
+    /// no sag): this model's sag less what the arm compensates ([`crate::arm::Sag`]). The arm's
+    /// servos are told `q = θ − s_arm(q)`, so they land at `q + s(q) ≈ θ + s(θ) − s_arm(θ)` to
+    /// first order: an arm compensating exactly the model's sag is left with none.
     #[must_use]
     pub fn sag(&self, arm: &Arm, joints: &Joints) -> Joints {
         let t = self.gravity_torques_nm(arm, joints);
+        let compensated = arm.sag.deflection(arm, joints);
         let s = |j: usize| deg(self.sag_deg_per_nm[j]) * t[j];
         Joints {
             base: 0.0,
-            shoulder: s(0),
-            elbow: s(1),
-            wrist_pitch: s(2),
+            shoulder: s(0) - compensated.shoulder,
+            elbow: s(1) - compensated.elbow,
+            wrist_pitch: s(2) - compensated.wrist_pitch,
         }
     }
 

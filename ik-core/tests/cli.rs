@@ -781,12 +781,12 @@ fn arm_files_carry_their_version_and_older_ones_still_load() {
 #[test]
 fn a_newer_arm_file_version_is_refused_with_what_to_do() {
     let current = paper_arm_file();
-    // A made-up version 2 with a field this build does not know: the version is what is
+    // A made-up version 3 with a field this build does not know: the version is what is
     // refused, whether it comes before that field or (edited by hand) after it.
     let with_field = current.replacen("\"version\": 1", "\"grip_force_n\": 3.0", 1);
-    let first = with_field.replacen('{', "{\n  \"version\": 2,", 1);
-    let last = with_field.replacen("\n}", ",\n  \"version\": 2\n}", 1);
-    for (name, text) in [("v2-first-arm.json", first), ("v2-last-arm.json", last)] {
+    let first = with_field.replacen('{', "{\n  \"version\": 3,", 1);
+    let last = with_field.replacen("\n}", ",\n  \"version\": 3\n}", 1);
+    for (name, text) in [("v3-first-arm.json", first), ("v3-last-arm.json", last)] {
         let path = scratch(name, &text);
         let p = path.to_str().unwrap();
         let o = reachlab(&["--arm", p, "solve", "10", "0", "30"]);
@@ -796,7 +796,7 @@ fn a_newer_arm_file_version_is_refused_with_what_to_do() {
         assert!(
             err.contains(name)
                 && err.contains(
-                    "this arm file is version 2; this reachlab reads up to version 1: update reachlab to read it"
+                    "this arm file is version 3; this reachlab reads up to version 2: update reachlab to read it"
                 ),
             "{name}: {err}"
         );
@@ -810,7 +810,7 @@ fn a_newer_arm_file_version_is_refused_with_what_to_do() {
         assert_eq!(v["code"], "bad_arm_file", "{v}");
         assert_eq!(
             (v["file_version"].as_u64(), v["newest_version"].as_u64()),
-            (Some(2), Some(1))
+            (Some(3), Some(2))
         );
     }
     // A version that is not a whole number is the parser's reason, with its place.

@@ -303,6 +303,7 @@ fn random_arm() -> impl Strategy<Value = Arm> {
                     channels: js.map(|(_, s)| s),
                 },
                 home: Pose::new(Joints::new(at(0), at(1), at(2), at(3)), at(4), at(5)),
+                sag: ik_core::arm::Sag::NONE,
             };
             arm.validate()
                 .unwrap_or_else(|e| panic!("the strategy made an invalid arm ({e}): {arm:?}"));

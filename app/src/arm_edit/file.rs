@@ -185,8 +185,10 @@ impl core::error::Error for FileError {}
 /// degrees, ending in a newline.
 #[must_use]
 pub fn to_file(arm: &Arm) -> String {
+    // The oldest version that carries the arm: 1 for a rigid one, 2 with sag (ik-core's
+    // `ArmFile::from`).
     let file = ArmFile::from(arm);
-    debug_assert_eq!(file.version, ARM_FILE_VERSION);
+    debug_assert!(file.version <= ARM_FILE_VERSION);
     // An `ArmFile` is numbers and booleans, which serde_json always writes (a non-finite number,
     // which no validated arm has, as `null`).
     let mut text = serde_json::to_string_pretty(&file).unwrap_or_default();
@@ -426,25 +428,25 @@ mod tests {
         assert_eq!(cli_reads(V0), Ok(want));
         // Written again: the current version, the same fields.
         assert_eq!(to_file(&want), V0.replacen('{', "{\n  \"version\": 1,", 1));
-        // A made-up version 2 with a field this page does not know, the version before it or
+        // A made-up version 3 with a field this page does not know, the version before it or
         // after it: refused for the version, in ik-core's words.
         let with_field = to_file(&want).replacen("\"version\": 1", "\"grip_force_n\": 3.0", 1);
-        let newer = NewerVersion { found: 2 };
+        let newer = NewerVersion { found: 3 };
         for text in [
-            with_field.replacen('{', "{\n  \"version\": 2,", 1),
-            with_field.replacen("\n}", ",\n  \"version\": 2\n}", 1),
+            with_field.replacen('{', "{\n  \"version\": 3,", 1),
+            with_field.replacen("\n}", ",\n  \"version\": 3\n}", 1),
         ] {
             let e = from_file(&text).unwrap_err();
             assert_eq!(e, FileError::Newer(newer), "{text}");
             assert_eq!(
                 e.to_string(),
-                "this arm file is version 2; this reachlab reads up to version 1: update reachlab to read it"
+                "this arm file is version 3; this reachlab reads up to version 2: update reachlab to read it"
             );
             assert!(restore_notice(&restore(Some(&text)).1.unwrap()).contains(&e.to_string()));
         }
         // A newer version that is also broken further on: the version, where serde_json read it.
         let broken = with_field
-            .replacen('{', "{\n  \"version\": 2,", 1)
+            .replacen('{', "{\n  \"version\": 3,", 1)
             .replacen("\n}", "", 1);
         let FileError::Syntax(e) = from_file(&broken).unwrap_err() else {
             panic!("not a syntax error");

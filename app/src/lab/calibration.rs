@@ -2,15 +2,15 @@
 //! ik-core's [`ik_core::calibrate`] (what `reachlab calibrate` runs), and what writing the result
 //! to a device means.
 //!
-//! Where each part goes, once: the joint zero offsets into the servos' zero pulses and the length
-//! corrections into the arm's lengths ([`Fit::corrected_arm`]) — the page's arm on "Use in the
-//! page", the device's configuration on "Write to the arm", so the firmware's own `G0` IK and the
-//! page agree. Neither carries gravity sag (the arm file has no place for it); the fit's warnings
-//! say what the corrected arm alone gives.
+//! Where each part goes, once: the joint zero offsets into the servos' zero pulses, the length
+//! corrections into the arm's lengths and the fitted gravity sag into the arm's sag, which the
+//! pulses compensate ([`Fit::corrected_arm`]) — the page's arm on "Use in the page", the device's
+//! configuration (its sag item too) on "Write to the arm", so the firmware's own `G0` IK and the
+//! page agree.
 //!
 //! A device is only written a fit made on its own arm: the offsets are corrections to the pulses
-//! it had when the rows were measured, so a device whose lengths or zero pulses differ from the
-//! page's arm is refused with what to do ([`WriteRefusal`]).
+//! it had when the rows were measured, so a device whose lengths, zero pulses or sag differ from
+//! the page's arm is refused with what to do ([`WriteRefusal`]).
 
 use core::fmt;
 
@@ -108,7 +108,13 @@ pub fn device_config(
             a.pulse_at_zero_us == d.pulse_at_zero_us
                 && a.us_per_deg_milli == d.us_per_deg_milli
                 && a.reversed == d.reversed
-        });
+        })
+        // The rows' commands were compensated with the page's sag: a device compensating another
+        // (or, from before sag, none) told its servos something else. Two rigid arms agree
+        // whatever masses they list.
+        && (as_sent.sag == device.sag
+            || (as_sent.sag.compliance_cdeg_per_nm == [0; 3]
+                && device.sag.compliance_cdeg_per_nm == [0; 3]));
     if !same {
         return Err(WriteRefusal::OtherArm);
     }
@@ -254,8 +260,55 @@ mod tests {
             device_config(&device, &arm, &c),
             Err(WriteRefusal::OtherArm)
         );
+        // A device compensating a sag the page's arm does not (or the other way round).
+        let mut device = DeviceConfig::paper();
+        device.sag.compliance_cdeg_per_nm = [400, 0, 0];
+        assert_eq!(
+            device_config(&device, &arm, &c),
+            Err(WriteRefusal::OtherArm)
+        );
         // And the same arm still goes through after the refusals.
         assert!(device_config(&DeviceConfig::paper(), &arm, &c).is_ok());
+    }
+
+    #[test]
+    fn a_fitted_sag_is_written_into_the_devices_sag_item() {
+        // Rows from an arm that sags by 4° per N·m on each pitch joint under a 300 g payload.
+        let arm = Arm::paper();
+        let mut sagging = arm;
+        sagging.sag.compliance_deg_per_nm = [4.0; 3];
+        sagging.sag.masses.payload_kg = 0.3;
+        let mut experiment = measured(&arm, [0.0; 4]);
+        for m in &mut experiment.rows {
+            let q = Joints::from_degrees(m.joints_deg.unwrap());
+            let give = sagging.sag.deflection(&sagging, &q).to_array();
+            let bent = q.to_array();
+            let landed = Joints::new(
+                bent[0],
+                bent[1] + give[1],
+                bent[2] + give[2],
+                bent[3] + give[3],
+            );
+            m.actual_cm = Some(arm.tip(&landed));
+        }
+        let options = Options {
+            lengths: false,
+            masses: sagging.sag.masses,
+            ..Options::default()
+        };
+        let c = fit(&arm, &experiment, &options).expect("fits");
+        for s in c.fit.sag_deg_per_nm {
+            assert!((s - 4.0).abs() < 0.05, "{:?}", c.fit.sag_deg_per_nm);
+        }
+        assert!(c.fit.rms_after_cm < 0.01, "{}", c.fit.rms_after_cm);
+        let next = device_config(&DeviceConfig::paper(), &arm, &c).expect("the same arm");
+        assert_eq!(next.sag.compliance_cdeg_per_nm, [400; 3]);
+        assert_eq!(next.sag.masses_g[5], 300);
+        // The device's arm is the page's corrected arm, sag and all.
+        assert_eq!(
+            next.to_arm().sag,
+            ik_core::proto::SagConfig::from_sag(&c.corrected.arm.sag).to_sag()
+        );
     }
 
     #[test]

@@ -588,6 +588,7 @@ fn apply_item(config: &mut DeviceConfig, item: &ConfigItem) {
         }
         ConfigItem::Geometry(g) => config.geometry = g,
         ConfigItem::Watchdog(w) => config.watchdog = w,
+        ConfigItem::Sag(s) => config.sag = s,
     }
 }
 

@@ -313,6 +313,9 @@ pub fn ArmPanel(
                 " reads."
             </p>
             <div class="arm-fields">{fields}</div>
+            <p class="explain" id="arm-sag" hidden=move || arm.with(|a| a.sag.is_none())>
+                {move || arm.with(arm_edit::sag_summary)}
+            </p>
             {row_error(None, problem)}
             <div class="arm-actions">
                 <button type="button" id="arm-reset" on:click=on_reset>

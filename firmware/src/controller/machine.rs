@@ -201,7 +201,9 @@ impl<S: Storage> Machine<S> {
     }
 
     fn update_pulses(&mut self) {
-        let angles = self.motion.position().to_array();
+        // The motion runs in landed joints; the servos are told them less the gravity sag (the
+        // identity on a rigid arm): one place for every move, streamed, solved or programmed.
+        let angles = self.arm.servo_pose(self.motion.position()).to_array();
         let attached = self.soft_start.attached();
         for joint in Joint::ALL {
             let index = joint.index();

@@ -187,6 +187,25 @@ fn config_lines(out: &mut Outbox, config: &DeviceConfig) {
         Centi(geometry.l2.into()),
         Centi(geometry.l3.into())
     ));
+    let sag = config.sag;
+    if sag.compliance_cdeg_per_nm != [0; 3] {
+        let c = sag.compliance_cdeg_per_nm;
+        let m = sag.masses_g;
+        out.line_fmt(format_args!(
+            "; sag shoulder:{} elbow:{} wrist:{} deg/N*m masses g:{} {} {} {} {} {} (compensated in the pulses)",
+            Centi(c[0].into()),
+            Centi(c[1].into()),
+            Centi(c[2].into()),
+            m[0],
+            m[1],
+            m[2],
+            m[3],
+            m[4],
+            m[5]
+        ));
+    } else {
+        out.line(b"; sag none (a rigid arm)");
+    }
 }
 
 /// A version as "major.minor.patch".

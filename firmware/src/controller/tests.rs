@@ -686,13 +686,15 @@ fn text_stop_detach_attach() {
 fn text_config_applies_at_once_and_is_stored_only_by_m500() {
     let mut r = Rig::ready();
     let before = r.line("M503");
-    assert_eq!(before.len(), 6 + 2 + 1 + 1);
+    // Six joints, the watchdog, the geometry, the sag, where it came from, ok.
+    assert_eq!(before.len(), 6 + 1 + 1 + 1 + 1 + 1);
     assert_eq!(
         before[1],
         "M250 J1 L0.00 U180.00 H90.00 P90.00 Z500 K11.111 D0 A500 B2500 V90 ; shoulder"
     );
     assert_eq!(before[6], "M251 T500 D0 ; watchdog");
-    assert_eq!(before[8], "; factory configuration, nothing stored");
+    assert_eq!(before[8], "; sag none (a rigid arm)");
+    assert_eq!(before[9], "; factory configuration, nothing stored");
     assert_eq!(r.line("M250 J0 L-45 U45 V60"), ["ok"]);
     assert_eq!(r.line("M251 T800 D1"), ["ok"]);
     // In force at once: the new limit refuses what the old one allowed.
@@ -705,7 +707,7 @@ fn text_config_applies_at_once_and_is_stored_only_by_m500() {
     assert!(r.c.status().flags.contains(Flags::UNSTORED));
     let unstored = r.line("M503");
     assert_eq!(
-        unstored[8],
+        unstored[9],
         "; not stored: M500 stores it, M501 goes back to the stored one"
     );
     // A power cycle now loses the change.
@@ -717,7 +719,7 @@ fn text_config_applies_at_once_and_is_stored_only_by_m500() {
     assert_eq!(r.line("M500"), ["ok"]);
     assert_eq!(r.c.storage().writes(), 1);
     assert!(!r.c.status().flags.contains(Flags::UNSTORED));
-    assert_eq!(r.line("M503")[8], "; stored");
+    assert_eq!(r.line("M503")[9], "; stored");
     // Reboot on the same storage: the change survives.
     let storage = r.c.storage().clone();
     let mut r2 = Rig::with_storage(storage);
@@ -1069,4 +1071,110 @@ fn the_build_is_in_the_hello_and_in_m115() {
     // Without one it says so.
     let plain = Controller::new(MemoryStorage::default(), Options::new(Chip::Simulator));
     assert_eq!(plain.info().build, proto::Build::UNKNOWN);
+}
+
+/// A sag set over the wire: every move's pulses are the landed joints less the sag — the same
+/// pulses `Arm::pulses_us` gives the page for those joints — while the joints reported stay the
+/// landed ones; a sag the compensation cannot handle is refused and changes nothing.
+#[test]
+fn a_configured_sag_is_compensated_in_the_pulses_of_every_move() {
+    use ik_core::proto::SagConfig;
+    let mut r = Rig::ready();
+    let rigid_arm = *r.c.arm();
+    let sag = SagConfig {
+        compliance_cdeg_per_nm: [400, 500, 300],
+        masses_g: [40, 30, 60, 55, 55, 200],
+    };
+    r.send(HostMessage::SetConfig {
+        seq: 1,
+        item: ConfigItem::Sag(sag),
+    });
+    assert_eq!(r.hear().acks(), [1]);
+    assert_eq!(r.c.config().sag, sag);
+    let arm = *r.c.arm();
+    assert_eq!(arm.sag.compliance_deg_per_nm, [4.0, 5.0, 3.0]);
+
+    // A target held far out: gravity pulls hardest.
+    let seq = r.next_seq();
+    r.send(HostMessage::MoveTo {
+        seq,
+        x: 2800,
+        y: 0,
+        z: 800,
+        pitch: Pitch::Auto,
+        duration_ms: None,
+    });
+    assert_eq!(r.hear().acks(), [seq]);
+    r.run_ms(4000);
+    let landed = r.c.pose();
+    let tip = arm.tip(&landed.joints);
+    assert!(
+        (tip[0] - 28.0).abs() < 1e-3 && (tip[2] - 8.0).abs() < 1e-3,
+        "{tip:?}"
+    );
+    let page = arm.pulses_us(&landed.joints).unwrap();
+    let rigid = rigid_arm.pulses_us(&landed.joints).unwrap();
+    for (j, (device, page)) in r.pulses().iter().zip(page).enumerate() {
+        assert!((device - page).abs() < 1e-3, "joint {j}");
+    }
+    // The shoulder is told to hold higher than where it lands (a wider pulse on the paper's
+    // servo), by several microseconds.
+    assert!(
+        r.pulses()[1] - rigid[1] > 5.0,
+        "{:?} vs {rigid:?}",
+        r.pulses()
+    );
+    assert_eq!(r.pulses()[0], rigid[0], "the base never sags");
+    // Told those pulses, the servos land, bent by gravity, at the joints reported.
+    let told = arm.calibration.pose(r.pulses()).unwrap().joints;
+    let bent = told.to_array();
+    let give = arm.sag.deflection(&arm, &told).to_array();
+    for j in 0..4 {
+        assert!((bent[j] + give[j] - landed.joints.to_array()[j]).abs() < 1e-4);
+    }
+
+    // Streamed joints are compensated the same way.
+    let seq = r.set_joints([1000, 3000, 2000, -4000, 0, 9000], None);
+    assert_eq!(r.hear().acks(), [seq]);
+    r.run_ms(4000);
+    let page = arm.pulses_us(&r.c.pose().joints).unwrap();
+    assert!((r.pulses()[2] - page[2]).abs() < 1e-3);
+
+    // Far too compliant: refused, the sag in force kept, nothing moved, the next move served.
+    let before = (*r.c.config(), r.pulses());
+    r.send(HostMessage::SetConfig {
+        seq: 90,
+        item: ConfigItem::Sag(SagConfig {
+            compliance_cdeg_per_nm: [30_000, 500, 300],
+            ..sag
+        }),
+    });
+    assert_eq!(r.hear().nacks(), [Reason::InvalidConfig]);
+    r.run_ms(200);
+    assert_eq!((*r.c.config(), r.pulses()), before);
+    let seq = r.set_joints(HOME_CDEG, None);
+    assert_eq!(r.hear().acks(), [seq]);
+
+    // Stored and powered up again, it is in force; M503 (a text session) says it.
+    r.send(HostMessage::StoreConfig { seq: 91 });
+    assert_eq!(r.hear().acks(), [91]);
+    let storage = MemoryStorage::with_bytes(r.c.storage().bytes());
+    let mut r = Rig::with_storage(storage);
+    r.run_until_idle();
+    assert_eq!(r.c.arm().sag, arm.sag);
+    let lines = r.line("M503");
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("; sag shoulder:4.00 elbow:5.00 wrist:3.00")),
+        "{lines:?}"
+    );
+    // A factory reset makes the arm rigid again.
+    r.line("M502");
+    assert!(r.c.arm().sag.is_none());
+    assert!(
+        r.line("M503")
+            .iter()
+            .any(|l| l == "; sag none (a rigid arm)")
+    );
 }

@@ -10,9 +10,11 @@
 //! |---|---|
 //! | 0 | the first files, before there were versions: no `version` field |
 //! | 1 | `"version": 1`, then the same fields as version 0 |
+//! | 2 | version 1 and a `sag` object: the pitch joints' compliance and the masses ([`SagFile`]) |
 //!
-//! [`ArmFile`] reads every version up to [`ARM_FILE_VERSION`] (the one it writes) and refuses a
-//! newer one with [`NewerVersion`]. Serde reads a struct's fields in the order the file has them,
+//! [`ArmFile`] reads every version up to [`ARM_FILE_VERSION`] and refuses a newer one with
+//! [`NewerVersion`]. It writes the oldest version that carries the arm: 1 for a rigid arm (no
+//! `sag`), which every reachlab since versions began reads, and 2 for one with sag. Serde reads a struct's fields in the order the file has them,
 //! so an unknown field of a newer format would be refused before a `version` written after it was
 //! seen: a reader of a self-describing format (JSON) first reads the file as [`ArmFileVersion`],
 //! which takes the version and ignores everything else, and checks it; then reads the
@@ -22,14 +24,17 @@ use core::fmt;
 
 use serde::{Deserialize, Deserializer, Serialize};
 
+use super::sag::{Masses, Sag};
 use super::{Arm, ArmError, JointLimit};
 use crate::joints::{Joint, Joints, Pose};
 use crate::math::{deg, to_deg};
 use crate::servo::{Calibration, ServoChannel};
 
-/// The arm file format's version this build writes, and the newest it reads (see the module's
-/// table).
-pub const ARM_FILE_VERSION: u32 = 1;
+/// The newest arm file format's version this build reads and writes (see the module's table).
+pub const ARM_FILE_VERSION: u32 = 2;
+
+/// The version a rigid arm (no sag) is written in: the format before `sag`.
+pub const RIGID_ARM_FILE_VERSION: u32 = 1;
 
 /// An arm file of a format newer than [`ARM_FILE_VERSION`]: written by a newer reachlab.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -127,6 +132,70 @@ pub struct JointFile {
     pub servo: ServoFile,
 }
 
+/// The arm's gravity sag as written in a file (version 2): each pitch joint's compliance and the
+/// masses its torque comes from ([`Sag`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SagFile {
+    /// Shoulder compliance (° per N·m).
+    pub shoulder_deg_per_nm: f32,
+    /// Elbow compliance (° per N·m).
+    pub elbow_deg_per_nm: f32,
+    /// Wrist-pitch compliance (° per N·m).
+    pub wrist_pitch_deg_per_nm: f32,
+    /// Upper arm, at its midpoint (kg).
+    pub upper_arm_kg: f32,
+    /// Forearm, at its midpoint (kg).
+    pub forearm_kg: f32,
+    /// Hand with the wrist-roll and gripper servos and the jaws, at its midpoint (kg).
+    pub hand_kg: f32,
+    /// Elbow servo, at the elbow axis (kg).
+    pub elbow_servo_kg: f32,
+    /// Wrist-pitch servo, at the wrist axis (kg).
+    pub wrist_servo_kg: f32,
+    /// What the gripper holds, at the tip (kg).
+    #[serde(default)]
+    pub payload_kg: f32,
+}
+
+impl From<Sag> for SagFile {
+    fn from(s: Sag) -> Self {
+        let [shoulder, elbow, wrist] = s.compliance_deg_per_nm;
+        let [upper, fore, hand, elbow_servo, wrist_servo, payload] = s.masses.to_array();
+        Self {
+            shoulder_deg_per_nm: shoulder,
+            elbow_deg_per_nm: elbow,
+            wrist_pitch_deg_per_nm: wrist,
+            upper_arm_kg: upper,
+            forearm_kg: fore,
+            hand_kg: hand,
+            elbow_servo_kg: elbow_servo,
+            wrist_servo_kg: wrist_servo,
+            payload_kg: payload,
+        }
+    }
+}
+
+impl From<SagFile> for Sag {
+    fn from(f: SagFile) -> Self {
+        Self {
+            compliance_deg_per_nm: [
+                f.shoulder_deg_per_nm,
+                f.elbow_deg_per_nm,
+                f.wrist_pitch_deg_per_nm,
+            ],
+            masses: Masses::from_array([
+                f.upper_arm_kg,
+                f.forearm_kg,
+                f.hand_kg,
+                f.elbow_servo_kg,
+                f.wrist_servo_kg,
+                f.payload_kg,
+            ]),
+        }
+    }
+}
+
 /// The whole arm as written in a file. Convert with `Arm::try_from` (validates) and `ArmFile::from`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -155,6 +224,9 @@ pub struct ArmFile {
     pub wrist_roll: JointFile,
     /// Gripper.
     pub gripper: JointFile,
+    /// Gravity sag (version 2); none, a rigid arm, when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sag: Option<SagFile>,
 }
 
 impl From<ServoChannel> for ServoFile {
@@ -193,8 +265,13 @@ impl From<&Arm> for ArmFile {
                 servo: arm.calibration.channels[i].into(),
             }
         };
+        let sag = (!arm.sag.is_none()).then(|| SagFile::from(arm.sag));
         Self {
-            version: ARM_FILE_VERSION,
+            version: if sag.is_some() {
+                ARM_FILE_VERSION
+            } else {
+                RIGID_ARM_FILE_VERSION
+            },
             base_height_cm: arm.base_height,
             l1_cm: arm.l1,
             l2_cm: arm.l2,
@@ -205,6 +282,7 @@ impl From<&Arm> for ArmFile {
             wrist_pitch: j(Joint::WristPitch),
             wrist_roll: j(Joint::WristRoll),
             gripper: j(Joint::Gripper),
+            sag,
         }
     }
 }
@@ -241,6 +319,7 @@ impl TryFrom<ArmFile> for Arm {
                 deg(f.wrist_roll.home_deg),
                 deg(f.gripper.home_deg),
             ),
+            sag: f.sag.map_or(Sag::NONE, Sag::from),
         };
         arm.validate()?;
         Ok(arm)
@@ -285,11 +364,11 @@ mod tests {
         assert_eq!(Arm::try_from(file), Ok(v0_arm()));
         let probe: ArmFileVersion = serde_json::from_str(V0).unwrap();
         assert_eq!(probe.check(), Ok(0));
-        // Written again, it is the current version with the same fields.
+        // Written again, it is the rigid arm's version with the same fields.
         assert_eq!(
             ArmFile::from(&v0_arm()),
             ArmFile {
-                version: ARM_FILE_VERSION,
+                version: RIGID_ARM_FILE_VERSION,
                 ..file
             }
         );
@@ -324,27 +403,68 @@ mod tests {
         assert_eq!(serde_json::from_str::<Arm>(&zero).unwrap(), arm);
     }
 
-    /// A file of a made-up version 2: a field this build does not know, and the version last, as
+    /// A file of a made-up version 3: a field this build does not know, and the version last, as
     /// a person editing a file might leave it.
-    fn v2(version_first: bool) -> String {
+    fn v3(version_first: bool) -> String {
         let text = serde_json::to_string_pretty(&Arm::paper()).unwrap();
         let text = text.replacen("\"version\": 1", "\"colour\": \"red\"", 1);
         if version_first {
-            text.replacen('{', "{\n  \"version\": 2,", 1)
+            text.replacen('{', "{\n  \"version\": 3,", 1)
         } else {
-            text.replacen("\n}", ",\n  \"version\": 2\n}", 1)
+            text.replacen("\n}", ",\n  \"version\": 3\n}", 1)
         }
     }
 
     #[test]
+    fn an_arm_with_sag_is_version_2_and_round_trips() {
+        let mut arm = v0_arm();
+        arm.sag = Sag {
+            compliance_deg_per_nm: [3.5, -1.25, 4.0],
+            masses: Masses {
+                payload_kg: 0.2,
+                ..Masses::HOBBY
+            },
+        };
+        let text = serde_json::to_string_pretty(&arm).unwrap();
+        assert!(text.starts_with("{\n  \"version\": 2,"), "{text}");
+        assert!(
+            text.contains("\"sag\": {\n    \"shoulder_deg_per_nm\": 3.5,"),
+            "{text}"
+        );
+        assert_eq!(serde_json::from_str::<Arm>(&text).unwrap(), arm);
+        // A version-1 reader's fields are all there: past the version and the sag, the rigid
+        // arm's text.
+        let rigid = serde_json::to_string_pretty(&v0_arm()).unwrap();
+        let cut = text.find(",\n  \"sag\"").unwrap();
+        assert_eq!(
+            text[..cut].replacen("\"version\": 2", "\"version\": 1", 1) + "\n}",
+            rigid
+        );
+        // The payload may be left out (none); an unknown sag field is refused by name.
+        let no_payload = text.replace(",\n    \"payload_kg\": 0.2", "");
+        let back: Arm = serde_json::from_str(&no_payload).unwrap();
+        assert_eq!(back.sag.masses.payload_kg, 0.0);
+        let typo = text.replace("\"hand_kg\"", "\"hand_g\"");
+        let e = serde_json::from_str::<Arm>(&typo).unwrap_err().to_string();
+        assert!(e.starts_with("unknown field `hand_g`"), "{e}");
+        // A sag the compensation cannot handle is the arm's error, with the joint.
+        let huge = text.replace(
+            "\"shoulder_deg_per_nm\": 3.5",
+            "\"shoulder_deg_per_nm\": 250.0",
+        );
+        let e = serde_json::from_str::<Arm>(&huge).unwrap_err().to_string();
+        assert!(e.starts_with("shoulder would sag up to"), "{e}");
+    }
+
+    #[test]
     fn a_newer_version_is_refused_for_its_version() {
-        let message = "this arm file is version 2; this reachlab reads up to version 1: update reachlab to read it";
-        assert_eq!(NewerVersion { found: 2 }.to_string(), message);
+        let message = "this arm file is version 3; this reachlab reads up to version 2: update reachlab to read it";
+        assert_eq!(NewerVersion { found: 3 }.to_string(), message);
         for first in [true, false] {
-            let text = v2(first);
+            let text = v3(first);
             // The probe reads the version wherever it is, past fields it does not know.
             let probe: ArmFileVersion = serde_json::from_str(&text).unwrap();
-            assert_eq!(probe.check(), Err(NewerVersion { found: 2 }));
+            assert_eq!(probe.check(), Err(NewerVersion { found: 3 }));
             let e = serde_json::from_str::<ArmFile>(&text)
                 .unwrap_err()
                 .to_string();
@@ -358,6 +478,7 @@ mod tests {
             }
         }
         assert_eq!(check_version(1), Ok(()));
+        assert_eq!(check_version(2), Ok(()));
         assert_eq!(
             check_version(u32::MAX),
             Err(NewerVersion { found: u32::MAX })

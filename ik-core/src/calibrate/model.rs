@@ -17,21 +17,29 @@ pub const SAG: usize = 4;
 /// Index of the first length correction (base height, L1, L2, L3; cm).
 pub const LENGTH: usize = 7;
 
-/// The nominal geometry the corrections apply to, and the masses gravity pulls on.
+/// The nominal geometry and sag the corrections apply to, and the masses gravity pulls on.
 #[derive(Clone, Copy, Debug)]
 pub struct Nominal {
     /// Base height, L1, L2, L3 (cm).
     pub lengths: [f64; 4],
-    /// The error model's masses.
+    /// The arm's own sag compliances (rad per N·m), which the fitted ones add to.
+    pub compliance: [f64; 3],
+    /// The masses: the arm's when it has sag, else the options'.
     pub masses: Masses,
 }
 
 impl Nominal {
-    /// The arm's geometry with `masses`.
+    /// The arm's geometry and sag; its masses when it has sag (they are what its compensation
+    /// used), else `masses`.
     pub fn new(arm: &Arm, masses: Masses) -> Self {
+        let rigid = arm.sag.is_none();
         Self {
             lengths: [arm.base_height, arm.l1, arm.l2, arm.l3].map(f64::from),
-            masses,
+            compliance: arm
+                .sag
+                .compliance_deg_per_nm
+                .map(|c| f64::from(c).to_radians()),
+            masses: if rigid { masses } else { arm.sag.masses },
         }
     }
 }
@@ -85,9 +93,10 @@ pub fn torques(lengths: &[f64; 4], masses: &Masses, q: &[f64; 4]) -> [f64; 3] {
     })
 }
 
-/// Where the tip goes for commanded joints `q` (rad) with the parameters `p` ([`PARAMETERS`]
-/// values: offsets rad, compliances rad per N·m, length corrections cm): the joints offset, the
-/// sag of that pose added, on the corrected arm.
+/// Where the tip goes for the joints `q` the servos were told (rad) with the parameters `p`
+/// ([`PARAMETERS`] values: offsets rad, compliance corrections rad per N·m added to the arm's
+/// own, length corrections cm): the joints offset, the sag of that pose added, on the corrected
+/// arm.
 pub fn predict(nominal: &Nominal, p: &[f64], q: &[f64; 4]) -> [f64; 3] {
     let lengths: [f64; 4] = core::array::from_fn(|k| nominal.lengths[k] + p[LENGTH + k]);
     let offset: [f64; 4] = core::array::from_fn(|j| q[j] + p[OFFSET + j]);
@@ -96,7 +105,7 @@ pub fn predict(nominal: &Nominal, p: &[f64], q: &[f64; 4]) -> [f64; 3] {
         if j == 0 {
             offset[0]
         } else {
-            offset[j] + p[SAG + j - 1] * t[j - 1]
+            offset[j] + (nominal.compliance[j - 1] + p[SAG + j - 1]) * t[j - 1]
         }
     });
     tip(&lengths, &actual)

@@ -84,12 +84,6 @@ impl Fit {
                 l.max.to_degrees()
             ));
         }
-        if self.sag_deg_per_nm.iter().any(|&s| s != 0.0) {
-            w.push(format!(
-                "the arm file has no place for sag: the corrected arm alone gives {:.2} cm RMS, the full model {:.2} cm",
-                self.rms_arm_cm, self.rms_after_cm
-            ));
-        }
         w
     }
 }

@@ -222,3 +222,132 @@ fn too_few_rows_is_an_error_that_says_what_to_do() {
     assert_eq!(e, CalibrateError::TooFewRows { rows: 1 });
     assert!(e.to_string().contains("at least 2"));
 }
+
+/// Where the synthetic arm's tip really goes for servo pulses: each pulse read back as the
+/// angle the *original* servo mapping gives it (what the physical servo does), then through the
+/// true model ([`truth`], masses [`loaded`]).
+fn true_tip(pulses_us: [f32; 6]) -> [f64; 3] {
+    let arm = Arm::paper();
+    let q = arm.calibration.pose(pulses_us).unwrap().joints;
+    let q = crate::error_model::as_array(q).map(f64::from);
+    model::predict(&Nominal::new(&arm, loaded()), &truth(), &q)
+}
+
+/// Reachable targets across the workspace, as the solver reaches them on `arm` (auto pitch).
+fn reachable_targets(arm: &Arm, n: usize, seed: u64) -> Vec<(crate::Target, Joints)> {
+    let mut rng = Mcg128Xsl64::new(u128::from(seed) << 1 | 1);
+    let mut out = Vec::new();
+    while out.len() < n {
+        let t = crate::Target::new(
+            uniform(&mut rng, 5.0, 30.0) as f32,
+            uniform(&mut rng, -20.0, 20.0) as f32,
+            uniform(&mut rng, 2.0, 30.0) as f32,
+        );
+        if let Ok(s) = arm.solve(t) {
+            out.push((t, s.joints));
+        }
+    }
+    out
+}
+
+fn distance(a: [f64; 3], b: [f32; 3]) -> f64 {
+    (0..3)
+        .map(|k| (a[k] - f64::from(b[k])).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[test]
+fn the_corrected_arm_with_its_sag_puts_the_tip_on_the_target() {
+    let rows = synthetic(40, 0.01, 5);
+    let arm = Arm::paper();
+    let options = Options {
+        masses: loaded(),
+        ..Options::default()
+    };
+    let fit = calibrate(&arm, &rows, &options).unwrap();
+    let corrected = fit.corrected_arm(&arm).unwrap().arm;
+    // The fitted sag is in the arm, with the masses it was fitted with.
+    assert!(!corrected.sag.is_none());
+    assert_eq!(corrected.sag.masses, loaded());
+    for j in 0..3 {
+        assert!(
+            (f64::from(corrected.sag.compliance_deg_per_nm[j]) - fit.sag_deg_per_nm[j]).abs()
+                < 1e-4
+        );
+    }
+    let mut rigid = corrected;
+    rigid.sag = Sag::NONE;
+    let (mut worst, mut worst_rigid, mut worst_nominal) = (0.0f64, 0.0f64, 0.0f64);
+    for (t, _) in reachable_targets(&corrected, 60, 11) {
+        let target = [t.x, t.y, t.z];
+        let Ok(s) = corrected.solve(t) else { continue };
+        // Near a limit the compensated command may fall past the servo's range: not counted.
+        let Ok(pulses) = corrected.pulses_us(&s.joints) else {
+            continue;
+        };
+        worst = worst.max(distance(true_tip(pulses), target));
+        let s = rigid.solve(t).unwrap();
+        worst_rigid = worst_rigid.max(distance(
+            true_tip(rigid.pulses_us(&s.joints).unwrap()),
+            target,
+        ));
+        if let Ok(s) = arm.solve(t)
+            && let Ok(p) = arm.pulses_us(&s.joints)
+        {
+            worst_nominal = worst_nominal.max(distance(true_tip(p), target));
+        }
+    }
+    eprintln!(
+        "worst tip error: nominal {worst_nominal:.3} cm, offsets and lengths {worst_rigid:.3} cm, with sag {worst:.4} cm"
+    );
+    // The noise was ±0.01 cm per axis: with its sag the corrected arm is within a few times
+    // that everywhere; without, the sag is left (a few millimetres at full reach).
+    assert!(worst < 0.03, "{worst}");
+    assert!(worst_rigid > 5.0 * worst, "{worst_rigid} vs {worst}");
+    assert!(worst_nominal > worst_rigid, "{worst_nominal}");
+}
+
+#[test]
+fn calibrating_a_calibrated_arm_again_finds_nothing_left() {
+    let arm = Arm::paper();
+    let options = Options {
+        masses: loaded(),
+        ..Options::default()
+    };
+    let corrected = calibrate(&arm, &synthetic(40, 0.01, 5), &options)
+        .unwrap()
+        .corrected_arm(&arm)
+        .unwrap()
+        .arm;
+    // New rows measured on the corrected arm: its IK's joints are what it records; its pulses
+    // (compensated) are what the servos got.
+    let mut rng = Mcg128Xsl64::new(77);
+    let rows: Vec<Observation> = reachable_targets(&corrected, 40, 21)
+        .into_iter()
+        .filter_map(|(_, joints)| corrected.pulses_us(&joints).ok().map(|p| (joints, p)))
+        .enumerate()
+        .map(|(i, (joints, pulses))| Observation {
+            no: i as u64 + 1,
+            commanded: joints,
+            source: Commanded::Recorded,
+            actual_cm: true_tip(pulses).map(|t| (t + uniform(&mut rng, -0.01, 0.01)) as f32),
+        })
+        .collect();
+    let again = calibrate(&corrected, &rows, &options).unwrap();
+    eprintln!("{again:#?}");
+    assert!(again.rms_before_cm < 0.03, "{}", again.rms_before_cm);
+    for o in again.offsets_deg {
+        assert!(o.abs() < 0.1, "offsets {:?}", again.offsets_deg);
+    }
+    // The compliance is the arm's own plus a correction near zero: not doubled.
+    for j in 0..3 {
+        let own = f64::from(corrected.sag.compliance_deg_per_nm[j]);
+        assert!(
+            (again.sag_deg_per_nm[j] - own).abs() < 1.0,
+            "{:?} vs {:?}",
+            again.sag_deg_per_nm,
+            corrected.sag.compliance_deg_per_nm
+        );
+    }
+}

@@ -30,6 +30,31 @@ fn upright_arm_has_no_gravity_torque_and_a_horizontal_one_droops() {
 }
 
 #[test]
+fn an_arm_compensating_the_models_sag_is_left_with_none() {
+    let model = ErrorModel::HOBBY;
+    let mut arm = Arm::paper();
+    arm.sag = crate::arm::Sag {
+        compliance_deg_per_nm: model.sag_deg_per_nm,
+        masses: model.masses,
+    };
+    for pose in poses() {
+        let left = model.sag(&arm, &pose);
+        assert_eq!(left, Joints::default(), "{pose:?}");
+        // The mean tip error the model predicts is then the backlash's alone: smaller than on
+        // the rigid arm wherever gravity pulls.
+        let rigid = model.linearised(&Arm::paper(), &pose).mean_cm;
+        let compensated = model.linearised(&arm, &pose).mean_cm;
+        let norm = |v: [f32; 3]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
+        assert!(norm(compensated) <= norm(rigid) + 1e-6, "{pose:?}");
+    }
+    // Half the compliance compensated leaves half the sag.
+    arm.sag.compliance_deg_per_nm = model.sag_deg_per_nm.map(|c| c / 2.0);
+    let out = Joints::from_degrees([0.0, 0.0, 0.0, 0.0]);
+    let (full, half) = (model.sag(&Arm::paper(), &out), model.sag(&arm, &out));
+    assert!((half.shoulder - full.shoulder / 2.0).abs() < 1e-6);
+}
+
+#[test]
 fn backlash_is_held_by_gravity_except_at_the_base_and_upright() {
     let arm = Arm::paper();
     let d = ErrorModel::HOBBY.deviation(&arm, &Joints::from_degrees([0.0, 30.0, 0.0, 0.0]));

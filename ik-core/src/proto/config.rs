@@ -9,9 +9,9 @@ use core::fmt;
 use serde::{Deserialize, Serialize};
 
 use super::message::{
-    ConfigItem, Geometry, JointConfig, WatchdogAction, WatchdogConfig, WireJoints,
+    ConfigItem, Geometry, JointConfig, SagConfig, WatchdogAction, WatchdogConfig, WireJoints,
 };
-use crate::arm::{Arm, ArmError, JointLimit};
+use crate::arm::{Arm, ArmError, JointLimit, Masses, Sag};
 use crate::joints::{Joint, Pose};
 use crate::math::PI;
 use crate::servo::{Calibration, ServoChannel};
@@ -166,6 +166,8 @@ pub struct DeviceConfig {
     pub geometry: Geometry,
     /// The watchdog.
     pub watchdog: WatchdogConfig,
+    /// The gravity sag the pulses compensate (all zero: a rigid arm).
+    pub sag: SagConfig,
 }
 
 impl Default for DeviceConfig {
@@ -270,6 +272,7 @@ impl DeviceConfig {
                 l3: len(arm.l3),
             },
             watchdog,
+            sag: SagConfig::from_sag(&arm.sag),
         }
     }
 
@@ -290,6 +293,7 @@ impl DeviceConfig {
                 channels: j.map(|c| c.servo()),
             },
             home,
+            sag: self.sag.to_sag(),
         }
     }
 
@@ -325,6 +329,7 @@ impl DeviceConfig {
             }
             ConfigItem::Geometry(g) => next.geometry = g,
             ConfigItem::Watchdog(w) => next.watchdog = w,
+            ConfigItem::Sag(sag) => next.sag = sag,
         }
         next.validate()?;
         Ok(next)
@@ -332,7 +337,7 @@ impl DeviceConfig {
 
     /// Every item, joints first, as a device reports them for [`super::HostMessage::GetConfig`].
     #[must_use]
-    pub fn items(&self) -> [ConfigItem; 8] {
+    pub fn items(&self) -> [ConfigItem; 9] {
         let j = |i: usize| ConfigItem::Joint {
             joint: i as u8,
             config: self.joints[i],
@@ -346,6 +351,7 @@ impl DeviceConfig {
             j(5),
             ConfigItem::Geometry(self.geometry),
             ConfigItem::Watchdog(self.watchdog),
+            ConfigItem::Sag(self.sag),
         ]
     }
 
@@ -365,6 +371,33 @@ impl DeviceConfig {
     #[must_use]
     pub fn max_speeds(&self) -> [f32; 6] {
         self.joints.map(|c| c.max_speed())
+    }
+}
+
+impl SagConfig {
+    /// An arm's sag in wire units: compliances to 0.01° per N·m and masses to the gram, rounded
+    /// and saturated.
+    #[must_use]
+    pub fn from_sag(sag: &Sag) -> Self {
+        Self {
+            compliance_cdeg_per_nm: sag
+                .compliance_deg_per_nm
+                .map(|c| round_saturating_i16(c * 100.0)),
+            masses_g: sag
+                .masses
+                .to_array()
+                .map(|kg| round_saturating_u16(kg * 1000.0)),
+        }
+    }
+
+    /// The [`Sag`] these numbers describe; all compliances 0 is a rigid arm, whatever the
+    /// masses.
+    #[must_use]
+    pub fn to_sag(&self) -> Sag {
+        Sag {
+            compliance_deg_per_nm: self.compliance_cdeg_per_nm.map(|c| f32::from(c) / 100.0),
+            masses: Masses::from_array(self.masses_g.map(|g| f32::from(g) / 1000.0)),
+        }
     }
 }
 

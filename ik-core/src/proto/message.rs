@@ -597,6 +597,10 @@ pub enum ConfigItem {
     Geometry(Geometry),
     /// What happens when a streaming host goes silent.
     Watchdog(WatchdogConfig),
+    /// The arm's gravity sag, compensated where joints become pulses. Appended after
+    /// `Watchdog`: the earlier items' tags never moved. A device from before it answers
+    /// `SetConfig` of it with a decode error and never reports it (its arm is then rigid).
+    Sag(SagConfig),
 }
 
 /// One joint's settings, in wire units.
@@ -636,6 +640,15 @@ pub struct Geometry {
     pub l2: u16,
     /// Hand, wrist axis to tool tip, L3.
     pub l3: u16,
+}
+
+/// The arm's gravity sag in wire units (`ik_core::arm::Sag`): all compliances 0 is a rigid arm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct SagConfig {
+    /// Compliance of the shoulder, elbow and wrist pitch (0.01° per N·m).
+    pub compliance_cdeg_per_nm: [i16; 3],
+    /// The masses (g): upper arm, forearm, hand, elbow servo, wrist servo, payload.
+    pub masses_g: [u16; 6],
 }
 
 /// What the device does when a streaming host goes silent.

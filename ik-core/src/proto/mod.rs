@@ -63,7 +63,7 @@ pub use frame::{
 };
 pub use message::{
     Build, Chip, ConfigItem, DeviceInfo, DeviceMessage, Flags, Geometry, HostMessage, JointConfig,
-    Pitch, Reason, Seq, State, Status, WatchdogAction, WatchdogConfig, WireJoints,
+    Pitch, Reason, SagConfig, Seq, State, Status, WatchdogAction, WatchdogConfig, WireJoints,
 };
 pub use text::{Command, TextError};
 
@@ -76,6 +76,8 @@ pub use text::{Command, TextError};
 /// appended at the ends of their enums, so every earlier message keeps its bytes (pinned in the
 /// tests) and a page of protocol 3 keeps working; firmware older than them drops a program frame
 /// as malformed (an rx error, no nack), which a host tells by `GetProgram` going unanswered.
+/// Still 3 with [`ConfigItem::Sag`], appended the same way: older firmware drops a
+/// `SetConfig` of it as malformed and never reports one, so its arm reads as rigid.
 pub const VERSION: u8 = 3;
 
 impl<M: Clone> Received<'_, M> {

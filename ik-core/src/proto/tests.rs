@@ -172,6 +172,20 @@ fn pinned() -> Vec<(Vec<u8>, &'static [u8])> {
             host(HostMessage::GetProgram { seq: 16 }),
             &[0x00, 0x08, 0x03, 0x11, 0x10, 0x3F, 0x54, 0x69, 0xB3, 0x00],
         ),
+        // The sag item, appended after Watchdog: tag 3 of ConfigItem.
+        (
+            host(HostMessage::SetConfig {
+                seq: 18,
+                item: ConfigItem::Sag(SagConfig {
+                    compliance_cdeg_per_nm: [400, -125, 300],
+                    masses_g: [40, 30, 60, 55, 55, 200],
+                }),
+            }),
+            &[
+                0x00, 0x16, 0x03, 0x05, 0x12, 0x03, 0xA0, 0x06, 0xF9, 0x01, 0xD8, 0x04, 0x28, 0x1E,
+                0x3C, 0x37, 0x37, 0xC8, 0x01, 0x6E, 0x77, 0xFA, 0x23, 0x00,
+            ],
+        ),
         (
             device(DeviceMessage::Nack {
                 seq: 4,
@@ -350,6 +364,16 @@ fn all_messages() -> Examples {
             },
         ),
         (
+            "HostMessage::SetConfig { seq: 18, item: ConfigItem::Sag(SagConfig { compliance_cdeg_per_nm: [400, -125, 300], masses_g: [40, 30, 60, 55, 55, 200] }) }",
+            HostMessage::SetConfig {
+                seq: 18,
+                item: ConfigItem::Sag(SagConfig {
+                    compliance_cdeg_per_nm: [400, -125, 300],
+                    masses_g: [40, 30, 60, 55, 55, 200],
+                }),
+            },
+        ),
+        (
             "HostMessage::Heartbeat { seq: 7 }",
             HostMessage::Heartbeat { seq: 7 }
         ),
@@ -478,6 +502,10 @@ pub(super) fn arb_item() -> impl Strategy<Value = ConfigItem> {
             } else {
                 WatchdogAction::Hold
             }
+        })),
+        (any::<[i16; 3]>(), any::<[u16; 6]>()).prop_map(|(c, m)| ConfigItem::Sag(SagConfig {
+            compliance_cdeg_per_nm: c,
+            masses_g: m,
         })),
     ]
 }
@@ -1207,7 +1235,7 @@ fn config_rules() {
     for e in [E::Watchdog, E::UnknownJoint { joint: 9 }] {
         assert!(!e.to_string().is_empty());
     }
-    assert_eq!(c.items().len(), 8);
+    assert_eq!(c.items().len(), 9);
 }
 
 #[test]

@@ -69,7 +69,7 @@ fn report(c: &Calibration) -> impl IntoView + use<> {
             <dt>"RMS error before"</dt><dd id="lab-cal-before">{cm(f.rms_before_cm)}</dd>
             <dt>"RMS error after (in-sample)"</dt><dd id="lab-cal-after">{cm(f.rms_after_cm)}</dd>
             <dt>"Leave-one-out RMS (each row predicted by the others)"</dt><dd id="lab-cal-cv">{cv}</dd>
-            <dt>"The corrected arm alone (no sag)"</dt><dd id="lab-cal-arm">{cm(f.rms_arm_cm)}</dd>
+            <dt>"Offsets and lengths alone"</dt><dd id="lab-cal-arm">{cm(f.rms_arm_cm)}</dd>
             <dt>"Condition number (scaled; ≤ 100 to admit a parameter)"</dt><dd>{format!("{:.1}", f.condition_number)}</dd>
         </dl>
         <table class="lab-summary-table" id="lab-cal-parameters">

@@ -109,8 +109,8 @@ gives it. Rows not measured yet are left out; malformed rows are reported as for
 make the exit code 1.
 
 The model: actual joint = commanded + offset, plus gravity sag (compliance x gravity torque of
-the link and servo masses, ik_core::error_model's defaults), on an arm whose base height and
-link lengths may be off. Levenberg-Marquardt fits what the rows can identify, in the order
+the link and servo masses: the arm's own sag and masses when it has them, else
+ik_core::error_model's defaults), on an arm whose base height and link lengths may be off. Levenberg-Marquardt fits what the rows can identify, in the order
 offsets, sag, lengths; every parameter they cannot (its effect lost in the noise, or tangled
 with the others: condition number over 100) is held at zero and named in a warning.
 
@@ -118,8 +118,9 @@ Output (cm and degrees): the offsets (base first, in `solve`'s convention: actua
 offset), the RMS error before and after, leave-one-out cross-validated RMS (each row predicted
 by a fit of the others: what to expect on new targets), the error model's sag scale and
 backlash and the share of the error they explain, and the corrected arm: offsets in the
-servos' zero pulses, corrected lengths, limits narrowed where a shifted servo no longer
-reaches them. The arm file has no place for sag: it is reported, not applied.
+servos' zero pulses, corrected lengths, the fitted sag (its `sag` object, which the pulses
+compensate), limits narrowed where a shifted servo no longer reaches them. A sag the rows
+cannot identify is held at the arm's own (none for a rigid arm).
 
 JSON keys: offsets_deg, rms_before_cm, rms_after_cm, rms_arm_cm, cross_validated_rms_cm,
 sag_deg_per_nm, length_corrections_cm, fitted, unidentifiable, uncertain, condition_number,

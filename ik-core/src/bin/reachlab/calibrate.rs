@@ -260,7 +260,7 @@ fn write_text(
     )?;
     writeln!(
         out,
-        "RMS error: before {:.2} cm, after {:.2} cm (corrected arm alone {:.2} cm)",
+        "RMS error: before {:.2} cm, after {:.2} cm (offsets and lengths alone {:.2} cm)",
         fit.rms_before_cm, fit.rms_after_cm, fit.rms_arm_cm
     )?;
     match fit.cross_validated_rms_cm {

@@ -157,6 +157,7 @@ fn random_arm() -> impl Strategy<Value = Arm> {
                 0.0,
                 deg(45.0),
             ),
+            sag: crate::arm::Sag::NONE,
         };
         arm.validate()
             .unwrap_or_else(|e| panic!("the strategy made an invalid arm ({e}): {arm:?}"));
