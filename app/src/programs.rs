@@ -6,6 +6,7 @@
 //! Units at this interface are a person's: centimetres and degrees, as the file writes them.
 //! Every edit is checked before it lands: a refused one says why and changes nothing.
 
+pub mod device;
 pub mod jog;
 pub mod player;
 

@@ -420,9 +420,12 @@ describe("arm panel", () => {
     const current = JSON.parse(panel.paper_file).version;
     assert.ok(Number.isInteger(current) && current >= 1, `version ${current}`);
     assert.match(panel.paper_file, new RegExp(`^\\{\\n  "version": ${current},\\n`));
-    // A file of the next version with a field this page does not know: refused for its version,
+    // A file of the version after the newest this build reads (a rigid arm, as the paper's, is
+    // written in an older one), with a field this page does not know: refused for its version,
     // whether the version comes before that field or, edited by hand, after it.
-    const newer = current + 1;
+    const newest = panel.newest_version;
+    assert.ok(Number.isInteger(newest) && newest >= current, `newest ${newest}`);
+    const newer = newest + 1;
     const withField = panel.paper_file.replace(`"version": ${current}`, '"grip_force_n": 3.0');
     for (const [name, text] of [
       ["newer-first.json", withField.replace("{", `{\n  "version": ${newer},`)],
@@ -433,7 +436,7 @@ describe("arm panel", () => {
       assert.equal(verdict.tone, "problem");
       assert.equal(
         verdict.text,
-        `Could not import ${name}: this arm file is version ${newer}; this reachlab reads up to version ${current}: update reachlab to read it. The arm is unchanged.`,
+        `Could not import ${name}: this arm file is version ${newer}; this reachlab reads up to version ${newest}: update reachlab to read it. The arm is unchanged.`,
       );
       await unchanged(name);
     }

@@ -5,7 +5,10 @@
 // plan's refusal names the first bad waypoint and nothing moves; a program plays on the virtual
 // arm and, through the Web Serial stand-in, on firmware-sim, each ending where `reachlab
 // program` (ik-core's same trajectory) ends; Stop halts playback and nothing resumes by itself;
-// a gamepad stand-in jogs.
+// a gamepad stand-in jogs. On the arm: a program is stored in the virtual arm's flash and runs
+// there (Stop ends it, nothing resumes), one the arm's own planner refuses leaves the stored one
+// in place and the next is served, and one stored in firmware-sim is still there after a power
+// cycle.
 
 import assert from "node:assert/strict";
 import { execFileSync } from "node:child_process";
@@ -350,5 +353,84 @@ describe("the Programs panel", () => {
     await page.evaluate(() => (window.__pad.buttons[5] = { pressed: false, value: 0 }));
     assert.deepEqual(problems, []);
     await context.close();
+  });
+
+  it("stores a program in the virtual arm and runs it there; a refused one keeps the stored one; Stop ends a run", async () => {
+    const { context, page, problems } = await open();
+    await openPanel(page);
+    await page.click("#link-connect");
+    await page.waitForSelector('#link-phase[data-phase="connected"]', { timeout: 10_000 });
+    // Connected, the panel asks what the arm stores: a fresh virtual arm, nothing.
+    await page.waitForFunction(() => /stores no program/.test(document.querySelector("#program-onboard-stored")?.textContent), null, { timeout: 10_000 });
+    assert.ok(await page.isDisabled("#program-run"), "nothing to run yet");
+    await page.selectOption("#program-example", "pick-and-place");
+    await page.click("#program-open-example");
+    const waypoints = await rows(page);
+    await page.click("#program-store");
+    await page.waitForFunction(() => /^Stored on the arm: “pick and place”/.test(document.querySelector("#program-onboard-result")?.textContent), null, { timeout: 20_000 });
+    assert.match(await text(page, "#program-onboard-stored"), new RegExp(`stores “pick and place”: ${waypoints} waypoints, CRC [0-9A-F]{8}\\.$`));
+    const stored = await text(page, "#program-onboard-stored");
+
+    // A program through the table: the arm's planner refuses it at the store; it keeps its own.
+    const bad = JSON.parse(readFileSync(new URL("square.json", PROGRAMS), "utf8"));
+    bad.waypoints[3].tip.z_cm = -2;
+    const file = join(dir, "through-the-table.json");
+    writeFileSync(file, JSON.stringify(bad, null, 2));
+    await page.setInputFiles("#program-file", file);
+    await page.waitForFunction(() => /Opened through-the-table\.json/.test(document.querySelector("#program-notice")?.textContent));
+    await page.click("#program-store");
+    await page.waitForFunction(() => /^The arm refused/.test(document.querySelector("#program-onboard-result")?.textContent), null, { timeout: 20_000 });
+    assert.match(await text(page, "#program-onboard-result"), /it keeps the program it had\.$/);
+    assert.ok(await page.$eval("#program-onboard-result", (p) => p.classList.contains("fault")));
+    assert.equal(await text(page, "#program-onboard-stored"), stored, "the stored program is the one it had");
+
+    // Run what is stored: the 3D view follows the arm; Stop ends the run and nothing resumes.
+    await page.click("#program-run");
+    await page.waitForFunction(() => /^Running on the arm/.test(document.querySelector("#program-onboard-result")?.textContent), null, { timeout: 10_000 });
+    await page.waitForFunction(() => /running \(waypoint \d+\)/.test(document.querySelector("#program-onboard-stored")?.textContent) || document.querySelector("#program-run")?.disabled, null, { timeout: 10_000 });
+    const joints = () => attr(page, "#program-device", "data-joints");
+    const first = await joints();
+    await page.waitForFunction((was) => document.querySelector("#program-device")?.getAttribute("data-joints") !== was, first, { timeout: 10_000 });
+    await page.keyboard.press("Escape");
+    await page.waitForSelector("#link-resume:not([hidden])", { timeout: 5_000 });
+    await page.waitForTimeout(300);
+    const stopped = await joints();
+    await page.waitForTimeout(1000);
+    assert.equal(await joints(), stopped, "nothing moves after Stop");
+    assert.ok(!(await page.isDisabled("#program-run")), "the stored program can be run again");
+    assert.deepEqual(problems, []);
+    await context.close();
+  });
+
+  it("stores a program in firmware-sim through Web Serial, still there after a power cycle", async () => {
+    const storage = join(dir, "sim-flash.bin");
+    let sim = await startSim(["--storage", storage]);
+    let bridged = await openBridged(open, sim);
+    try {
+      await bridged.page.click("#link-connect");
+      await bridged.page.waitForSelector('#link-phase[data-phase="connected"]', { timeout: 10_000 });
+      await openPanel(bridged.page);
+      await bridged.page.selectOption("#program-example", "square");
+      await bridged.page.click("#program-open-example");
+      await bridged.page.click("#program-store");
+      await bridged.page.waitForFunction(() => /^Stored on the arm: “square on the table”, 7 waypoints/.test(document.querySelector("#program-onboard-result")?.textContent), null, { timeout: 30_000 });
+      assert.deepEqual(bridged.problems, []);
+    } finally {
+      await bridged.close();
+      await sim.stop();
+    }
+    // Power cycle: a new simulator on the same flash, a fresh page.
+    sim = await startSim(["--storage", storage]);
+    bridged = await openBridged(open, sim);
+    try {
+      await bridged.page.click("#link-connect");
+      await bridged.page.waitForSelector('#link-phase[data-phase="connected"]', { timeout: 10_000 });
+      await openPanel(bridged.page);
+      await bridged.page.waitForFunction(() => /stores “square on the table”: 7 waypoints/.test(document.querySelector("#program-onboard-stored")?.textContent), null, { timeout: 10_000 });
+      assert.deepEqual(bridged.problems, []);
+    } finally {
+      await bridged.close();
+      await sim.stop();
+    }
   });
 });

@@ -217,6 +217,8 @@ fn arm_panel() -> Result<Value> {
     let refused_file = serde_json::to_string_pretty(&ik_core::arm::ArmFile::from(&refused))?;
     Ok(json!({
         "paper_file": arm_file(&paper)?,
+        // The newest arm file format this build reads: a rigid arm is written in an older one.
+        "newest_version": ik_core::arm::ARM_FILE_VERSION,
         "edited": {
             "l1_cm": longer.l1.to_string(),
             "file": arm_file(&longer)?,

@@ -18,12 +18,13 @@ pub mod virtual_arm;
 use std::cell::{Cell, RefCell};
 use std::rc::{Rc, Weak};
 
+use ik_core::program::stored::{ProgramInfo, StoredProgram};
 use ik_core::proto::{DeviceConfig, DeviceInfo, Status, WireJoints};
 use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::closure::Closure;
 
-pub use protocol::{Health, LinkCore, LinkFault, Stored};
+pub use protocol::{Health, LinkCore, LinkFault, ProgramEvent, Stored};
 
 /// Control and streaming period (ms): one servo frame at ik-core's [`ik_core::motion::TICK_HZ`].
 pub const TICK_MS: i32 = (1000.0 / ik_core::motion::TICK_HZ) as i32;
@@ -124,6 +125,12 @@ pub struct LinkView {
     pub stored: Option<Stored>,
     /// Whether the person stopped the arm ([`Link::stop`]) and has not resumed.
     pub halted: bool,
+    /// What the device last said of its stored program.
+    pub program: Option<ProgramInfo>,
+    /// How the last program request ended; `None` while one is under way or before the first.
+    pub program_event: Option<ProgramEvent>,
+    /// Whether a program upload is under way.
+    pub uploading: bool,
 }
 
 impl LinkView {
@@ -262,6 +269,7 @@ impl Link {
     fn publish(&self) {
         let refusal = self.inner.protocol.borrow_mut().take_config_refusal();
         let stored = self.inner.protocol.borrow_mut().take_stored();
+        let program_event = self.inner.protocol.borrow_mut().take_program_event();
         let protocol = self.inner.protocol.borrow();
         let phase = if protocol.is_ready() {
             LinkPhase::Connected
@@ -272,6 +280,7 @@ impl Link {
         let config = protocol.device_config();
         let line = protocol.last_line().map(str::to_owned);
         let halted = protocol.is_halted();
+        let (program, uploading) = (protocol.program(), protocol.is_uploading());
         drop(protocol);
         self.inner.view.update(|v| {
             v.phase = phase;
@@ -281,8 +290,13 @@ impl Link {
             v.line = line;
             v.config = config;
             v.halted = halted;
+            v.program = program;
+            v.uploading = uploading;
             if stored.is_some() {
                 v.stored = stored;
+            }
+            if program_event.is_some() {
+                v.program_event = program_event;
             }
             if let Some(reason) = refusal {
                 v.message = Some(format!(
@@ -300,6 +314,36 @@ impl Link {
         }
         self.inner.protocol.borrow_mut().store_config();
         self.inner.view.update(|v| v.stored = None);
+        self.tick();
+    }
+
+    /// Sends `program` to the device's flash (replacing what it stores); the outcome arrives in
+    /// the view's `program_event`.
+    pub fn upload_program(&self, program: StoredProgram) {
+        if self.inner.closed.get() {
+            return;
+        }
+        self.inner.protocol.borrow_mut().upload_program(program);
+        self.inner.view.update(|v| v.program_event = None);
+        self.tick();
+    }
+
+    /// Starts the device's stored program; the outcome arrives in the view's `program_event`.
+    pub fn run_program(&self) {
+        if self.inner.closed.get() {
+            return;
+        }
+        self.inner.protocol.borrow_mut().run_program();
+        self.inner.view.update(|v| v.program_event = None);
+        self.tick();
+    }
+
+    /// Asks what program the device stores (the view's `program`).
+    pub fn query_program(&self) {
+        if self.inner.closed.get() {
+            return;
+        }
+        self.inner.protocol.borrow_mut().query_program();
         self.tick();
     }
 

@@ -16,12 +16,22 @@
 //! A set-config only applies; [`LinkCore::store_config`] asks the device to write what is in
 //! force to its flash (a store frame after any pending set-config), then reads the configuration
 //! back, and reports the outcome once as a [`Stored`] ([`LinkCore::take_stored`]).
+//!
+//! Programs: [`LinkCore::upload_program`] sends a stored program to the device's flash — a
+//! begin frame, one frame per waypoint and the store with its CRC, each sent when the one before
+//! is acked (stop-and-wait: a burst of 66 frames could overrun a UART's receive buffer, and the
+//! first refusal ends the upload with nothing more sent); [`LinkCore::run_program`] starts the
+//! stored one; [`LinkCore::query_program`] asks what is stored. Each outcome arrives once as a
+//! [`ProgramEvent`]. While the device reports its program running ([`Flags::PROGRAM`]) no joints
+//! are streamed (it would refuse them); when it ends, the link is halted as after a Stop, so the
+//! arm stays where the program left it until the person resumes.
 
 use std::collections::VecDeque;
 use std::fmt;
 
+use ik_core::program::stored::{ProgramInfo, StoredProgram};
 use ik_core::proto::{
-    self, ConfigItem, Decoder, DeviceConfig, DeviceInfo, DeviceMessage, HostMessage, Reason,
+    self, ConfigItem, Decoder, DeviceConfig, DeviceInfo, DeviceMessage, Flags, HostMessage, Reason,
     Received, Seq, Status, WireJoints,
 };
 
@@ -113,6 +123,44 @@ pub enum Stored {
     Unanswered,
 }
 
+/// How a program request ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProgramEvent {
+    /// Written to the device's flash and checked there: what it now holds.
+    Stored(ProgramInfo),
+    /// The device reported what it holds ([`LinkCore::query_program`]).
+    Reported(ProgramInfo),
+    /// The stored program started.
+    Started,
+    /// The device refused (the flash keeps what it had): its reason, and for an upload the
+    /// waypoint (from 0) it refused, when it was one.
+    Refused {
+        /// The device's reason.
+        reason: Reason,
+        /// The waypoint refused.
+        waypoint: Option<u8>,
+    },
+    /// No answer within [`DROP_AFTER_MS`]: unknown whether it was done.
+    Unanswered,
+}
+
+/// A program request's frames, and which of them is awaited.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum ProgramStep {
+    Begin,
+    Waypoint(u8),
+    Store,
+    Run,
+    Query,
+}
+
+/// An upload under way: the program, and the next step to send once the last is acked.
+#[derive(Clone, Debug)]
+struct Upload {
+    program: StoredProgram,
+    next: Option<ProgramStep>,
+}
+
 #[derive(Clone, Copy, Debug)]
 struct InFlight {
     seq: Seq,
@@ -124,6 +172,8 @@ struct InFlight {
     reads_config: bool,
     /// A store frame.
     stores: bool,
+    /// A program frame.
+    program: Option<ProgramStep>,
 }
 
 impl InFlight {
@@ -135,6 +185,7 @@ impl InFlight {
             config: false,
             reads_config: false,
             stores: false,
+            program: None,
         }
     }
 }
@@ -181,6 +232,16 @@ pub struct LinkCore {
     stored: Option<Stored>,
     /// Whether the person stopped the arm, and what is due to the device about it.
     halt: Halt,
+    /// A program upload under way.
+    upload: Option<Upload>,
+    /// A run or query of the stored program, due at the next poll.
+    program_due: Option<ProgramStep>,
+    /// What the device last said of its stored program.
+    program: Option<ProgramInfo>,
+    /// How the last program request ended, until [`LinkCore::take_program_event`].
+    program_event: Option<ProgramEvent>,
+    /// Whether the last status said a stored program runs.
+    program_running: bool,
 }
 
 /// The person's Stop, and the way back from it.
@@ -228,7 +289,50 @@ impl LinkCore {
             store_acked: false,
             stored: None,
             halt: Halt::Running,
+            upload: None,
+            program_due: None,
+            program: None,
+            program_event: None,
+            program_running: false,
         }
+    }
+
+    /// Sends `program` to the device's flash, replacing what it stores (an upload under way is
+    /// dropped); the outcome arrives as [`LinkCore::take_program_event`].
+    pub fn upload_program(&mut self, program: StoredProgram) {
+        self.upload = Some(Upload {
+            program,
+            next: Some(ProgramStep::Begin),
+        });
+        self.program_event = None;
+    }
+
+    /// Starts the stored program (the device refuses while it is not idle, or with none).
+    pub fn run_program(&mut self) {
+        self.program_due = Some(ProgramStep::Run);
+        self.program_event = None;
+    }
+
+    /// Asks what program the device stores.
+    pub fn query_program(&mut self) {
+        self.program_due = Some(ProgramStep::Query);
+    }
+
+    /// How the last program request ended, once.
+    pub fn take_program_event(&mut self) -> Option<ProgramEvent> {
+        self.program_event.take()
+    }
+
+    /// What the device last said of its stored program.
+    #[must_use]
+    pub fn program(&self) -> Option<ProgramInfo> {
+        self.program
+    }
+
+    /// Whether an upload is under way.
+    #[must_use]
+    pub fn is_uploading(&self) -> bool {
+        self.upload.is_some()
     }
 
     /// Stops the arm where it is, at the next poll and ahead of anything else (the firmware's
@@ -370,6 +474,9 @@ impl LinkCore {
                         self.store_acked = true;
                         self.ask_config = true;
                     }
+                    if let Some(step) = f.program {
+                        self.program_acked(step);
+                    }
                     if f.reads_config
                         && let Some(report) = self.config_report.take()
                     {
@@ -393,7 +500,16 @@ impl LinkCore {
                             self.stored = Some(Stored::Unanswered);
                         }
                     }
-                    if f.stores {
+                    if let Some(step) = f.program {
+                        self.upload = None;
+                        self.program_event = Some(ProgramEvent::Refused {
+                            reason,
+                            waypoint: match step {
+                                ProgramStep::Waypoint(i) => Some(i),
+                                _ => None,
+                            },
+                        });
+                    } else if f.stores {
                         self.stored = Some(Stored::Refused(reason));
                     } else if f.config {
                         self.config_refused = Some(reason);
@@ -413,6 +529,18 @@ impl LinkCore {
                     self.health.applied += 1;
                     self.applying = None;
                 }
+                let running = status.flags.contains(Flags::PROGRAM);
+                if self.program_running && !running && self.halt == Halt::Running {
+                    // The program ended (done, stopped by its button, the watchdog): the arm
+                    // stays where it left it until the person resumes.
+                    self.halt = Halt::Stopped;
+                }
+                if running {
+                    // Whatever was streamed before, the program moved the arm since.
+                    self.sent = None;
+                    self.accepted = None;
+                }
+                self.program_running = running;
                 self.status = Some(status);
             }
             DeviceMessage::Config(item) => {
@@ -421,9 +549,8 @@ impl LinkCore {
                     .get_or_insert(self.device_config.unwrap_or_default());
                 apply_item(report, &item);
             }
-            // The stored program's report (GetProgram, StoreProgram): the page does not upload
-            // programs yet, so it has nothing to match it to.
-            DeviceMessage::Program(_) => {}
+            // The stored program's report: before the ack of a store or a query.
+            DeviceMessage::Program(info) => self.program = Some(info),
         }
         Ok(())
     }
@@ -495,11 +622,16 @@ impl LinkCore {
             if now_ms - f.sent_ms < DROP_AFTER_MS {
                 break;
             }
-            if let Some(f) = self.in_flight.pop_front()
-                && (f.stores || (f.reads_config && self.store_acked))
-            {
+            let Some(f) = self.in_flight.pop_front() else {
+                break;
+            };
+            if f.stores || (f.reads_config && self.store_acked) {
                 self.store_acked = false;
                 self.stored = Some(Stored::Unanswered);
+            }
+            if f.program.is_some() {
+                self.upload = None;
+                self.program_event = Some(ProgramEvent::Unanswered);
             }
             self.health.dropped += 1;
         }
@@ -522,7 +654,11 @@ impl LinkCore {
                 ..InFlight::new(seq, now_ms)
             });
         }
-        if let Some(joints) = self.wanted.filter(|_| self.halt == Halt::Running) {
+        self.send_program(now_ms, &mut out);
+        if let Some(joints) = self
+            .wanted
+            .filter(|_| self.halt == Halt::Running && !self.program_running)
+        {
             let changed = self.sent.is_none_or(|(s, _)| s != joints);
             let retry = self.accepted != Some(joints)
                 && self.refused != Some(joints)
@@ -547,13 +683,90 @@ impl LinkCore {
             }
         }
         if now_ms - self.last_send_ms >= HEARTBEAT_MS
-            && (self.halt == Halt::Stopped || self.wanted == self.sent.map(|(j, _)| j))
+            && (self.halt == Halt::Stopped
+                || self.program_running
+                || self.wanted == self.sent.map(|(j, _)| j))
         {
             let seq = self.seq();
             self.frame(&HostMessage::Heartbeat { seq }, now_ms, &mut out);
             self.in_flight.push_back(InFlight::new(seq, now_ms));
         }
         Ok(out)
+    }
+
+    /// The next program frame: a run or query, or the upload's next step once the one before it
+    /// is acked.
+    fn send_program(&mut self, now_ms: f64, out: &mut Vec<u8>) {
+        let awaited = self.in_flight.iter().any(|f| f.program.is_some());
+        if awaited {
+            return;
+        }
+        let (step, message) = if let Some(step) = self.program_due.take() {
+            let seq = self.next_seq;
+            let m = match step {
+                ProgramStep::Run => HostMessage::RunProgram { seq },
+                _ => HostMessage::GetProgram { seq },
+            };
+            (step, m)
+        } else if let Some(upload) = &mut self.upload
+            && let Some(step) = upload.next
+        {
+            let seq = self.next_seq;
+            let p = &upload.program;
+            let m = match step {
+                ProgramStep::Begin => HostMessage::BeginProgram {
+                    seq,
+                    count: p.len() as u8,
+                    name: p.name,
+                    limits: p.limits,
+                },
+                ProgramStep::Waypoint(i) => HostMessage::ProgramWaypoint {
+                    seq,
+                    index: i,
+                    waypoint: p.waypoints()[usize::from(i)],
+                },
+                _ => HostMessage::StoreProgram { seq, crc: p.crc() },
+            };
+            upload.next = None;
+            (step, m)
+        } else {
+            return;
+        };
+        let seq = self.seq();
+        self.frame(&message, now_ms, out);
+        self.in_flight.push_back(InFlight {
+            program: Some(step),
+            ..InFlight::new(seq, now_ms)
+        });
+    }
+
+    /// A program frame was acked: the upload's next step, or the outcome.
+    fn program_acked(&mut self, step: ProgramStep) {
+        let next = |upload: &Upload, after: Option<u8>| {
+            let i = after.map_or(0, |i| usize::from(i) + 1);
+            if i < upload.program.len() {
+                ProgramStep::Waypoint(i as u8)
+            } else {
+                ProgramStep::Store
+            }
+        };
+        match step {
+            ProgramStep::Begin | ProgramStep::Waypoint(_) => {
+                if let Some(upload) = &mut self.upload {
+                    let after = match step {
+                        ProgramStep::Waypoint(i) => Some(i),
+                        _ => None,
+                    };
+                    upload.next = Some(next(upload, after));
+                }
+            }
+            ProgramStep::Store => {
+                self.upload = None;
+                self.program_event = self.program.map(ProgramEvent::Stored);
+            }
+            ProgramStep::Run => self.program_event = Some(ProgramEvent::Started),
+            ProgramStep::Query => self.program_event = self.program.map(ProgramEvent::Reported),
+        }
     }
 
     /// Set-config frames for every item of the wanted configuration not sent yet.

@@ -238,12 +238,15 @@ pub fn held_amount(axis: Axis, step: (f32, f32), share: f32, seconds: f32) -> f3
     speed * share.clamp(-1.0, 1.0) * seconds.clamp(0.0, 0.1)
 }
 
-/// What a standard-mapping gamepad asks for: the left stick moves the tip across (up: forward,
-/// left: left), the right stick's vertical moves it up and down and its horizontal turns the
-/// pitch; the shoulder buttons (4, 5) close and open the gripper. Each with its share of full
-/// speed; sticks inside [`DEAD_ZONE`] ask for nothing.
+/// What a standard-mapping gamepad asks for. In Cartesian space the left stick moves the tip
+/// across (up: forward, left: left), the right stick's vertical moves it up and down and its
+/// horizontal turns the pitch. In joint space the left stick turns the base (horizontal) and the
+/// shoulder (vertical, up raises), the right stick the wrist pitch (horizontal) and the elbow
+/// (vertical), the d-pad's left and right (14, 15) the wrist roll. In both the shoulder buttons
+/// (4, 5) close and open the gripper. Each with its share of full speed; sticks inside
+/// [`DEAD_ZONE`] ask for nothing.
 #[must_use]
-pub fn gamepad_axes(axes: &[f64], pressed: &[bool]) -> Vec<(Axis, f32)> {
+pub fn gamepad_axes(axes: &[f64], pressed: &[bool], space: Space) -> Vec<(Axis, f32)> {
     let stick = |i: usize| {
         let v = axes.get(i).copied().unwrap_or(0.0) as f32;
         if v.is_finite() && v.abs() > DEAD_ZONE {
@@ -252,18 +255,30 @@ pub fn gamepad_axes(axes: &[f64], pressed: &[bool]) -> Vec<(Axis, f32)> {
             0.0
         }
     };
-    let mut out = Vec::new();
-    for (axis, share) in [
-        (Axis::X, -stick(1)),
-        (Axis::Y, -stick(0)),
-        (Axis::Z, -stick(3)),
-        (Axis::Pitch, stick(2)),
-    ] {
-        if share != 0.0 {
-            out.push((axis, share));
+    let button = |i: usize| pressed.get(i).copied().unwrap_or(false);
+    let sticks = match space {
+        Space::Cartesian => [
+            (Axis::X, -stick(1)),
+            (Axis::Y, -stick(0)),
+            (Axis::Z, -stick(3)),
+            (Axis::Pitch, stick(2)),
+        ],
+        Space::Joints => [
+            // Right on the stick turns the base clockwise seen from above: negative yaw.
+            (Axis::Joint(Joint::Base), -stick(0)),
+            (Axis::Joint(Joint::Shoulder), -stick(1)),
+            (Axis::Joint(Joint::Elbow), -stick(3)),
+            (Axis::Joint(Joint::WristPitch), stick(2)),
+        ],
+    };
+    let mut out: Vec<(Axis, f32)> = sticks.into_iter().filter(|(_, s)| *s != 0.0).collect();
+    if space == Space::Joints {
+        match (button(14), button(15)) {
+            (true, false) => out.push((Axis::Joint(Joint::WristRoll), -1.0)),
+            (false, true) => out.push((Axis::Joint(Joint::WristRoll), 1.0)),
+            _ => {}
         }
     }
-    let button = |i: usize| pressed.get(i).copied().unwrap_or(false);
     match (button(4), button(5)) {
         (true, false) => out.push((Axis::Joint(Joint::Gripper), -1.0)),
         (false, true) => out.push((Axis::Joint(Joint::Gripper), 1.0)),

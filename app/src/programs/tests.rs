@@ -341,16 +341,41 @@ fn keys_and_gamepad_map_to_axes() {
     assert_eq!(jog::key_joint("7"), None);
     assert_eq!(jog::key_joint("0"), None);
     // Sticks inside the dead zone do nothing; up is forward.
-    assert!(jog::gamepad_axes(&[0.1, -0.1, 0.0, 0.0], &[]).is_empty());
+    let c = Space::Cartesian;
+    assert!(jog::gamepad_axes(&[0.1, -0.1, 0.0, 0.0], &[], c).is_empty());
     assert_eq!(
-        jog::gamepad_axes(&[0.0, -1.0, 0.0, 0.0], &[]),
+        jog::gamepad_axes(&[0.0, -1.0, 0.0, 0.0], &[], c),
         vec![(Axis::X, 1.0)]
     );
     let pressed = [false, false, false, false, false, true];
     assert_eq!(
-        jog::gamepad_axes(&[], &pressed),
+        jog::gamepad_axes(&[], &pressed, c),
         vec![(Axis::Joint(Joint::Gripper), 1.0)]
     );
+    // In joint space the sticks turn joints; the d-pad the wrist roll (ignored in Cartesian).
+    let j = Space::Joints;
+    assert_eq!(
+        jog::gamepad_axes(&[0.5, -1.0, 0.0, 0.0], &[], j),
+        vec![
+            (Axis::Joint(Joint::Base), -0.5),
+            (Axis::Joint(Joint::Shoulder), 1.0)
+        ]
+    );
+    assert_eq!(
+        jog::gamepad_axes(&[0.0, 0.0, -0.9, 0.6], &[], j),
+        vec![
+            (Axis::Joint(Joint::Elbow), -0.6),
+            (Axis::Joint(Joint::WristPitch), -0.9)
+        ]
+    );
+    let mut dpad = [false; 16];
+    dpad[15] = true;
+    assert_eq!(
+        jog::gamepad_axes(&[], &dpad, j),
+        vec![(Axis::Joint(Joint::WristRoll), 1.0)]
+    );
+    assert!(jog::gamepad_axes(&[], &dpad, c).is_empty());
+    assert!(jog::gamepad_axes(&[f64::NAN, f64::INFINITY], &[], j).is_empty());
     // Held speeds are capped.
     let a = jog::held_amount(Axis::X, jog::STEPS[3], 1.0, 0.1);
     assert!((a - jog::HELD_MAX_CM_S * 0.1).abs() < 1e-6);

@@ -46,6 +46,23 @@ pub struct DeviceSettings {
     pub store: Trigger,
 }
 
+/// What the Programs panel asks of the connected arm (virtual or USB); the connection forwards
+/// it to the link and clears it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ProgramRequest {
+    /// Store this program in the arm's flash.
+    Upload(Box<ik_core::program::stored::StoredProgram>),
+    /// Run the stored program.
+    Run,
+    /// Say what is stored.
+    Query,
+}
+
+/// The Programs panel's way to the arm's stored program: set a request; the outcome arrives in
+/// [`LinkView::program_event`] and [`LinkView::program`].
+#[derive(Clone, Copy)]
+pub struct DeviceProgram(pub RwSignal<Option<ProgramRequest>>);
+
 /// Makes the link's signal and provides it as [`DeviceLink`], and [`Installing`],
 /// [`DeviceSettings`] and the Programs panel's [`ProgramPose`] (what the link streams instead of
 /// the target's pose while it holds one); call once, in the page's root.
@@ -59,6 +76,7 @@ pub fn provide_device_link() -> RwSignal<LinkView> {
         store: Trigger::new(),
     });
     provide_context(ProgramPose(RwSignal::new(None)));
+    provide_context(DeviceProgram(RwSignal::new(None)));
     view
 }
 
@@ -183,6 +201,22 @@ pub fn ConnectionPanel(
             && let Some(l) = link.get_value()
         {
             l.store_config();
+        }
+    });
+    // The Programs panel's requests, to whichever arm is connected.
+    let DeviceProgram(program_request) = expect_context();
+    Effect::new(move || {
+        let Some(request) = program_request.get() else {
+            return;
+        };
+        program_request.set(None);
+        let Some(l) = link.get_value().filter(|l| !l.is_closed()) else {
+            return;
+        };
+        match request {
+            ProgramRequest::Upload(p) => l.upload_program(*p),
+            ProgramRequest::Run => l.run_program(),
+            ProgramRequest::Query => l.query_program(),
         }
     });
     on_cleanup(move || {

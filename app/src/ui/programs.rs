@@ -1,7 +1,8 @@
 //! The Programs panel: open an example, a file or a program saved in this browser; record
 //! waypoints from the page's target or from the pose the arm holds; edit them (rename, reorder,
 //! dwell, move kind, delete); save and download; play with pause, step, loop and a speed scale;
-//! jog the arm from the keyboard or a gamepad. The rules are plain, in [`crate::programs`].
+//! jog the arm from the keyboard or a gamepad; store it in the connected arm and run it there.
+//! The rules are plain, in [`crate::programs`].
 //!
 //! Only the heading and summary are in the page's first load: the body is `#[lazy]`, split off
 //! by `cargo xtask dist` into its own chunk (`pkg/split_programs_*.wasm`, with ik-core's program
@@ -17,6 +18,7 @@
 //! ([`DRAFT_KEY`]); Save keeps it by name ([`SHELF_KEY`]). Stored text that no longer reads is
 //! kept aside ([`DAMAGED_KEY`]), never overwritten.
 
+mod device;
 mod edit;
 mod jog;
 mod play;
@@ -313,6 +315,7 @@ fn programs_body() -> AnyView {
             <jog::JogPad programs=programs />
             <edit::Waypoints programs=programs />
             <play::PlayBar programs=programs />
+            <device::OnTheArm programs=programs />
         </div>
     }
     .into_any()

@@ -466,3 +466,183 @@ fn stop_halts_the_arm_at_once_and_nothing_moves_until_resumed() {
     assert_eq!(s.joints, target());
     assert_eq!(b.link.health().dropped, 0);
 }
+
+/// Three waypoints across the table, the last back at home.
+fn small_program(name: &str, far_x: f32) -> StoredProgram {
+    use ik_core::Target;
+    use ik_core::program::{Goal, MoveKind, PlanLimits, Waypoint};
+    let tip = |x: f32, y: f32, z: f32| Waypoint {
+        goal: Goal::Tip {
+            target: Target::new(x, y, z),
+            wrist_roll: None,
+            gripper: None,
+        },
+        kind: MoveKind::Joint,
+        dwell_s: 0.2,
+    };
+    let home = Waypoint {
+        goal: Goal::Pose(ik_core::Arm::paper().home),
+        kind: MoveKind::Joint,
+        dwell_s: 0.0,
+    };
+    StoredProgram::from_waypoints(
+        name,
+        &PlanLimits::default(),
+        &[tip(20.0, 5.0, 10.0), tip(far_x, -5.0, 10.0), home],
+    )
+    .unwrap()
+}
+
+/// Runs until a program event arrives (at most `ms`).
+fn program_event(b: &mut Bench, ms: u32) -> Option<ProgramEvent> {
+    for _ in 0..ms / 20 {
+        b.step(false);
+        if let Some(e) = b.link.take_program_event() {
+            return Some(e);
+        }
+    }
+    None
+}
+
+#[test]
+fn a_program_is_uploaded_frame_by_frame_stored_and_reported() {
+    let mut b = Bench::new();
+    b.run(3000);
+    let program = small_program("corner", 15.0);
+    b.link.upload_program(program);
+    assert!(b.link.is_uploading());
+    // One program frame in flight at a time: the first poll sends the begin frame alone.
+    let first = sent_over(&mut b, 1);
+    assert!(
+        matches!(
+            first.as_slice(),
+            [HostMessage::BeginProgram { count: 3, .. }]
+        ),
+        "{first:?}"
+    );
+    b.link = LinkCore::new(f64::from(b.now));
+    b.run(500);
+    b.link.upload_program(program);
+    let Some(ProgramEvent::Stored(info)) = program_event(&mut b, 3000) else {
+        panic!("not stored");
+    };
+    assert_eq!((info.waypoints, info.crc), (3, program.crc()));
+    assert_eq!(info.name.as_str(), "corner");
+    assert!(!b.link.is_uploading());
+    // In the device's flash, and what a query reports.
+    let stored = StoredProgram::decode_record(b.arm.storage().program_bytes()).unwrap();
+    assert_eq!(stored, program);
+    b.link.query_program();
+    assert_eq!(
+        program_event(&mut b, 500),
+        Some(ProgramEvent::Reported(info))
+    );
+    assert_eq!(b.link.health().dropped, 0);
+}
+
+#[test]
+fn a_refused_upload_keeps_the_stored_program_and_the_next_one_goes_through() {
+    let mut b = Bench::new();
+    b.run(3000);
+    let good = small_program("good", 15.0);
+    b.link.upload_program(good);
+    assert!(matches!(
+        program_event(&mut b, 3000),
+        Some(ProgramEvent::Stored(_))
+    ));
+    // A waypoint out of reach: the device plans the upload before it stores it and refuses.
+    let far = small_program("far", 60.0);
+    b.link.upload_program(far);
+    let Some(ProgramEvent::Refused { reason, .. }) = program_event(&mut b, 3000) else {
+        panic!("not refused");
+    };
+    assert!(
+        matches!(reason, Reason::ProgramInfeasible { .. }),
+        "{reason:?}"
+    );
+    let stored = StoredProgram::decode_record(b.arm.storage().program_bytes()).unwrap();
+    assert_eq!(stored, good, "the flash keeps what it had");
+    // Nothing moved meanwhile, and the next upload is served.
+    assert_eq!(b.link.status().unwrap().state, State::Idle);
+    let other = small_program("other", 18.0);
+    b.link.upload_program(other);
+    assert!(
+        matches!(program_event(&mut b, 3000), Some(ProgramEvent::Stored(i)) if i.crc == other.crc())
+    );
+}
+
+#[test]
+fn a_running_program_is_not_streamed_over_and_its_end_leaves_the_arm_halted() {
+    let mut b = Bench::new();
+    b.link.set_wanted(Some(target()));
+    b.run(6000);
+    assert_eq!(b.link.status().unwrap().joints, target());
+    b.link.upload_program(small_program("corner", 15.0));
+    assert!(matches!(
+        program_event(&mut b, 3000),
+        Some(ProgramEvent::Stored(_))
+    ));
+    b.link.run_program();
+    assert_eq!(program_event(&mut b, 500), Some(ProgramEvent::Started));
+    b.run(200);
+    assert!(b.link.status().unwrap().flags.contains(Flags::PROGRAM));
+    // The page's pose changes while the program runs: nothing of it is sent.
+    let arm = ik_core::Arm::paper();
+    let other = arm.solve(ik_core::Target::new(18.0, 0.0, 15.0)).unwrap();
+    b.link
+        .set_wanted(Some(proto::config::pose_to_wire(arm.held(other.joints))));
+    let sent = sent_over(&mut b, 10);
+    assert!(
+        !sent
+            .iter()
+            .any(|m| matches!(m, HostMessage::SetJoints { .. })),
+        "{sent:?}"
+    );
+    // Run to its end (a few seconds at the safe start's 30 °/s): the arm stays at the program's
+    // last pose (home), halted, until the person resumes.
+    for _ in 0..1500 {
+        b.step(false);
+        if !b.link.status().unwrap().flags.contains(Flags::PROGRAM) {
+            break;
+        }
+    }
+    assert!(
+        !b.link.status().unwrap().flags.contains(Flags::PROGRAM),
+        "{:?} {:?}",
+        b.link.status(),
+        b.link.health()
+    );
+    assert!(b.link.is_halted());
+    b.run(1000);
+    let home = proto::config::pose_to_wire(arm.home);
+    assert_eq!(b.link.status().unwrap().joints, home);
+    // Resumed, the arm goes on to the page's pose of now.
+    b.link.resume();
+    b.run(6000);
+    assert_eq!(
+        b.link.status().unwrap().joints,
+        proto::config::pose_to_wire(arm.held(other.joints))
+    );
+}
+
+#[test]
+fn a_program_frame_lost_on_the_line_ends_the_upload_unanswered_and_the_next_is_served() {
+    let mut b = Bench::new();
+    b.run(3000);
+    b.link.upload_program(small_program("lost", 15.0));
+    // Every frame damaged for a while: the begin frame goes unanswered.
+    for _ in 0..40 {
+        b.step(true);
+    }
+    assert_eq!(b.link.take_program_event(), Some(ProgramEvent::Unanswered));
+    assert!(!b.link.is_uploading());
+    assert!(
+        b.arm.storage().program_bytes().iter().all(|&x| x == 0)
+            || b.arm.storage().program_bytes().is_empty()
+    );
+    let p = small_program("again", 15.0);
+    b.link.upload_program(p);
+    assert!(
+        matches!(program_event(&mut b, 3000), Some(ProgramEvent::Stored(i)) if i.crc == p.crc())
+    );
+}

@@ -167,7 +167,7 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                     go(k.axis, held_amount(k.axis, step, k.sign, dt), false);
                 }
             }
-            let (found, asks) = gamepad();
+            let (found, asks) = gamepad(space.get_untracked());
             if pad.get_untracked() != found {
                 pad.set(found);
             }
@@ -325,7 +325,14 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
             </p>
             <p class="link-note" id="jog-help">
                 "With keys on: ↑/↓ x, ←/→ y, PageUp/PageDown z, [ and ] pitch, , and . the gripper; in joint space 1–6 pick the joint and ←/→ turn it. Hold a key to keep moving (at most 3 cm/s or 30°/s). "
-                {move || pad.get().map(|p| format!("Gamepad: {p} (left stick x/y, right stick z and pitch, shoulder buttons the gripper)."))}
+                {move || {
+                    let sticks = if space.get() == Space::Joints {
+                        "left stick base and shoulder, right stick wrist pitch and elbow, d-pad ←/→ wrist roll"
+                    } else {
+                        "left stick x/y, right stick z and pitch"
+                    };
+                    pad.get().map(|p| format!("Gamepad: {p} ({sticks}, shoulder buttons the gripper)."))
+                }}
             </p>
         </div>
     }
@@ -357,7 +364,7 @@ fn jog_focus(ev: &web_sys::KeyboardEvent) -> bool {
 
 /// The first connected gamepad's name and what its sticks and buttons ask for (the Gamepad API,
 /// through `js_sys`).
-fn gamepad() -> (Option<String>, Vec<(Axis, f32)>) {
+fn gamepad(space: Space) -> (Option<String>, Vec<(Axis, f32)>) {
     use js_sys::{Array, Reflect};
     let get = |o: &wasm_bindgen::JsValue, k: &str| Reflect::get(o, &k.into()).ok();
     let nav = window().navigator();
@@ -399,7 +406,7 @@ fn gamepad() -> (Option<String>, Vec<(Axis, f32)>) {
                     .collect()
             })
             .unwrap_or_default();
-        return (Some(name), gamepad_axes(&axes, &pressed));
+        return (Some(name), gamepad_axes(&axes, &pressed, space));
     }
     (None, Vec::new())
 }
