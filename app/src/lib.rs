@@ -18,6 +18,7 @@ pub mod maps;
 pub mod programs;
 pub mod render;
 pub mod setup;
+pub mod share;
 pub mod stage;
 pub mod state;
 pub mod ui;
