@@ -167,6 +167,12 @@ impl Stage {
         self.changed = true;
     }
 
+    /// Puts the camera at `camera` (a share link's view).
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
+        self.changed = true;
+    }
+
     /// Pointer `id` went down at `at` (CSS px on the canvas).
     pub fn press(&mut self, id: i32, at: [f64; 2]) {
         self.pointers.press(id, at);

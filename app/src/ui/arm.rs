@@ -15,6 +15,7 @@ use crate::arm_edit::{
     self, ArmForm, EditError, FILE_NAME, Field, JOINTS, LENGTHS, Row, STORAGE_KEY, short,
 };
 
+use super::context::SharedVisit;
 use super::files::storage;
 
 /// The arm the page opens with: the copy saved in this browser, or the paper's arm; and, when a
@@ -197,10 +198,14 @@ pub fn ArmPanel(
         }
     });
 
-    // Every change after the first (the arm the page opened with) is saved.
+    // Every change after the first (the arm the page opened with) is saved, except while a share
+    // link's situation is visited: then the student's own stays as saved, and Keep this (the
+    // visit's end) saves the arm shown.
+    let visiting = use_context::<SharedVisit>().map(|v| v.visiting);
     Effect::new(move |opened: Option<()>| {
         let current = arm.get();
-        if opened.is_some() {
+        let visiting = visiting.is_some_and(|v| v.get());
+        if opened.is_some() && !visiting {
             match save(&current) {
                 Ok(()) => {
                     if notice.is_some() && message.with_untracked(|m| *m == notice) {

@@ -5,11 +5,16 @@
 //! signal as a prop instead: the arm panel the arm, the target form its boxes, the drive buttons
 //! the mode and the sliders their angles.
 
+use std::cell::RefCell;
+use std::rc::Rc;
+
 use ik_core::workspace::MapMode;
 use ik_core::{Arm, Pose};
 use leptos::prelude::*;
 
-use crate::stage::Pick;
+use crate::render::Camera;
+use crate::share::LessonAt;
+use crate::stage::{Pick, Stage};
 use crate::state::{PitchMode, Readout, Request, fixed};
 
 /// The page's arm, read-only; the arm panel writes it. The 3D view, the readouts, the maps and
@@ -126,3 +131,112 @@ pub struct Held {
 /// calls once before any panel.
 #[derive(Clone, Copy)]
 pub struct ProgramPose(pub RwSignal<Option<Held>>);
+
+/// A share link's visit (`crate::share`, `ui::share`). Provided by the page's root; the share
+/// bar writes it, the panels that keep something in the browser read it.
+#[derive(Clone, Copy)]
+pub struct SharedVisit {
+    /// Whether the page shows a link's situation that the student has not kept: while it does,
+    /// nothing of the student's own is written to the browser's storage (the arm, the target,
+    /// the lessons' progress), so a link never overwrites it; Keep this clears it, and each of
+    /// them is saved then.
+    pub visiting: RwSignal<bool>,
+    /// What the link had wrong, in words, for the notice; the Lessons panel adds its lesson's.
+    pub problems: RwSignal<Vec<String>>,
+    /// The link's lesson and step for the Lessons panel to open (it opens the panel, and takes
+    /// the request back to `None`).
+    pub lesson: RwSignal<Option<LessonAt>>,
+}
+
+impl SharedVisit {
+    /// No visit: the student's own situation.
+    #[must_use]
+    pub fn new() -> Self {
+        Self {
+            visiting: RwSignal::new(false),
+            problems: RwSignal::new(Vec::new()),
+            lesson: RwSignal::new(None),
+        }
+    }
+}
+
+impl Default for SharedVisit {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// A lesson the Lessons panel shows.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LessonShown {
+    /// Its id.
+    pub id: String,
+    /// The step shown, from 0.
+    pub step: usize,
+    /// Whether it is one the page ships (a link can carry only those), not a teacher's.
+    pub shipped: bool,
+}
+
+/// The Lessons panel as a share link sees it: whether it is open, and the lesson it shows (its
+/// body writes that once loaded).
+#[derive(Clone, Copy)]
+pub struct PageLesson {
+    /// The panel's disclosure is open.
+    pub open: RwSignal<bool>,
+    /// The lesson shown, once the body is loaded.
+    pub shown: RwSignal<Option<LessonShown>>,
+}
+
+/// The 3D view's camera, for a share link: read when a link is made, set when one is opened.
+/// The view attaches its stage once it has one; a camera asked for before that is put on the
+/// stage when it comes.
+#[derive(Clone, Copy)]
+pub struct PageCamera {
+    stage: StoredValue<Option<Rc<RefCell<Stage>>>, LocalStorage>,
+    wanted: StoredValue<Option<Camera>>,
+}
+
+impl PageCamera {
+    /// No view yet.
+    #[must_use]
+    pub fn new() -> Self {
+        Self {
+            stage: StoredValue::new_local(None),
+            wanted: StoredValue::new(None),
+        }
+    }
+
+    /// The view's stage, from now on; a camera asked for earlier goes on it now.
+    pub fn attach(self, stage: &Rc<RefCell<Stage>>) {
+        if let Some(camera) = self.wanted.get_value() {
+            stage.borrow_mut().set_camera(camera);
+            self.wanted.set_value(None);
+        }
+        self.stage.set_value(Some(Rc::clone(stage)));
+    }
+
+    /// The camera the view shows now (`None`: no view yet).
+    #[must_use]
+    pub fn camera(self) -> Option<Camera> {
+        self.stage
+            .with_value(|s| s.as_ref().map(|s| *s.borrow().camera()))
+    }
+
+    /// Puts the view's camera at `camera` (when the view comes, if it has not yet).
+    pub fn show(self, camera: Camera) {
+        let attached = self.stage.with_value(|s| {
+            s.as_ref()
+                .map(|s| s.borrow_mut().set_camera(camera))
+                .is_some()
+        });
+        if !attached {
+            self.wanted.set_value(Some(camera));
+        }
+    }
+}
+
+impl Default for PageCamera {
+    fn default() -> Self {
+        Self::new()
+    }
+}

@@ -15,9 +15,13 @@ use leptos::prelude::*;
 use send_wrapper::SendWrapper;
 use wasm_bindgen::JsCast;
 
-use super::context::{PageArm, PageMap, PageReadout, PageRequest, PlaceTarget, ReplaceArm};
+use super::context::{
+    LessonShown, PageArm, PageLesson, PageMap, PageReadout, PageRequest, PlaceTarget, ReplaceArm,
+    SharedVisit,
+};
 use super::files::{chosen, storage, text_of};
 use crate::lessons::{self, Progress};
+use crate::share;
 
 /// Where a student's progress is kept.
 pub const PROGRESS_KEY: &str = "reachlab.lessons";
@@ -32,9 +36,18 @@ const MAX_LESSON_BYTES: f64 = 256.0 * 1024.0;
 /// The panel: a card with the lessons behind a disclosure.
 #[component]
 pub fn LessonsPanel() -> impl IntoView {
-    // A link to a lesson (`?lesson=URL`) opens the panel at once.
-    let linked = lesson_parameter().is_some();
-    let open = RwSignal::new(linked);
+    // A link to a lesson (`?lesson=URL`, or a share link's lesson) opens the panel at once, and
+    // so does a share link pasted later.
+    let visit = use_context::<SharedVisit>();
+    let asked = move || visit.is_some_and(|v| v.lesson.with(Option::is_some));
+    let linked = lesson_parameter().is_some() || asked();
+    let open = use_context::<PageLesson>().map_or_else(|| RwSignal::new(false), |l| l.open);
+    open.set(linked);
+    Effect::new(move |_| {
+        if asked() {
+            open.set(true);
+        }
+    });
     let opened = Memo::new(move |was: Option<&bool>| open.get() || was.copied().unwrap_or(false));
     let body = move || {
         opened
@@ -46,7 +59,7 @@ pub fn LessonsPanel() -> impl IntoView {
             <h2 id="lessons-title">"Lessons"</h2>
             <details
                 id="lessons-details"
-                open=linked
+                prop:open=move || open.get()
                 on:toggle=move |ev| {
                     if let Some(d) = ev
                         .target()
@@ -171,10 +184,15 @@ fn lessons_body() -> AnyView {
     };
     let steps = move || lesson().map_or(0, |l| l.steps.len());
 
-    // Every change of progress is kept (not the first run: what was just read).
+    // Every change of progress is kept (not the first run: what was just read), except while a
+    // share link's situation is visited: its lesson step is the link's, not the student's, until
+    // Keep this (which ends the visit, and this saves then).
+    let visit = use_context::<SharedVisit>();
     Effect::new(move |first: Option<()>| {
         progress.track();
+        let visiting = visit.is_some_and(|v| v.visiting.get());
         if first.is_some()
+            && !visiting
             && let Err(why) = progress.with_untracked(keep)
         {
             notice.set(Some((true, why)));
@@ -238,6 +256,49 @@ fn lessons_body() -> AnyView {
         answer.set(None);
         set_up(i.min(n.saturating_sub(1)));
     };
+    // A share link's lesson: shown at its step as the link has the page (its step's setup is not
+    // run again — the link carries the arm, target and map as the teacher left them).
+    if let Some(visit) = visit {
+        Effect::new(move |_| {
+            let Some(at) = visit.lesson.get() else {
+                return;
+            };
+            visit.lesson.set(None);
+            let list: Vec<(String, usize)> = lessons.with_untracked(|l| {
+                l.iter()
+                    .take(shipped_count)
+                    .map(|x| (x.id.clone(), x.steps.len()))
+                    .collect()
+            });
+            let found = share::find_lesson(list.iter().map(|(id, n)| (id.as_str(), *n)), &at);
+            match found {
+                Ok(found) => {
+                    current.set(found.index);
+                    if let Some((id, n)) = list.get(found.index) {
+                        progress.update(|p| p.go_to(id, found.step, *n));
+                    }
+                    outcome.set(None);
+                    tries.set(0);
+                    answer.set(None);
+                    if let Some(problem) = found.problem {
+                        visit.problems.update(|p| p.push(problem.to_string()));
+                    }
+                }
+                Err(problem) => visit.problems.update(|p| p.push(problem.to_string())),
+            }
+        });
+    }
+    // The lesson shown, for a share link.
+    if let Some(PageLesson { shown, .. }) = use_context::<PageLesson>() {
+        Effect::new(move |_| {
+            let at = lesson().map(|l| LessonShown {
+                id: l.id,
+                step: step(),
+                shipped: current.get() < shipped_count,
+            });
+            shown.set(at);
+        });
+    }
     let on_check = move |_| {
         let Some(l) = lesson() else {
             return;

@@ -17,6 +17,8 @@ mod lab;
 mod lessons;
 mod programs;
 mod readout;
+// Share links: Copy link, a link's visit, Keep this (app/src/share.rs).
+mod share;
 mod target;
 mod viewport;
 mod workspace;
@@ -28,7 +30,8 @@ mod install;
 use leptos::prelude::*;
 
 use self::context::{
-    Drive, PageArm, PageDrive, PageMap, PageReadout, PageRequest, ReplaceArm, SliderAngles,
+    Drive, PageArm, PageCamera, PageDrive, PageLesson, PageMap, PageReadout, PageRequest,
+    ReplaceArm, SharedVisit, SliderAngles,
 };
 use crate::state::{Form, Solved};
 
@@ -71,6 +74,15 @@ pub fn App() -> impl IntoView {
     provide_context(PageMap(RwSignal::new(
         ik_core::workspace::MapMode::Sensitivity,
     )));
+    // A share link's visit, the lesson shown and the view's camera (ui/share.rs reads and sets
+    // them; the share bar is built first, so a link's situation is in place before the panels
+    // read theirs).
+    provide_context(SharedVisit::new());
+    provide_context(PageLesson {
+        open: RwSignal::new(false),
+        shown: RwSignal::new(None),
+    });
+    provide_context(PageCamera::new());
     // The hardware link: the device-reported pose, also provided as context (connection.rs).
     let device_link = connection::provide_device_link();
 
@@ -102,6 +114,7 @@ pub fn App() -> impl IntoView {
             <p class="tagline">
                 "Inverse kinematics for a tabletop six-servo arm: move the target, watch the arm reach for it, and see where it can reach."
             </p>
+            <share::ShareBar />
         </header>
         <main class="layout">
             <section class="card stage" aria-labelledby="stage-title">

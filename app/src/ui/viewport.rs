@@ -17,7 +17,8 @@ use leptos::prelude::*;
 
 use super::connection::DeviceLink;
 use super::context::{
-    AimTarget, Drive, PageArm, PageDrive, PageReadout, PageRequest, ProgramPose, SliderAngles,
+    AimTarget, Drive, PageArm, PageCamera, PageDrive, PageReadout, PageRequest, ProgramPose,
+    SliderAngles,
 };
 use crate::link::now_ms;
 use crate::maps::{self, Envelope};
@@ -52,6 +53,10 @@ pub fn Viewport() -> impl IntoView {
         problem: set_problem,
     };
     let stage = Rc::new(RefCell::new(Stage::new(arm.get_untracked())));
+    // A share link reads the camera and sets it (ui/share.rs).
+    if let Some(camera) = use_context::<PageCamera>() {
+        camera.attach(&stage);
+    }
 
     // The device's reported pose (the hardware link's context), drawn as a ghost arm.
     if let Some(DeviceLink(link)) = use_context() {
