@@ -156,16 +156,22 @@ impl Camera {
         self.pick(ndc, aspect, Vec3::ZERO, Vec3::new(-s, c, 0.0))
     }
 
-    /// Where the ray through `ndc` meets the plane through `point` with normal `normal`.
-    fn pick(&self, ndc: [f32; 2], aspect: f32, point: Vec3, normal: Vec3) -> Option<[f32; 3]> {
-        let eye = self.eye();
+    /// The ray through a viewport point (`ndc`, −1..1 across and up): it starts at the eye, and
+    /// its direction is scaled so that its forward part is 1.
+    #[must_use]
+    pub fn ray(&self, ndc: [f32; 2], aspect: f32) -> (Vec3, Vec3) {
         let basis = self.basis();
-        // The ray's direction, scaled so that its forward part is 1: the viewport's half height
-        // is tan(fov / 2) at unit distance.
+        // The viewport's half height is tan(fov / 2) at unit distance.
         let half_height = (FOV_Y * 0.5).tan();
         let dir = basis.forward
             + basis.right * (ndc[0] * half_height * aspect)
             + basis.up * (ndc[1] * half_height);
+        (self.eye(), dir)
+    }
+
+    /// Where the ray through `ndc` meets the plane through `point` with normal `normal`.
+    fn pick(&self, ndc: [f32; 2], aspect: f32, point: Vec3, normal: Vec3) -> Option<[f32; 3]> {
+        let (eye, dir) = self.ray(ndc, aspect);
         let facing = dir.dot(normal);
         if facing.abs() < 1e-6 {
             return None;

@@ -11,7 +11,9 @@
 use glam::{Mat3, Vec3};
 use ik_core::kinematics::forward::{Chain, Frame};
 
-use super::scene::{EnvelopeDot, Scene, TABLE_X_BACK, TABLE_X_FRONT, TABLE_Y_HALF, srgb};
+use super::scene::{
+    EnvelopeDot, HandleMove, Scene, TABLE_X_BACK, TABLE_X_FRONT, TABLE_Y_HALF, srgb,
+};
 use super::shader::{DOT_MARKER, Vertex};
 
 /// Triangles and lines, ready to upload.
@@ -84,8 +86,33 @@ impl Mesh {
             mesh.line(foot, target, color);
             mesh.line(foot - 2.0 * Vec3::X, foot + 2.0 * Vec3::X, color);
             mesh.line(foot - 2.0 * Vec3::Y, foot + 2.0 * Vec3::Y, color);
+            if let Some(moves) = scene.held {
+                mesh.held_handle(target, moves, color);
+            }
         }
         mesh
+    }
+
+    /// The held handle marked: a ring round the target on the plane it slides across, or the
+    /// plumb line drawn on above it, the way it slides up and down.
+    fn held_handle(&mut self, target: Vec3, moves: HandleMove, color: [f32; 4]) {
+        const SEGMENTS: usize = 24;
+        const RING_RADIUS: f32 = 2.5;
+        const LINE_ABOVE: f32 = 6.0;
+        match moves {
+            HandleMove::Across => {
+                let rim = |i: usize| {
+                    let (s, c) = (i as f32 * core::f32::consts::TAU / SEGMENTS as f32).sin_cos();
+                    target + RING_RADIUS * Vec3::new(c, s, 0.0)
+                };
+                for i in 0..SEGMENTS {
+                    self.line(rim(i), rim(i + 1), color);
+                }
+            }
+            HandleMove::Height => {
+                self.line(target, target + LINE_ABOVE * Vec3::Z, color);
+            }
+        }
     }
 
     fn table(&mut self) {
@@ -393,6 +420,7 @@ mod tests {
             gripper_open: 1.0,
             target: Some(chain.tip()),
             reachable: true,
+            held: None,
             ghost: None,
             device: None,
             trail: vec![],
@@ -413,6 +441,42 @@ mod tests {
         for v in &mesh.triangles {
             assert!((Vec3::from(v.normal).length() - 1.0).abs() < 1e-3);
         }
+    }
+
+    #[test]
+    fn a_held_handle_is_marked_the_way_it_moves() {
+        let arm = Arm::paper();
+        let chain = arm.forward(&arm.home.joints);
+        let target = Vec3::new(20.0, 0.0, 10.0);
+        let mut scene = Scene {
+            chain,
+            wrist_roll: 0.0,
+            gripper_open: 1.0,
+            target: Some(target.to_array()),
+            reachable: true,
+            held: None,
+            ghost: None,
+            device: None,
+            trail: vec![],
+            envelope: Rc::from([]),
+            camera: Camera::preset(View::Home),
+        };
+        let free = Mesh::moving(&scene).lines.len();
+        scene.held = Some(HandleMove::Across);
+        let across = Mesh::moving(&scene).lines;
+        // A ring at the target's height, 2.5 cm round it.
+        let ring = &across[free..];
+        assert_eq!(ring.len(), 48);
+        for v in ring {
+            let p = position(v);
+            assert!((p.z - target.z).abs() < 1e-5);
+            assert!((p.distance(target) - 2.5).abs() < 1e-4);
+        }
+        scene.held = Some(HandleMove::Height);
+        let height = Mesh::moving(&scene).lines;
+        assert_eq!(height.len(), free + 2);
+        let top = position(&height[free + 1]);
+        assert!(top.abs_diff_eq(target + 6.0 * Vec3::Z, 1e-5), "{top}");
     }
 
     #[test]

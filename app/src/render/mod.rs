@@ -33,4 +33,4 @@ pub use gpu::Readback;
 pub use gpu::{Backend, RenderError, Renderer};
 pub use image::{ChannelOrder, Image};
 pub use meshes::Mesh;
-pub use scene::{EnvelopeDot, Scene, axis_labels};
+pub use scene::{EnvelopeDot, HandleMove, Scene, axis_labels};

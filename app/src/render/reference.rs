@@ -81,6 +81,7 @@ pub fn scene(pose: Pose) -> Scene {
         gripper_open: 1.0,
         target: Some(chain.tip()),
         reachable: true,
+        held: None,
         ghost: None,
         device: None,
         trail: Vec::new(),

@@ -25,6 +25,8 @@ pub struct Scene {
     pub target: Option<[f32; 3]>,
     /// Whether the target is reachable (green) or not (red).
     pub reachable: bool,
+    /// How the target's handle moves it while a pointer holds it (`None`: not held).
+    pub held: Option<HandleMove>,
     /// Where the arm is heading, drawn as a faint skeleton while it moves.
     pub ghost: Option<Chain>,
     /// The pose a connected device reports, drawn as a violet skeleton.
@@ -36,6 +38,15 @@ pub struct Scene {
     pub envelope: Rc<[EnvelopeDot]>,
     /// The camera.
     pub camera: Camera,
+}
+
+/// How the target's handle, held by a pointer, moves the target; the view marks which.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HandleMove {
+    /// Across the horizontal plane at the target's height: X and Y change.
+    Across,
+    /// Up and down its plumb line: only Z changes.
+    Height,
 }
 
 /// One dot of the envelope's point cloud.

@@ -32,6 +32,12 @@ impl Pointers {
         self.down.push((id, at));
     }
 
+    /// Whether no pointer is down.
+    #[must_use]
+    pub fn is_idle(&self) -> bool {
+        self.down.is_empty()
+    }
+
     /// Pointer `id` moved to `at`; `pan` when the shift key or the right button is held. `None`
     /// for a pointer that is not down on the canvas (a mouse passing over).
     pub fn drag(&mut self, id: i32, at: [f64; 2], pan: bool) -> Option<Gesture> {

@@ -3,8 +3,9 @@
 //! A [`Stage`] holds the arm being drawn and where it is heading (an [`Animator`], ik-core's
 //! motion code at the firmware's speed), the target marker, the connected device's ghost, the
 //! tip's trail, the envelope's dots and the camera; it turns pointer, wheel and key input into
-//! camera moves ([`gestures`]) and a click on the table into a new target ([`Pick`]); and each
-//! frame it hands the renderer one [`Scene`]. No Leptos and no DOM, so all of that is tested on
+//! camera moves ([`gestures`]), a click on the table into a new target ([`Pick`]) and a drag of
+//! the target's ball or plumb line into a target moved live ([`handle`]); and each frame it hands
+//! the renderer one [`Scene`]. No Leptos and no DOM, so all of that is tested on
 //! the host.
 //!
 //! The [`Screen`] draws a stage on the page's canvas with the wgpu renderer, in the wasm build
@@ -14,6 +15,7 @@
 
 mod animator;
 pub mod gestures;
+pub mod handle;
 mod screen;
 
 use std::collections::VecDeque;
@@ -23,6 +25,7 @@ use ik_core::{Arm, Joints, Pose};
 
 pub use self::animator::Animator;
 use self::gestures::{Gesture, Pointers};
+use self::handle::{Grip, Part};
 pub use self::screen::Screen;
 use crate::render::{Camera, EnvelopeDot, Scene, View};
 use crate::state::{Readout, Request, joints_from_sliders};
@@ -70,6 +73,8 @@ pub struct Stage {
     /// Whether the arm has been put on a first pose (it jumps there; later poses animate).
     placed: bool,
     pointers: Pointers,
+    /// The target's handle while a pointer holds it: that pointer's id, and the grip.
+    grip: Option<(i32, Grip)>,
     /// Whether anything drawn changed since the last [`Stage::drawn`].
     changed: bool,
 }
@@ -89,6 +94,7 @@ impl Stage {
             envelope: Rc::from([]),
             placed: false,
             pointers: Pointers::default(),
+            grip: None,
             changed: true,
         }
     }
@@ -124,6 +130,7 @@ impl Stage {
     /// into its limits); no trail.
     pub fn follow_sliders(&mut self, degrees: [f32; 4]) {
         self.target = None;
+        self.grip = None;
         self.animator.jump(&joints_from_sliders(&self.arm, degrees));
         self.placed = true;
         self.trail.clear();
@@ -135,6 +142,7 @@ impl Stage {
     /// heading for a jog's pose at the animation's speed.
     pub fn follow_program(&mut self, pose: Pose, playback: bool) {
         self.target = None;
+        self.grip = None;
         self.reachable = true;
         if playback || !self.placed {
             let tip = self.arm.tip(&pose.joints);
@@ -167,17 +175,66 @@ impl Stage {
         self.changed = true;
     }
 
-    /// Pointer `id` went down at `at` (CSS px on the canvas).
-    pub fn press(&mut self, id: i32, at: [f64; 2]) {
-        self.pointers.press(id, at);
+    /// Pointer `id` went down at `at` on a canvas of `size` (CSS px): if it is the first pointer
+    /// down and on the target's handle, it grabs it (`height`: Shift held, the ball moves the
+    /// target up and down) and this returns true; otherwise see [`Stage::press`].
+    pub fn grab(&mut self, id: i32, at: [f64; 2], size: [f64; 2], height: bool) -> bool {
+        if self.grip.is_some() || !self.pointers.is_idle() {
+            return false;
+        }
+        let Some(target) = self.target else {
+            return false;
+        };
+        let Some(grip) = Grip::grab(&self.camera, size, at, target, height) else {
+            return false;
+        };
+        self.grip = Some((id, grip));
+        self.changed = true;
+        true
     }
 
-    /// Pointer `id` moved to `at`: orbit, or pan when `pan` (shift or the right button), or
-    /// pinch-zoom with a second finger.
-    pub fn drag(&mut self, id: i32, at: [f64; 2], pan: bool) {
-        let Some(gesture) = self.pointers.drag(id, at, pan) else {
-            return;
-        };
+    /// Pointer `id` went down at `at` (CSS px on the canvas), not on the handle: a camera
+    /// gesture starts. While the handle is held, other pointers are ignored: a second finger must
+    /// not turn the view under the one dragging it.
+    pub fn press(&mut self, id: i32, at: [f64; 2]) {
+        if self.grip.is_none() {
+            self.pointers.press(id, at);
+        }
+    }
+
+    /// The part of the target's handle under `at` on a canvas of `size` (CSS px), for the
+    /// pointer's shape; `None` when there is none (no target shown, or away from it).
+    #[must_use]
+    pub fn handle_under(&self, at: [f64; 2], size: [f64; 2]) -> Option<Part> {
+        handle::part_under(&self.camera, size, at, self.target?)
+    }
+
+    /// Where the target's handle (its ball) is on a canvas of `size` (CSS px); `None` when no
+    /// target is shown or it is behind the eye.
+    #[must_use]
+    pub fn handle_at(&self, size: [f64; 2]) -> Option<[f64; 2]> {
+        handle::to_pixel(&self.camera, self.target?, size)
+    }
+
+    /// Whether a pointer holds the target's handle.
+    #[must_use]
+    pub fn is_holding(&self) -> bool {
+        self.grip.is_some()
+    }
+
+    /// Pointer `id` moved to `at`. Holding the handle, it returns where that puts the target
+    /// (the caller writes it into the boxes; the camera stays). Otherwise it orbits, or pans when
+    /// `pan` (shift or the right button), or pinch-zooms with a second finger, and returns
+    /// `None`.
+    pub fn drag(&mut self, id: i32, at: [f64; 2], pan: bool) -> Option<Pick> {
+        if let Some((held, grip)) = &self.grip {
+            return if *held == id {
+                grip.drag(&self.camera, at)
+            } else {
+                None
+            };
+        }
+        let gesture = self.pointers.drag(id, at, pan)?;
         match gesture {
             Gesture::Orbit([dx, dy]) => self
                 .camera
@@ -188,16 +245,33 @@ impl Stage {
             Gesture::Pinch(ratio) => self.camera.zoom(ratio as f32),
         }
         self.changed = true;
+        None
     }
 
-    /// Pointer `id` came up; returns whether it was a click (then see [`Stage::pick`]).
+    /// Pointer `id` came up; returns whether it was a click (then see [`Stage::pick`]). Letting
+    /// go of the handle is never a click: the target stays where the drag put it.
     pub fn release(&mut self, id: i32) -> bool {
+        if self.let_go(id) {
+            return false;
+        }
         self.pointers.release(id)
     }
 
     /// Pointer `id` was cancelled.
     pub fn cancel(&mut self, id: i32) {
-        self.pointers.cancel(id);
+        if !self.let_go(id) {
+            self.pointers.cancel(id);
+        }
+    }
+
+    /// Drops the handle if pointer `id` holds it; returns whether it did.
+    fn let_go(&mut self, id: i32) -> bool {
+        if self.grip.is_some_and(|(held, _)| held == id) {
+            self.grip = None;
+            self.changed = true;
+            return true;
+        }
+        false
     }
 
     /// The wheel turned by `delta_y` (the browser's units; positive: towards the user).
@@ -234,15 +308,7 @@ impl Stage {
         request: &Request,
         height: bool,
     ) -> Option<Pick> {
-        let [w, h] = size;
-        if w < 1.0 || h < 1.0 {
-            return None;
-        }
-        let ndc = [
-            (2.0 * at[0] / w - 1.0) as f32,
-            (1.0 - 2.0 * at[1] / h) as f32,
-        ];
-        let aspect = (w / h) as f32;
+        let (ndc, aspect) = handle::to_ndc(at, size)?;
         let r = request;
         if height {
             // X and Y stay: the plane through the base and the target.
@@ -319,6 +385,7 @@ impl Stage {
             gripper_open: 1.0,
             target: self.target,
             reachable: self.reachable,
+            held: self.grip.map(|(_, grip)| grip.moves()),
             ghost: self.is_moving().then(|| arm.forward(&self.animator.goal())),
             device: self.device.map(|j| arm.forward(&j)),
             trail: self.trail.iter().copied().collect(),

@@ -1,6 +1,7 @@
 //! A [`Stage`] drawn on the page's canvas: the wgpu renderer, the axis numbers laid over the
 //! canvas, and the figures the tests and `cargo xtask bench` read from the canvas's attributes
-//! (`data-moving`, `data-first-frame-ms`, `data-frames`, `data-frame-script-ms`).
+//! (`data-moving`, `data-first-frame-ms`, `data-frames`, `data-frame-script-ms`, and
+//! `data-handle-at`: where the target's handle was drawn, "x y" in CSS px, for a test to grab).
 //!
 //! The renderer exists only in the wasm build; on the host a screen only moves the stage on, so
 //! that the component compiles there too.
@@ -33,6 +34,10 @@ pub struct Screen {
     frames: u64,
     #[cfg(target_arch = "wasm32")]
     frame_script_ms: f64,
+    /// The handle's place last written to `data-handle-at` (CSS px): rewritten only when it
+    /// moves, so a frame of the arm moving formats nothing for it.
+    #[cfg(target_arch = "wasm32")]
+    handle_at: Option<[f64; 2]>,
     /// A picture of the next frame asked for: handed its PNG `data:` URL (`None`: no renderer).
     capture: Option<Box<dyn FnOnce(Option<String>)>>,
 }
@@ -56,6 +61,8 @@ impl Screen {
             frames: 0,
             #[cfg(target_arch = "wasm32")]
             frame_script_ms: 0.0,
+            #[cfg(target_arch = "wasm32")]
+            handle_at: None,
             capture: None,
         }
     }
@@ -131,6 +138,14 @@ impl Screen {
         }
         if let Some(labels) = &self.labels {
             place_labels(labels, stage.camera(), w, h);
+        }
+        let handle_at = stage.handle_at([w, h]);
+        if handle_at != self.handle_at {
+            self.handle_at = handle_at;
+            let _ = match handle_at {
+                Some([x, y]) => canvas.set_attribute("data-handle-at", &format!("{x:.1} {y:.1}")),
+                None => canvas.remove_attribute("data-handle-at"),
+            };
         }
         stage.drawn();
         self.stale = false;

@@ -1,6 +1,7 @@
 use ik_core::Arm;
 
 use super::*;
+use crate::render::HandleMove;
 use crate::state::{PitchMode, Readout};
 
 fn request(x: f32, y: f32, z: f32) -> Request {
@@ -189,6 +190,66 @@ fn a_click_picks_the_point_under_it() {
     assert!((z - 18.0).abs() < 0.05, "{z}");
     // A canvas with no size picks nothing.
     assert_eq!(stage.pick([0.0, 0.0], [0.0, 0.0], &here, false), None);
+}
+
+#[test]
+fn dragging_the_handle_moves_the_target_and_not_the_camera() {
+    let mut stage = Stage::new(Arm::paper());
+    following(&mut stage, &request(20.0, 5.0, 10.0), None);
+    let size = [800.0, 500.0];
+    let home = *stage.camera();
+    let at =
+        |stage: &Stage, point: [f32; 3]| handle::to_pixel(stage.camera(), point, size).unwrap();
+    let ball = at(&stage, [20.0, 5.0, 10.0]);
+    assert_eq!(
+        stage.handle_at(size),
+        Some(ball),
+        "what the canvas tells a test"
+    );
+    assert_eq!(stage.handle_under(ball, size), Some(Part::Ball));
+    assert!(stage.grab(1, ball, size, false));
+    assert!(stage.is_holding());
+    assert_eq!(stage.scene().held, Some(HandleMove::Across));
+    let Some(Pick::Across([x, y])) = stage.drag(1, at(&stage, [26.0, 1.0, 10.0]), false) else {
+        panic!("the handle is held");
+    };
+    assert!((x - 26.0).abs() < 0.05 && (y - 1.0).abs() < 0.05, "{x} {y}");
+    // A second finger neither grabs nor turns the view while the first holds the handle.
+    assert!(!stage.grab(2, ball, size, false));
+    stage.press(2, [10.0, 10.0]);
+    assert_eq!(stage.drag(2, [200.0, 10.0], false), None);
+    assert_eq!(
+        *stage.camera(),
+        home,
+        "the camera stays while the handle is dragged"
+    );
+    assert!(!stage.release(2));
+    assert!(!stage.release(1), "letting go of the handle is not a click");
+    assert!(!stage.is_holding());
+    assert_eq!(stage.scene().held, None);
+
+    // Shift on the ball: up and down only.
+    assert!(stage.grab(3, ball, size, true));
+    let Some(Pick::Height(z)) = stage.drag(3, at(&stage, [20.0, 5.0, 16.0]), false) else {
+        panic!("the handle is held");
+    };
+    assert!((z - 16.0).abs() < 0.05, "{z}");
+    stage.cancel(3);
+    assert!(!stage.is_holding());
+
+    // Away from the handle a drag still turns the view.
+    assert!(!stage.grab(4, [20.0, 20.0], size, false));
+    stage.press(4, [20.0, 20.0]);
+    assert_eq!(stage.drag(4, [80.0, 20.0], false), None);
+    assert_ne!(stage.camera().yaw, home.yaw);
+    assert!(!stage.release(4));
+
+    // Joint mode shows no handle, and lets go of a held one.
+    stage.look_from(View::Home);
+    assert!(stage.grab(5, ball, size, false));
+    stage.follow_sliders([0.0, 90.0, 0.0, 0.0]);
+    assert!(!stage.is_holding());
+    assert_eq!(stage.handle_under(ball, size), None);
 }
 
 #[test]

@@ -22,6 +22,7 @@ use super::context::{
 use crate::link::now_ms;
 use crate::maps::{self, Envelope};
 use crate::render::{EnvelopeDot, View, axis_labels};
+use crate::stage::handle::Part;
 use crate::stage::{Screen, Stage};
 use crate::state::Request;
 
@@ -164,20 +165,54 @@ pub fn Viewport() -> impl IntoView {
     };
 
     let at = |ev: &leptos::ev::PointerEvent| [f64::from(ev.offset_x()), f64::from(ev.offset_y())];
+    let size = move || {
+        canvas_ref.get_untracked().map_or([0.0; 2], |c| {
+            [f64::from(c.client_width()), f64::from(c.client_height())]
+        })
+    };
     let on_down = {
         let stage = Rc::clone(&stage);
         move |ev: leptos::ev::PointerEvent| {
-            stage.borrow_mut().press(ev.pointer_id(), at(&ev));
+            let mut s = stage.borrow_mut();
+            let (id, here) = (ev.pointer_id(), at(&ev));
+            // Only the main button or a finger grabs the handle; the right button still pans.
+            let height = ev.shift_key() || ev.alt_key();
+            if ev.button() != 0 || !s.grab(id, here, size(), height) {
+                s.press(id, here);
+            }
+            // The capture keeps the drag going outside the canvas, the handle's as the camera's.
             if let Some(c) = canvas_ref.get_untracked() {
                 let _ = c.set_pointer_capture(ev.pointer_id());
+                grab_shape(&c, s.is_holding().then_some("held"));
             }
         }
     };
     let on_move = {
         let stage = Rc::clone(&stage);
         move |ev: leptos::ev::PointerEvent| {
-            let pan = ev.shift_key() || ev.buttons() & 2 != 0;
-            stage.borrow_mut().drag(ev.pointer_id(), at(&ev), pan);
+            let pick = {
+                let mut s = stage.borrow_mut();
+                if ev.buttons() == 0
+                    && let Some(c) = canvas_ref.get_untracked()
+                {
+                    // Hovering: the pointer's shape says what a press here would grab.
+                    let part = s.handle_under(at(&ev), size());
+                    grab_shape(
+                        &c,
+                        part.map(|p| match p {
+                            Part::Ball => "ball",
+                            Part::Line => "line",
+                        }),
+                    );
+                }
+                let pan = ev.shift_key() || ev.buttons() & 2 != 0;
+                s.drag(ev.pointer_id(), at(&ev), pan)
+            };
+            // Written with the stage let go, as a click's pick is: the boxes' change comes back
+            // to it through effects, and the target solves as for a slider's input.
+            if let Some(pick) = pick {
+                aim.aim(pick);
+            }
         }
     };
     let on_up = {
@@ -185,15 +220,15 @@ pub fn Viewport() -> impl IntoView {
         move |ev: leptos::ev::PointerEvent| {
             let pick = {
                 let mut s = stage.borrow_mut();
-                if !s.release(ev.pointer_id()) || drive.get_untracked() != Drive::Target {
+                let click = s.release(ev.pointer_id());
+                if let Some(c) = canvas_ref.get_untracked() {
+                    grab_shape(&c, None);
+                }
+                if !click || drive.get_untracked() != Drive::Target {
                     return;
                 }
-                let Some(c) = canvas_ref.get_untracked() else {
-                    return;
-                };
-                let size = [f64::from(c.client_width()), f64::from(c.client_height())];
                 let height = ev.alt_key() || ev.ctrl_key();
-                s.pick(at(&ev), size, &request.get_untracked(), height)
+                s.pick(at(&ev), size(), &request.get_untracked(), height)
             };
             // Written with the stage let go: the boxes' change comes back to it through effects.
             if let Some(pick) = pick {
@@ -203,7 +238,12 @@ pub fn Viewport() -> impl IntoView {
     };
     let on_cancel = {
         let stage = Rc::clone(&stage);
-        move |ev: leptos::ev::PointerEvent| stage.borrow_mut().cancel(ev.pointer_id())
+        move |ev: leptos::ev::PointerEvent| {
+            stage.borrow_mut().cancel(ev.pointer_id());
+            if let Some(c) = canvas_ref.get_untracked() {
+                grab_shape(&c, None);
+            }
+        }
     };
     let on_wheel = {
         let stage = Rc::clone(&stage);
@@ -228,7 +268,7 @@ pub fn Viewport() -> impl IntoView {
                 id="scene"
                 tabindex="0"
                 role="img"
-                aria-label="The arm in 3D. Drag or use the arrow keys to turn the view, scroll or press + and − to zoom, shift-drag to pan; click the table to move the target there, alt-click to set its height."
+                aria-label="The arm in 3D. Drag or use the arrow keys to turn the view, scroll or press + and − to zoom, shift-drag to pan; click the table to move the target there, alt-click to set its height; drag the target's ball to move it across the table, or its vertical line (or shift-drag the ball) to raise and lower it. The target boxes set it from the keyboard."
                 on:pointerdown=on_down
                 on:pointermove=on_move
                 on:pointerup=on_up
@@ -287,6 +327,19 @@ pub fn Viewport() -> impl IntoView {
             </div>
         </div>
     }
+}
+
+/// Marks the canvas with what the pointer would grab or holds (`data-grab`: `ball`, `line`,
+/// `held`), for the pointer's shape in the style sheet; `None` clears it.
+fn grab_shape(canvas: &web_sys::HtmlCanvasElement, part: Option<&str>) {
+    // Hovering writes this on every move: leave the attribute alone when it says so already.
+    if canvas.get_attribute("data-grab").as_deref() == part {
+        return;
+    }
+    let _ = match part {
+        Some(part) => canvas.set_attribute("data-grab", part),
+        None => canvas.remove_attribute("data-grab"),
+    };
 }
 
 /// Starts a renderer on the screen's canvas: it draws once the graphics device is up, and the
