@@ -4,7 +4,7 @@
 //! The arm is drawn from the frames of ik-core's forward kinematics (the same maths the firmware
 //! runs): a box along each link, a cylinder on each pitch axis, a gripper on the rolled wrist.
 //! Around it the table and its grid, the envelope's dots, the skeletons of the ghost and device
-//! poses, the tip's trail and the target. The building blocks (box, cylinder, sphere, line) work
+//! poses, the tip's trail, a planned program's path ([`Mesh::path`]) and the target. The building blocks (box, cylinder, sphere, line) work
 //! on glam vectors; a [`Frame`]'s axes become a [`Mat3`] whose columns are the box's edges.
 //! Plain Rust, tested on the host.
 
@@ -31,6 +31,23 @@ const JOINT_RADIUS: f32 = 2.0;
 const JOINT_HALF_LENGTH: f32 = 2.1;
 /// Length of the gripper at the end of the hand (cm).
 const GRIPPER_LENGTH: f32 = 4.0;
+/// Each jaw's half thickness across the opening (cm).
+const JAW_HALF_THICKNESS: f32 = 0.3;
+/// The colours of a program's planned path and of the tip's trail, as the view's key names them.
+const PATH_COLOUR: u32 = 0x2563eb;
+const TRAIL_COLOUR: u32 = 0xf59e0b;
+
+/// How far each jaw's middle sits from the hand's axis (cm) at `open` (0 closed … 1 open): the
+/// inner faces meet at 0.4 cm apart when closed and stand 3.4 cm apart wide open.
+#[must_use]
+pub fn jaw_offset(open: f32) -> f32 {
+    let open = if open.is_finite() {
+        open.clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    0.5 + 1.5 * open
+}
 
 /// A frame's axes as the columns of a rotation: x along the link, y the pitch axis, z the third.
 fn axes(frame: &Frame) -> Mat3 {
@@ -38,13 +55,31 @@ fn axes(frame: &Frame) -> Mat3 {
 }
 
 impl Mesh {
-    /// The geometry for a scene: [`Mesh::scenery`] and [`Mesh::moving`] together.
+    /// The geometry for a scene: [`Mesh::scenery`], [`Mesh::path`] and [`Mesh::moving`]
+    /// together.
     #[must_use]
     pub fn build(scene: &Scene) -> Self {
         let mut mesh = Self::scenery(&scene.envelope);
+        let path = Self::path(scene.path.as_deref().unwrap_or_default());
         let moving = Self::moving(scene);
-        mesh.triangles.extend_from_slice(&moving.triangles);
-        mesh.lines.extend_from_slice(&moving.lines);
+        for part in [path, moving] {
+            mesh.triangles.extend_from_slice(&part.triangles);
+            mesh.lines.extend_from_slice(&part.lines);
+        }
+        mesh
+    }
+
+    /// A planned program's tool-tip path: unlit lines from each point to the next. The renderer
+    /// keeps it in a buffer of its own, written only when the plan changes; the tip's trail,
+    /// drawn after it, covers it where the tip has been.
+    #[must_use]
+    pub fn path(points: &[[f32; 3]]) -> Self {
+        let mut mesh = Self::default();
+        mesh.lines.reserve(2 * points.len().saturating_sub(1));
+        let colour = srgb(PATH_COLOUR, 1.0);
+        for pair in points.windows(2) {
+            mesh.line(Vec3::from(pair[0]), Vec3::from(pair[1]), colour);
+        }
         mesh
     }
 
@@ -69,7 +104,7 @@ impl Mesh {
         if let Some(device) = &scene.device {
             mesh.skeleton(device, srgb(0x7c3aed, 0.9));
         }
-        let trail = srgb(0xf59e0b, 0.9);
+        let trail = srgb(TRAIL_COLOUR, 0.9);
         for pair in scene.trail.windows(2) {
             mesh.line(Vec3::from(pair[0]), Vec3::from(pair[1]), trail);
         }
@@ -199,13 +234,14 @@ impl Mesh {
         self.gripper(&chain.wrist.rolled(roll), hand_length, open, body);
     }
 
-    /// A palm across the hand and two fingers reaching the tool tip, opened along the rolled
-    /// frame's y axis.
+    /// A palm across the hand and two jaws reaching the tool tip, opened along the rolled
+    /// frame's y axis: the wrist roll turns the plane the jaws close in (level at roll 0, as the
+    /// paper's servo table has it), and `open` spreads them ([`jaw_offset`]).
     fn gripper(&mut self, hand: &Frame, hand_length: f32, open: f32, color: [f32; 4]) {
         let axes = axes(hand);
         let along_hand = |distance: f32| hand.origin + axes.x_axis * distance;
         let palm_at = hand_length - GRIPPER_LENGTH;
-        let gap = 0.5 + 1.5 * open.clamp(0.0, 1.0);
+        let gap = jaw_offset(open);
         self.cuboid(
             along_hand(palm_at),
             axes,
@@ -215,7 +251,7 @@ impl Mesh {
         for side in [-1.0, 1.0] {
             let root = along_hand(palm_at + GRIPPER_LENGTH * 0.5);
             let centre = root + axes.y_axis * (side * gap);
-            let half = Vec3::new(GRIPPER_LENGTH * 0.5, 0.3, 0.8);
+            let half = Vec3::new(GRIPPER_LENGTH * 0.5, JAW_HALF_THICKNESS, 0.8);
             self.cuboid(centre, axes, half, color);
         }
     }
@@ -424,6 +460,7 @@ mod tests {
             ghost: None,
             device: None,
             trail: vec![],
+            path: None,
             envelope: Rc::from([]),
             camera: Camera::preset(View::Home),
         };
@@ -458,6 +495,7 @@ mod tests {
             ghost: None,
             device: None,
             trail: vec![],
+            path: None,
             envelope: Rc::from([]),
             camera: Camera::preset(View::Home),
         };
@@ -477,6 +515,96 @@ mod tests {
         assert_eq!(height.len(), free + 2);
         let top = position(&height[free + 1]);
         assert!(top.abs_diff_eq(target + 6.0 * Vec3::Z, 1e-5), "{top}");
+    }
+
+    /// The middle of the box whose 36 vertices start at `first`.
+    fn box_centre(mesh: &Mesh, first: usize) -> Vec3 {
+        mesh.triangles[first..first + 36]
+            .iter()
+            .map(position)
+            .sum::<Vec3>()
+            / 36.0
+    }
+
+    #[test]
+    fn the_jaws_open_with_the_gripper_across_the_rolled_hand() {
+        let arm = Arm::paper();
+        let chain = arm.forward(&Joints::from_degrees([30.0, 60.0, -40.0, -60.0]));
+        let hand_length = chain.tool.origin.distance(chain.wrist.origin);
+        let mut last_apart = 0.0;
+        for open in [0.0, 0.5, 1.0] {
+            for roll_deg in [0.0f32, 90.0, -35.0] {
+                let hand = chain.wrist.rolled(roll_deg.to_radians());
+                let mut mesh = Mesh::default();
+                mesh.gripper(&hand, hand_length, open, [1.0; 4]);
+                // A palm, then two jaws: three boxes.
+                assert_eq!(mesh.triangles.len(), 3 * 36);
+                let [left, right] = [36, 72].map(|first| box_centre(&mesh, first));
+                let apart = right - left;
+                // The jaws stand apart along the rolled hand's y axis, twice the offset...
+                let expected = hand.y_axis * (2.0 * jaw_offset(open));
+                assert!(
+                    apart.abs_diff_eq(expected, 1e-4),
+                    "open {open}, roll {roll_deg}°: {apart} vs {expected}"
+                );
+                // ...so the roll turns the plane they close in: level at 0°, upright at 90°.
+                if roll_deg == 90.0 {
+                    assert!(apart.normalize().dot(chain.wrist.z_axis).abs() > 0.999);
+                }
+                // Both reach towards the tool tip, halfway along the gripper.
+                let middle = (left + right) * 0.5;
+                let tip = Vec3::from(chain.tip());
+                assert!((middle.distance(tip) - GRIPPER_LENGTH * 0.5).abs() < 1e-3);
+            }
+            let apart = 2.0 * jaw_offset(open) - 2.0 * JAW_HALF_THICKNESS;
+            assert!(apart > last_apart, "opening widens the gap: {apart}");
+            last_apart = apart;
+        }
+        // Closed, the inner faces nearly meet; a bad opening draws them half open.
+        assert!((2.0 * (jaw_offset(0.0) - JAW_HALF_THICKNESS) - 0.4).abs() < 1e-6);
+        assert_eq!(jaw_offset(f32::NAN), jaw_offset(0.5));
+        assert_eq!(jaw_offset(7.0), jaw_offset(1.0));
+    }
+
+    #[test]
+    fn a_path_is_drawn_point_to_point_apart_from_the_moving_part() {
+        let points = [
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 1.0],
+            [1.0, 2.0, 1.0],
+            [1.0, 2.0, 3.0],
+        ];
+        let mesh = Mesh::path(&points);
+        assert!(mesh.triangles.is_empty());
+        assert_eq!(mesh.lines.len(), 6);
+        for (k, pair) in mesh.lines.chunks(2).enumerate() {
+            assert_eq!(pair[0].position, points[k]);
+            assert_eq!(pair[1].position, points[k + 1]);
+            assert_eq!(pair[0].color, srgb(PATH_COLOUR, 1.0));
+        }
+        assert!(Mesh::path(&points[..1]).lines.is_empty());
+        assert!(Mesh::path(&[]).lines.is_empty());
+        // The scene's path is in the whole picture but never in the part written every frame.
+        let arm = Arm::paper();
+        let chain = arm.forward(&arm.home.joints);
+        let mut scene = Scene {
+            chain,
+            wrist_roll: 0.0,
+            gripper_open: 0.5,
+            target: None,
+            reachable: true,
+            held: None,
+            ghost: None,
+            device: None,
+            trail: vec![],
+            path: None,
+            envelope: Rc::from([]),
+            camera: Camera::preset(View::Home),
+        };
+        let without = (Mesh::build(&scene).lines.len(), Mesh::moving(&scene));
+        scene.path = Some(std::sync::Arc::from(points));
+        assert_eq!(Mesh::build(&scene).lines.len(), without.0 + 6);
+        assert_eq!(Mesh::moving(&scene), without.1);
     }
 
     #[test]

@@ -85,6 +85,7 @@ pub fn scene(pose: Pose) -> Scene {
         ghost: None,
         device: None,
         trail: Vec::new(),
+        path: None,
         envelope: ring(),
         camera: CAMERA,
     }

@@ -7,6 +7,7 @@
 //! host.
 
 use std::rc::Rc;
+use std::sync::Arc;
 
 use ik_core::kinematics::forward::Chain;
 
@@ -19,7 +20,7 @@ pub struct Scene {
     pub chain: Chain,
     /// Wrist roll of the displayed pose (rad).
     pub wrist_roll: f32,
-    /// Gripper opening, 0 closed to 1 open.
+    /// Gripper opening, 0 closed to 1 open (the stage maps the gripper's angle onto its limits).
     pub gripper_open: f32,
     /// The target (cm), if there is one to show.
     pub target: Option<[f32; 3]>,
@@ -33,6 +34,9 @@ pub struct Scene {
     pub device: Option<Chain>,
     /// Recent tip positions, oldest first (cm).
     pub trail: Vec<[f32; 3]>,
+    /// A planned program's tool-tip path, start first (cm), while one is planned. Shared, not
+    /// copied: the renderer rebuilds its lines only when this is a different list.
+    pub path: Option<Arc<[[f32; 3]]>>,
     /// The reachable envelope's rim as dots; empty when it is hidden. Shared, not copied, from
     /// frame to frame.
     pub envelope: Rc<[EnvelopeDot]>,

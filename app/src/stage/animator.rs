@@ -26,19 +26,16 @@ impl Animator {
         }
     }
 
-    /// Heads for `joints` (the wrist roll and gripper stay), all joints arriving together (as
-    /// the firmware moves to a pose).
-    pub fn aim(&mut self, joints: &Joints) {
-        let goal = self.motion.target().with_joints(*joints);
+    /// Heads for `pose`, all six joints (the wrist roll and the gripper too) arriving together,
+    /// as the firmware moves to a pose.
+    pub fn aim(&mut self, pose: &Pose) {
         // Refused only for non-finite joints, which ik-core never returns; the arm then stays.
-        let _ = self.motion.set_target(goal, Plan::together());
+        let _ = self.motion.set_target(*pose, Plan::together());
     }
 
-    /// Puts the arm at `joints` at once (joint mode drives the pose directly).
-    pub fn jump(&mut self, joints: &Joints) {
-        let _ = self
-            .motion
-            .reset(self.motion.position().with_joints(*joints));
+    /// Puts the arm at `pose` at once (joint mode and playback drive the pose directly).
+    pub fn jump(&mut self, pose: &Pose) {
+        let _ = self.motion.reset(*pose);
         self.pending = 0.0;
     }
 
@@ -96,7 +93,7 @@ mod tests {
         let arm = Arm::paper();
         let mut a = Animator::new(arm.home);
         let goal = Joints::from_degrees([45.0, 60.0, -30.0, -60.0]);
-        a.aim(&goal);
+        a.aim(&arm.home.with_joints(goal));
         assert!(!a.is_settled());
         // The largest move sets the time: at 90 °/s it takes its degrees / 90 seconds.
         let longest = goal
@@ -120,7 +117,7 @@ mod tests {
         assert!(a.is_settled());
         assert_eq!(a.joints(), goal);
         assert!(!a.advance(1.0));
-        a.jump(&arm.home.joints);
+        a.jump(&arm.home);
         assert_eq!(a.joints(), arm.home.joints);
     }
 }

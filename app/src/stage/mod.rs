@@ -2,7 +2,7 @@
 //!
 //! A [`Stage`] holds the arm being drawn and where it is heading (an [`Animator`], ik-core's
 //! motion code at the firmware's speed), the target marker, the connected device's ghost, the
-//! tip's trail, the envelope's dots and the camera; it turns pointer, wheel and key input into
+//! tip's trail ([`trail`]), a planned program's tool-tip path, the envelope's dots and the camera; it turns pointer, wheel and key input into
 //! camera moves ([`gestures`]), a click on the table into a new target ([`Pick`]) and a drag of
 //! the target's ball or plumb line into a target moved live ([`handle`]); and each frame it hands
 //! the renderer one [`Scene`]. No Leptos and no DOM, so all of that is tested on
@@ -17,23 +17,22 @@ mod animator;
 pub mod gestures;
 pub mod handle;
 mod screen;
+pub mod trail;
 
-use std::collections::VecDeque;
 use std::rc::Rc;
+use std::sync::Arc;
 
-use ik_core::{Arm, Joints, Pose};
+use ik_core::{Arm, Joint, Joints, Pose};
 
 pub use self::animator::Animator;
 use self::gestures::{Gesture, Pointers};
 use self::handle::{Grip, Part};
 pub use self::screen::Screen;
+use self::trail::Trail;
+pub use self::trail::{PROGRAM_TRAIL_POINTS, TRAIL_POINTS};
 use crate::render::{Camera, EnvelopeDot, Scene, View};
 use crate::state::{Readout, Request, joints_from_sliders};
 
-/// Tip positions kept for the trail.
-pub const TRAIL_POINTS: usize = 160;
-/// A tip position joins the trail once it is this far from the last one (cm).
-const TRAIL_STEP_CM: f32 = 0.2;
 /// Camera turn per CSS pixel dragged (rad).
 const ORBIT_PER_PX: f32 = 0.008;
 /// Camera slide per CSS pixel dragged, as a share of its distance.
@@ -67,7 +66,9 @@ pub struct Stage {
     /// The pose the connected device reports, if any (its ghost arm).
     device: Option<Joints>,
     /// Recent tip positions (cm), oldest first.
-    trail: VecDeque<[f32; 3]>,
+    trail: Trail,
+    /// A planned program's tool-tip path (cm), while the Programs panel has one.
+    path: Option<Arc<[[f32; 3]]>>,
     /// The envelope's rim dots; empty while hidden.
     envelope: Rc<[EnvelopeDot]>,
     /// Whether the arm has been put on a first pose (it jumps there; later poses animate).
@@ -90,7 +91,8 @@ impl Stage {
             target: None,
             reachable: true,
             device: None,
-            trail: VecDeque::new(),
+            trail: Trail::new(TRAIL_POINTS),
+            path: None,
             envelope: Rc::from([]),
             placed: false,
             pointers: Pointers::default(),
@@ -116,10 +118,12 @@ impl Stage {
         self.target = target.iter().all(|v| v.is_finite()).then_some(target);
         self.reachable = readout.is_reachable();
         if let (Some(pose), true) = (readout.pose, readout.is_reachable()) {
+            // The solution's whole pose: its wrist roll and gripper are the arm's held ones, so
+            // a hand a program turned or opened goes back to them.
             if self.placed {
-                self.animator.aim(&pose.joints());
+                self.animator.aim(&pose.pose);
             } else {
-                self.animator.jump(&pose.joints());
+                self.animator.jump(&pose.pose);
                 self.placed = true;
             }
         }
@@ -131,7 +135,9 @@ impl Stage {
     pub fn follow_sliders(&mut self, degrees: [f32; 4]) {
         self.target = None;
         self.grip = None;
-        self.animator.jump(&joints_from_sliders(&self.arm, degrees));
+        let joints = joints_from_sliders(&self.arm, degrees);
+        // The sliders set the four active joints; the hand is the arm's held one, as IK's.
+        self.animator.jump(&self.arm.home.with_joints(joints));
         self.placed = true;
         self.trail.clear();
         self.changed = true;
@@ -146,13 +152,41 @@ impl Stage {
         self.reachable = true;
         if playback || !self.placed {
             let tip = self.arm.tip(&pose.joints);
-            self.animator.jump(&pose.joints);
+            self.animator.jump(&pose);
             self.placed = true;
             self.lay_trail(tip);
         } else {
-            self.animator.aim(&pose.joints);
+            self.animator.aim(&pose);
         }
         self.changed = true;
+    }
+
+    /// A planned program's tool-tip path (`None`: nothing planned). A different plan, or none,
+    /// starts the trail afresh, so that the trail beside the path is the run's own; while a path
+    /// is shown the trail keeps a whole run ([`PROGRAM_TRAIL_POINTS`]).
+    pub fn show_path(&mut self, path: Option<Arc<[[f32; 3]]>>) {
+        let same = match (&self.path, &path) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        if same {
+            return;
+        }
+        self.trail.clear();
+        self.trail.set_cap(if path.is_some() {
+            PROGRAM_TRAIL_POINTS
+        } else {
+            TRAIL_POINTS
+        });
+        self.path = path;
+        self.changed = true;
+    }
+
+    /// How many points the trail holds now.
+    #[must_use]
+    pub fn trail_len(&self) -> usize {
+        self.trail.len()
     }
 
     /// The pose the connected device reports (`None`: no device, no ghost).
@@ -340,15 +374,7 @@ impl Stage {
 
     /// Adds `tip` to the trail once it is far enough from the last point.
     fn lay_trail(&mut self, tip: [f32; 3]) {
-        let far = self.trail.back().is_none_or(|p| {
-            (0..3).map(|k| (p[k] - tip[k]).powi(2)).sum::<f32>() > TRAIL_STEP_CM * TRAIL_STEP_CM
-        });
-        if far {
-            if self.trail.len() == TRAIL_POINTS {
-                self.trail.pop_front();
-            }
-            self.trail.push_back(tip);
-        }
+        self.trail.lay(tip);
     }
 
     /// Whether the arm is on its way somewhere.
@@ -374,24 +400,42 @@ impl Stage {
         &self.camera
     }
 
-    /// What to draw now: the arm from ik-core's forward kinematics, where it is heading while it
-    /// moves, the device's pose, the marker, the trail, the envelope and the camera.
+    /// What to draw now: the arm from ik-core's forward kinematics (its hand rolled and its
+    /// jaws opened as the pose says), where it is heading while it moves, the device's pose, the
+    /// marker, the trail, a program's path, the envelope and the camera.
     #[must_use]
     pub fn scene(&self) -> Scene {
         let arm = &self.arm;
+        let pose = self.animator.pose();
         Scene {
-            chain: arm.forward(&self.animator.joints()),
-            wrist_roll: arm.home.wrist_roll,
-            gripper_open: 1.0,
+            chain: arm.forward(&pose.joints),
+            wrist_roll: pose.wrist_roll,
+            gripper_open: gripper_opening(arm, pose.gripper),
             target: self.target,
             reachable: self.reachable,
             held: self.grip.map(|(_, grip)| grip.moves()),
             ghost: self.is_moving().then(|| arm.forward(&self.animator.goal())),
             device: self.device.map(|j| arm.forward(&j)),
-            trail: self.trail.iter().copied().collect(),
+            trail: self.trail.iter().collect(),
+            path: self.path.clone(),
             envelope: self.envelope.clone(),
             camera: self.camera,
         }
+    }
+}
+
+/// How far open the jaws are drawn for a gripper at `angle` (rad): 0 closed at the gripper's
+/// lowest limit, 1 wide open at its highest, in proportion between (the paper's arm: 0° closed,
+/// 90° — home — half open, 180° open). An angle outside the limits is drawn at the nearer end;
+/// limits with no span, or a non-finite angle, draw the jaws half open.
+#[must_use]
+pub fn gripper_opening(arm: &Arm, angle: f32) -> f32 {
+    let limit = arm.limit(Joint::Gripper);
+    let share = (angle - limit.min) / (limit.max - limit.min);
+    if share.is_finite() {
+        share.clamp(0.0, 1.0)
+    } else {
+        0.5
     }
 }
 

@@ -1,7 +1,10 @@
 //! A [`Stage`] drawn on the page's canvas: the wgpu renderer, the axis numbers laid over the
 //! canvas, and the figures the tests and `cargo xtask bench` read from the canvas's attributes
 //! (`data-moving`, `data-first-frame-ms`, `data-frames`, `data-frame-script-ms`, and
-//! `data-handle-at`: where the target's handle was drawn, "x y" in CSS px, for a test to grab).
+//! `data-handle-at`: where the target's handle was drawn, "x y" in CSS px, for a test to grab;
+//! and what the last frame drew of a program and the hand: `data-path`, the planned path's
+//! points, `data-trail`, the trail's, `data-jaw`, the jaws' opening from 0 closed to 1 open, and
+//! `data-roll`, the hand's roll in degrees — each rewritten only when it changes).
 //!
 //! The renderer exists only in the wasm build; on the host a screen only moves the stage on, so
 //! that the component compiles there too.
@@ -9,7 +12,7 @@
 use web_sys::{Element, HtmlCanvasElement};
 
 #[cfg(target_arch = "wasm32")]
-use crate::render::{Camera, Renderer, axis_labels};
+use crate::render::{Camera, Renderer, Scene, axis_labels};
 
 use super::Stage;
 
@@ -38,6 +41,10 @@ pub struct Screen {
     /// moves, so a frame of the arm moving formats nothing for it.
     #[cfg(target_arch = "wasm32")]
     handle_at: Option<[f64; 2]>,
+    /// What `data-path`, `data-trail`, `data-jaw` and `data-roll` last said (the jaw in
+    /// hundredths, the roll in tenths of a degree), so a frame that changes none formats nothing.
+    #[cfg(target_arch = "wasm32")]
+    marks: Option<[i64; 4]>,
     /// A picture of the next frame asked for: handed its PNG `data:` URL (`None`: no renderer).
     capture: Option<Box<dyn FnOnce(Option<String>)>>,
 }
@@ -63,6 +70,8 @@ impl Screen {
             frame_script_ms: 0.0,
             #[cfg(target_arch = "wasm32")]
             handle_at: None,
+            #[cfg(target_arch = "wasm32")]
+            marks: None,
             capture: None,
         }
     }
@@ -132,7 +141,9 @@ impl Screen {
         if !(stage.has_changed() || self.stale || resized) {
             return false;
         }
-        renderer.render(&stage.scene());
+        let scene = stage.scene();
+        renderer.render(&scene);
+        mark(canvas, &mut self.marks, &scene);
         if let Some(done) = self.capture.take() {
             done(canvas.to_data_url_with_type("image/png").ok());
         }
@@ -173,6 +184,31 @@ impl Screen {
         }
         stage.drawn();
         false
+    }
+}
+
+/// Writes what `scene` drew of a program and the hand onto `canvas` where it differs from
+/// `marks` (what was written last), and keeps it there.
+#[cfg(target_arch = "wasm32")]
+fn mark(canvas: &HtmlCanvasElement, marks: &mut Option<[i64; 4]>, scene: &Scene) {
+    let now = [
+        scene.path.as_ref().map_or(0, |p| p.len() as i64),
+        scene.trail.len() as i64,
+        (scene.gripper_open * 100.0).round() as i64,
+        (scene.wrist_roll.to_degrees() * 10.0).round() as i64,
+    ];
+    let before = marks.replace(now);
+    let names = ["data-path", "data-trail", "data-jaw", "data-roll"];
+    for (k, name) in names.into_iter().enumerate() {
+        if before.is_some_and(|b| b[k] == now[k]) {
+            continue;
+        }
+        let text = match k {
+            2 => format!("{:.2}", now[k] as f64 / 100.0),
+            3 => format!("{:.1}", now[k] as f64 / 10.0),
+            _ => now[k].to_string(),
+        };
+        let _ = canvas.set_attribute(name, &text);
     }
 }
 

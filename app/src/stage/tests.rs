@@ -1,5 +1,6 @@
 use ik_core::Arm;
 
+use super::trail::TRAIL_STEP_CM;
 use super::*;
 use crate::render::HandleMove;
 use crate::state::{PitchMode, Readout};
@@ -278,4 +279,89 @@ fn a_held_program_pose_is_drawn_exactly_while_playing_and_animated_for_a_jog() {
     for (a, b) in at.iter().zip(jogged.to_array()) {
         assert!((a - b).abs() < 1e-4);
     }
+}
+
+#[test]
+fn the_hand_is_drawn_rolled_and_opened_as_the_pose_says() {
+    let arm = Arm::paper();
+    let mut stage = Stage::new(arm);
+    // Home: the gripper at 90°, half way between its 0° and 180° limits.
+    let scene = stage.scene();
+    assert_eq!(scene.wrist_roll, arm.home.wrist_roll);
+    assert!((scene.gripper_open - 0.5).abs() < 1e-6);
+    // A playback sample rolls the hand and opens the jaws at once.
+    let mut pose = arm.home;
+    pose.wrist_roll = 40f32.to_radians();
+    pose.gripper = 180f32.to_radians();
+    stage.follow_program(pose, true);
+    let scene = stage.scene();
+    assert!((scene.wrist_roll - pose.wrist_roll).abs() < 1e-6);
+    assert!((scene.gripper_open - 1.0).abs() < 1e-6);
+    // A jog closing the gripper gets there at the animation's speed.
+    pose.gripper = 0.0;
+    stage.follow_program(pose, false);
+    assert!(stage.is_moving());
+    settle(&mut stage);
+    assert!(stage.scene().gripper_open.abs() < 1e-6);
+    // Back to the target: the arm's held roll and gripper again.
+    let readout = Readout::next(None, &arm, &request(20.0, 0.0, 5.0));
+    stage.follow_target(&request(20.0, 0.0, 5.0), &readout);
+    settle(&mut stage);
+    let scene = stage.scene();
+    assert!((scene.wrist_roll - arm.home.wrist_roll).abs() < 1e-5);
+    assert!((scene.gripper_open - 0.5).abs() < 1e-5);
+}
+
+#[test]
+fn the_gripper_maps_onto_its_limits() {
+    let mut arm = Arm::paper();
+    for (deg, open) in [
+        (0.0, 0.0),
+        (45.0, 0.25),
+        (180.0, 1.0),
+        (-20.0, 0.0),
+        (200.0, 1.0),
+    ] {
+        let got = gripper_opening(&arm, f32::to_radians(deg));
+        assert!((got - open).abs() < 1e-6, "{deg}°: {got}");
+    }
+    assert_eq!(gripper_opening(&arm, f32::NAN), 0.5);
+    // Another gripper's range: its own ends are closed and open.
+    arm.limits[Joint::Gripper.index()] = ik_core::JointLimit::from_degrees(30.0, 90.0);
+    assert!((gripper_opening(&arm, f32::to_radians(60.0)) - 0.5).abs() < 1e-5);
+    arm.limits[Joint::Gripper.index()] = ik_core::JointLimit::from_degrees(30.0, 30.0);
+    assert_eq!(gripper_opening(&arm, f32::to_radians(30.0)), 0.5);
+}
+
+#[test]
+fn a_planned_path_is_shown_and_a_new_plan_starts_the_trail_afresh() {
+    let arm = Arm::paper();
+    let mut stage = Stage::new(arm);
+    let path: Arc<[[f32; 3]]> = Arc::from([[17.0, -4.0, 6.0], [17.0, -4.0, 2.0]]);
+    stage.show_path(Some(Arc::clone(&path)));
+    assert_eq!(stage.scene().path.as_deref(), Some(&path[..]));
+    // Playback lays a trail longer than the target's while the path is shown.
+    let start = arm.home.joints.to_degrees();
+    for k in 0..(TRAIL_POINTS + 100) {
+        let mut degrees = start;
+        degrees[0] = -60.0 + k as f32 * 0.5;
+        degrees[1] = 0.0;
+        let pose = arm.home.with_joints(ik_core::Joints::from_degrees(degrees));
+        stage.follow_program(pose, true);
+    }
+    assert_eq!(stage.trail_len(), TRAIL_POINTS + 100);
+    // The same plan again changes nothing; a new one, or none, clears the trail.
+    stage.drawn();
+    stage.show_path(Some(Arc::clone(&path)));
+    assert!(!stage.has_changed());
+    assert_eq!(stage.trail_len(), TRAIL_POINTS + 100);
+    stage.show_path(Some(Arc::from(&path[..1])));
+    assert_eq!(stage.trail_len(), 0);
+    assert!(stage.has_changed());
+    stage.follow_program(arm.home, true);
+    assert_eq!(stage.trail_len(), 1);
+    stage.show_path(None);
+    assert_eq!(stage.trail_len(), 0);
+    assert_eq!(stage.scene().path, None);
+    const { assert!(TRAIL_POINTS + 100 <= PROGRAM_TRAIL_POINTS) };
 }

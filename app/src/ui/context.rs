@@ -5,6 +5,8 @@
 //! signal as a prop instead: the arm panel the arm, the target form its boxes, the drive buttons
 //! the mode and the sliders their angles.
 
+use std::sync::Arc;
+
 use ik_core::workspace::MapMode;
 use ik_core::{Arm, Pose};
 use leptos::prelude::*;
@@ -126,3 +128,10 @@ pub struct Held {
 /// calls once before any panel.
 #[derive(Clone, Copy)]
 pub struct ProgramPose(pub RwSignal<Option<Held>>);
+
+/// A planned program's tool-tip path (cm, start first), for the 3D view to draw beside the tip's
+/// trail; `None` while nothing is planned. Only the Programs panel writes it, once per plan (the
+/// sampling lives in its lazy chunk: `programs::player::tip_path`); the 3D view reads it. The
+/// list is shared, so the view tells a new plan by a pointer comparison.
+#[derive(Clone, Copy)]
+pub struct PlannedPath(pub RwSignal<Option<Arc<[[f32; 3]]>>>);

@@ -28,7 +28,8 @@ mod install;
 use leptos::prelude::*;
 
 use self::context::{
-    Drive, PageArm, PageDrive, PageMap, PageReadout, PageRequest, ReplaceArm, SliderAngles,
+    Drive, PageArm, PageDrive, PageMap, PageReadout, PageRequest, PlannedPath, ReplaceArm,
+    SliderAngles,
 };
 use crate::state::{Form, Solved};
 
@@ -68,6 +69,7 @@ pub fn App() -> impl IntoView {
     provide_context(SliderAngles(sliders.into()));
     provide_context(boxes.aim());
     provide_context(boxes.place());
+    provide_context(PlannedPath(RwSignal::new(None)));
     provide_context(PageMap(RwSignal::new(
         ik_core::workspace::MapMode::Sensitivity,
     )));

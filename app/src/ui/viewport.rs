@@ -2,7 +2,8 @@
 //! moves: `app/src/stage/`) and the [`Screen`] that draws it there.
 //!
 //! The stage and the screen live outside the reactive graph, each in one `Rc<RefCell<…>>`:
-//! effects push the page's arm, target, pose, device ghost and envelope into the stage, the
+//! effects push the page's arm, target, pose, a program's planned path, device ghost and envelope
+//! into the stage, the
 //! canvas's events go to it as they come, and `requestAnimationFrame` has the screen move it on
 //! and redraw only when something changed. The component's cleanup stops the loop.
 
@@ -17,7 +18,8 @@ use leptos::prelude::*;
 
 use super::connection::DeviceLink;
 use super::context::{
-    AimTarget, Drive, PageArm, PageDrive, PageReadout, PageRequest, ProgramPose, SliderAngles,
+    AimTarget, Drive, PageArm, PageDrive, PageReadout, PageRequest, PlannedPath, ProgramPose,
+    SliderAngles,
 };
 use crate::link::now_ms;
 use crate::maps::{self, Envelope};
@@ -106,6 +108,15 @@ pub fn Viewport() -> impl IntoView {
             }
         });
     }
+
+    // A planned program's tool-tip path (the Programs panel's, sampled once per plan), drawn
+    // beside the tip's trail; a new plan, or none, starts the trail afresh.
+    let planned = use_context::<PlannedPath>().map(|PlannedPath(p)| p);
+    if let Some(planned) = planned {
+        let stage = Rc::clone(&stage);
+        Effect::new(move |_| stage.borrow_mut().show_path(planned.get()));
+    }
+    let has_path = move || planned.is_some_and(|p| p.with(Option::is_some));
 
     // The screen, once made: the PNG button asks it for a picture.
     let screen_cell = StoredValue::new_local(None::<Rc<RefCell<Screen>>>);
@@ -268,7 +279,7 @@ pub fn Viewport() -> impl IntoView {
                 id="scene"
                 tabindex="0"
                 role="img"
-                aria-label="The arm in 3D. Drag or use the arrow keys to turn the view, scroll or press + and − to zoom, shift-drag to pan; click the table to move the target there, alt-click to set its height; drag the target's ball to move it across the table, or its vertical line (or shift-drag the ball) to raise and lower it. The target boxes set it from the keyboard."
+                aria-label="The arm in 3D. Drag or use the arrow keys to turn the view, scroll or press + and − to zoom, shift-drag to pan; click the table to move the target there, alt-click to set its height; drag the target's ball to move it across the table, or its vertical line (or shift-drag the ball) to raise and lower it. The target boxes set it from the keyboard. While a program is planned, a blue line shows its tool-tip path and an amber one where the tip has been."
                 on:pointerdown=on_down
                 on:pointermove=on_move
                 on:pointerup=on_up
@@ -295,7 +306,10 @@ pub fn Viewport() -> impl IntoView {
                     <span class="key-x">"Red: +X, forward"</span>
                     ", "
                     <span class="key-y">"green: +Y, left"</span>
-                    ". Green ball: target reached; red: out of reach. Dots: the rim of everything the tip can reach with this pitch policy, coloured like the maps (cm per degree of servo error)."
+                    ". Green ball: target reached; red: out of reach. Dots: the rim of everything the tip can reach with this pitch policy, coloured like the maps (cm per degree of servo error). Amber line: where the tip has just been."
+                    <span class="key-path" id="path-key" hidden=move || !has_path()>
+                        " Blue line: the planned program's tool-tip path; the amber trail covers it where the tip has gone."
+                    </span>
                 </span>
                 <label
                     class="envelope-toggle"

@@ -12,7 +12,7 @@
 //! | `surface.rs` | the canvas's configuration, sRGB output and the clear colour, surface loss |
 //! | `attachments.rs` | the depth and multisampled colour textures of one target size |
 //! | `pipelines.rs` | the shader, its triangle and line pipelines, the uniforms' bind group |
-//! | `vertex_buffers.rs` | the moving mesh and the scenery, uploaded and grown on demand |
+//! | `vertex_buffers.rs` | the moving mesh, the scenery and a program's path, uploaded and grown on demand |
 //! | `readback.rs` | offscreen rendering and reading the pixels back (feature `test-hooks`) |
 //! | `error.rs` | [`RenderError`] |
 
@@ -37,7 +37,7 @@ pub use error::RenderError;
 use pipelines::Pipelines;
 #[cfg(feature = "test-hooks")]
 pub use readback::Readback;
-use vertex_buffers::{MeshBuffer, SceneryBuffer};
+use vertex_buffers::{MeshBuffer, PathBuffer, SceneryBuffer};
 
 /// Which browser graphics API the renderer got.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,6 +81,8 @@ pub struct Renderer {
     /// The table, grid and envelope dots ([`Mesh::scenery`]), written only when the envelope
     /// list changes.
     scenery: SceneryBuffer,
+    /// A planned program's path ([`Mesh::path`]), written only when the plan changes.
+    path: PathBuffer,
     backend: Backend,
     lost: Arc<AtomicBool>,
     /// The key light's direction; w = 1 when the shader must encode sRGB itself.
@@ -151,6 +153,7 @@ impl Renderer {
         let pipelines = Pipelines::new(&device, view_format, samples);
         let moving = MeshBuffer::new(&device);
         let scenery = SceneryBuffer::new(&device);
+        let path = PathBuffer::new(&device);
         let attachments = Attachments::new(&device, width, height, view_format, samples);
         Ok(Self {
             instance,
@@ -166,6 +169,7 @@ impl Renderer {
             attachments,
             moving,
             scenery,
+            path,
             backend,
             lost,
             light,
@@ -231,13 +235,15 @@ impl Renderer {
     }
 
     /// Writes the uniforms for a target of `aspect` (width / height) and the scene's moving
-    /// mesh, and the scenery when its envelope list is not the one already on the GPU; for the
-    /// next submission.
+    /// mesh, the scenery when its envelope list is not the one already on the GPU, and the path
+    /// when its plan is not; for the next submission.
     fn upload(&mut self, scene: &Scene, aspect: f32) {
         let globals = Globals::new(&scene.camera, aspect, self.light);
         self.pipelines.write_globals(&self.queue, &globals);
         self.scenery
             .update(&self.device, &self.queue, &scene.envelope);
+        self.path
+            .update(&self.device, &self.queue, scene.path.as_ref());
         self.moving
             .write(&self.device, &self.queue, &Mesh::moving(scene));
     }
@@ -279,8 +285,9 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.pipelines.bind_group, &[]);
-        // The scenery first, so that the translucent ghost and trail blend over the table.
-        for mesh in [&self.scenery.mesh, &self.moving] {
+        // The scenery first, so that the translucent ghost and trail blend over the table, and
+        // the path before the moving part, so that the trail covers it where the tip has been.
+        for mesh in [&self.scenery.mesh, &self.path.mesh, &self.moving] {
             let drawn = mesh.drawn;
             pass.set_vertex_buffer(0, mesh.buffer.slice(..));
             if drawn.triangles > 0 {

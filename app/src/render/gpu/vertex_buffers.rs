@@ -1,12 +1,14 @@
 //! The vertex buffers a frame draws from, each holding one [`Mesh`] (its triangles, then its
 //! lines) and growing when a mesh outgrows it.
 //!
-//! Two are kept: the moving part ([`Mesh::moving`]: the arm, ghosts, trail and target), written
-//! every frame, and the scenery ([`Mesh::scenery`]: the table, its grid and the envelope's dots),
-//! written only when the scene brings a different envelope list. The envelope is shared as an
-//! `Rc`, so "different" is a pointer comparison, not a walk over tens of thousands of dots.
+//! Three are kept: the moving part ([`Mesh::moving`]: the arm, ghosts, trail and target), written
+//! every frame; the scenery ([`Mesh::scenery`]: the table, its grid and the envelope's dots),
+//! written only when the scene brings a different envelope list; and a planned program's path
+//! ([`Mesh::path`]), written only when the scene brings a different plan. Both lists are shared
+//! (`Rc`, `Arc`), so "different" is a pointer comparison, not a walk over thousands of points.
 
 use std::rc::Rc;
+use std::sync::Arc;
 
 use crate::render::EnvelopeDot;
 use crate::render::meshes::Mesh;
@@ -98,6 +100,46 @@ impl SceneryBuffer {
             self.mesh.write(device, queue, &Mesh::scenery(envelope));
             self.envelope = Some(Rc::clone(envelope));
         }
+    }
+}
+
+/// A planned program's path and the list it was built from.
+pub(super) struct PathBuffer {
+    /// The path's lines; none drawn while nothing is planned.
+    pub mesh: MeshBuffer,
+    /// The path on the GPU, `None` while none is.
+    path: Option<Arc<[[f32; 3]]>>,
+}
+
+impl PathBuffer {
+    /// An empty buffer.
+    pub fn new(device: &wgpu::Device) -> Self {
+        Self {
+            mesh: MeshBuffer::new(device),
+            path: None,
+        }
+    }
+
+    /// Writes `path`'s lines when it is not the list already on the GPU; `None` draws none.
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        path: Option<&Arc<[[f32; 3]]>>,
+    ) {
+        let same = match (&self.path, path) {
+            (Some(on_gpu), Some(path)) => Arc::ptr_eq(on_gpu, path),
+            (None, None) => true,
+            _ => false,
+        };
+        if same {
+            return;
+        }
+        match path {
+            Some(points) => self.mesh.write(device, queue, &Mesh::path(points)),
+            None => self.mesh.drawn = Drawn::default(),
+        }
+        self.path = path.cloned();
     }
 }
 
