@@ -2,8 +2,12 @@
 //! the safe start's slow move from wherever the arm is), and [`Player`] samples the one
 //! [`Trajectory`] at the page's clock. Pause, step to the next waypoint, loop and a speed scale
 //! (at most 1: ik-core's [`Trajectory::with_speed_scale`]); a halt pauses it and only the
-//! person's Play goes on.
+//! person's Play goes on. Each plan's tool-tip path ([`tip_path`]) is sampled once, when it is
+//! planned, for the 3D view to draw.
 
+use std::sync::Arc;
+
+use ik_core::motion::TICK_HZ;
 use ik_core::program::file::{Program, ProgramError};
 use ik_core::program::{Phase, Sample, Trajectory};
 use ik_core::{Arm, Pose};
@@ -11,6 +15,36 @@ use ik_core::{Arm, Pose};
 /// The longest wall-clock gap one tick moves the program on (s): a tab brought back from the
 /// background continues slowly rather than leaping.
 pub const MAX_TICK_S: f32 = 0.1;
+
+/// The most points a plan's drawn path has: one per 50 Hz tick (40 s of motion) before it is
+/// thinned. At 40 bytes a vertex and two vertices a line, 160 KB on the GPU at most.
+pub const PATH_POINTS: usize = 2_000;
+
+/// The tool tip's path along `trajectory` (cm), start to end: its tip at every tick (20 ms), or
+/// at every n-th tick with n as small as keeps it to `cap` points; the end is always in it. A
+/// point that is not finite is left out. `cap` 0 gives none, 1 only the end.
+#[must_use]
+pub fn tip_path(trajectory: &Trajectory, cap: usize) -> Vec<[f32; 3]> {
+    let Some(room) = cap.checked_sub(1) else {
+        return Vec::new();
+    };
+    let ticks = trajectory.ticks();
+    // Ticks 0, n, 2n, … before the last: ceil(ticks / n) ≤ room of them, then the end.
+    let stride = ticks.div_ceil(room.max(1)).max(1);
+    let before_end = if room == 0 { 0..0 } else { 0..ticks };
+    let every = before_end.step_by(stride);
+    let mut path = Vec::with_capacity(every.len() + 1);
+    let times = every
+        .map(|k| k as f32 / TICK_HZ)
+        .chain([trajectory.duration_s()]);
+    for t_s in times {
+        let tip = trajectory.sample(t_s).tip;
+        if tip.iter().all(|v| v.is_finite()) {
+            path.push(tip);
+        }
+    }
+    path
+}
 
 /// Why a program will not run: ik-core's words, and the waypoint they are about (0-based), when
 /// one is.
@@ -59,6 +93,8 @@ pub struct Player {
     arm: Arm,
     program: Program,
     trajectory: Trajectory,
+    /// The plan's tool-tip path ([`tip_path`]), sampled once per plan and shared with the view.
+    path: Arc<[[f32; 3]]>,
     /// Time into the run (s, at the speed scale).
     t_s: f32,
     state: PlayState,
@@ -84,10 +120,12 @@ impl Player {
                 waypoint: None,
                 text: e.to_string(),
             })?;
+        let path = Arc::from(tip_path(&trajectory, PATH_POINTS));
         Ok(Self {
             arm: *arm,
             program,
             trajectory,
+            path,
             t_s: 0.0,
             state: PlayState::Paused,
             looping: false,
@@ -100,6 +138,13 @@ impl Player {
     #[must_use]
     pub fn trajectory(&self) -> &Trajectory {
         &self.trajectory
+    }
+
+    /// The plan's tool-tip path (cm): the same list until the next plan (a loop's new lap, or a
+    /// finished run played again), so a pointer comparison tells a new plan.
+    #[must_use]
+    pub fn path(&self) -> &Arc<[[f32; 3]]> {
+        &self.path
     }
 
     /// Where the run is.
@@ -250,6 +295,7 @@ impl Player {
         let scale = self.trajectory.speed_scale();
         let next = Self::plan(&self.arm, self.program.clone(), self.pose(), scale)?;
         self.trajectory = next.trajectory;
+        self.path = next.path;
         self.t_s = 0.0;
         self.step_until = None;
         Ok(())

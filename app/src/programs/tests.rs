@@ -236,6 +236,49 @@ fn a_run_finishes_at_the_last_waypoint_or_loops_through_the_safe_start() {
 }
 
 #[test]
+fn the_planned_path_is_the_trajectorys_tip_sampled_once_per_plan_and_capped() {
+    use ik_core::motion::TICK_HZ;
+    let d = example("square");
+    let mut p = Player::plan(&arm(), d.program().unwrap(), arm().home, 1.0).unwrap();
+    let trajectory = p.trajectory().clone();
+    let ticks = trajectory.ticks();
+    let end = trajectory.sample(trajectory.duration_s()).tip;
+    // Uncapped, a point per 20 ms tick (the square is shorter than the cap), the end last.
+    let path = p.path().clone();
+    assert!(ticks < player::PATH_POINTS, "{ticks} ticks");
+    assert_eq!(path.len(), ticks + 1);
+    for (k, tip) in path.iter().take(ticks).enumerate() {
+        assert_eq!(*tip, trajectory.sample(k as f32 / TICK_HZ).tip, "tick {k}");
+    }
+    assert_eq!(path.last(), Some(&end));
+    // Capped, evenly thinned to at most the cap, and still from the start to the end.
+    for cap in [2, 3, 50, ticks / 2, ticks, ticks + 1] {
+        let thin = player::tip_path(&trajectory, cap);
+        assert!(
+            thin.len() <= cap && thin.len() >= cap.min(ticks + 1) / 2,
+            "{cap}: {}",
+            thin.len()
+        );
+        assert_eq!(thin.first(), Some(&trajectory.sample(0.0).tip), "{cap}");
+        assert_eq!(thin.last(), Some(&end), "{cap}");
+    }
+    assert_eq!(player::tip_path(&trajectory, 1), vec![end]);
+    assert!(player::tip_path(&trajectory, 0).is_empty());
+    // The same list while the plan stands (a new speed is the same path), a new one for a loop's
+    // new plan.
+    p.set_scale(0.5).unwrap();
+    assert!(std::sync::Arc::ptr_eq(p.path(), &path));
+    p.set_looping(true);
+    p.play().unwrap();
+    let one = p.progress().1;
+    for _ in 0..(one / 0.1) as usize + 5 {
+        p.tick(0.1).unwrap();
+    }
+    assert_eq!(p.laps(), 1);
+    assert!(!std::sync::Arc::ptr_eq(p.path(), &path));
+}
+
+#[test]
 fn a_cartesian_jog_moves_the_tip_and_keeps_the_pitch() {
     let a = arm();
     let from = ready(&a);

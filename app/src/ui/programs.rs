@@ -10,7 +10,8 @@
 //! Playback and jogs drive the arm through one context, [`ProgramPose`]: while it holds a pose,
 //! the 3D view draws it and the link streams it (the virtual arm's Controller, or the USB arm),
 //! so what is seen is what runs. Every sample is ik-core's `Trajectory::sample`, the code the
-//! CLI's `reachlab program` prints. Stop (the stop bar, Escape) halts playback and the jog;
+//! CLI's `reachlab program` prints. Each plan's tool-tip path goes to the 3D view through
+//! [`PlannedPath`], written once per plan and cleared with it. Stop (the stop bar, Escape) halts playback and the jog;
 //! nothing resumes until Play is pressed again.
 //!
 //! The program being edited is kept in the browser's storage after every change
@@ -21,11 +22,13 @@ mod edit;
 mod jog;
 mod play;
 
+use std::sync::Arc;
+
 use ik_core::{Arm, Pose};
 use leptos::prelude::*;
 use send_wrapper::SendWrapper;
 
-use super::context::{Held, PageArm, PageReadout, ProgramPose};
+use super::context::{Held, PageArm, PageReadout, PlannedPath, ProgramPose};
 use super::files::storage;
 use crate::programs::player::{PlayState, Player, Refusal};
 use crate::programs::{Draft, Shelf};
@@ -107,6 +110,8 @@ pub(super) struct Programs {
     pub play: RwSignal<PlayView>,
     /// The page-wide pose override (context.rs).
     pub held: RwSignal<Option<Held>>,
+    /// The plan's tool-tip path for the 3D view (context.rs).
+    pub path: RwSignal<Option<Arc<[[f32; 3]]>>>,
     pub arm: ReadSignal<Arm>,
     pub readout: Signal<Readout>,
     /// The playback speed scale (0–1].
@@ -162,14 +167,26 @@ impl Programs {
     /// Drops the plan (a changed program is planned afresh on Play).
     pub fn forget_plan(self) {
         self.player.set_value(None);
+        if self.path.with_untracked(Option::is_some) {
+            self.path.set(None);
+        }
         self.refusal.set(None);
         self.play.set(PlayView::default());
     }
 
-    /// Shows where the player is, and holds the arm at its pose.
+    /// Shows where the player is, and holds the arm at its pose; a new plan's path goes to the
+    /// 3D view (the same plan's is left alone, so the view's trail goes on).
     pub fn show(self) {
         let view = self.player.with_value(|p| {
             p.as_ref().map(|p| {
+                let drawn = self.path.with_untracked(|shown| {
+                    shown
+                        .as_ref()
+                        .is_some_and(|shown| Arc::ptr_eq(shown, p.path()))
+                });
+                if !drawn {
+                    self.path.set(Some(Arc::clone(p.path())));
+                }
                 let sample = p.sample();
                 let (t_s, duration_s) = p.progress();
                 (
@@ -267,6 +284,7 @@ fn programs_body() -> AnyView {
     let PageArm(arm) = expect_context();
     let PageReadout(readout) = expect_context();
     let held = use_context::<ProgramPose>().map_or_else(|| RwSignal::new(None), |ProgramPose(h)| h);
+    let path = use_context::<PlannedPath>().map_or_else(|| RwSignal::new(None), |PlannedPath(p)| p);
     let (draft, shelf, notice) = restored();
     let programs = Programs {
         draft: RwSignal::new(draft),
@@ -276,6 +294,7 @@ fn programs_body() -> AnyView {
         player: StoredValue::new_local(None),
         play: RwSignal::new(PlayView::default()),
         held,
+        path,
         arm,
         readout,
         scale: RwSignal::new(1.0),
