@@ -7,6 +7,7 @@
 
 use std::cell::RefCell;
 use std::rc::Rc;
+use std::sync::Arc;
 
 use ik_core::workspace::MapMode;
 use ik_core::{Arm, Pose};
@@ -240,3 +241,10 @@ impl Default for PageCamera {
         Self::new()
     }
 }
+
+/// A planned program's tool-tip path (cm, start first), for the 3D view to draw beside the tip's
+/// trail; `None` while nothing is planned. Only the Programs panel writes it, once per plan (the
+/// sampling lives in its lazy chunk: `programs::player::tip_path`); the 3D view reads it. The
+/// list is shared, so the view tells a new plan by a pointer comparison.
+#[derive(Clone, Copy)]
+pub struct PlannedPath(pub RwSignal<Option<Arc<[[f32; 3]]>>>);

@@ -31,7 +31,7 @@ use leptos::prelude::*;
 
 use self::context::{
     Drive, PageArm, PageCamera, PageDrive, PageLesson, PageMap, PageReadout, PageRequest,
-    ReplaceArm, SharedVisit, SliderAngles,
+    PlannedPath, ReplaceArm, SharedVisit, SliderAngles,
 };
 use crate::state::{Form, Solved};
 
@@ -71,6 +71,7 @@ pub fn App() -> impl IntoView {
     provide_context(SliderAngles(sliders.into()));
     provide_context(boxes.aim());
     provide_context(boxes.place());
+    provide_context(PlannedPath(RwSignal::new(None)));
     provide_context(PageMap(RwSignal::new(
         ik_core::workspace::MapMode::Sensitivity,
     )));
