@@ -37,6 +37,8 @@ after(async () => {
 
 const programsChunk = (requests) =>
   requests.filter((u) => /\/pkg\/split_programs_[^/]*\.wasm$/.test(new URL(u).pathname));
+const virtualArmChunk = (requests) =>
+  requests.filter((u) => /\/pkg\/split_virtual_arm_[^/]*\.wasm$/.test(new URL(u).pathname));
 
 async function open({ init, context } = {}) {
   context ??= await browser.newContext({ viewport: { width: 1200, height: 1600 }, acceptDownloads: true });
@@ -105,8 +107,11 @@ describe("the Programs panel", () => {
     await page.selectOption("#program-example", "square");
     await page.click("#program-open-example");
     assert.equal(await rows(page), 7);
+    // The virtual arm (the firmware's controller) is a chunk of its own, fetched for Connect.
+    assert.deepEqual(virtualArmChunk(requests), [], "the virtual arm waits for Connect");
     await page.click("#link-connect");
     await page.waitForSelector('#link-phase[data-phase="connected"]', { timeout: 10_000 });
+    assert.equal(virtualArmChunk(requests).length, 1, "Connect fetched the virtual arm's chunk once");
     await playToEnd(page);
     await waitForDevice(page, cliEnd(new URL("square.json", PROGRAMS).pathname));
     // The held pose is the last waypoint's; Back to the target hands the arm to the form.

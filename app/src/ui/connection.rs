@@ -19,7 +19,7 @@ use super::DASH;
 use super::context::{PageArm, PageReadout, ProgramPose};
 use crate::arm_edit::short;
 use crate::link::serial::{self, NO_WEB_SERIAL, WebSerial};
-use crate::link::virtual_arm::VirtualArm;
+use crate::link::virtual_arm;
 use crate::link::{Link, LinkPhase, LinkView};
 
 /// The baud rates offered; the firmware's UART0 runs at the first.
@@ -127,6 +127,13 @@ pub fn ConnectionPanel(
     let (device, set_device) = signal(Device::Virtual);
     let (baud, set_baud) = signal(BAUD_RATES[0]);
     let link = StoredValue::new_local(None::<Link>);
+    let preload_virtual = move || {
+        if device.get_untracked() == Device::Virtual {
+            wasm_bindgen_futures::spawn_local(virtual_arm::preload());
+        }
+    };
+    // A virtual arm's chunk is on its way: a second click waits for it.
+    let starting = StoredValue::new(false);
     let no_serial = !serial::available();
 
     let connect = move |_| {
@@ -140,12 +147,23 @@ pub fn ConnectionPanel(
         }
         match device.get_untracked() {
             Device::Virtual => {
-                link.set_value(Some(Link::start(
-                    view,
-                    wanted,
-                    virtual_config,
-                    VirtualArm::open,
-                )));
+                // The virtual arm's code is its own chunk: fetched first (at once when it is
+                // in), so that the link's hello timeout never counts the download.
+                if starting.get_value() {
+                    return;
+                }
+                starting.set_value(true);
+                view.update(|v| v.phase = LinkPhase::Connecting);
+                wasm_bindgen_futures::spawn_local(async move {
+                    virtual_arm::preload().await;
+                    starting.set_value(false);
+                    link.set_value(Some(Link::start(
+                        view,
+                        wanted,
+                        virtual_config,
+                        virtual_arm::open_deferred,
+                    )));
+                });
             }
             Device::Serial => {
                 // The chooser must be asked for inside the click itself.
@@ -293,6 +311,10 @@ pub fn ConnectionPanel(
                     type="button"
                     disabled=move || busy() || installing.get()
                     on:click=connect
+                    // The pointer on the button, or the focus: the virtual arm's chunk is fetched
+                    // ahead of the click.
+                    on:pointerenter=move |_| preload_virtual()
+                    on:focus=move |_| preload_virtual()
                 >
                     "Connect"
                 </button>
