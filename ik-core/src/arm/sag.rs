@@ -8,7 +8,8 @@
 //! ([`Arm::servo_pose`]). The step contracts when the sag changes slowly with the pose: its rate
 //! is at most `3 · c_j · g · Σm · R` (every mass at the full reach R), which [`Arm::validate`]
 //! keeps under a half by refusing a worst-case sag over [`MAX_SAG_DEG`]; a real hobby arm's is
-//! a tenth of that or less, and the step settles in four or five rounds.
+//! a tenth of that or less, and the step settles in three to five rounds (4° per N·m on every
+//! pitch joint, 14 targets across the workspace: 3–4 rounds bare, 4–5 with a 200 g payload).
 //!
 //! Where it applies: once, where joint angles become servo pulses — [`Arm::pulses_us`] in the
 //! page, and the firmware's pulse update for every move it makes (its own `G0` IK, streamed
@@ -44,8 +45,10 @@ pub const MAX_SAG_DEG: f32 = 9.0;
 /// even the worst allowed arm's first error of 9° below 10⁻⁶ rad.
 const ROUNDS: usize = 24;
 
-/// A round that changes no joint by more than this (rad) ends the search.
-const SETTLED_RAD: f32 = 1e-7;
+/// A round that changes no joint by more than this (rad, 0.00006°: a thousandth of a hobby
+/// servo's resolution) ends the search. Not finer: an f32 angle near 2 rad is only resolved to
+/// about 2.4·10⁻⁷ rad, and a threshold under that made rounds run to the cap chasing rounding.
+const SETTLED_RAD: f32 = 1e-6;
 
 /// The masses gravity pulls on (kg). Links are lumped at their midpoints.
 #[derive(Clone, Copy, Debug, PartialEq)]
