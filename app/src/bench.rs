@@ -75,6 +75,23 @@ pub fn dexterity_run(size: [usize; 2], clock: impl Fn() -> f64) -> (f64, usize) 
     (clock() - t0, reachable)
 }
 
+/// The error model's predicted-error map (linearised through the position Jacobian, the page's
+/// "predicted error" mode) of the paper arm's vertical section, `size` points, auto pitch.
+/// Returns (ms, reachable).
+#[must_use]
+pub fn predicted_run(size: [usize; 2], clock: impl Fn() -> f64) -> (f64, usize) {
+    let arm = Arm::paper();
+    let solver = Solver::new(&arm);
+    let reach = arm.max_reach() + 2.0;
+    let grid = PlaneGrid::vertical(0.0, reach, -5.0, 50.0, size);
+    let mut values = vec![0.0f32; grid.len()];
+    let t0 = clock();
+    let reachable = ik_core::error_model::ErrorModel::HOBBY
+        .map_linearised(&solver, &grid, PitchPolicy::auto(), &mut values)
+        .unwrap_or(0);
+    (clock() - t0, reachable)
+}
+
 /// The error model's Monte Carlo of `samples` draws at one stretched-out pose of the paper arm
 /// (what Figure 3's band runs per row). Returns (ms, 95th percentile in cm).
 #[must_use]
@@ -149,7 +166,7 @@ mod hook {
     use ik_core::PitchPolicy;
     use wasm_bindgen::prelude::wasm_bindgen;
 
-    use super::{cartesian_run, dexterity_run, envelope_run, monte_carlo_run};
+    use super::{cartesian_run, dexterity_run, envelope_run, monte_carlo_run, predicted_run};
 
     fn pitch_policy(fixed_deg: f64) -> PitchPolicy {
         if fixed_deg.is_finite() {
@@ -187,6 +204,14 @@ mod hook {
         vec![ms, reachable as f64]
     }
 
+    /// `[ms, reachable]` for the predicted-error map of a `u × z` vertical section.
+    #[wasm_bindgen(js_name = benchPredicted)]
+    #[must_use]
+    pub fn bench_predicted(u: usize, z: usize) -> Vec<f64> {
+        let (ms, reachable) = predicted_run([u, z], performance_now);
+        vec![ms, reachable as f64]
+    }
+
     /// `[ms, p95 cm]` for the error model's Monte Carlo of `samples` draws at one pose.
     #[wasm_bindgen(js_name = benchMonteCarlo)]
     #[must_use]
@@ -220,6 +245,16 @@ mod tests {
         assert_eq!(run.samples, 600);
         assert!(run.reachable > 0 && run.reachable < 600 && run.reachable.is_multiple_of(3));
         assert_eq!((run.section_ms, run.fill_ms), (1.0, 1.0));
+        let (_, predicted) = predicted_run([20, 20], || 0.0);
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let grid = PlaneGrid::vertical(0.0, arm.max_reach() + 2.0, -5.0, 50.0, [20, 20]);
+        let page = crate::maps::Section::predicted(&solver, grid, PitchPolicy::auto());
+        assert!(
+            predicted > 0 && predicted == page.reachable,
+            "{predicted} vs {}",
+            page.reachable
+        );
         let (_, reachable) = cartesian_run(9, PitchPolicy::auto(), || 0.0);
         assert!(reachable > 0 && reachable < 729, "{reachable}");
         let (_, reachable) = dexterity_run([20, 12], || 0.0);

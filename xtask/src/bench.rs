@@ -218,6 +218,13 @@ fn render(report: &Value, sizes: &[(&str, u64, u64); 2], chunks: &[dist::Chunk])
             "  dexterity map, 10^4-point section ({dex_reachable:.0} reachable): median {dex:.1} ms  goal ≤ {GOAL_DEXTERITY_MS} ms {}",
             verdict(dex <= GOAL_DEXTERITY_MS)
         )?;
+        let pred = median_of(build, &["maps", "predicted", "ms"])?;
+        let pred_reachable = number(build, &["maps", "predicted", "reachable"])?;
+        writeln!(
+            s,
+            "  predicted-error map (linearised), 10^4-point section ({pred_reachable:.0} reachable): median {pred:.1} ms  goal ≤ {GOAL_MAP_MS} ms {}",
+            verdict(pred <= GOAL_MAP_MS)
+        )?;
         let mc = median_of(build, &["maps", "monteCarlo", "ms"])?;
         let p95 = number(build, &["maps", "monteCarlo", "p95Cm"])?;
         writeln!(
@@ -291,6 +298,7 @@ mod tests {
                     "auto": { "samples": 1e6, "reachable": 5e5, "total": [total, 1.0, 3.0], "section": [1.0, 1.0, 1.0] },
                     "fixed -90": { "samples": 1e6, "reachable": 1e5, "total": [2.0, 4.0], "section": [1.0, 1.0] },
                     "dexterity": { "ms": [12.0, 30.0, 14.0], "reachable": 5e3 },
+                    "predicted": { "ms": [3.0, 4.0, 5.0], "reachable": 6e3 },
                     "monteCarlo": { "ms": [9.0, 8.0, 60.0], "samples": 1e4, "p95Cm": 0.42 },
                     "cartesian": { "ms": 900.0 }
                 },

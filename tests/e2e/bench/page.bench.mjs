@@ -64,7 +64,7 @@ async function firstFrame(browser, url, backend) {
   return summary(times);
 }
 
-/** The 10⁶-sample envelope, the 10⁴-point dexterity map, the error model's 10⁴-sample Monte
+/** The 10⁶-sample envelope, the 10⁴-point dexterity and predicted-error maps, the error model's 10⁴-sample Monte
  * Carlo and the Cartesian comparison, timed
  * inside the page's wasm. */
 async function maps(page) {
@@ -95,6 +95,13 @@ async function maps(page) {
         dexterity.push(dex[0]);
       }
       result.dexterity = { ms: dexterity, samples: 1e4, reachable: dex[1] };
+      const predicted = [];
+      let pred;
+      for (let i = 0; i < runs; i++) {
+        pred = wasm.benchPredicted(100, 100);
+        predicted.push(pred[0]);
+      }
+      result.predicted = { ms: predicted, samples: 1e4, reachable: pred[1] };
       const monteCarlo = [];
       let mc;
       for (let i = 0; i < runs; i++) {

@@ -42,9 +42,10 @@ self.addEventListener("fetch", (event) => {
   }
   if (key === scope) key = new URL("index.html", scope).href;
   if (!ours.has(key)) return;
+  // `caches.match` by name, not `caches.open`: a worker whose build has been replaced (its cache
+  // deleted by the next build's) must not re-create an empty cache of its own on a late request;
+  // it goes to the network instead.
   event.respondWith(
-    caches.open(VERSION).then((cache) =>
-      cache.match(key).then((hit) => hit ?? fetch(request)),
-    ),
+    caches.match(key, { cacheName: VERSION }).then((hit) => hit ?? fetch(request)),
   );
 });
