@@ -11,6 +11,7 @@
 pub mod arm_edit;
 pub mod bench;
 pub mod defaults;
+pub mod i18n;
 pub mod lab;
 pub mod lessons;
 pub mod link;
@@ -30,5 +31,11 @@ use wasm_bindgen::prelude::wasm_bindgen;
 pub fn start() {
     // Panics reach the browser console as readable messages instead of a bare "unreachable".
     console_error_panic_hook::set_once();
-    leptos::mount::mount_to_body(ui::App);
+    // The page's language first (a fetch when it is not English; from the service worker's
+    // cache offline), so the first screen is drawn in it.
+    i18n::set_active(i18n::Active::english());
+    wasm_bindgen_futures::spawn_local(async {
+        ui::language::open().await;
+        leptos::mount::mount_to_body(ui::App);
+    });
 }

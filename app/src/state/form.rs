@@ -54,11 +54,9 @@ pub struct Request {
     pub pitch_deg: f32,
 }
 
-/// A number box's text as a number: NaN when empty or not a number.
-#[must_use]
-pub fn parse_number(text: &str) -> f32 {
-    text.trim().parse().unwrap_or(f32::NAN)
-}
+/// A number box's text as a number, with a point or a comma as its decimal separator: NaN when
+/// empty or not a number (app/src/i18n/numbers.rs).
+pub use crate::i18n::parse_number;
 
 /// The largest coordinate (cm) and fixed tool pitch (°) the page's boxes take, either way: ik-core's,
 /// which the CLI uses too. Within ±[`MAX_PITCH_DEG`], ik-core takes the pitch as the same angle
@@ -213,15 +211,15 @@ pub fn read_box(text: &str, min: f32, max: f32) -> Result<f32, Refusal> {
     if text.is_empty() {
         return Err(Refusal::Empty);
     }
-    match text.parse::<f32>() {
-        Ok(v) if v.is_nan() => Err(Refusal::NotANumber(quoted(text))),
-        Ok(v) if v < min || v > max => Err(Refusal::Outside {
+    // A point or a comma as the decimal separator, whatever the page's language.
+    match parse_number(text) {
+        v if v.is_nan() => Err(Refusal::NotANumber(quoted(text))),
+        v if v < min || v > max => Err(Refusal::Outside {
             text: quoted(text),
             min,
             max,
         }),
-        Ok(v) => Ok(v),
-        Err(_) => Err(Refusal::NotANumber(quoted(text))),
+        v => Ok(v),
     }
 }
 

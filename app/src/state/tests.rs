@@ -81,6 +81,10 @@ fn boxes_take_plausible_numbers_only() {
     assert_eq!(read_box(" 12.5 ", -c, c), Ok(12.5));
     assert_eq!(read_box("-10000", -c, c), Ok(-c));
     assert_eq!(read_box("1e4", -c, c), Ok(c));
+    // A comma is a decimal separator too (Indonesian, Spanish), and the typographic minus a minus.
+    assert_eq!(read_box(" 12,5 ", -c, c), Ok(12.5));
+    assert_eq!(read_box("\u{2212}3,25", -c, c), Ok(-3.25));
+    assert_eq!(read_box("1,2.5", -c, c).unwrap_err().code(), "not_a_number");
     assert_eq!(read_box("", -c, c), Err(Refusal::Empty));
     assert_eq!(read_box("  ", -c, c), Err(Refusal::Empty));
     for text in ["abc", "NaN", "1e", "-"] {

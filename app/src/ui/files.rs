@@ -62,3 +62,30 @@ pub async fn text_of(file: &web_sys::File, max_bytes: f64) -> Result<String, Str
         .and_then(|t| t.as_string())
         .ok_or_else(|| "the browser could not read it".to_owned())
 }
+
+/// The text at `url` (relative to the page), fetched.
+///
+/// # Errors
+/// The words for a person when it could not be fetched.
+pub async fn fetch_text(url: &str) -> Result<String, String> {
+    let promise = window().fetch_with_str(url);
+    let response = wasm_bindgen_futures::JsFuture::from(promise)
+        .await
+        .map_err(|_| {
+            format!(
+                "could not fetch {url} (offline, or the server does not allow this page to read it)"
+            )
+        })?;
+    let response: web_sys::Response = response
+        .dyn_into()
+        .map_err(|_| format!("{url} gave no response"))?;
+    if !response.ok() {
+        return Err(format!("{url} answered HTTP {}", response.status()));
+    }
+    let text = response.text().map_err(|_| format!("{url} has no text"))?;
+    wasm_bindgen_futures::JsFuture::from(text)
+        .await
+        .ok()
+        .and_then(|t| t.as_string())
+        .ok_or_else(|| format!("{url} has no text"))
+}

@@ -19,7 +19,7 @@ use super::context::{
     LessonShown, PageArm, PageLesson, PageMap, PageReadout, PageRequest, PlaceTarget, ReplaceArm,
     SharedVisit,
 };
-use super::files::{chosen, storage, text_of};
+use super::files::{chosen, fetch_text, storage, text_of};
 use crate::lessons::{self, Progress};
 use crate::share;
 
@@ -105,30 +105,6 @@ fn keep(progress: &Progress) -> Result<(), String> {
         .ok_or_else(|| {
             "This browser did not keep the progress (its storage is off or full).".to_owned()
         })
-}
-
-/// The lesson at `url` (relative to the page), fetched.
-async fn fetch_text(url: &str) -> Result<String, String> {
-    let promise = window().fetch_with_str(url);
-    let response = wasm_bindgen_futures::JsFuture::from(promise)
-        .await
-        .map_err(|_| {
-            format!(
-                "could not fetch {url} (offline, or the server does not allow this page to read it)"
-            )
-        })?;
-    let response: web_sys::Response = response
-        .dyn_into()
-        .map_err(|_| format!("{url} gave no response"))?;
-    if !response.ok() {
-        return Err(format!("{url} answered HTTP {}", response.status()));
-    }
-    let text = response.text().map_err(|_| format!("{url} has no text"))?;
-    wasm_bindgen_futures::JsFuture::from(text)
-        .await
-        .ok()
-        .and_then(|t| t.as_string())
-        .ok_or_else(|| format!("{url} has no text"))
 }
 
 /// The `lesson` parameter of the page's address, if any.

@@ -13,7 +13,9 @@ pub mod context;
 mod files;
 // The accuracy lab (app/src/lab/): its body a lazy chunk.
 mod joints;
+// The language picker and the language the page opens in (app/src/i18n.rs).
 mod lab;
+pub mod language;
 mod lessons;
 mod programs;
 mod readout;
@@ -115,6 +117,7 @@ pub fn App() -> impl IntoView {
             <p class="tagline">
                 "Inverse kinematics for a tabletop six-servo arm: move the target, watch the arm reach for it, and see where it can reach."
             </p>
+            <language::LanguagePicker />
             <share::ShareBar />
         </header>
         <main class="layout">
