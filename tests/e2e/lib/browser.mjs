@@ -26,6 +26,9 @@ export const CHROMIUM_ARGS = [
   "--disable-sync",
   "--no-first-run",
   "--disable-quic",
+  // English unless a spec asks for another locale (a context's `locale`): the machine's own
+  // language must not change what the specs read.
+  "--lang=en-US",
 ];
 
 /**
