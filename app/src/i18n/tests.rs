@@ -104,7 +104,13 @@ fn keys_in_source() -> BTreeSet<(String, String)> {
             if path.is_dir() {
                 walk(&path, out);
             } else if path.extension().is_some_and(|e| e == "rs") {
-                let text = std::fs::read_to_string(&path).unwrap();
+                let source = std::fs::read_to_string(&path).unwrap();
+                // Comments (a doc's example) ask for nothing.
+                let text: String = source
+                    .lines()
+                    .filter(|l| !l.trim_start().starts_with("//"))
+                    .collect::<Vec<_>>()
+                    .join("\n");
                 for call in ["t(\"", "t_with(\""] {
                     let mut rest = text.as_str();
                     while let Some(at) = rest.find(call) {
