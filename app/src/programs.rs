@@ -20,7 +20,8 @@ use ik_core::program::file::{
     ProgramError, ProgramFile, TipFile, WaypointFile,
 };
 
-use crate::state::{PitchMode, Request, fixed};
+use crate::i18n::{number, t, t_with, with_active};
+use crate::state::{PitchMode, Request};
 
 /// The example programs (`assets/programs/`): a name for the list and the file's text.
 pub const EXAMPLES: [(&str, &str); 3] = [
@@ -45,13 +46,13 @@ pub struct Draft {
 }
 
 impl Default for Draft {
-    /// An empty program named "new program".
+    /// An empty program named "new program" (in the page's language).
     fn default() -> Self {
         Self {
             file: ProgramFile {
                 format: PROGRAM_FORMAT.to_owned(),
                 version: PROGRAM_FILE_VERSION,
-                name: "new program".to_owned(),
+                name: t("programs.new_program_name"),
                 limits: LimitsFile::default(),
                 waypoints: Vec::new(),
             },
@@ -72,9 +73,9 @@ impl Draft {
             Err(e) => return Err(e.to_string()),
         }
         if file.waypoints.len() > MAX_WAYPOINTS {
-            return Err(format!(
-                "the program has {} waypoints, more than the {MAX_WAYPOINTS} the page edits; split it into shorter programs",
-                file.waypoints.len()
+            return Err(t_with(
+                "programs.too_many_waypoints",
+                &[("n", &file.waypoints.len()), ("max", &MAX_WAYPOINTS)],
             ));
         }
         Ok(Self { file })
@@ -119,30 +120,30 @@ impl Draft {
     pub fn rename(&mut self, name: &str) -> Result<(), String> {
         let name = name.trim();
         if name.is_empty() {
-            return Err("a program needs a name; type one".to_owned());
+            return Err(t("programs.program_needs_name"));
         }
         name.clone_into(&mut self.file.name);
         Ok(())
     }
 
-    /// Appends `waypoint`, named "waypoint N" (the first N no other waypoint has).
+    /// Appends `waypoint`, named "waypoint N" in the page's language (the first N no other
+    /// waypoint has).
     ///
     /// # Errors
     /// Why not: the program is full.
     pub fn record(&mut self, mut waypoint: WaypointFile) -> Result<usize, String> {
         if self.file.waypoints.len() >= MAX_WAYPOINTS {
-            return Err(format!(
-                "the program has {MAX_WAYPOINTS} waypoints, as many as the page edits; delete one or start another program"
-            ));
+            return Err(t_with("programs.program_full", &[("max", &MAX_WAYPOINTS)]));
         }
+        let named = |n: usize| t_with("programs.new_waypoint_name", &[("n", &n)]);
         let taken = |n: usize| {
-            let name = format!("waypoint {n}");
+            let name = named(n);
             self.file.waypoints.iter().any(|w| w.name == name)
         };
         let n = (self.file.waypoints.len() + 1..)
             .find(|n| !taken(*n))
             .unwrap_or(1);
-        waypoint.name = format!("waypoint {n}");
+        waypoint.name = named(n);
         self.file.waypoints.push(waypoint);
         Ok(self.file.waypoints.len() - 1)
     }
@@ -154,32 +155,39 @@ impl Draft {
     pub fn rename_waypoint(&mut self, index: usize, name: &str) -> Result<(), String> {
         let name = name.trim();
         if name.is_empty() {
-            return Err("a waypoint needs a name; type one".to_owned());
+            return Err(t("programs.waypoint_needs_name"));
         }
         let w = self.waypoint_mut(index)?;
         name.clone_into(&mut w.name);
         Ok(())
     }
 
-    /// Sets how long the arm stays at waypoint `index`, from a box's text (s).
+    /// Sets how long the arm stays at waypoint `index`, from a box's text (s; a decimal point
+    /// or comma).
     ///
     /// # Errors
     /// Why not: not a number, negative, longer than [`MAX_DWELL_S`].
     pub fn set_dwell(&mut self, index: usize, text: &str) -> Result<(), String> {
-        let dwell: f32 = text.trim().parse().map_err(|_| {
-            format!(
-                "dwell \"{}\" is not a number; give seconds, 0 or more",
-                text.trim()
-            )
-        })?;
+        let dwell = crate::i18n::parse_number(text);
+        if dwell.is_nan() {
+            return Err(t_with(
+                "programs.dwell_not_number",
+                &[("text", &text.trim())],
+            ));
+        }
         if !dwell.is_finite() || dwell < 0.0 {
-            return Err(format!(
-                "dwell {dwell} s is not usable; give 0 or more seconds"
+            return Err(t_with(
+                "programs.dwell_unusable",
+                &[("dwell", &plain_number(dwell))],
             ));
         }
         if dwell > MAX_DWELL_S {
-            return Err(format!(
-                "dwell {dwell} s is longer than the {MAX_DWELL_S} s a waypoint may stay"
+            return Err(t_with(
+                "programs.dwell_too_long",
+                &[
+                    ("dwell", &plain_number(dwell)),
+                    ("max", &plain_number(MAX_DWELL_S)),
+                ],
             ));
         }
         self.waypoint_mut(index)?.dwell_s = dwell;
@@ -210,11 +218,12 @@ impl Draft {
             Some(index + 1).filter(|i| *i < n)
         };
         let other = other.ok_or_else(|| {
-            format!(
-                "waypoint {} is already {}",
-                index + 1,
-                if up { "first" } else { "last" }
-            )
+            let n = index + 1;
+            if up {
+                t_with("programs.waypoint_already_first", &[("n", &n)])
+            } else {
+                t_with("programs.waypoint_already_last", &[("n", &n)])
+            }
         })?;
         self.file.waypoints.swap(index, other);
         Ok(())
@@ -240,7 +249,43 @@ impl Draft {
 }
 
 fn no_waypoint(index: usize) -> String {
-    format!("there is no waypoint {}", index + 1)
+    t_with("programs.no_such_waypoint", &[("n", &(index + 1))])
+}
+
+/// `v` as Rust writes it shortest (`1.5`, `4000`), with the page's decimal separator: for a
+/// number box's text and the numbers of a message.
+#[must_use]
+pub fn plain_number(v: f32) -> String {
+    page_decimal(v.to_string())
+}
+
+/// A number written with a decimal point (`-0.5`), with the page's decimal separator instead.
+#[must_use]
+pub fn page_decimal(text: String) -> String {
+    let decimal = with_active(|a| a.numbers.decimal);
+    if decimal == '.' {
+        text
+    } else {
+        text.replace('.', decimal.encode_utf8(&mut [0; 4]))
+    }
+}
+
+/// What separates the numbers of a list in the page's number style: `, ` (`1.5, 2`), or `; `
+/// where the decimal separator is a comma (`1,5; 2`).
+#[must_use]
+pub fn list_separator() -> &'static str {
+    if with_active(|a| a.numbers.decimal == ',') {
+        "; "
+    } else {
+        ", "
+    }
+}
+
+/// `values` with `decimals` places each, in the page's number style, as a list.
+#[must_use]
+pub fn number_list(values: impl IntoIterator<Item = f32>, decimals: usize) -> String {
+    let list: Vec<String> = values.into_iter().map(|v| number(v, decimals)).collect();
+    list.join(list_separator())
 }
 
 /// A waypoint at the page's target: the target boxes' X, Y, Z and pitch policy, with the wrist
@@ -287,33 +332,28 @@ fn rounded(v: f32) -> f32 {
     (v * 100.0).round() / 100.0
 }
 
-/// What a waypoint's goal says, for the list: "tip (18, −8, 6) cm, pitch −90°" or
-/// "joints 0, 90, −30, −60, 0, 90°".
+/// What a waypoint's goal says, for the list (in the page's language and number style):
+/// "tip (18, −8, 6) cm, pitch −90°" or "joints 0, 90, −30, −60, 0, 90°".
 #[must_use]
 pub fn goal_text(w: &WaypointFile) -> String {
-    let n = |v: f32| fixed(v, 1);
     match (&w.tip, &w.joints_deg) {
-        (Some(t), _) => {
-            let pitch = match t.pitch_deg {
-                PitchFile::Auto => "auto".to_owned(),
-                PitchFile::Degrees(d) => format!("{}°", n(d)),
+        (Some(tip), _) => {
+            let pitch = match tip.pitch_deg {
+                PitchFile::Auto => t("programs.goal_pitch_auto"),
+                PitchFile::Degrees(d) => format!("{}°", number(d, 1)),
             };
-            let mut s = format!(
-                "tip ({}, {}, {}) cm, pitch {pitch}",
-                n(t.x_cm),
-                n(t.y_cm),
-                n(t.z_cm)
-            );
+            let xyz = number_list([tip.x_cm, tip.y_cm, tip.z_cm], 1);
+            let mut s = t_with("programs.goal_tip", &[("xyz", &xyz), ("pitch", &pitch)]);
             if let Some(g) = w.gripper_deg {
-                s.push_str(&format!(", gripper {}°", n(g)));
+                s.push_str(&t_with("programs.goal_gripper", &[("deg", &number(g, 1))]));
             }
             s
         }
-        (None, Some(j)) => {
-            let list: Vec<String> = j.iter().map(|v| n(*v)).collect();
-            format!("joints {}°", list.join(", "))
-        }
-        (None, None) => "no goal".to_owned(),
+        (None, Some(j)) => t_with(
+            "programs.goal_joints",
+            &[("list", &number_list(j.iter().copied(), 1))],
+        ),
+        (None, None) => t("programs.goal_none"),
     }
 }
 
@@ -331,7 +371,7 @@ impl Shelf {
     /// Why it does not read (the caller keeps the text aside rather than overwrite it).
     pub fn restore(text: &str) -> Result<Self, String> {
         let files: Vec<serde_json::Value> = serde_json::from_str(text)
-            .map_err(|e| format!("the saved programs do not read ({e})"))?;
+            .map_err(|e| t_with("programs.saved_do_not_read", &[("why", &e)]))?;
         let mut programs = Vec::with_capacity(files.len());
         for f in files {
             programs.push(Draft::read(&f.to_string())?);

@@ -5,6 +5,7 @@
 use ik_core::program::stored::{PROGRAM_CAPACITY, ProgramInfo, StoredProgram};
 
 use super::Draft;
+use crate::i18n::{t, t_with};
 use crate::link::ProgramEvent;
 
 /// Which request an outcome answers: the words differ.
@@ -26,9 +27,14 @@ pub enum Asked {
 pub fn stored_program(draft: &Draft) -> Result<StoredProgram, String> {
     let program = draft
         .program()
-        .map_err(|why| format!("Nothing to store: {why}"))?;
+        .map_err(|why| t_with("programs.nothing_to_store", &[("why", &why)]))?;
     StoredProgram::from_waypoints(&program.name, &program.limits, &program.waypoints).map_err(
-        |why| format!("The arm cannot store this program ({why}); it holds up to {PROGRAM_CAPACITY} waypoints and a name of 24 plain letters, digits or signs."),
+        |why| {
+            t_with(
+                "programs.arm_cannot_store",
+                &[("why", &why), ("max", &PROGRAM_CAPACITY)],
+            )
+        },
     )
 }
 
@@ -36,20 +42,30 @@ pub fn stored_program(draft: &Draft) -> Result<StoredProgram, String> {
 #[must_use]
 pub fn stored_text(info: Option<ProgramInfo>) -> String {
     match info {
-        None => "Not asked yet.".to_owned(),
-        Some(i) if i.waypoints == 0 => "The arm stores no program.".to_owned(),
-        Some(i) => format!(
-            "The arm stores “{}”: {} waypoint{}, CRC {:08X}{}.",
-            i.name.as_str(),
-            i.waypoints,
-            if i.waypoints == 1 { "" } else { "s" },
-            i.crc,
-            if i.running {
-                format!(", running (waypoint {})", u16::from(i.waypoint) + 1)
+        None => t("programs.stored_not_asked"),
+        Some(i) if i.waypoints == 0 => t("programs.stored_none"),
+        Some(i) => {
+            let running = if i.running {
+                t_with(
+                    "programs.stored_running",
+                    &[("n", &(u16::from(i.waypoint) + 1))],
+                )
             } else {
                 String::new()
+            };
+            let crc = format!("{:08X}", i.crc);
+            let args: [(&str, &dyn std::fmt::Display); 4] = [
+                ("name", &i.name.as_str()),
+                ("n", &i.waypoints),
+                ("crc", &crc),
+                ("running", &running),
+            ];
+            if i.waypoints == 1 {
+                t_with("programs.stored_one", &args)
+            } else {
+                t_with("programs.stored_many", &args)
             }
-        ),
+        }
     }
 }
 
@@ -59,40 +75,32 @@ pub fn outcome_text(asked: Asked, event: ProgramEvent) -> (bool, String) {
     match (asked, event) {
         (_, ProgramEvent::Stored(i)) => (
             false,
-            format!(
-                "Stored on the arm: “{}”, {} waypoints, checked and planned on its own settings. It runs from there by Run below, M804 on its console, or its BOOT button — unplugged from the page too.",
-                i.name.as_str(),
-                i.waypoints
+            t_with(
+                "programs.outcome_stored",
+                &[("name", &i.name.as_str()), ("n", &i.waypoints)],
             ),
         ),
         (_, ProgramEvent::Reported(i)) => (false, stored_text(Some(i))),
-        (_, ProgramEvent::Started) => (
-            false,
-            "Running on the arm: the 3D view shows where it is. Stop (or Escape) ends it; afterwards the arm stays put until you press Resume.".to_owned(),
-        ),
+        (_, ProgramEvent::Started) => (false, t("programs.outcome_started")),
         (Asked::Upload, ProgramEvent::Refused { reason, waypoint }) => (
             true,
             match waypoint {
-                Some(w) => format!(
-                    "The arm refused waypoint {} ({reason}); it keeps the program it had.",
-                    u16::from(w) + 1
+                Some(w) => t_with(
+                    "programs.outcome_refused_waypoint",
+                    &[("n", &(u16::from(w) + 1)), ("reason", &reason)],
                 ),
-                None => format!("The arm refused the program ({reason}); it keeps the program it had."),
+                None => t_with("programs.outcome_refused_program", &[("reason", &reason)]),
             },
         ),
-        (_, ProgramEvent::Refused { reason, .. }) => (true, format!("The arm refused ({reason}).")),
-        (Asked::Query, ProgramEvent::Unanswered) => (
+        (_, ProgramEvent::Refused { reason, .. }) => (
             true,
-            "The arm did not say what it stores: its firmware may be older than stored programs (install the current one from the Connection panel).".to_owned(),
+            t_with("programs.outcome_refused", &[("reason", &reason)]),
         ),
-        (Asked::Upload, ProgramEvent::Unanswered) => (
-            true,
-            "No answer from the arm: whether it stored the program is unknown. Press Store again; the arm keeps one whole program or the one it had, never a mix.".to_owned(),
-        ),
-        (Asked::Run, ProgramEvent::Unanswered) => (
-            true,
-            "No answer from the arm: whether the program started is unknown. Watch the arm; Stop ends it.".to_owned(),
-        ),
+        (Asked::Query, ProgramEvent::Unanswered) => (true, t("programs.outcome_query_unanswered")),
+        (Asked::Upload, ProgramEvent::Unanswered) => {
+            (true, t("programs.outcome_upload_unanswered"))
+        }
+        (Asked::Run, ProgramEvent::Unanswered) => (true, t("programs.outcome_run_unanswered")),
     }
 }
 

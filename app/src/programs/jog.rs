@@ -8,6 +8,8 @@
 use ik_core::program::{TABLE_SLACK_CM, TABLE_Z_CM};
 use ik_core::{Arm, Joint, PitchPolicy, Pose, Target};
 
+use crate::i18n::{number, t, t_with};
+
 /// The steps offered: (cm for the tip, ° for a joint or the pitch).
 pub const STEPS: [(f32, f32); 4] = [(0.1, 1.0), (0.5, 2.0), (1.0, 5.0), (2.0, 10.0)];
 
@@ -47,16 +49,29 @@ impl Axis {
         matches!(self, Self::X | Self::Y | Self::Z)
     }
 
-    /// Its name, for messages.
+    /// Its name, for messages (in the page's language; x, y and z are symbols).
     #[must_use]
-    pub fn name(self) -> &'static str {
+    pub fn name(self) -> String {
         match self {
-            Self::X => "x",
-            Self::Y => "y",
-            Self::Z => "z",
-            Self::Pitch => "pitch",
-            Self::Joint(j) => j.name(),
+            Self::X => "x".to_owned(),
+            Self::Y => "y".to_owned(),
+            Self::Z => "z".to_owned(),
+            Self::Pitch => t("programs.axis_pitch"),
+            Self::Joint(j) => joint_name(j),
         }
+    }
+}
+
+/// A joint's name in the page's language ("base", "wrist pitch", …).
+#[must_use]
+pub fn joint_name(joint: Joint) -> String {
+    match joint {
+        Joint::Base => t("programs.joint_base"),
+        Joint::Shoulder => t("programs.joint_shoulder"),
+        Joint::Elbow => t("programs.joint_elbow"),
+        Joint::WristPitch => t("programs.joint_wrist_pitch"),
+        Joint::WristRoll => t("programs.joint_wrist_roll"),
+        Joint::Gripper => t("programs.joint_gripper"),
     }
 }
 
@@ -106,14 +121,23 @@ pub fn jog(arm: &Arm, from: &Pose, axis: Axis, amount: f32) -> Jogged {
             Jogged {
                 pose: best.unwrap_or(*from),
                 moved: best.is_some(),
-                stopped: Some(format!(
-                    "stopped at the edge: {} {:+.1} {unit} would go no further ({reason})",
-                    axis.name(),
-                    amount
+                stopped: Some(t_with(
+                    "programs.jog_stopped",
+                    &[
+                        ("axis", &axis.name()),
+                        ("amount", &signed(amount)),
+                        ("unit", &unit),
+                        ("reason", &reason),
+                    ],
                 )),
             }
         }
     }
+}
+
+/// `amount` with its sign and one decimal place, in the page's number style (`+2.0`, `-0,5`).
+fn signed(amount: f32) -> String {
+    super::page_decimal(format!("{amount:+.1}"))
 }
 
 /// The whole move, or why not.
@@ -154,9 +178,7 @@ fn try_jog(arm: &Arm, from: &Pose, axis: Axis, amount: f32) -> Result<Pose, Stri
                 .map(|(a, b)| (a - b).abs().to_degrees())
                 .fold(0.0f32, f32::max);
             if swing > MAX_SWING_DEG {
-                return Err(format!(
-                    "the arm would swing {swing:.0}° at once to another solution; jog the joints here"
-                ));
+                return Err(t_with("programs.jog_swing", &[("deg", &number(swing, 0))]));
             }
             arm.check_limits(&from.with_joints(solution.joints))
                 .map_err(|e| e.to_string())?
@@ -169,9 +191,9 @@ fn try_jog(arm: &Arm, from: &Pose, axis: Axis, amount: f32) -> Result<Pose, Stri
         .map(|f| f.origin.z)
         .fold(f32::INFINITY, f32::min);
     if low < TABLE_Z_CM - TABLE_SLACK_CM && low < lowest(arm, from) {
-        return Err(format!(
-            "the arm would go {:.1} cm below the table",
-            TABLE_Z_CM - low
+        return Err(t_with(
+            "programs.jog_below_table",
+            &[("cm", &number(TABLE_Z_CM - low, 1))],
         ));
     }
     Ok(pose)

@@ -32,6 +32,7 @@ use send_wrapper::SendWrapper;
 
 use super::context::{Held, PageArm, PageReadout, PlannedPath, ProgramPose};
 use super::files::storage;
+use crate::i18n::{t, t_with};
 use crate::programs::player::{PlayState, Player, Refusal};
 use crate::programs::{Draft, Shelf};
 use crate::state::Readout;
@@ -55,7 +56,7 @@ pub fn ProgramsPanel() -> impl IntoView {
     };
     view! {
         <section class="card programs" id="programs" aria-labelledby="programs-title">
-            <h2 id="programs-title">"Programs"</h2>
+            <h2 id="programs-title">{move || t("programs.title")}</h2>
             <details
                 id="programs-details"
                 on:toggle=move |ev| {
@@ -68,8 +69,10 @@ pub fn ProgramsPanel() -> impl IntoView {
                     }
                 }
             >
-                <summary>"Jog, teach and replay: waypoints, pick-and-place, the arm's own moves"</summary>
-                <Suspense fallback=|| view! { <p class="link-note">"Loading the programs…"</p> }>
+                <summary>{move || t("programs.summary")}</summary>
+                <Suspense fallback=|| {
+                    view! { <p class="link-note">{move || t("programs.loading")}</p> }
+                }>
                     {body}
                 </Suspense>
             </details>
@@ -223,10 +226,7 @@ impl Programs {
                 }
             });
             self.show();
-            self.say(
-                true,
-                "Stopped: the program is paused where it is; press Play to go on.",
-            );
+            self.say(true, t("programs.halted"));
         }
     }
 }
@@ -239,7 +239,7 @@ fn restored() -> (Draft, Shelf, Option<Notice>) {
             Shelf::default(),
             Some(Notice {
                 fault: true,
-                text: "This browser keeps no storage for the page: programs last until it is closed. Download keeps one in a file.".into(),
+                text: t("programs.no_storage"),
             }),
         );
     };
@@ -248,7 +248,10 @@ fn restored() -> (Draft, Shelf, Option<Notice>) {
         let _ = s.set_item(DAMAGED_KEY, text);
         notice = Some(Notice {
             fault: true,
-            text: format!("{why}; the text as stored is kept under {DAMAGED_KEY} in this browser."),
+            text: t_with(
+                "programs.kept_aside",
+                &[("why", &why), ("key", &DAMAGED_KEY)],
+            ),
         });
     };
     let draft = match s.get_item(DRAFT_KEY).ok().flatten() {
@@ -256,7 +259,7 @@ fn restored() -> (Draft, Shelf, Option<Notice>) {
         Some(text) => Draft::read(&text).unwrap_or_else(|why| {
             aside(
                 &text,
-                format!("The program this browser kept would not read ({why})"),
+                t_with("programs.draft_does_not_read", &[("why", &why)]),
             );
             Draft::default()
         }),
@@ -264,7 +267,10 @@ fn restored() -> (Draft, Shelf, Option<Notice>) {
     let shelf = match s.get_item(SHELF_KEY).ok().flatten() {
         None => Shelf::default(),
         Some(text) => Shelf::restore(&text).unwrap_or_else(|why| {
-            aside(&text, format!("The saved programs would not read ({why})"));
+            aside(
+                &text,
+                t_with("programs.shelf_does_not_read", &[("why", &why)]),
+            );
             Shelf::default()
         }),
     };
@@ -273,11 +279,11 @@ fn restored() -> (Draft, Shelf, Option<Notice>) {
 
 /// Keeps `text` under `key`; the words for a person when the browser would not.
 pub(super) fn keep(key: &str, text: &str) -> Result<(), String> {
-    let refused = "This browser did not keep the program (its storage is off or full); Download keeps it in a file.";
+    let refused = || t("programs.not_kept");
     storage()
-        .ok_or_else(|| refused.to_owned())?
+        .ok_or_else(refused)?
         .set_item(key, text)
-        .map_err(|_| refused.to_owned())
+        .map_err(|_| refused())
 }
 
 /// The panel's body, behind the page's split point: its first call fetches the chunk.

@@ -9,6 +9,7 @@ use leptos::prelude::*;
 use super::super::connection::{DeviceLink, DeviceProgram, ProgramRequest};
 use super::super::context::Held;
 use super::Programs;
+use crate::i18n::t;
 use crate::link::LinkPhase;
 use crate::programs::device::{Asked, outcome_text, stored_program, stored_text};
 
@@ -67,13 +68,13 @@ pub(super) fn OnTheArm(programs: Programs) -> impl IntoView {
     };
     view! {
         <section class="program-onboard" id="program-onboard" aria-labelledby="program-onboard-title">
-            <h3 id="program-onboard-title">"On the arm"</h3>
+            <h3 id="program-onboard-title">{move || t("programs.onboard_title")}</h3>
             <p id="program-onboard-stored">
                 {move || {
                     if connected() {
                         stored_text(link.with(|v| v.program))
                     } else {
-                        "Connect an arm (the virtual one too) to store a program in it.".to_owned()
+                        t("programs.onboard_connect")
                     }
                 }}
             </p>
@@ -84,7 +85,7 @@ pub(super) fn OnTheArm(programs: Programs) -> impl IntoView {
                     on:click=on_store
                     disabled=move || !connected() || link.with(|v| v.uploading) || running()
                 >
-                    "Store this program on the arm"
+                    {move || t("programs.onboard_store")}
                 </button>
                 <button
                     type="button"
@@ -92,7 +93,7 @@ pub(super) fn OnTheArm(programs: Programs) -> impl IntoView {
                     on:click=on_run
                     disabled=move || !connected() || !has_program() || running()
                 >
-                    "Run the stored program"
+                    {move || t("programs.onboard_run")}
                 </button>
             </div>
             <p
@@ -104,7 +105,7 @@ pub(super) fn OnTheArm(programs: Programs) -> impl IntoView {
             >
                 {move || {
                     if link.with(|v| v.uploading) {
-                        Some("Storing…".to_owned())
+                        Some(t("programs.onboard_storing"))
                     } else {
                         outcome().map(|(_, text)| text)
                     }

@@ -7,7 +7,10 @@ use leptos::prelude::*;
 use super::super::context::PageRequest;
 use super::super::files::{self, chosen, text_of};
 use super::{Programs, SHELF_KEY, keep};
-use crate::programs::{Draft, EXAMPLES, MAX_FILE_BYTES, at_pose, at_target, file_name, goal_text};
+use crate::i18n::{t, t_with};
+use crate::programs::{
+    Draft, EXAMPLES, MAX_FILE_BYTES, at_pose, at_target, file_name, goal_text, plain_number,
+};
 
 /// Where programs come from and go: the name, New, the examples, the saved ones, a file; Save
 /// and Download.
@@ -30,20 +33,26 @@ pub(super) fn SourceBar(programs: Programs) -> impl IntoView {
         };
         match Draft::read(text) {
             Ok(d) => {
-                programs.say(false, format!("Opened the example \"{}\".", d.name()));
+                programs.say(
+                    false,
+                    t_with("programs.opened_example", &[("name", &d.name())]),
+                );
                 programs.replace(d);
             }
-            Err(why) => programs.say(true, format!("The example would not read: {why}")),
+            Err(why) => programs.say(
+                true,
+                t_with("programs.example_does_not_read", &[("why", &why)]),
+            ),
         }
     };
     let open_saved = move |_| {
         let name = saved.get_untracked();
         match programs.shelf.with_untracked(|s| s.get(&name).cloned()) {
             Some(d) => {
-                programs.say(false, format!("Opened \"{name}\" from this browser."));
+                programs.say(false, t_with("programs.opened_saved", &[("name", &name)]));
                 programs.replace(d);
             }
-            None => programs.say(true, "Choose a saved program first."),
+            None => programs.say(true, t("programs.choose_saved")),
         }
     };
     let forget_saved = move |_| {
@@ -54,7 +63,7 @@ pub(super) fn SourceBar(programs: Programs) -> impl IntoView {
                 Ok(()) => {
                     programs.shelf.set(shelf);
                     saved.set(String::new());
-                    programs.say(false, format!("Forgot \"{name}\" in this browser."));
+                    programs.say(false, t_with("programs.forgot_saved", &[("name", &name)]));
                 }
                 Err(why) => programs.say(true, why),
             }
@@ -71,13 +80,22 @@ pub(super) fn SourceBar(programs: Programs) -> impl IntoView {
                 .and_then(|text| Draft::read(&text));
             match read {
                 Ok(d) => {
-                    programs.say(false, format!("Opened {name}: \"{}\".", d.name()));
+                    programs.say(
+                        false,
+                        t_with(
+                            "programs.opened_file",
+                            &[("file", &name), ("name", &d.name())],
+                        ),
+                    );
                     programs.replace(d);
                 }
                 // Nothing already here is touched.
                 Err(why) => programs.say(
                     true,
-                    format!("{name} was not opened: {why}. The program shown is unchanged."),
+                    t_with(
+                        "programs.file_not_opened",
+                        &[("file", &name), ("why", &why)],
+                    ),
                 ),
             }
         });
@@ -90,10 +108,7 @@ pub(super) fn SourceBar(programs: Programs) -> impl IntoView {
             Ok(()) => {
                 programs.shelf.set(shelf);
                 saved.set(draft.name().to_owned());
-                programs.say(
-                    false,
-                    format!("Saved \"{}\" in this browser.", draft.name()),
-                );
+                programs.say(false, t_with("programs.saved", &[("name", &draft.name())]));
             }
             Err(why) => programs.say(true, why),
         }
@@ -102,14 +117,14 @@ pub(super) fn SourceBar(programs: Programs) -> impl IntoView {
         let draft = programs.draft.get_untracked();
         let name = file_name(draft.name());
         match files::download(&name, "application/json", &draft.to_json()) {
-            Ok(()) => programs.say(false, format!("Downloading {name}.")),
+            Ok(()) => programs.say(false, t_with("programs.downloading", &[("file", &name)])),
             Err(why) => programs.say(true, why),
         }
     };
     view! {
         <div class="program-source">
             <label class="program-field">
-                <span>"Program"</span>
+                <span>{move || t("programs.name_label")}</span>
                 <input
                     id="program-name"
                     type="text"
@@ -127,15 +142,19 @@ pub(super) fn SourceBar(programs: Programs) -> impl IntoView {
                 id="program-new"
                 on:click=move |_| {
                     programs.replace(Draft::default());
-                    programs.say(false, "A new, empty program: record waypoints into it.");
+                    programs.say(false, t("programs.new_empty"));
                 }
             >
-                "New"
+                {move || t("programs.new")}
             </button>
-            <button type="button" id="program-save" on:click=save>"Save"</button>
-            <button type="button" id="program-download" on:click=download>"Download"</button>
+            <button type="button" id="program-save" on:click=save>
+                {move || t("programs.save")}
+            </button>
+            <button type="button" id="program-download" on:click=download>
+                {move || t("programs.download")}
+            </button>
             <label class="program-field">
-                <span>"Example"</span>
+                <span>{move || t("programs.example_label")}</span>
                 <select id="program-example" on:change=move |ev| example.set(event_target_value(&ev))>
                     {EXAMPLES
                         .iter()
@@ -144,10 +163,10 @@ pub(super) fn SourceBar(programs: Programs) -> impl IntoView {
                 </select>
             </label>
             <button type="button" id="program-open-example" on:click=open_example>
-                "Open example"
+                {move || t("programs.open_example")}
             </button>
             <label class="program-field">
-                <span>"Saved here"</span>
+                <span>{move || t("programs.saved_here")}</span>
                 <select
                     id="program-saved"
                     prop:value=move || saved.get()
@@ -164,10 +183,14 @@ pub(super) fn SourceBar(programs: Programs) -> impl IntoView {
                     }}
                 </select>
             </label>
-            <button type="button" id="program-open-saved" on:click=open_saved>"Open"</button>
-            <button type="button" id="program-forget-saved" on:click=forget_saved>"Forget"</button>
+            <button type="button" id="program-open-saved" on:click=open_saved>
+                {move || t("programs.open_saved")}
+            </button>
+            <button type="button" id="program-forget-saved" on:click=forget_saved>
+                {move || t("programs.forget_saved")}
+            </button>
             <label class="program-field">
-                <span>"Open a file"</span>
+                <span>{move || t("programs.open_file")}</span>
                 <input id="program-file" type="file" accept=".json,application/json" on:change=on_file />
             </label>
         </div>
@@ -181,24 +204,18 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
     let record_target = move |_| {
         let r = request.get_untracked();
         if ![r.x, r.y, r.z].iter().all(|v| v.is_finite()) {
-            programs.say(
-                true,
-                "The target boxes hold no target to record; type X, Y and Z.",
-            );
+            programs.say(true, t("programs.no_target_to_record"));
             return;
         }
         let w = at_target(&r, &programs.current());
         if programs.edit(|d| d.record(w).map(|_| ())) {
-            programs.say(false, "Recorded the target as a waypoint.");
+            programs.say(false, t("programs.recorded_target"));
         }
     };
     let record_pose = move |_| {
         let w = at_pose(&programs.current());
         if programs.edit(|d| d.record(w).map(|_| ())) {
-            programs.say(
-                false,
-                "Recorded the arm's pose (all six joints) as a waypoint.",
-            );
+            programs.say(false, t("programs.recorded_pose"));
         }
     };
     let row = move |i: usize| {
@@ -211,6 +228,9 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
         };
         let current = move || programs.play.with(|p| p.state.is_some() && p.waypoint == i);
         let kind = w.kind;
+        let dwell = w.dwell_s;
+        let n_shown = i + 1;
+        let goal = w.clone();
         view! {
             <tr id=format!("program-wp-{i}") class:bad=bad class:current=current>
                 <td>{i + 1}</td>
@@ -219,7 +239,7 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
                         id=format!("program-wp-name-{i}")
                         type="text"
                         autocomplete="off"
-                        aria-label=format!("Waypoint {} name", i + 1)
+                        aria-label=move || t_with("programs.wp_name_label", &[("n", &n_shown)])
                         prop:value=w.name.clone()
                         on:change=move |ev| {
                             let text = event_target_value(&ev);
@@ -227,11 +247,11 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
                         }
                     />
                 </td>
-                <td class="program-goal">{goal_text(&w)}</td>
+                <td class="program-goal">{move || goal_text(&goal)}</td>
                 <td>
                     <select
                         id=format!("program-wp-move-{i}")
-                        aria-label=format!("Waypoint {} move", i + 1)
+                        aria-label=move || t_with("programs.wp_move_label", &[("n", &n_shown)])
                         on:change=move |ev| {
                             let k = if event_target_value(&ev) == "line" {
                                 MoveKind::Line
@@ -241,8 +261,12 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
                             programs.edit(|d| d.set_move(i, k));
                         }
                     >
-                        <option value="joint" selected=kind == MoveKind::Joint>"joint"</option>
-                        <option value="line" selected=kind == MoveKind::Line>"line"</option>
+                        <option value="joint" selected=kind == MoveKind::Joint>
+                            {move || t("programs.move_joint")}
+                        </option>
+                        <option value="line" selected=kind == MoveKind::Line>
+                            {move || t("programs.move_line")}
+                        </option>
                     </select>
                 </td>
                 <td>
@@ -252,8 +276,8 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
                         type="text"
                         inputmode="decimal"
                         autocomplete="off"
-                        aria-label=format!("Waypoint {} dwell (s)", i + 1)
-                        prop:value=w.dwell_s.to_string()
+                        aria-label=move || t_with("programs.wp_dwell_label", &[("n", &n_shown)])
+                        prop:value=move || plain_number(dwell)
                         on:change=move |ev| {
                             let text = event_target_value(&ev);
                             if !programs.edit(|d| d.set_dwell(i, &text)) {
@@ -267,7 +291,7 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
                     <button
                         type="button"
                         id=format!("program-wp-up-{i}")
-                        aria-label=format!("Move waypoint {} up", i + 1)
+                        aria-label=move || t_with("programs.wp_up_label", &[("n", &n_shown)])
                         disabled=i == 0
                         on:click=move |_| {
                             programs.edit(|d| d.shift(i, true));
@@ -278,7 +302,7 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
                     <button
                         type="button"
                         id=format!("program-wp-down-{i}")
-                        aria-label=format!("Move waypoint {} down", i + 1)
+                        aria-label=move || t_with("programs.wp_down_label", &[("n", &n_shown)])
                         disabled=i + 1 == n
                         on:click=move |_| {
                             programs.edit(|d| d.shift(i, false));
@@ -289,7 +313,7 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
                     <button
                         type="button"
                         id=format!("program-wp-delete-{i}")
-                        aria-label=format!("Delete waypoint {}", i + 1)
+                        aria-label=move || t_with("programs.wp_delete_label", &[("n", &n_shown)])
                         on:click=move |_| {
                             programs.edit(|d| d.delete(i).map(|_| ()));
                         }
@@ -303,24 +327,25 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
     view! {
         <div class="program-record">
             <button type="button" id="program-record-target" on:click=record_target>
-                "Record the target"
+                {move || t("programs.record_target")}
             </button>
             <button type="button" id="program-record-pose" on:click=record_pose>
-                "Record the pose"
+                {move || t("programs.record_pose")}
             </button>
         </div>
         <table class="program-waypoints" id="program-waypoints">
             <caption>
-                "Waypoints "
-                <span class="unit-inline">"(cm, °; dwell in s)"</span>
+                {move || t("programs.waypoints_caption")}
+                " "
+                <span class="unit-inline">{move || t("programs.waypoints_units")}</span>
             </caption>
             <thead>
                 <tr>
                     <th scope="col">"#"</th>
-                    <th scope="col">"Name"</th>
-                    <th scope="col">"Where"</th>
-                    <th scope="col">"Move"</th>
-                    <th scope="col">"Dwell"</th>
+                    <th scope="col">{move || t("programs.col_name")}</th>
+                    <th scope="col">{move || t("programs.col_where")}</th>
+                    <th scope="col">{move || t("programs.col_move")}</th>
+                    <th scope="col">{move || t("programs.col_dwell")}</th>
                     <th scope="col">""</th>
                 </tr>
             </thead>
@@ -332,7 +357,7 @@ pub(super) fn Waypoints(programs: Programs) -> impl IntoView {
             </tbody>
         </table>
         <p class="program-empty" hidden=move || programs.draft.with(|d| !d.waypoints().is_empty())>
-            "No waypoints yet: move the arm (the target boxes, a click on the table, or the jog) and record."
+            {move || t("programs.no_waypoints_yet")}
         </p>
     }
 }

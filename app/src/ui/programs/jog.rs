@@ -16,10 +16,13 @@ use wasm_bindgen::prelude::Closure;
 
 use super::super::context::Held;
 use super::Programs;
+use crate::i18n::{t, t_with};
 use crate::link::now_ms;
 use crate::programs::jog::{
-    self, Axis, HOLD_DELAY_S, STEPS, Space, gamepad_axes, held_amount, key_axis, key_joint,
+    self, Axis, HOLD_DELAY_S, STEPS, Space, gamepad_axes, held_amount, joint_name, key_axis,
+    key_joint,
 };
+use crate::programs::{number_list, plain_number};
 
 /// A key held down: what it jogs, which way, and since when (ms).
 #[derive(Clone, Copy, Debug)]
@@ -196,10 +199,11 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
         on_cleanup(move || escape.remove());
     }
 
-    let button = move |axis: Axis, sign: f32, label: &'static str, id: &'static str| {
+    // `label`: the button's words (a closure, so a change of language redraws them).
+    let button = move |axis: Axis, sign: f32, label: fn() -> String, id: &'static str| {
         view! {
             <button type="button" id=id class="jog-button" on:click=move |_| go(axis, sign * step_of(axis), true)>
-                {label}
+                {move || label()}
             </button>
         }
     };
@@ -221,10 +225,12 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                     aria-pressed=move || if armed.get() { "true" } else { "false" }
                     on:click=move |_| armed.update(|a| *a = !*a)
                 >
-                    {move || if armed.get() { "Jog with keys: on" } else { "Jog with keys: off" }}
+                    {move || {
+                        if armed.get() { t("programs.jog_keys_on") } else { t("programs.jog_keys_off") }
+                    }}
                 </button>
                 <label class="program-field">
-                    <span>"Space"</span>
+                    <span>{move || t("programs.jog_space")}</span>
                     <select
                         id="jog-space"
                         on:change=move |ev| {
@@ -237,12 +243,12 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                             )
                         }
                     >
-                        <option value="cartesian">"Cartesian (x, y, z, pitch)"</option>
-                        <option value="joints">"Joints"</option>
+                        <option value="cartesian">{move || t("programs.jog_space_cartesian")}</option>
+                        <option value="joints">{move || t("programs.jog_space_joints")}</option>
                     </select>
                 </label>
                 <label class="program-field" hidden=move || space.get() != Space::Joints>
-                    <span>"Joint"</span>
+                    <span>{move || t("programs.jog_joint")}</span>
                     <select
                         id="jog-joint"
                         prop:value=move || joint.get().index().to_string()
@@ -259,9 +265,10 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                         {Joint::ALL
                             .iter()
                             .map(|j| {
+                                let j = *j;
                                 view! {
                                     <option value=j.index().to_string()>
-                                        {format!("{} {}", j.index() + 1, j.name())}
+                                        {move || format!("{} {}", j.index() + 1, joint_name(j))}
                                     </option>
                                 }
                             })
@@ -269,7 +276,7 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                     </select>
                 </label>
                 <label class="program-field">
-                    <span>"Step"</span>
+                    <span>{move || t("programs.jog_step")}</span>
                     <select
                         id="jog-step"
                         on:change=move |ev| {
@@ -282,9 +289,10 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                             .iter()
                             .enumerate()
                             .map(|(i, (cm, deg))| {
+                                let (cm, deg) = (*cm, *deg);
                                 view! {
                                     <option value=i.to_string() selected=i == 2>
-                                        {format!("{cm} cm · {deg}°")}
+                                        {move || format!("{} cm · {}°", plain_number(cm), plain_number(deg))}
                                     </option>
                                 }
                             })
@@ -292,17 +300,17 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                     </select>
                 </label>
             </div>
-            <div class="jog-buttons" role="group" aria-label="Jog">
-                {button(Axis::X, 1.0, "x +", "jog-x-plus")}
-                {button(Axis::X, -1.0, "x −", "jog-x-minus")}
-                {button(Axis::Y, 1.0, "y +", "jog-y-plus")}
-                {button(Axis::Y, -1.0, "y −", "jog-y-minus")}
-                {button(Axis::Z, 1.0, "z +", "jog-z-plus")}
-                {button(Axis::Z, -1.0, "z −", "jog-z-minus")}
-                {button(Axis::Pitch, 1.0, "pitch +", "jog-pitch-plus")}
-                {button(Axis::Pitch, -1.0, "pitch −", "jog-pitch-minus")}
-                {button(Axis::Joint(Joint::Gripper), 1.0, "open", "jog-grip-open")}
-                {button(Axis::Joint(Joint::Gripper), -1.0, "close", "jog-grip-close")}
+            <div class="jog-buttons" role="group" aria-label=move || t("programs.jog_label")>
+                {button(Axis::X, 1.0, || "x +".to_owned(), "jog-x-plus")}
+                {button(Axis::X, -1.0, || "x −".to_owned(), "jog-x-minus")}
+                {button(Axis::Y, 1.0, || "y +".to_owned(), "jog-y-plus")}
+                {button(Axis::Y, -1.0, || "y −".to_owned(), "jog-y-minus")}
+                {button(Axis::Z, 1.0, || "z +".to_owned(), "jog-z-plus")}
+                {button(Axis::Z, -1.0, || "z −".to_owned(), "jog-z-minus")}
+                {button(Axis::Pitch, 1.0, || t("programs.jog_pitch_plus"), "jog-pitch-plus")}
+                {button(Axis::Pitch, -1.0, || t("programs.jog_pitch_minus"), "jog-pitch-minus")}
+                {button(Axis::Joint(Joint::Gripper), 1.0, || t("programs.jog_open"), "jog-grip-open")}
+                {button(Axis::Joint(Joint::Gripper), -1.0, || t("programs.jog_close"), "jog-grip-close")}
             </div>
             <p
                 class="jog-pose"
@@ -313,10 +321,10 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                 data-gripper=move || format!("{:.2}", tip().1[5])
             >
                 {move || {
-                    let (t, d) = tip();
-                    format!(
-                        "Tip ({:.1}, {:.1}, {:.1}) cm · joints {:.1}, {:.1}, {:.1}, {:.1}, {:.1}, {:.1}°",
-                        t[0], t[1], t[2], d[0], d[1], d[2], d[3], d[4], d[5]
+                    let (at, d) = tip();
+                    t_with(
+                        "programs.jog_pose",
+                        &[("xyz", &number_list(at, 1)), ("joints", &number_list(d, 1))],
                     )
                 }}
             </p>
@@ -324,14 +332,16 @@ pub(super) fn JogPad(programs: Programs) -> impl IntoView {
                 {move || reason.get().unwrap_or_default()}
             </p>
             <p class="link-note" id="jog-help">
-                "With keys on: ↑/↓ x, ←/→ y, PageUp/PageDown z, [ and ] pitch, , and . the gripper; in joint space 1–6 pick the joint and ←/→ turn it. Hold a key to keep moving (at most 3 cm/s or 30°/s). "
+                {move || t("programs.jog_help")}
+                " "
                 {move || {
                     let sticks = if space.get() == Space::Joints {
-                        "left stick base and shoulder, right stick wrist pitch and elbow, d-pad ←/→ wrist roll"
+                        t("programs.jog_sticks_joints")
                     } else {
-                        "left stick x/y, right stick z and pitch"
+                        t("programs.jog_sticks_cartesian")
                     };
-                    pad.get().map(|p| format!("Gamepad: {p} ({sticks}, shoulder buttons the gripper)."))
+                    pad.get()
+                        .map(|p| t_with("programs.jog_gamepad", &[("pad", &p), ("sticks", &sticks)]))
                 }}
             </p>
         </div>

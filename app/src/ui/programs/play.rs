@@ -10,9 +10,10 @@ use leptos::prelude::*;
 use super::super::connection::DeviceLink;
 use super::super::context::PlaceTarget;
 use super::{PlayView, Programs};
+use crate::i18n::{number, t, t_with};
 use crate::link::now_ms;
+use crate::programs::number_list;
 use crate::programs::player::{PlayState, Player};
-use crate::state::fixed;
 
 /// The speed scales offered (share of the program's limits).
 const SCALES: [f32; 5] = [1.0, 0.75, 0.5, 0.25, 0.1];
@@ -26,17 +27,14 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
     let with_player =
         move |then: fn(&mut Player) -> Result<(), crate::programs::player::Refusal>| {
             if halted() {
-                programs.say(
-                    true,
-                    "The arm is stopped: press Resume on the stop bar first.",
-                );
+                programs.say(true, t("programs.arm_stopped"));
                 return;
             }
             if programs.player.with_value(Option::is_none) {
                 let program = match programs.draft.with_untracked(|d| d.program()) {
                     Ok(p) => p,
                     Err(why) => {
-                        programs.say(true, format!("Nothing to play: {why}"));
+                        programs.say(true, t_with("programs.nothing_to_play", &[("why", &why)]));
                         return;
                     }
                 };
@@ -49,10 +47,7 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
                         programs.player.set_value(Some(p));
                     }
                     Err(refusal) => {
-                        programs.say(
-                            true,
-                            "The program was checked and will not run; nothing moved.",
-                        );
+                        programs.say(true, t("programs.will_not_run_checked"));
                         programs.refusal.set(Some(refusal));
                         return;
                     }
@@ -67,7 +62,7 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
             match result {
                 Ok(()) => programs.notice.set(None),
                 Err(refusal) => {
-                    programs.say(true, "The program will not start over; nothing moved.");
+                    programs.say(true, t("programs.will_not_start_over"));
                     programs.refusal.set(Some(refusal));
                 }
             }
@@ -93,10 +88,7 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
         }
         programs.forget_plan();
         programs.held.set(None);
-        programs.say(
-            false,
-            "The target form drives the arm again, from where it was.",
-        );
+        programs.say(false, t("programs.released"));
     };
     let on_scale = move |ev: leptos::ev::Event| {
         let Ok(scale) = event_target_value(&ev).parse::<f32>() else {
@@ -143,10 +135,7 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
             }
         });
         if let Err(refusal) = result {
-            programs.say(
-                true,
-                "The loop will not start over; the arm holds at the end.",
-            );
+            programs.say(true, t("programs.loop_will_not_restart"));
             programs.refusal.set(Some(refusal));
         }
         programs.show();
@@ -191,34 +180,41 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
                 .unwrap_or_default()
         });
         match p.state {
-            None => "Not planned: Play checks the whole program first.".to_owned(),
-            Some(s) => format!(
-                "{} · {} of {} s · waypoint {} ({names}){}",
-                match s {
-                    PlayState::Playing => "playing",
-                    PlayState::Paused => "paused",
-                    PlayState::Finished => "finished",
-                },
-                fixed(p.t_s, 1),
-                fixed(p.duration_s, 1),
-                p.waypoint + 1,
-                if p.laps > 0 {
-                    format!(" · lap {}", p.laps + 1)
+            None => t("programs.not_planned"),
+            Some(s) => {
+                let state = match s {
+                    PlayState::Playing => t("programs.state_playing"),
+                    PlayState::Paused => t("programs.state_paused"),
+                    PlayState::Finished => t("programs.state_finished"),
+                };
+                let lap = if p.laps > 0 {
+                    t_with("programs.lap", &[("n", &(p.laps + 1))])
                 } else {
                     String::new()
-                }
-            ),
+                };
+                t_with(
+                    "programs.play_state",
+                    &[
+                        ("state", &state),
+                        ("t", &number(p.t_s, 1)),
+                        ("duration", &number(p.duration_s, 1)),
+                        ("n", &(p.waypoint + 1)),
+                        ("name", &names),
+                        ("lap", &lap),
+                    ],
+                )
+            }
         }
     };
     view! {
-        <div class="program-play" role="group" aria-label="Playback">
+        <div class="program-play" role="group" aria-label=move || t("programs.playback_label")>
             <button
                 type="button"
                 id="program-play"
                 disabled=move || state() == Some(PlayState::Playing)
                 on:click=move |_| with_player(Player::play)
             >
-                "Play"
+                {move || t("programs.play")}
             </button>
             <button
                 type="button"
@@ -226,24 +222,28 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
                 disabled=move || state() != Some(PlayState::Playing)
                 on:click=pause
             >
-                "Pause"
+                {move || t("programs.pause")}
             </button>
             <button type="button" id="program-step" on:click=move |_| with_player(Player::step)>
-                "Step"
+                {move || t("programs.step")}
             </button>
             <label class="program-field">
                 <input type="checkbox" id="program-loop" on:change=on_loop />
-                " Loop"
+                " "
+                {move || t("programs.loop")}
             </label>
             <label class="program-field">
-                <span>"Speed"</span>
+                <span>{move || t("programs.speed")}</span>
                 <select id="program-speed" on:change=on_scale>
                     {SCALES
                         .iter()
                         .map(|s| {
+                            let percent = *s * 100.0;
                             view! {
                                 <option value=s.to_string() selected=*s == 1.0>
-                                    {format!("{:.0}%", s * 100.0)}
+                                    {move || {
+                                        t_with("programs.speed_option", &[("n", &number(percent, 0))])
+                                    }}
                                 </option>
                             }
                         })
@@ -256,7 +256,7 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
                 disabled=move || programs.held.with(Option::is_none)
                 on:click=release
             >
-                "Back to the target"
+                {move || t("programs.release")}
             </button>
         </div>
         <p
@@ -274,7 +274,10 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
             {move || {
                 programs
                     .refusal
-                    .with(|r| r.as_ref().map(|r| format!("Will not run: {}", r.text)))
+                    .with(|r| {
+                        r.as_ref()
+                            .map(|r| t_with("programs.will_not_run", &[("why", &r.text)]))
+                    })
             }}
         </p>
         <p
@@ -289,13 +292,13 @@ pub(super) fn PlayBar(programs: Programs) -> impl IntoView {
             {move || {
                 device_joints()
                     .map(|d| {
-                        let list: Vec<String> = d.iter().map(|v| fixed(*v, 1)).collect();
-                        format!("The connected arm reports joints {}°.", list.join(", "))
+                        let list = number_list(d.iter().copied(), 1);
+                        t_with("programs.device_joints", &[("list", &list)])
                     })
             }}
         </p>
         <p class="link-note">
-            "Play checks every waypoint and move first; it then goes to the program's start slowly (at most 30°/s). The 3D view, the virtual arm and a USB arm all follow the same trajectory. Stop (Esc) pauses it."
+            {move || t("programs.play_note")}
         </p>
     }
 }
