@@ -11,6 +11,8 @@ use core::fmt;
 use ik_core::Joint;
 use ik_core::proto::{ConfigError, ConfigItem, DeviceConfig, JointConfig, WireJoints};
 
+use crate::i18n::{self, t, t_with};
+
 /// The nudge steps offered (°).
 pub const NUDGE_STEPS_DEG: [f32; 4] = [-5.0, -1.0, 1.0, 5.0];
 
@@ -42,16 +44,16 @@ impl Field {
         Self::Home,
     ];
 
-    /// What a person reads next to the box.
+    /// What a person reads next to the box, in the page's language.
     #[must_use]
-    pub const fn label(self) -> &'static str {
+    pub fn label(self) -> String {
         match self {
-            Self::Zero => "zero pulse",
-            Self::Scale => "pulse per degree",
-            Self::Reversed => "direction",
-            Self::Min => "lower limit",
-            Self::Max => "upper limit",
-            Self::Home => "home",
+            Self::Zero => t("setup.field_zero"),
+            Self::Scale => t("setup.field_scale"),
+            Self::Reversed => t("setup.field_direction"),
+            Self::Min => t("setup.field_min"),
+            Self::Max => t("setup.field_max"),
+            Self::Home => t("setup.field_home"),
         }
     }
 
@@ -79,18 +81,20 @@ impl Field {
         }
     }
 
-    /// The field's value in `config`, as its box shows it.
+    /// The field's value in `config`, as its box shows it (in the locale's number style; the
+    /// direction in words of the page's language).
     #[must_use]
     pub fn text(self, config: &JointConfig) -> String {
         match self {
             Self::Zero => config.pulse_at_zero_us.to_string(),
-            Self::Scale => format!("{:.3}", f64::from(config.us_per_deg_milli) / 1000.0),
-            Self::Reversed => if config.reversed {
-                "reversed"
-            } else {
-                "normal"
+            Self::Scale => i18n::number(f32::from(config.us_per_deg_milli) / 1000.0, 3),
+            Self::Reversed => {
+                if config.reversed {
+                    t("setup.reversed")
+                } else {
+                    t("setup.normal")
+                }
             }
-            .to_owned(),
             Self::Min => centi(config.min_cdeg),
             Self::Max => centi(config.max_cdeg),
             Self::Home => centi(config.home_cdeg),
@@ -98,9 +102,65 @@ impl Field {
     }
 }
 
-/// Centidegrees as degrees with two decimals.
+/// Centidegrees as degrees with two decimals (in the locale's number style).
 fn centi(cdeg: i16) -> String {
-    format!("{:.2}", f64::from(cdeg) / 100.0)
+    i18n::number(f32::from(cdeg) / 100.0, 2)
+}
+
+/// A joint's name in the page's language (ik-core's [`Joint::name`] is the English one).
+#[must_use]
+pub fn joint_name(joint: Joint) -> String {
+    match joint {
+        Joint::Base => t("setup.joint_base"),
+        Joint::Shoulder => t("setup.joint_shoulder"),
+        Joint::Elbow => t("setup.joint_elbow"),
+        Joint::WristPitch => t("setup.joint_wrist_pitch"),
+        Joint::WristRoll => t("setup.joint_wrist_roll"),
+        Joint::Gripper => t("setup.joint_gripper"),
+    }
+}
+
+/// What a field may be, for [`SetupError::OutOfRange`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Range {
+    /// A zero pulse: -5000 to 5000 µs.
+    Pulse,
+    /// Pulse per degree: 0.5 to 60 µs/°.
+    Scale,
+    /// An angle: -327 to 327°.
+    Angle,
+    /// The direction: normal or reversed.
+    Direction,
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let text = match self {
+            Self::Pulse => t_with(
+                "setup.range_pulse",
+                &[
+                    ("lo", &i18n::number(-5000.0, 0)),
+                    ("hi", &i18n::number(5000.0, 0)),
+                ],
+            ),
+            Self::Scale => t_with(
+                "setup.range_scale",
+                &[
+                    ("lo", &i18n::number(0.5, 1)),
+                    ("hi", &i18n::number(60.0, 0)),
+                ],
+            ),
+            Self::Angle => t_with(
+                "setup.range_angle",
+                &[
+                    ("lo", &i18n::number(-327.0, 0)),
+                    ("hi", &i18n::number(327.0, 0)),
+                ],
+            ),
+            Self::Direction => t("setup.range_direction"),
+        };
+        f.write_str(&text)
+    }
 }
 
 /// Why an edit was not applied; nothing was sent to the arm.
@@ -115,8 +175,8 @@ pub enum SetupError {
     OutOfRange {
         /// The field.
         field: Field,
-        /// What it may be, in words.
-        range: &'static str,
+        /// What it may be.
+        range: Range,
     },
     /// The value is a number, but the arm would not be valid with it.
     Config(ConfigError),
@@ -125,27 +185,25 @@ pub enum SetupError {
 impl fmt::Display for SetupError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NotANumber { field } => write!(
-                f,
-                "the {} is not a number; type one (in {})",
-                field.label(),
-                field.unit()
-            ),
-            Self::OutOfRange { field, range } => {
-                write!(f, "the {} must be {range}", field.label())
-            }
-            Self::Config(e) => write!(f, "{e}; nothing was sent to the arm"),
+            Self::NotANumber { field } => f.write_str(&t_with(
+                "setup.not_a_number",
+                &[("field", &field.label()), ("unit", &field.unit())],
+            )),
+            Self::OutOfRange { field, range } => f.write_str(&t_with(
+                "setup.out_of_range",
+                &[("field", &field.label()), ("range", range)],
+            )),
+            // The device's own reason is ik-core's words.
+            Self::Config(e) => f.write_str(&t_with("setup.config_refused", &[("reason", e)])),
         }
     }
 }
 
 impl core::error::Error for SetupError {}
 
+/// A box's text as a number, with a decimal point or comma ([`i18n::parse_number`]).
 fn number(field: Field, text: &str) -> Result<f64, SetupError> {
-    let v: f64 = text
-        .trim()
-        .parse()
-        .map_err(|_| SetupError::NotANumber { field })?;
+    let v = f64::from(i18n::parse_number(text));
     if v.is_finite() {
         Ok(v)
     } else {
@@ -153,13 +211,7 @@ fn number(field: Field, text: &str) -> Result<f64, SetupError> {
     }
 }
 
-fn in_range(
-    field: Field,
-    v: f64,
-    lo: f64,
-    hi: f64,
-    range: &'static str,
-) -> Result<f64, SetupError> {
+fn in_range(field: Field, v: f64, lo: f64, hi: f64, range: Range) -> Result<f64, SetupError> {
     if (lo..=hi).contains(&v) {
         Ok(v)
     } else {
@@ -181,28 +233,16 @@ pub fn edit(
 ) -> Result<DeviceConfig, SetupError> {
     let mut j = config.joints[joint.index()];
     let angle = |text: &str| -> Result<i16, SetupError> {
-        let v = in_range(
-            field,
-            number(field, text)?,
-            -327.0,
-            327.0,
-            "-327 to 327 deg",
-        )?;
+        let v = in_range(field, number(field, text)?, -327.0, 327.0, Range::Angle)?;
         Ok((v * 100.0).round() as i16)
     };
     match field {
         Field::Zero => {
-            let v = in_range(
-                field,
-                number(field, text)?,
-                -5000.0,
-                5000.0,
-                "-5000 to 5000 us",
-            )?;
+            let v = in_range(field, number(field, text)?, -5000.0, 5000.0, Range::Pulse)?;
             j.pulse_at_zero_us = v.round() as i16;
         }
         Field::Scale => {
-            let v = in_range(field, number(field, text)?, 0.5, 60.0, "0.5 to 60 us/deg")?;
+            let v = in_range(field, number(field, text)?, 0.5, 60.0, Range::Scale)?;
             j.us_per_deg_milli = (v * 1000.0).round() as u16;
         }
         Field::Reversed => {
@@ -212,7 +252,7 @@ pub fn edit(
                 _ => {
                     return Err(SetupError::OutOfRange {
                         field,
-                        range: "normal or reversed",
+                        range: Range::Direction,
                     });
                 }
             };
@@ -249,19 +289,26 @@ pub fn changes(from: &DeviceConfig, to: &DeviceConfig) -> Vec<String> {
                 } else {
                     format!(" {unit}")
                 };
-                out.push(format!(
-                    "{} {}: {was} → {now}{unit}",
-                    joint.name(),
-                    field.label()
+                out.push(t_with(
+                    "setup.change",
+                    &[
+                        ("joint", &joint_name(joint)),
+                        ("field", &field.label()),
+                        ("was", &was),
+                        ("now", &now),
+                        ("unit", &unit),
+                    ],
                 ));
             }
         }
         if a.park_cdeg != b.park_cdeg {
-            out.push(format!(
-                "{} park: {} → {} ° (kept inside the limits)",
-                joint.name(),
-                centi(a.park_cdeg),
-                centi(b.park_cdeg)
+            out.push(t_with(
+                "setup.change_park",
+                &[
+                    ("joint", &joint_name(joint)),
+                    ("was", &centi(a.park_cdeg)),
+                    ("now", &centi(b.park_cdeg)),
+                ],
             ));
         }
     }

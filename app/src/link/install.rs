@@ -42,6 +42,8 @@ use wasm_bindgen::prelude::wasm_bindgen;
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_futures::JsFuture;
 
+use crate::i18n::{t, t_with};
+
 pub use error::{Failure, InstallError};
 pub use manifest::Manifest;
 pub use progress::Progress;
@@ -84,11 +86,15 @@ pub struct Installed {
 
 impl std::fmt::Display for Installed {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "Installed reachlab firmware {} (build {}) on the {}: {} parts written, each verified by the chip's MD5; the stored configuration kept. Connect to see its hello.",
-            self.version, self.build, self.chip, self.parts
-        )
+        f.write_str(&t_with(
+            "install.installed",
+            &[
+                ("version", &self.version),
+                ("build", &self.build),
+                ("chip", &self.chip),
+                ("parts", &self.parts),
+            ],
+        ))
     }
 }
 
@@ -188,7 +194,7 @@ async fn fetch(
     path: &str,
     read: fn(&web_sys::Response) -> Result<Promise, JsValue>,
 ) -> Result<JsValue, InstallError> {
-    let window = web_sys::window().ok_or_else(|| fetch_error(path, "no window".to_owned()))?;
+    let window = web_sys::window().ok_or_else(|| fetch_error(path, t("install.no_window")))?;
     let response = JsFuture::from(window.fetch_with_str(path))
         .await
         .map_err(|e| fetch_error(path, describe(&e).1))?;
@@ -264,14 +270,19 @@ pub async fn install(
         let (name, message) = describe(&e);
         InstallError::from_chooser(&name, &message)
     })?;
-    log(format!("Downloading {MANIFEST} and its parts…"));
+    log(t_with(
+        "install.log_downloading",
+        &[("manifest", &MANIFEST)],
+    ));
     let (manifest, parts) = fetch_image().await?;
     let total: u32 = parts.iter().map(|p| p.data.length()).sum();
-    log(format!(
-        "Build {}: {} parts, {} bytes; resetting the board into its download mode…",
-        manifest.build,
-        parts.len(),
-        total
+    log(t_with(
+        "install.log_resetting",
+        &[
+            ("build", &manifest.build),
+            ("parts", &parts.len()),
+            ("bytes", &total),
+        ],
     ));
 
     let names: Vec<String> = parts.iter().map(|p| p.name.clone()).collect();

@@ -24,6 +24,8 @@ use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::closure::Closure;
 
+use crate::i18n::t_with;
+
 pub use protocol::{Health, LinkCore, LinkFault, ProgramEvent, Stored};
 
 /// Control and streaming period (ms): one servo frame at ik-core's [`ik_core::motion::TICK_HZ`].
@@ -299,9 +301,7 @@ impl Link {
                 v.program_event = program_event;
             }
             if let Some(reason) = refusal {
-                v.message = Some(format!(
-                    "the device refused a configuration change ({reason}); it keeps its own"
-                ));
+                v.message = Some(t_with("link.config_refused", &[("reason", &reason)]));
             }
         });
     }

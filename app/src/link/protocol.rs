@@ -35,6 +35,8 @@ use ik_core::proto::{
     Received, Seq, Status, WireJoints,
 };
 
+use crate::i18n::t_with;
+
 /// Silence after which a heartbeat is sent (ms); well inside the device's 500 ms watchdog.
 pub const HEARTBEAT_MS: f64 = 100.0;
 /// A frame with no ack or nack after this long (ms) counts as dropped.
@@ -65,16 +67,14 @@ pub enum LinkFault {
 impl fmt::Display for LinkFault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NoHello => write!(
-                f,
-                "the device did not answer within {} s: is this a reachlab arm, at the right baud rate?",
-                HELLO_TIMEOUT_MS / 1000.0
-            ),
-            Self::Protocol { device } => write!(
-                f,
-                "the device speaks protocol {device}, this page speaks {}; update the firmware or the page",
-                proto::VERSION
-            ),
+            Self::NoHello => f.write_str(&t_with(
+                "link.no_hello",
+                &[("seconds", &(HELLO_TIMEOUT_MS / 1000.0))],
+            )),
+            Self::Protocol { device } => f.write_str(&t_with(
+                "link.protocol_mismatch",
+                &[("device", device), ("page", &proto::VERSION)],
+            )),
         }
     }
 }

@@ -16,10 +16,13 @@ use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_futures::JsFuture;
 
 use super::{EventSink, Transport, TransportEvent};
+use crate::i18n::{t, t_with};
 
-/// What the panel says when the browser has no Web Serial.
-pub const NO_WEB_SERIAL: &str =
-    "This browser has no Web Serial; use Chrome or Edge, or the virtual arm.";
+/// What the panel says when the browser has no Web Serial (tracked: in the page's language).
+#[must_use]
+pub fn no_web_serial() -> String {
+    t("link.no_web_serial")
+}
 
 fn get(target: &JsValue, key: &str) -> Result<JsValue, JsValue> {
     Reflect::get(target, &JsValue::from_str(key))
@@ -67,9 +70,9 @@ pub fn available() -> bool {
 /// shows the chooser on a user gesture.
 ///
 /// # Errors
-/// [`NO_WEB_SERIAL`] without Web Serial.
+/// [`no_web_serial`]'s words without Web Serial.
 pub fn request_port() -> Result<Promise, String> {
-    let serial = navigator_serial().ok_or_else(|| NO_WEB_SERIAL.to_owned())?;
+    let serial = navigator_serial().ok_or_else(no_web_serial)?;
     call(&serial, "requestPort", &[])
         .map(Promise::unchecked_from_js)
         .map_err(|e| chooser_error(&e))
@@ -77,13 +80,11 @@ pub fn request_port() -> Result<Promise, String> {
 
 fn chooser_error(e: &JsValue) -> String {
     match describe(e) {
-        (n, _) if n == "NotFoundError" => {
-            "No port was chosen. Click Connect and pick the arm's serial port.".to_owned()
-        }
+        (n, _) if n == "NotFoundError" => t("link.no_port_chosen"),
         (n, m) if n == "SecurityError" || n == "NotAllowedError" => {
-            format!("Permission to use serial ports was denied ({m}).")
+            t_with("link.port_denied", &[("message", &m)])
         }
-        (_, m) => format!("Could not choose a serial port: {m}"),
+        (_, m) => t_with("link.port_not_chosen", &[("message", &m)]),
     }
 }
 
@@ -104,12 +105,8 @@ pub async fn open(chooser: Promise, baud: u32) -> Result<JsValue, String> {
         Err(e) => Err(e),
     }
     .map_err(|e| match describe(&e) {
-        (n, _) if n == "InvalidStateError" => {
-            "That port is already open in this page.".to_owned()
-        }
-        (_, m) => format!(
-            "The port would not open ({m}). Is another program (a serial monitor, another tab) using it?"
-        ),
+        (n, _) if n == "InvalidStateError" => t("link.port_already_open"),
+        (_, m) => t_with("link.port_busy", &[("message", &m)]),
     })?;
     release_reset_lines(&port).await;
     Ok(port)
@@ -151,20 +148,13 @@ impl WebSerial {
             let reader = call(&get(&port, "readable")?, "getReader", &[])?;
             Ok((writer, reader))
         };
-        let (writer, reader) = streams().map_err(|e| {
-            format!(
-                "The port opened but has no data streams: {}",
-                describe(&e).1
-            )
-        })?;
+        let (writer, reader) =
+            streams().map_err(|e| t_with("link.no_streams", &[("message", &describe(&e).1)]))?;
         let closing = Rc::new(Cell::new(false));
         let (s, c) = (sink.clone(), closing.clone());
         let on_disconnect = Closure::<dyn FnMut(JsValue)>::new(move |_event: JsValue| {
             if !c.get() {
-                s(TransportEvent::Lost(
-                    "The serial device was disconnected (cable unplugged?). The simulator keeps working; reconnect to resume."
-                        .to_owned(),
-                ));
+                s(TransportEvent::Lost(t("link.disconnected")));
             }
         });
         let _ = call(
@@ -197,10 +187,7 @@ async fn read_loop(reader: JsValue, sink: EventSink, closing: Rc<Cell<bool>>) {
         match chunk {
             Ok(result) => {
                 if get(&result, "done").is_ok_and(|d| d.is_truthy()) {
-                    sink(TransportEvent::Lost(
-                        "The serial port closed. The simulator keeps working; reconnect to resume."
-                            .to_owned(),
-                    ));
+                    sink(TransportEvent::Lost(t("link.port_closed")));
                     return;
                 }
                 if let Ok(value) = get(&result, "value")
@@ -210,9 +197,9 @@ async fn read_loop(reader: JsValue, sink: EventSink, closing: Rc<Cell<bool>>) {
                 }
             }
             Err(e) => {
-                sink(TransportEvent::Lost(format!(
-                    "Reading from the serial device failed ({}): cable unplugged? The simulator keeps working; reconnect to resume.",
-                    describe(&e).1
+                sink(TransportEvent::Lost(t_with(
+                    "link.read_failed",
+                    &[("message", &describe(&e).1)],
                 )));
                 return;
             }
@@ -236,9 +223,9 @@ impl Transport for WebSerial {
             if let Err(e) = r
                 && !closing.get()
             {
-                sink(TransportEvent::Lost(format!(
-                    "Writing to the serial device failed ({}): cable unplugged? The simulator keeps working; reconnect to resume.",
-                    describe(&e).1
+                sink(TransportEvent::Lost(t_with(
+                    "link.write_failed",
+                    &[("message", &describe(&e).1)],
                 )));
             }
         });

@@ -12,13 +12,14 @@
 mod setup;
 
 use ik_core::proto::config::{DEFAULT_MAX_SPEED_DPS, pose_to_wire};
-use ik_core::proto::{Chip, DeviceConfig, WireJoints};
+use ik_core::proto::{Chip, DeviceConfig, State, WireJoints};
 use leptos::prelude::*;
 
 use super::DASH;
 use super::context::{PageArm, PageReadout, ProgramPose};
 use crate::arm_edit::short;
-use crate::link::serial::{self, NO_WEB_SERIAL, WebSerial};
+use crate::i18n::{number, t, t_with, with_active};
+use crate::link::serial::{self, WebSerial, no_web_serial};
 use crate::link::virtual_arm;
 use crate::link::{Link, LinkPhase, LinkView};
 
@@ -87,12 +88,35 @@ enum Device {
     Serial,
 }
 
-fn chip_name(chip: Chip) -> &'static str {
+fn chip_name(chip: Chip) -> String {
     match chip {
-        Chip::Esp32c3 => "ESP32-C3",
-        Chip::Esp32 => "ESP32",
-        Chip::Simulator => "firmware-sim (host simulator)",
-        Chip::Virtual => "virtual arm (in this page)",
+        Chip::Esp32c3 => "ESP32-C3".to_owned(),
+        Chip::Esp32 => "ESP32".to_owned(),
+        Chip::Simulator => t("connection.chip_simulator"),
+        Chip::Virtual => t("connection.chip_virtual"),
+    }
+}
+
+/// The controller's state in the page's language (the firmware's own word is `State::name`).
+fn state_name(state: State) -> String {
+    match state {
+        State::Starting => t("connection.state_starting"),
+        State::Idle => t("connection.state_idle"),
+        State::Moving => t("connection.state_moving"),
+        State::Stopped => t("connection.state_stopped"),
+        State::Holding => t("connection.state_holding"),
+        State::Detached => t("connection.state_detached"),
+    }
+}
+
+/// A length as [`short`] writes it (no trailing zeros), with the locale's decimal separator.
+fn short_local(value: f32) -> String {
+    let text = short(value);
+    let decimal = with_active(|a| a.numbers.decimal);
+    if decimal == '.' {
+        text
+    } else {
+        text.replace('.', decimal.encode_utf8(&mut [0; 4]))
     }
 }
 
@@ -266,12 +290,12 @@ pub fn ConnectionPanel(
     let busy = move || phase() != LinkPhase::Off;
     let health = move || view.with(|v| v.health);
     let status = move || view.with(|v| v.status);
-    let ms = |v: Option<f64>| v.map_or_else(|| DASH.to_owned(), |v| format!("{v:.1}"));
+    let ms = |v: Option<f64>| v.map_or_else(|| DASH.to_owned(), |v| number(v as f32, 1));
 
     view! {
         <div class="connection">
             <div class="row">
-                <label for="link-device">"Device"</label>
+                <label for="link-device">{move || t("connection.device")}</label>
                 <select
                     id="link-device"
                     disabled=busy
@@ -286,10 +310,10 @@ pub fn ConnectionPanel(
                             )
                     }
                 >
-                    <option value="virtual" selected>"Virtual arm"</option>
-                    <option value="serial">"USB serial"</option>
+                    <option value="virtual" selected>{move || t("connection.virtual_arm")}</option>
+                    <option value="serial">{move || t("connection.usb_serial")}</option>
                 </select>
-                <label for="link-baud">"Baud"</label>
+                <label for="link-baud">{move || t("connection.baud")}</label>
                 <select
                     id="link-baud"
                     disabled=move || busy() || device.get() == Device::Virtual
@@ -316,7 +340,7 @@ pub fn ConnectionPanel(
                     on:pointerenter=move |_| preload_virtual()
                     on:focus=move |_| preload_virtual()
                 >
-                    "Connect"
+                    {move || t("connection.connect")}
                 </button>
                 <button
                     id="link-disconnect"
@@ -324,7 +348,7 @@ pub fn ConnectionPanel(
                     disabled=move || !busy()
                     on:click=disconnect
                 >
-                    "Disconnect"
+                    {move || t("connection.disconnect")}
                 </button>
                 <span id="link-phase" data-phase=move || match phase() {
                     LinkPhase::Off => "off",
@@ -332,9 +356,9 @@ pub fn ConnectionPanel(
                     LinkPhase::Connected => "connected",
                 }>
                     {move || match phase() {
-                        LinkPhase::Off => "not connected",
-                        LinkPhase::Connecting => "connecting…",
-                        LinkPhase::Connected => "connected",
+                        LinkPhase::Off => t("connection.phase_off"),
+                        LinkPhase::Connecting => t("connection.phase_connecting"),
+                        LinkPhase::Connected => t("connection.phase_connected"),
                     }}
                 </span>
             </div>
@@ -347,13 +371,13 @@ pub fn ConnectionPanel(
                     aria-keyshortcuts="Escape"
                     on:click=move |_| stop()
                 >
-                    "Stop (Esc)"
+                    {move || t("connection.stop")}
                 </button>
                 <button id="link-resume" type="button" hidden=move || !halted() on:click=resume>
-                    "Resume"
+                    {move || t("connection.resume")}
                 </button>
                 <span id="link-stopped" role="status" hidden=move || !halted()>
-                    "Stopped: the arm holds where it is; nothing moves until you resume."
+                    {move || t("connection.stopped")}
                 </span>
             </div>
             <p
@@ -361,34 +385,40 @@ pub fn ConnectionPanel(
                 class="link-note"
                 hidden=move || !(no_serial && device.get() == Device::Serial)
             >
-                {NO_WEB_SERIAL}
+                {move || no_web_serial()}
             </p>
             <p id="link-message" class="link-message" role="status">
                 {move || view.with(|v| v.message.clone()).unwrap_or_default()}
             </p>
             <dl class="link-facts">
-                <dt>"Device"</dt>
+                <dt>{move || t("connection.device")}</dt>
                 <dd id="link-hello">
                     {move || {
                         view.with(|v| v.hello)
                             .map_or_else(
                                 || DASH.to_owned(),
                                 |h| {
-                                    format!(
-                                        "reachlab firmware {}.{}.{} (build {}) on {}, protocol {}, {} Hz",
+                                    let version = format!(
+                                        "{}.{}.{}",
                                         h.firmware[0],
                                         h.firmware[1],
                                         h.firmware[2],
-                                        h.build,
-                                        chip_name(h.chip),
-                                        h.protocol,
-                                        h.tick_hz,
+                                    );
+                                    t_with(
+                                        "connection.hello",
+                                        &[
+                                            ("version", &version),
+                                            ("build", &h.build),
+                                            ("chip", &chip_name(h.chip)),
+                                            ("protocol", &h.protocol),
+                                            ("hz", &h.tick_hz),
+                                        ],
                                     )
                                 },
                             )
                     }}
                 </dd>
-                <dt>"Arm on the device (cm)"</dt>
+                <dt>{move || t("connection.device_arm")}</dt>
                 <dd id="device-arm">
                     {move || {
                         view.with(|v| v.config)
@@ -398,26 +428,26 @@ pub fn ConnectionPanel(
                                     let a = c.to_arm();
                                     format!(
                                         "d0 {} · L1 {} · L2 {} · L3 {}",
-                                        short(a.base_height),
-                                        short(a.l1),
-                                        short(a.l2),
-                                        short(a.l3),
+                                        short_local(a.base_height),
+                                        short_local(a.l1),
+                                        short_local(a.l2),
+                                        short_local(a.l3),
                                     )
                                 },
                             )
                     }}
                 </dd>
-                <dt>"State"</dt>
+                <dt>{move || t("connection.state")}</dt>
                 <dd id="device-state">
-                    {move || status().map_or(DASH, |s| s.state.name())}
+                    {move || status().map_or_else(|| DASH.to_owned(), |s| state_name(s.state))}
                 </dd>
-                <dt>"Round trip (ms)"</dt>
+                <dt>{move || t("connection.round_trip")}</dt>
                 <dd id="link-latency">{move || ms(health().latency_ms)}</dd>
-                <dt>"Target → servo frame (ms)"</dt>
+                <dt>{move || t("connection.apply")}</dt>
                 <dd id="link-apply" data-applied=move || health().applied>
                     {move || ms(health().apply_ms)}
                 </dd>
-                <dt>"Acks / nacks / dropped"</dt>
+                <dt>{move || t("connection.acks")}</dt>
                 <dd>
                     <span id="link-acks">{move || health().acks}</span>
                     " / "
@@ -425,19 +455,19 @@ pub fn ConnectionPanel(
                     " / "
                     <span id="link-dropped">{move || health().dropped}</span>
                 </dd>
-                <dt>"Set-joints frame (bytes)"</dt>
+                <dt>{move || t("connection.frame_bytes")}</dt>
                 <dd id="link-frame-bytes">
                     {move || {
                         health().set_joints_bytes.map_or_else(|| DASH.to_owned(), |n| n.to_string())
                     }}
                 </dd>
-                <dt>"Device rx errors"</dt>
+                <dt>{move || t("connection.rx_errors")}</dt>
                 <dd id="device-rx-errors">
                     {move || status().map_or_else(|| DASH.to_owned(), |s| s.rx_errors.to_string())}
                 </dd>
             </dl>
             <table class="device-servos">
-                <caption>"Device-reported servo pulses " <span class="unit-inline">"(µs)"</span></caption>
+                <caption>{move || t("connection.servo_pulses")} <span class="unit-inline">"(µs)"</span></caption>
                 <thead>
                     <tr>
                         {(1..=6).map(|n| view! { <th scope="col">{n}</th> }).collect_view()}

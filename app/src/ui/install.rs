@@ -10,6 +10,7 @@
 use leptos::prelude::*;
 
 use super::connection::{DeviceLink, Installing};
+use crate::i18n::{number, t, t_with};
 use crate::link::LinkPhase;
 use crate::link::install::{self, Listener, Options, Outcome, Progress};
 use crate::link::serial;
@@ -53,7 +54,7 @@ pub fn InstallPanel() -> impl IntoView {
         let chooser = serial::request_port();
         phase.set(Phase::Running);
         progress.set(Progress::default());
-        log.set("Choose the board's serial port…".to_owned());
+        log.set(t("install.choose_port"));
         let options = Options {
             rom_loader: rom_loader.get_untracked(),
         };
@@ -92,12 +93,14 @@ pub fn InstallPanel() -> impl IntoView {
     let part_label = move || {
         progress.with(|p| {
             p.current().map_or_else(String::new, |i| {
-                format!(
-                    "{} ({} of {}): {:.0} %",
-                    p.names()[i],
-                    i + 1,
-                    p.len(),
-                    p.part(i) * 100.0
+                t_with(
+                    "install.part_progress",
+                    &[
+                        ("part", &p.names()[i]),
+                        ("n", &(i + 1)),
+                        ("count", &p.len()),
+                        ("percent", &number((p.part(i) * 100.0) as f32, 0)),
+                    ],
                 )
             })
         })
@@ -112,15 +115,13 @@ pub fn InstallPanel() -> impl IntoView {
 
     view! {
         <div class="install">
-            <h3>"Install firmware"</h3>
-            <p class="install-about">
-                "Put this page's reachlab firmware on an ESP32-C3 board over USB. Only the firmware is written: the arm's stored configuration is kept."
-            </p>
+            <h3>{move || t("install.title")}</h3>
+            <p class="install-about">{move || t("install.about")}</p>
             <p id="install-offer" class="install-offer" hidden=move || !offer()>
-                "The device on that port does not speak this page's protocol. Install the firmware (your arm's stored configuration is kept)."
+                {move || t("install.offer")}
             </p>
             <p id="install-no-serial" class="link-note" hidden=!no_serial>
-                {install::error::NO_WEB_SERIAL}
+                {move || install::error::no_web_serial()}
             </p>
             <div class="row">
                 <button
@@ -129,7 +130,7 @@ pub fn InstallPanel() -> impl IntoView {
                     disabled=move || linked() || running()
                     on:click=start
                 >
-                    "Install firmware"
+                    {move || t("install.button")}
                 </button>
                 <label class="install-rom">
                     <input
@@ -138,18 +139,19 @@ pub fn InstallPanel() -> impl IntoView {
                         disabled=running
                         on:change=move |ev| set_rom_loader.set(event_target_checked(&ev))
                     />
-                    " Advanced: use the ROM loader (no flasher stub; slower)"
+                    " "
+                    {move || t("install.rom_loader")}
                 </label>
             </div>
             <p id="install-busy" class="install-busy" hidden=move || !linked()>
-                "Disconnect first: the connection above holds the port."
+                {move || t("install.busy")}
             </p>
             // One bar for the whole image; the part being written is named beside it.
             <div class="install-progress" hidden=move || progress.with(|p| p.current().is_none())>
                 <progress
                     id="install-progress"
                     max="1"
-                    aria-label="Install progress"
+                    aria-label=move || t("install.progress")
                     data-part=part_name
                     value=move || progress.with(Progress::overall).to_string()
                 ></progress>

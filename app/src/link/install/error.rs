@@ -8,10 +8,14 @@
 use std::fmt;
 
 use super::manifest::{CHIP_FAMILY, NVS};
+use crate::i18n::{t, t_with};
 
-/// What the page says when the browser has no Web Serial, so cannot install.
-pub const NO_WEB_SERIAL: &str = "This browser has no Web Serial, so it cannot install firmware \
-     (Safari and browsers on iPad have none): use Chrome, Edge or Firefox 151 or later on a computer.";
+/// What the page says when the browser has no Web Serial, so cannot install (tracked: in the
+/// page's language).
+#[must_use]
+pub fn no_web_serial() -> String {
+    t("install.no_web_serial")
+}
 
 /// esptool-js 0.7.0's error when no reset sequence got the ROM to answer its sync
 /// (`openAndSync` in lib/esploader.js).
@@ -124,7 +128,7 @@ impl InstallError {
             f.part
                 .and_then(|i| parts.get(i))
                 .cloned()
-                .unwrap_or_else(|| "the first part".to_owned())
+                .unwrap_or_else(|| t("install.first_part"))
         };
         let detail = || {
             if f.name.is_empty() || f.message.contains(&f.name) {
@@ -140,7 +144,7 @@ impl InstallError {
             Some(Stage::Chip) => match f.chip.as_deref() {
                 Some("ESP32") => Self::ClassicEsp32,
                 Some(chip) => Self::OtherChip(chip.to_owned()),
-                None => Self::OtherChip("unknown chip".to_owned()),
+                None => Self::OtherChip(t("install.unknown_chip")),
             },
             Some(Stage::Verify) if f.message.contains(ESPTOOL_MD5_MISMATCH) => {
                 Self::VerifyFailed { part: part() }
@@ -193,76 +197,51 @@ impl InstallError {
 
 /// The sentence every failure that may have left a partial image ends with.
 fn config_kept(f: &mut fmt::Formatter<'_>) -> fmt::Result {
-    write!(
-        f,
-        " The board needs flashing again: plug it back in if it came loose and click Install \
-         firmware. Its stored configuration was not touched: the image never covers the nvs \
-         partition at {:#x}.",
-        NVS.start
-    )
+    let nvs = format!("{:#x}", NVS.start);
+    write!(f, " {}", t_with("install.flash_again", &[("nvs", &nvs)]))
 }
 
 impl fmt::Display for InstallError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NoWebSerial => f.write_str(NO_WEB_SERIAL),
-            Self::NoPortChosen => f.write_str(
-                "No port was chosen. Click Install firmware and pick the board's serial port.",
-            ),
-            Self::PortDenied(m) => write!(
-                f,
-                "Permission to use serial ports was denied ({m}); allow it in the browser's site settings."
-            ),
-            Self::PortBusy(m) => write!(
-                f,
-                "The port would not open ({m}). Is another program (a serial monitor, another tab) using it? Close it and click Install firmware again."
-            ),
-            Self::Manifest(m) => write!(
-                f,
-                "This page's firmware/manifest.json cannot be used ({m}), so nothing was written to the board. The page was published without its firmware: build it with `cargo xtask dist` (README)."
-            ),
-            Self::Fetch { path, detail } => write!(
-                f,
-                "Could not download firmware/{path} ({detail}), so nothing was written to the board. Check the network and click Install firmware again."
-            ),
-            Self::FlasherUnavailable(m) => write!(
-                f,
-                "The flasher (vendor/esptool-js/bundle.js) did not load ({m}), so nothing was written to the board. Check the network and click Install firmware again."
-            ),
-            Self::NoDownloadMode(m) => write!(
-                f,
-                "The board did not answer the flasher, so it is not in download mode and nothing was written ({m}). Hold its BOOT button, press and release RESET, let go of BOOT, then click Install firmware again."
-            ),
-            Self::ClassicEsp32 => write!(
-                f,
-                "This board is a classic ESP32, and this page's image is for the {CHIP_FAMILY}, so nothing was written. For a classic ESP32, build the firmware yourself: see the README."
-            ),
-            Self::OtherChip(chip) => write!(
-                f,
-                "This board is an {chip}, and this page's image is for the {CHIP_FAMILY} only, so nothing was written. Use an {CHIP_FAMILY} board, or build the firmware for yours: see the README."
-            ),
+            Self::NoWebSerial => f.write_str(&no_web_serial()),
+            Self::NoPortChosen => f.write_str(&t("install.no_port_chosen")),
+            Self::PortDenied(m) => f.write_str(&t_with("install.port_denied", &[("message", m)])),
+            Self::PortBusy(m) => f.write_str(&t_with("install.port_busy", &[("message", m)])),
+            Self::Manifest(m) => {
+                f.write_str(&t_with("install.manifest_unusable", &[("message", m)]))
+            }
+            Self::Fetch { path, detail } => f.write_str(&t_with(
+                "install.fetch_failed",
+                &[("path", path), ("message", detail)],
+            )),
+            Self::FlasherUnavailable(m) => {
+                f.write_str(&t_with("install.flasher_unavailable", &[("message", m)]))
+            }
+            Self::NoDownloadMode(m) => {
+                f.write_str(&t_with("install.no_download_mode", &[("message", m)]))
+            }
+            Self::ClassicEsp32 => f.write_str(&t_with(
+                "install.classic_esp32",
+                &[("family", &CHIP_FAMILY)],
+            )),
+            Self::OtherChip(chip) => f.write_str(&t_with(
+                "install.other_chip",
+                &[("chip", chip), ("family", &CHIP_FAMILY)],
+            )),
             Self::Interrupted { part, detail } => {
-                write!(
-                    f,
-                    "The write stopped in {part} ({detail}): was the cable pulled or the board reset?"
-                )?;
+                f.write_str(&t_with(
+                    "install.interrupted",
+                    &[("part", part), ("message", detail)],
+                ))?;
                 config_kept(f)
             }
             Self::VerifyFailed { part } => {
-                write!(
-                    f,
-                    "{part} was written but does not verify: the chip's MD5 of what it holds differs from the image's (a poor cable or a failing flash)."
-                )?;
+                f.write_str(&t_with("install.verify_failed", &[("part", part)]))?;
                 config_kept(f)
             }
-            Self::ResetFailed(m) => write!(
-                f,
-                "The firmware is written and verified, but the board could not be reset into it ({m}): press its RESET button, then Connect."
-            ),
-            Self::Flasher(m) => write!(
-                f,
-                "The flasher failed in a way this page does not know ({m}). Click Install firmware again; if it keeps failing, report it."
-            ),
+            Self::ResetFailed(m) => f.write_str(&t_with("install.reset_failed", &[("message", m)])),
+            Self::Flasher(m) => f.write_str(&t_with("install.flasher_failed", &[("message", m)])),
         }
     }
 }

@@ -12,6 +12,7 @@ use std::ops::Range;
 use serde::Deserialize;
 
 use super::error::InstallError;
+use crate::i18n::t_with;
 
 /// The chip family the page's image is for, as esp-web-tools names it.
 pub const CHIP_FAMILY: &str = "ESP32-C3";
@@ -71,18 +72,21 @@ impl Manifest {
             .iter()
             .find(|b| b.chip_family == CHIP_FAMILY)
             .ok_or_else(|| {
-                InstallError::Manifest(format!(
-                    "it has no {CHIP_FAMILY} build (it lists {})",
-                    self.builds
-                        .iter()
-                        .map(|b| b.chip_family.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                let listed = self
+                    .builds
+                    .iter()
+                    .map(|b| b.chip_family.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                InstallError::Manifest(t_with(
+                    "install.manifest_no_build",
+                    &[("family", &CHIP_FAMILY), ("listed", &listed)],
                 ))
             })?;
         if build.parts.is_empty() {
-            return Err(InstallError::Manifest(format!(
-                "its {CHIP_FAMILY} build has no parts"
+            return Err(InstallError::Manifest(t_with(
+                "install.manifest_no_parts",
+                &[("family", &CHIP_FAMILY)],
             )));
         }
         Ok(&build.parts)
@@ -101,23 +105,33 @@ pub fn check_parts(parts: &[(&str, u32, usize)]) -> Result<(), InstallError> {
     for (i, &(name, offset, len)) in parts.iter().enumerate() {
         let here = span(offset, len);
         if len == 0 {
-            return Err(InstallError::Manifest(format!("part {name} is empty")));
+            return Err(InstallError::Manifest(t_with(
+                "install.part_empty",
+                &[("part", &name)],
+            )));
         }
         if overlaps(&here, &nvs) {
-            return Err(InstallError::Manifest(format!(
-                "part {name} ({offset:#x}..{:#x}) would overwrite the nvs partition \
-                 ({:#x}..{:#x}) that holds the arm's stored configuration",
-                here.end, NVS.start, NVS.end
+            let range = format!("{offset:#x}..{:#x}", here.end);
+            let nvs = format!("{:#x}..{:#x}", NVS.start, NVS.end);
+            return Err(InstallError::Manifest(t_with(
+                "install.part_over_nvs",
+                &[("part", &name), ("span", &range), ("nvs", &nvs)],
             )));
         }
         if let Some(&(other, o, l)) = parts[..i]
             .iter()
             .find(|&&(_, o, l)| overlaps(&here, &span(o, l)))
         {
-            return Err(InstallError::Manifest(format!(
-                "part {name} ({offset:#x}..{:#x}) overlaps part {other} ({o:#x}..{:#x})",
-                here.end,
-                span(o, l).end
+            let mine = format!("{offset:#x}..{:#x}", here.end);
+            let theirs = format!("{o:#x}..{:#x}", span(o, l).end);
+            return Err(InstallError::Manifest(t_with(
+                "install.parts_overlap",
+                &[
+                    ("part", &name),
+                    ("span", &mine),
+                    ("other", &other),
+                    ("other_span", &theirs),
+                ],
             )));
         }
     }

@@ -19,29 +19,27 @@ use leptos::prelude::*;
 use send_wrapper::SendWrapper;
 
 use crate::arm_edit;
+use crate::i18n::{number, t, t_with};
 use crate::link::{LinkPhase, LinkView, Stored};
 use crate::setup::{self, Field, NUDGE_STEPS_DEG};
 use crate::ui::DASH;
 use crate::ui::arm::download;
 
-/// The checklist, with its pictures (in `assets/`).
-const CHECKLIST: [(&str, &str, &str); 3] = [
-    (
-        "setup-check-supply",
-        "assets/setup-supply.svg",
-        "The servos have their own 5–6 V supply (at least 3 A for six servos), not the board's USB.",
-    ),
-    (
-        "setup-check-ground",
-        "assets/setup-ground.svg",
-        "The servo supply's ground is wired to the board's GND: the pulses need a shared ground.",
-    ),
-    (
-        "setup-check-park",
-        "assets/setup-park.svg",
-        "The arm rests in its park pose before power-up (the firmware soft-starts from it), with room to move.",
-    ),
+/// The checklist, with its pictures (in `assets/`); the words are [`check_text`]'s.
+const CHECKLIST: [(&str, &str); 3] = [
+    ("setup-check-supply", "assets/setup-supply.svg"),
+    ("setup-check-ground", "assets/setup-ground.svg"),
+    ("setup-check-park", "assets/setup-park.svg"),
 ];
+
+/// The words of the checklist's item `i`, in the page's language.
+fn check_text(i: usize) -> String {
+    match i {
+        0 => t("setup.check_supply"),
+        1 => t("setup.check_ground"),
+        _ => t("setup.check_park"),
+    }
+}
 
 /// The file name "Save as arm file" downloads.
 const FILE_NAME: &str = "arm-from-device.json";
@@ -95,9 +93,9 @@ pub fn SetupPanel(
                 }
             }
         >
-            <summary>"Set up the arm"</summary>
+            <summary>{move || t("setup.title")}</summary>
             <p id="setup-needs-usb" class="link-note" hidden=usb>
-                "Connect a USB arm to set it up. (The virtual arm follows the arm panel instead.)"
+                {move || t("setup.needs_usb")}
             </p>
             <Suspense fallback=|| ()>{body}</Suspense>
         </details>
@@ -166,15 +164,10 @@ fn wizard(parts: Parts) -> AnyView {
         };
         writing.set(false);
         set_note.set(Some(match stored {
-            Stored::Written(c) if Some(c) == config.get_untracked() => {
-                "Written to the arm and read back: it keeps these settings when switched off."
-                    .to_owned()
-            }
-            Stored::Written(_) => "Written, but the arm reads back other settings than these: check the changes below and write again.".to_owned(),
-            Stored::Refused(reason) => format!(
-                "The arm could not store the settings ({reason}); they are in force until it is switched off. Try again; if it keeps failing, the board's flash may be worn."
-            ),
-            Stored::Unanswered => "The arm did not answer; whether the settings were written is unknown. Write again.".to_owned(),
+            Stored::Written(c) if Some(c) == config.get_untracked() => t("setup.written"),
+            Stored::Written(_) => t("setup.written_other"),
+            Stored::Refused(reason) => t_with("setup.store_refused", &[("reason", &reason)]),
+            Stored::Unanswered => t("setup.store_unanswered"),
         }));
     });
 
@@ -190,7 +183,7 @@ fn wizard(parts: Parts) -> AnyView {
                 set_error.set(None);
                 set_note.set(None);
             }
-            Err(e) => set_error.set(Some(format!("Not applied: {e}."))),
+            Err(e) => set_error.set(Some(t_with("setup.not_applied", &[("error", &e)]))),
         }
     };
     let nudge = move |step: f32| {
@@ -200,7 +193,7 @@ fn wizard(parts: Parts) -> AnyView {
         pose.set(Some(setup::nudge(p, &c, joint.get_untracked(), step)));
     };
     let write = move |_| {
-        set_note.set(Some("Writing to the arm…".to_owned()));
+        set_note.set(Some(t("setup.writing")));
         writing.set(true);
         store.run(());
     };
@@ -208,18 +201,14 @@ fn wizard(parts: Parts) -> AnyView {
         if let Some(c) = original.get_untracked() {
             config.set(Some(c));
             set_error.set(None);
-            set_note.set(Some(
-                "Back to the settings the arm had when the set-up began.".to_owned(),
-            ));
+            set_note.set(Some(t("setup.undone")));
         }
     };
     let export = move |_| {
         if let Some(c) = config.get_untracked() {
             let text = arm_edit::to_file(&c.to_arm());
             set_note.set(Some(match download(FILE_NAME, &text) {
-                Ok(()) => format!(
-                    "Saved {FILE_NAME}: load it in the arm panel (Import) or with the CLI's --arm."
-                ),
+                Ok(()) => t_with("setup.saved", &[("file", &FILE_NAME)]),
                 Err(e) => e,
             }));
         }
@@ -235,10 +224,12 @@ fn wizard(parts: Parts) -> AnyView {
             || DASH.to_owned(),
             |s| {
                 let i = joint.get().index();
-                format!(
-                    "{:.2}° at {} µs",
-                    f64::from(s.joints[i]) / 100.0,
-                    s.pulses_us[i]
+                t_with(
+                    "setup.angle",
+                    &[
+                        ("angle", &number(f32::from(s.joints[i]) / 100.0, 2)),
+                        ("pulse", &s.pulses_us[i]),
+                    ],
                 )
             },
         )
@@ -273,10 +264,16 @@ fn wizard(parts: Parts) -> AnyView {
         };
         view! {
             <label class="setup-field">
-                <span>{field.label()}</span>
+                <span>{move || field.label()}</span>
                 {control}
                 <span class="unit-inline">
-                    {if field == Field::Reversed { "wider pulse turns it negative" } else { field.unit() }}
+                    {move || {
+                        if field == Field::Reversed {
+                            t("setup.reversed_hint")
+                        } else {
+                            field.unit().to_owned()
+                        }
+                    }}
                 </span>
             </label>
         }
@@ -285,11 +282,11 @@ fn wizard(parts: Parts) -> AnyView {
     view! {
             <div hidden=move || !usb()>
                 <fieldset class="setup-checklist">
-                    <legend>"Before the first power-up"</legend>
+                    <legend>{move || t("setup.checklist")}</legend>
                     {CHECKLIST
                         .iter()
                         .enumerate()
-                        .map(|(i, (id, picture, text))| {
+                        .map(|(i, (id, picture))| {
                             view! {
                                 <label class="setup-check">
                                     <input
@@ -302,7 +299,7 @@ fn wizard(parts: Parts) -> AnyView {
                                         }
                                     />
                                     <img src=*picture alt="" width="96" height="64" />
-                                    <span>{*text}</span>
+                                    <span>{move || check_text(i)}</span>
                                 </label>
                             }
                         })
@@ -310,7 +307,7 @@ fn wizard(parts: Parts) -> AnyView {
                 </fieldset>
                 <div id="setup-joints" hidden=move || !ready()>
                     <div class="row">
-                        <label for="setup-joint">"Joint"</label>
+                        <label for="setup-joint">{move || t("setup.joint")}</label>
                         <select
                             id="setup-joint"
                             on:change=move |ev| {
@@ -325,15 +322,20 @@ fn wizard(parts: Parts) -> AnyView {
                             {Joint::ALL
                                 .iter()
                                 .map(|j| {
-                                    view! { <option value=j.index().to_string()>{j.name()}</option> }
+                                    let j = *j;
+                                    view! {
+                                        <option value=j.index().to_string()>
+                                            {move || setup::joint_name(j)}
+                                        </option>
+                                    }
                                 })
                                 .collect_view()}
                         </select>
-                        <span>"now "</span>
+                        <span>{move || t("setup.now")}</span>
                         <span id="setup-angle">{device_angle}</span>
                     </div>
-                    <div class="row" role="group" aria-label="Nudge the joint">
-                        <span>"Nudge"</span>
+                    <div class="row" role="group" aria-label=move || t("setup.nudge_group")>
+                        <span>{move || t("setup.nudge")}</span>
                         {NUDGE_STEPS_DEG
                             .iter()
                             .map(|&step| {
@@ -347,18 +349,18 @@ fn wizard(parts: Parts) -> AnyView {
                             .collect_view()}
                     </div>
                     <p class="link-note">
-                        "Each change applies to the arm at once; watch it, then write the ones you keep. A zero pulse or scale that would push a limit past the servo's travel is refused: narrow the limits first."
+                        {move || t("setup.live_note")}
                     </p>
                     <div class="setup-fields">{Field::ALL.into_iter().map(field_row).collect_view()}</div>
                     <p id="setup-error" class="link-message" role="alert">
                         {move || error.get().unwrap_or_default()}
                     </p>
-                    <h4>"Changes from what the arm had"</h4>
+                    <h4>{move || t("setup.changes")}</h4>
                     <ul id="setup-changes">
                         {move || {
                             let lines = changes();
                             if lines.is_empty() {
-                                view! { <li class="none">"none"</li> }.into_any()
+                                view! { <li class="none">{t("setup.no_changes")}</li> }.into_any()
                             } else {
                                 lines
                                     .into_iter()
@@ -369,17 +371,17 @@ fn wizard(parts: Parts) -> AnyView {
                         }}
                     </ul>
                     <p id="setup-unstored" class="link-note" hidden=move || !unstored()>
-                        "Not written to the arm: switching it off loses what differs from its stored settings."
+                        {move || t("setup.unstored")}
                     </p>
                     <div class="row">
                         <button id="setup-write" type="button" on:click=write>
-                            "Write to the arm"
+                            {move || t("setup.write")}
                         </button>
                         <button id="setup-undo" type="button" on:click=undo>
-                            "Undo"
+                            {move || t("setup.undo")}
                         </button>
                         <button id="setup-export" type="button" on:click=export>
-                            "Save as arm file"
+                            {move || t("setup.export")}
                         </button>
                     </div>
                     <p id="setup-note" class="link-message" role="status">
