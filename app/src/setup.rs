@@ -135,28 +135,20 @@ pub enum Range {
 
 impl fmt::Display for Range {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = i18n::number;
         let text = match self {
-            Self::Pulse => t_with(
-                "setup.range_pulse",
-                &[
-                    ("lo", &i18n::number(-5000.0, 0)),
-                    ("hi", &i18n::number(5000.0, 0)),
-                ],
-            ),
-            Self::Scale => t_with(
-                "setup.range_scale",
-                &[
-                    ("lo", &i18n::number(0.5, 1)),
-                    ("hi", &i18n::number(60.0, 0)),
-                ],
-            ),
-            Self::Angle => t_with(
-                "setup.range_angle",
-                &[
-                    ("lo", &i18n::number(-327.0, 0)),
-                    ("hi", &i18n::number(327.0, 0)),
-                ],
-            ),
+            Self::Pulse => {
+                let (lo, hi) = (n(-5000.0, 0), n(5000.0, 0));
+                t_with("setup.range_pulse", &[("lo", &lo), ("hi", &hi)])
+            }
+            Self::Scale => {
+                let (lo, hi) = (n(0.5, 1), n(60.0, 0));
+                t_with("setup.range_scale", &[("lo", &lo), ("hi", &hi)])
+            }
+            Self::Angle => {
+                let (lo, hi) = (n(-327.0, 0), n(327.0, 0));
+                t_with("setup.range_angle", &[("lo", &lo), ("hi", &hi)])
+            }
             Self::Direction => t("setup.range_direction"),
         };
         f.write_str(&text)
@@ -184,18 +176,19 @@ pub enum SetupError {
 
 impl fmt::Display for SetupError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NotANumber { field } => f.write_str(&t_with(
-                "setup.not_a_number",
-                &[("field", &field.label()), ("unit", &field.unit())],
-            )),
-            Self::OutOfRange { field, range } => f.write_str(&t_with(
-                "setup.out_of_range",
-                &[("field", &field.label()), ("range", range)],
-            )),
+        let text = match self {
+            Self::NotANumber { field } => {
+                let (name, unit) = (field.label(), field.unit());
+                t_with("setup.not_a_number", &[("field", &name), ("unit", &unit)])
+            }
+            Self::OutOfRange { field, range } => {
+                let name = field.label();
+                t_with("setup.out_of_range", &[("field", &name), ("range", range)])
+            }
             // The device's own reason is ik-core's words.
-            Self::Config(e) => f.write_str(&t_with("setup.config_refused", &[("reason", e)])),
-        }
+            Self::Config(e) => t_with("setup.config_refused", &[("reason", e)]),
+        };
+        f.write_str(&text)
     }
 }
 
@@ -289,27 +282,23 @@ pub fn changes(from: &DeviceConfig, to: &DeviceConfig) -> Vec<String> {
                 } else {
                     format!(" {unit}")
                 };
-                out.push(t_with(
-                    "setup.change",
-                    &[
-                        ("joint", &joint_name(joint)),
-                        ("field", &field.label()),
-                        ("was", &was),
-                        ("now", &now),
-                        ("unit", &unit),
-                    ],
-                ));
+                let args: &[(&str, &dyn fmt::Display)] = &[
+                    ("joint", &joint_name(joint)),
+                    ("field", &field.label()),
+                    ("was", &was),
+                    ("now", &now),
+                    ("unit", &unit),
+                ];
+                out.push(t_with("setup.change", args));
             }
         }
         if a.park_cdeg != b.park_cdeg {
-            out.push(t_with(
-                "setup.change_park",
-                &[
-                    ("joint", &joint_name(joint)),
-                    ("was", &centi(a.park_cdeg)),
-                    ("now", &centi(b.park_cdeg)),
-                ],
-            ));
+            let args: &[(&str, &dyn fmt::Display)] = &[
+                ("joint", &joint_name(joint)),
+                ("was", &centi(a.park_cdeg)),
+                ("now", &centi(b.park_cdeg)),
+            ];
+            out.push(t_with("setup.change_park", args));
         }
     }
     out

@@ -86,15 +86,13 @@ pub struct Installed {
 
 impl std::fmt::Display for Installed {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&t_with(
-            "install.installed",
-            &[
-                ("version", &self.version),
-                ("build", &self.build),
-                ("chip", &self.chip),
-                ("parts", &self.parts),
-            ],
-        ))
+        let args: &[(&str, &dyn std::fmt::Display)] = &[
+            ("version", &self.version),
+            ("build", &self.build),
+            ("chip", &self.chip),
+            ("parts", &self.parts),
+        ];
+        f.write_str(&t_with("install.installed", args))
     }
 }
 
@@ -270,20 +268,16 @@ pub async fn install(
         let (name, message) = describe(&e);
         InstallError::from_chooser(&name, &message)
     })?;
-    log(t_with(
-        "install.log_downloading",
-        &[("manifest", &MANIFEST)],
-    ));
+    let text = t_with("install.log_downloading", &[("manifest", &MANIFEST)]);
+    log(text);
     let (manifest, parts) = fetch_image().await?;
     let total: u32 = parts.iter().map(|p| p.data.length()).sum();
-    log(t_with(
-        "install.log_resetting",
-        &[
-            ("build", &manifest.build),
-            ("parts", &parts.len()),
-            ("bytes", &total),
-        ],
-    ));
+    let args: &[(&str, &dyn std::fmt::Display)] = &[
+        ("build", &manifest.build),
+        ("parts", &parts.len()),
+        ("bytes", &total),
+    ];
+    log(t_with("install.log_resetting", args));
 
     let names: Vec<String> = parts.iter().map(|p| p.name.clone()).collect();
     let progress = Rc::new(RefCell::new(Progress::new(

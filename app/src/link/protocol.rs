@@ -66,16 +66,18 @@ pub enum LinkFault {
 
 impl fmt::Display for LinkFault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NoHello => f.write_str(&t_with(
-                "link.no_hello",
-                &[("seconds", &(HELLO_TIMEOUT_MS / 1000.0))],
-            )),
-            Self::Protocol { device } => f.write_str(&t_with(
-                "link.protocol_mismatch",
-                &[("device", device), ("page", &proto::VERSION)],
-            )),
-        }
+        let text = match self {
+            Self::NoHello => {
+                let seconds = HELLO_TIMEOUT_MS / 1000.0;
+                t_with("link.no_hello", &[("seconds", &seconds)])
+            }
+            Self::Protocol { device } => {
+                let page = proto::VERSION;
+                let args: &[(&str, &dyn fmt::Display)] = &[("device", device), ("page", &page)];
+                t_with("link.protocol_mismatch", args)
+            }
+        };
+        f.write_str(&text)
     }
 }
 

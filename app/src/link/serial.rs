@@ -197,10 +197,9 @@ async fn read_loop(reader: JsValue, sink: EventSink, closing: Rc<Cell<bool>>) {
                 }
             }
             Err(e) => {
-                sink(TransportEvent::Lost(t_with(
-                    "link.read_failed",
-                    &[("message", &describe(&e).1)],
-                )));
+                let message = describe(&e).1;
+                let text = t_with("link.read_failed", &[("message", &message)]);
+                sink(TransportEvent::Lost(text));
                 return;
             }
         }
@@ -223,10 +222,9 @@ impl Transport for WebSerial {
             if let Err(e) = r
                 && !closing.get()
             {
-                sink(TransportEvent::Lost(t_with(
-                    "link.write_failed",
-                    &[("message", &describe(&e).1)],
-                )));
+                let message = describe(&e).1;
+                let text = t_with("link.write_failed", &[("message", &message)]);
+                sink(TransportEvent::Lost(text));
             }
         });
     }

@@ -404,16 +404,14 @@ pub fn ConnectionPanel(
                                         h.firmware[1],
                                         h.firmware[2],
                                     );
-                                    t_with(
-                                        "connection.hello",
-                                        &[
-                                            ("version", &version),
-                                            ("build", &h.build),
-                                            ("chip", &chip_name(h.chip)),
-                                            ("protocol", &h.protocol),
-                                            ("hz", &h.tick_hz),
-                                        ],
-                                    )
+                                    let args: &[(&str, &dyn std::fmt::Display)] = &[
+                                        ("version", &version),
+                                        ("build", &h.build),
+                                        ("chip", &chip_name(h.chip)),
+                                        ("protocol", &h.protocol),
+                                        ("hz", &h.tick_hz),
+                                    ];
+                                    t_with("connection.hello", args)
                                 },
                             )
                     }}

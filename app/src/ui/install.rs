@@ -93,15 +93,13 @@ pub fn InstallPanel() -> impl IntoView {
     let part_label = move || {
         progress.with(|p| {
             p.current().map_or_else(String::new, |i| {
-                t_with(
-                    "install.part_progress",
-                    &[
-                        ("part", &p.names()[i]),
-                        ("n", &(i + 1)),
-                        ("count", &p.len()),
-                        ("percent", &number((p.part(i) * 100.0) as f32, 0)),
-                    ],
-                )
+                let args: &[(&str, &dyn std::fmt::Display)] = &[
+                    ("part", &p.names()[i]),
+                    ("n", &(i + 1)),
+                    ("count", &p.len()),
+                    ("percent", &number((p.part(i) * 100.0) as f32, 0)),
+                ];
+                t_with("install.part_progress", args)
             })
         })
     };

@@ -203,46 +203,36 @@ fn config_kept(f: &mut fmt::Formatter<'_>) -> fmt::Result {
 
 impl fmt::Display for InstallError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NoWebSerial => f.write_str(&no_web_serial()),
-            Self::NoPortChosen => f.write_str(&t("install.no_port_chosen")),
-            Self::PortDenied(m) => f.write_str(&t_with("install.port_denied", &[("message", m)])),
-            Self::PortBusy(m) => f.write_str(&t_with("install.port_busy", &[("message", m)])),
-            Self::Manifest(m) => {
-                f.write_str(&t_with("install.manifest_unusable", &[("message", m)]))
+        let family = CHIP_FAMILY;
+        let text = match self {
+            Self::NoWebSerial => no_web_serial(),
+            Self::NoPortChosen => t("install.no_port_chosen"),
+            Self::PortDenied(m) => t_with("install.port_denied", &[("message", m)]),
+            Self::PortBusy(m) => t_with("install.port_busy", &[("message", m)]),
+            Self::Manifest(m) => t_with("install.manifest_unusable", &[("message", m)]),
+            Self::Fetch { path, detail } => {
+                let args: &[(&str, &dyn fmt::Display)] = &[("path", path), ("message", detail)];
+                t_with("install.fetch_failed", args)
             }
-            Self::Fetch { path, detail } => f.write_str(&t_with(
-                "install.fetch_failed",
-                &[("path", path), ("message", detail)],
-            )),
-            Self::FlasherUnavailable(m) => {
-                f.write_str(&t_with("install.flasher_unavailable", &[("message", m)]))
+            Self::FlasherUnavailable(m) => t_with("install.flasher_unavailable", &[("message", m)]),
+            Self::NoDownloadMode(m) => t_with("install.no_download_mode", &[("message", m)]),
+            Self::ClassicEsp32 => t_with("install.classic_esp32", &[("family", &family)]),
+            Self::OtherChip(chip) => {
+                t_with("install.other_chip", &[("chip", chip), ("family", &family)])
             }
-            Self::NoDownloadMode(m) => {
-                f.write_str(&t_with("install.no_download_mode", &[("message", m)]))
-            }
-            Self::ClassicEsp32 => f.write_str(&t_with(
-                "install.classic_esp32",
-                &[("family", &CHIP_FAMILY)],
-            )),
-            Self::OtherChip(chip) => f.write_str(&t_with(
-                "install.other_chip",
-                &[("chip", chip), ("family", &CHIP_FAMILY)],
-            )),
             Self::Interrupted { part, detail } => {
-                f.write_str(&t_with(
-                    "install.interrupted",
-                    &[("part", part), ("message", detail)],
-                ))?;
-                config_kept(f)
+                let args: &[(&str, &dyn fmt::Display)] = &[("part", part), ("message", detail)];
+                t_with("install.interrupted", args)
             }
-            Self::VerifyFailed { part } => {
-                f.write_str(&t_with("install.verify_failed", &[("part", part)]))?;
-                config_kept(f)
-            }
-            Self::ResetFailed(m) => f.write_str(&t_with("install.reset_failed", &[("message", m)])),
-            Self::Flasher(m) => f.write_str(&t_with("install.flasher_failed", &[("message", m)])),
+            Self::VerifyFailed { part } => t_with("install.verify_failed", &[("part", part)]),
+            Self::ResetFailed(m) => t_with("install.reset_failed", &[("message", m)]),
+            Self::Flasher(m) => t_with("install.flasher_failed", &[("message", m)]),
+        };
+        f.write_str(&text)?;
+        if self.needs_flashing_again() {
+            config_kept(f)?;
         }
+        Ok(())
     }
 }
 

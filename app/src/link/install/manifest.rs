@@ -78,16 +78,14 @@ impl Manifest {
                     .map(|b| b.chip_family.as_str())
                     .collect::<Vec<_>>()
                     .join(", ");
-                InstallError::Manifest(t_with(
-                    "install.manifest_no_build",
-                    &[("family", &CHIP_FAMILY), ("listed", &listed)],
-                ))
+                let family = CHIP_FAMILY;
+                let args: &[(&str, &dyn std::fmt::Display)] =
+                    &[("family", &family), ("listed", &listed)];
+                InstallError::Manifest(t_with("install.manifest_no_build", args))
             })?;
         if build.parts.is_empty() {
-            return Err(InstallError::Manifest(t_with(
-                "install.manifest_no_parts",
-                &[("family", &CHIP_FAMILY)],
-            )));
+            let text = t_with("install.manifest_no_parts", &[("family", &CHIP_FAMILY)]);
+            return Err(InstallError::Manifest(text));
         }
         Ok(&build.parts)
     }
@@ -105,18 +103,16 @@ pub fn check_parts(parts: &[(&str, u32, usize)]) -> Result<(), InstallError> {
     for (i, &(name, offset, len)) in parts.iter().enumerate() {
         let here = span(offset, len);
         if len == 0 {
-            return Err(InstallError::Manifest(t_with(
-                "install.part_empty",
-                &[("part", &name)],
-            )));
+            let text = t_with("install.part_empty", &[("part", &name)]);
+            return Err(InstallError::Manifest(text));
         }
         if overlaps(&here, &nvs) {
             let range = format!("{offset:#x}..{:#x}", here.end);
             let nvs = format!("{:#x}..{:#x}", NVS.start, NVS.end);
-            return Err(InstallError::Manifest(t_with(
-                "install.part_over_nvs",
-                &[("part", &name), ("span", &range), ("nvs", &nvs)],
-            )));
+            let args: &[(&str, &dyn std::fmt::Display)] =
+                &[("part", &name), ("span", &range), ("nvs", &nvs)];
+            let text = t_with("install.part_over_nvs", args);
+            return Err(InstallError::Manifest(text));
         }
         if let Some(&(other, o, l)) = parts[..i]
             .iter()
@@ -124,15 +120,14 @@ pub fn check_parts(parts: &[(&str, u32, usize)]) -> Result<(), InstallError> {
         {
             let mine = format!("{offset:#x}..{:#x}", here.end);
             let theirs = format!("{o:#x}..{:#x}", span(o, l).end);
-            return Err(InstallError::Manifest(t_with(
-                "install.parts_overlap",
-                &[
-                    ("part", &name),
-                    ("span", &mine),
-                    ("other", &other),
-                    ("other_span", &theirs),
-                ],
-            )));
+            let args: &[(&str, &dyn std::fmt::Display)] = &[
+                ("part", &name),
+                ("span", &mine),
+                ("other", &other),
+                ("other_span", &theirs),
+            ];
+            let text = t_with("install.parts_overlap", args);
+            return Err(InstallError::Manifest(text));
         }
     }
     Ok(())

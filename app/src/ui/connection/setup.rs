@@ -224,13 +224,9 @@ fn wizard(parts: Parts) -> AnyView {
             || DASH.to_owned(),
             |s| {
                 let i = joint.get().index();
-                t_with(
-                    "setup.angle",
-                    &[
-                        ("angle", &number(f32::from(s.joints[i]) / 100.0, 2)),
-                        ("pulse", &s.pulses_us[i]),
-                    ],
-                )
+                let angle = number(f32::from(s.joints[i]) / 100.0, 2);
+                let pulse = s.pulses_us[i];
+                t_with("setup.angle", &[("angle", &angle), ("pulse", &pulse)])
             },
         )
     };
