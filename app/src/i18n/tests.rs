@@ -103,7 +103,9 @@ fn keys_in_source() -> BTreeSet<(String, String)> {
             let path = entry.unwrap().path();
             if path.is_dir() {
                 walk(&path, out);
-            } else if path.extension().is_some_and(|e| e == "rs") {
+            } else if path.extension().is_some_and(|e| e == "rs")
+                && !path.ends_with("i18n/tests.rs")
+            {
                 let source = std::fs::read_to_string(&path).unwrap();
                 // Comments (a doc's example) ask for nothing.
                 let text: String = source
@@ -111,7 +113,7 @@ fn keys_in_source() -> BTreeSet<(String, String)> {
                     .filter(|l| !l.trim_start().starts_with("//"))
                     .collect::<Vec<_>>()
                     .join("\n");
-                for call in ["t(\"", "t_with(\""] {
+                for call in ["t(", "t_with("] {
                     let mut rest = text.as_str();
                     while let Some(at) = rest.find(call) {
                         let before = rest[..at].chars().next_back();
@@ -119,8 +121,12 @@ fn keys_in_source() -> BTreeSet<(String, String)> {
                         if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
                             continue;
                         }
-                        if let Some(end) = rest.find('"') {
-                            out.insert((rest[..end].to_owned(), path.display().to_string()));
+                        // rustfmt may put the key on the next line.
+                        let Some(key) = rest.trim_start().strip_prefix('"') else {
+                            continue;
+                        };
+                        if let Some(end) = key.find('"') {
+                            out.insert((key[..end].to_owned(), path.display().to_string()));
                         }
                     }
                 }
@@ -137,9 +143,18 @@ fn every_key_the_page_asks_for_is_in_english() {
     let english = shipped(Language::English);
     let used = keys_in_source();
     assert!(used.len() > 20, "the scan found only {} keys", used.len());
+    let shaped = |key: &str| {
+        key.split('.').count() >= 2
+            && key.split('.').all(|part| {
+                !part.is_empty()
+                    && part
+                        .bytes()
+                        .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_')
+            })
+    };
     let missing: Vec<String> = used
         .iter()
-        .filter(|(key, _)| key != "…" && english.get(key).is_none())
+        .filter(|(key, _)| !shaped(key) || english.get(key).is_none())
         .map(|(key, file)| format!("{key:?} (asked for in {file})"))
         .collect();
     assert!(
