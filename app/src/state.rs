@@ -13,7 +13,9 @@ pub mod form;
 pub mod readout;
 
 use ik_core::math::deg;
-use ik_core::{Arm, Joints};
+use ik_core::{Arm, Joint, Joints};
+
+use crate::i18n::t;
 
 pub use form::{
     Form, MAX_COORDINATE_CM, MAX_PITCH_DEG, NumberBox, PitchMode, Refusal, Request, Typed,
@@ -34,6 +36,32 @@ pub fn joints_from_sliders(arm: &Arm, degrees: [f32; 4]) -> Joints {
         deg(d).clamp(limit.min, limit.max)
     });
     Joints::new(a[0], a[1], a[2], a[3])
+}
+
+/// A joint's name as a label or a sentence starts with it: "Base", "Wrist pitch".
+#[must_use]
+pub fn joint_title(joint: Joint) -> String {
+    match joint {
+        Joint::Base => t("state.joint_title_base"),
+        Joint::Shoulder => t("state.joint_title_shoulder"),
+        Joint::Elbow => t("state.joint_title_elbow"),
+        Joint::WristPitch => t("state.joint_title_wrist_pitch"),
+        Joint::WristRoll => t("state.joint_title_wrist_roll"),
+        Joint::Gripper => t("state.joint_title_gripper"),
+    }
+}
+
+/// A joint's name inside a sentence: "the {shoulder} stays at 90°".
+#[must_use]
+pub fn joint_word(joint: Joint) -> String {
+    match joint {
+        Joint::Base => t("state.joint_base"),
+        Joint::Shoulder => t("state.joint_shoulder"),
+        Joint::Elbow => t("state.joint_elbow"),
+        Joint::WristPitch => t("state.joint_wrist_pitch"),
+        Joint::WristRoll => t("state.joint_wrist_roll"),
+        Joint::Gripper => t("state.joint_gripper"),
+    }
 }
 
 /// A value with `decimals` places, without the "-0.00" that rounding a tiny negative gives.

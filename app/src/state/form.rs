@@ -4,8 +4,8 @@
 use ik_core::math::{deg, to_deg};
 use ik_core::{Arm, Joint, PitchPolicy, Target};
 
-use super::fixed;
 use crate::defaults;
+use crate::i18n::{number, t, t_with};
 
 /// How the tool pitch is chosen, as the form's select offers it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -102,31 +102,49 @@ impl NumberBox {
         }
     }
 
-    fn unit(self) -> &'static str {
-        if self.is_coordinate() { " cm" } else { "°" }
-    }
-
     /// The name a sentence starts with: "Target X", "Tool pitch", "Wrist pitch".
     fn title(self) -> String {
         match self {
-            Self::Pitch => "Tool pitch".to_owned(),
-            Self::Joint(j) => {
-                let name = j.name();
-                format!("{}{}", name[..1].to_uppercase(), &name[1..])
-            }
-            _ => format!("Target {}", self.axis()),
+            Self::Pitch => t("state.title_pitch"),
+            Self::Joint(j) => super::joint_title(j),
+            _ => t_with("state.title_target", &[("axis", &self.axis())]),
         }
     }
 
     /// What stays when the box is refused, `kept` being its last good value.
     fn stays(self, kept: f32) -> String {
-        let kept = crate::arm_edit::short(kept);
+        let kept = short_number(kept);
         match self {
-            Self::Pitch => format!("The pitch stays at {kept}°."),
-            Self::Joint(j) => format!("The {} stays at {kept}°.", j.name()),
-            _ => format!("The target stays at {} = {kept} cm.", self.axis()),
+            Self::Pitch => t_with("state.stays_pitch", &[("kept", &kept)]),
+            Self::Joint(j) => t_with(
+                "state.stays_joint",
+                &[("joint", &super::joint_word(j)), ("kept", &kept)],
+            ),
+            _ => t_with(
+                "state.stays_target",
+                &[("axis", &self.axis()), ("kept", &kept)],
+            ),
         }
     }
+}
+
+/// A value as a message quotes it, in the page's number style: at most two decimals, no
+/// trailing zeros, no "-0" (as [`crate::arm_edit::short`] writes it with a point).
+fn short_number(value: f32) -> String {
+    if !value.is_finite() {
+        return value.to_string();
+    }
+    // Two decimals: the last three characters are the separator and two digits.
+    let mut chars: Vec<char> = number(value, 2).chars().collect();
+    for _ in 0..2 {
+        if chars.last() == Some(&'0') {
+            chars.pop();
+        }
+    }
+    if chars.last().is_some_and(|c| !c.is_ascii_digit()) {
+        chars.pop();
+    }
+    chars.into_iter().collect()
 }
 
 /// Why a number box's text is not used. Quoted text is cut to a few characters.
@@ -162,28 +180,35 @@ impl Refusal {
     #[must_use]
     pub fn message(&self, which: NumberBox, kept: f32) -> String {
         let title = which.title();
-        let unit = which.unit();
-        let words = if which.is_coordinate() {
-            "centimetres"
-        } else {
-            "degrees"
-        };
+        let cm = which.is_coordinate();
         let why = match self {
-            Self::Empty => {
-                format!("{title} is empty or not a number yet; type a number of {words}.")
-            }
-            Self::NotANumber(text) => {
-                format!("{title} = \"{text}\" is not a number; type a number of {words}.")
-            }
+            Self::Empty if cm => t_with("state.empty_cm", &[("title", &title)]),
+            Self::Empty => t_with("state.empty_deg", &[("title", &title)]),
+            Self::NotANumber(text) if cm => t_with(
+                "state.not_a_number_cm",
+                &[("title", &title), ("text", text)],
+            ),
+            Self::NotANumber(text) => t_with(
+                "state.not_a_number_deg",
+                &[("title", &title), ("text", text)],
+            ),
             Self::Outside { text, min, max } => match which {
-                NumberBox::Joint(_) => {
-                    format!("{title} = {text}{unit} is beyond its limits, {min:.1}° to {max:.1}°.")
-                }
-                NumberBox::Pitch => format!(
-                    "{title} = {text}{unit} is beyond ±{max:.0}°; give degrees (-90° points the tool straight down)."
+                NumberBox::Joint(_) => t_with(
+                    "state.outside_joint",
+                    &[
+                        ("title", &title),
+                        ("text", text),
+                        ("min", &number(*min, 1)),
+                        ("max", &number(*max, 1)),
+                    ],
                 ),
-                _ => format!(
-                    "{title} = {text}{unit} is beyond ±{max:.0} cm, not a plausible coordinate (this arm reaches tens of centimetres)."
+                NumberBox::Pitch => t_with(
+                    "state.outside_pitch",
+                    &[("title", &title), ("text", text), ("max", &number(*max, 0))],
+                ),
+                _ => t_with(
+                    "state.outside_cm",
+                    &[("title", &title), ("text", text), ("max", &number(*max, 0))],
                 ),
             },
         };
@@ -242,11 +267,12 @@ pub fn pitch_used_deg(typed_deg: f32) -> f32 {
 pub fn pitch_note(typed_deg: f32) -> Option<String> {
     let used = pitch_used_deg(typed_deg);
     ((used - typed_deg).abs() >= 0.05).then(|| {
-        format!(
-            "{}° is the same angle as {}°, a whole turn apart: the arm uses {}°.",
-            crate::arm_edit::short(typed_deg),
-            fixed(used, 1),
-            fixed(used, 1)
+        t_with(
+            "state.pitch_note",
+            &[
+                ("typed", &short_number(typed_deg)),
+                ("used", &number(used, 1)),
+            ],
         )
     })
 }

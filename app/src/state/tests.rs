@@ -361,3 +361,57 @@ fn fixed_has_no_negative_zero() {
     assert_eq!(fixed(1500.0, 1), "1500.0");
     assert_eq!(fixed(-12.345_6, 2), "-12.35");
 }
+
+#[test]
+fn a_box_written_in_the_pages_number_style_reads_back_the_same() {
+    use crate::i18n::NumberStyle;
+    // What the page writes into a box (a click on the table, a lesson's target): one decimal, in
+    // either style; the form takes it as the same number.
+    for style in [NumberStyle::POINT, NumberStyle::COMMA] {
+        for v in [12.3_f32, -7.5, 0.0, 31.4, -0.04, 45.0] {
+            let text = style.format(v, 1);
+            let form = Form::next(
+                None,
+                &Typed {
+                    x: &text,
+                    y: &text,
+                    z: &text,
+                    mode: PitchMode::Fixed,
+                    pitch: &text,
+                },
+            );
+            assert_eq!(form.refused, [None, None, None, None], "{text}");
+            let point: f32 = fixed(v, 1).parse().unwrap();
+            let r = form.request;
+            assert_eq!([r.x, r.y, r.z, r.pitch_deg], [point; 4], "{text}");
+        }
+    }
+}
+
+#[test]
+fn messages_write_numbers_in_the_pages_style() {
+    use crate::i18n::{Active, NumberStyle, set_active};
+    set_active(Active {
+        numbers: NumberStyle::COMMA,
+        ..Active::english()
+    });
+    let arm = Arm::paper();
+    let e = joint_entry(&arm, Joint::Shoulder, "720").unwrap_err();
+    assert_eq!(
+        e.message(NumberBox::Joint(Joint::Shoulder), 92.5),
+        "Shoulder = 720° is beyond its limits, 0,0° to 180,0°. The shoulder stays at 92,5°."
+    );
+    assert_eq!(
+        Refusal::Empty.message(NumberBox::X, 20.25),
+        "Target X is empty or not a number yet; type a number of centimetres. The target stays at X = 20,25 cm."
+    );
+    assert!(
+        Refusal::Empty
+            .message(NumberBox::Pitch, -90.0)
+            .ends_with("The pitch stays at -90°.")
+    );
+    assert_eq!(
+        pitch_note(200.0).unwrap(),
+        "200° is the same angle as -160,0°, a whole turn apart: the arm uses -160,0°."
+    );
+}

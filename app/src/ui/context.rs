@@ -13,10 +13,11 @@ use ik_core::workspace::MapMode;
 use ik_core::{Arm, Pose};
 use leptos::prelude::*;
 
+use crate::i18n::number;
 use crate::render::Camera;
 use crate::share::LessonAt;
 use crate::stage::{Pick, Stage};
-use crate::state::{PitchMode, Readout, Request, fixed};
+use crate::state::{PitchMode, Readout, Request};
 
 /// The page's arm, read-only; the arm panel writes it. The 3D view, the readouts, the maps and
 /// the link follow it.
@@ -58,6 +59,12 @@ pub struct SliderAngles(pub Signal<[f32; 4]>);
 #[derive(Clone, Copy)]
 pub struct PageMap(pub RwSignal<MapMode>);
 
+/// A number (one decimal) as a box shows it, in the page's number style. Untracked: a lesson's
+/// or a link's effect that places a target does not run again when the language changes.
+fn box_number(value: f32) -> String {
+    untrack(|| number(value, 1))
+}
+
 /// Puts a target and a pitch policy in the target form's boxes, as if typed (a lesson's step
 /// setting up where it starts).
 #[derive(Clone, Copy)]
@@ -72,17 +79,18 @@ pub struct PlaceTarget {
 
 impl PlaceTarget {
     /// Writes `target_cm` (when given) into the boxes, and the pitch: `None` leaves it, `Some(None)`
-    /// is auto, `Some(Some(deg))` fixed at `deg`.
+    /// is auto, `Some(Some(deg))` fixed at `deg`. In the page's number style, which the form reads
+    /// back as it reads a point.
     pub fn place(self, target_cm: Option<[f32; 3]>, pitch: Option<Option<f32>>) {
         if let Some(t) = target_cm {
             for (w, v) in self.xyz.iter().zip(t) {
-                w.set(fixed(v, 1));
+                w.set(box_number(v));
             }
         }
         match pitch {
             Some(None) => self.mode.set(PitchMode::Auto),
             Some(Some(deg)) => {
-                self.pitch.set(fixed(deg, 1));
+                self.pitch.set(box_number(deg));
                 self.mode.set(PitchMode::Fixed);
             }
             None => {}
@@ -102,14 +110,15 @@ pub struct AimTarget {
 }
 
 impl AimTarget {
-    /// Writes the picked place into the boxes, to the millimetre (as fine as a click can aim).
+    /// Writes the picked place into the boxes, to the millimetre (as fine as a click can aim), in
+    /// the page's number style (the form reads either style back).
     pub fn aim(self, pick: Pick) {
         match pick {
             Pick::Across([x, y]) => {
-                self.x.set(fixed(x, 1));
-                self.y.set(fixed(y, 1));
+                self.x.set(box_number(x));
+                self.y.set(box_number(y));
             }
-            Pick::Height(z) => self.z.set(fixed(z, 1)),
+            Pick::Height(z) => self.z.set(box_number(z)),
         }
     }
 }

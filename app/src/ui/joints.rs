@@ -7,15 +7,26 @@ use ik_core::math::to_deg;
 use leptos::prelude::*;
 
 use super::context::PageArm;
-use crate::state::{NumberBox, fixed, joint_entry, joints_from_sliders, parse_number};
+use crate::i18n::{number, parse_number, t, t_with};
+use crate::state::{NumberBox, joint_entry, joints_from_sliders};
 
-/// Slider id and label per active joint, base first.
-const SLIDERS: [(&str, &str); 4] = [
-    ("joint-slider-base", "Base (°)"),
-    ("joint-slider-shoulder", "Shoulder (°)"),
-    ("joint-slider-elbow", "Elbow (°)"),
-    ("joint-slider-wrist-pitch", "Wrist pitch (°)"),
+/// Slider id per active joint, base first.
+const SLIDERS: [&str; 4] = [
+    "joint-slider-base",
+    "joint-slider-shoulder",
+    "joint-slider-elbow",
+    "joint-slider-wrist-pitch",
 ];
+
+/// The label of active joint `i`'s slider (base first).
+fn label(i: usize) -> String {
+    match i {
+        0 => t("joints.base"),
+        1 => t("joints.shoulder"),
+        2 => t("joints.elbow"),
+        _ => t("joints.wrist_pitch"),
+    }
+}
 
 /// The four sliders and the forward-kinematics tip.
 #[component]
@@ -28,7 +39,7 @@ pub fn JointSliders(
     let rows = SLIDERS
         .iter()
         .enumerate()
-        .map(|(i, &(id, label))| {
+        .map(|(i, &id)| {
             let joint = Joint::ALL[i];
             let range = move || {
                 arm.with(|a| {
@@ -52,7 +63,9 @@ pub fn JointSliders(
             // "3." being typed. Whatever it then shows is in use, so no reason stays under it.
             let typed = StoredValue::new(false);
             Effect::new(move |_| {
-                let text = fixed(shown.get(), 1);
+                // In the page's number style, which the box reads back (a change of language
+                // rewrites it).
+                let text = number(shown.get(), 1);
                 if typed.get_value() {
                     typed.set_value(false);
                 } else {
@@ -89,7 +102,7 @@ pub fn JointSliders(
                     angles.update(|d| d[i] = v);
                     // Also when the angle did not change: the box may hold a refused text.
                     if let Some(input) = box_ref.get_untracked() {
-                        input.set_value(&fixed(v, 1));
+                        input.set_value(&number(v, 1));
                     }
                     set_refused.set(None);
                 }
@@ -97,20 +110,21 @@ pub fn JointSliders(
             let error_id = format!("{id}-box-error");
             view! {
                 <div class="field has-slider">
-                    <label for=id>{label}</label>
+                    <label for=id>{move || label(i)}</label>
                     <input
                         node_ref=box_ref
                         id=format!("{id}-box")
-                        type="number"
+                        type="text"
+                        inputmode="decimal"
                         step="1"
                         min=move || format!("{:.0}", range().0)
                         max=move || format!("{:.0}", range().1)
-                        aria-label=format!("{label} box")
+                        aria-label=move || t_with("joints.box", &[("label", &label(i))])
                         aria-invalid=move || {
                             if refused.with(Option::is_some) { "true" } else { "false" }
                         }
                         aria-describedby=error_id.clone()
-                        value=fixed(shown.get_untracked(), 1)
+                        value=number(shown.get_untracked(), 1)
                         on:input=on_box
                     />
                     <input
@@ -137,14 +151,21 @@ pub fn JointSliders(
         .collect::<Vec<_>>();
     let tip = move || {
         let [x, y, z] = arm.with(|a| a.tip(&joints_from_sliders(a, angles.get())));
-        format!("{}, {}, {}", fixed(x, 2), fixed(y, 2), fixed(z, 2))
+        t_with(
+            "joints.tip_xyz",
+            &[
+                ("x", &number(x, 2)),
+                ("y", &number(y, 2)),
+                ("z", &number(z, 2)),
+            ],
+        )
     };
     view! {
         <fieldset class="joint-sliders">
-            <legend>"Joint angles"</legend>
+            <legend>{move || t("joints.legend")}</legend>
             {rows}
             <p class="fk-tip">
-                "Tip (forward kinematics): " <strong id="fk-tip">{tip}</strong> " cm"
+                {move || t("joints.tip")} <strong id="fk-tip">{tip}</strong> " cm"
             </p>
         </fieldset>
     }

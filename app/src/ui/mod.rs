@@ -35,6 +35,7 @@ use self::context::{
     Drive, PageArm, PageCamera, PageDrive, PageLesson, PageMap, PageReadout, PageRequest,
     PlannedPath, ReplaceArm, SharedVisit, SliderAngles,
 };
+use crate::i18n::t;
 use crate::state::{Form, Solved};
 
 pub use arm::{ArmPanel, saved_arm};
@@ -89,7 +90,7 @@ pub fn App() -> impl IntoView {
     // The hardware link: the device-reported pose, also provided as context (connection.rs).
     let device_link = connection::provide_device_link();
 
-    let drive_button = move |which: Drive, label: &'static str, id: &'static str| {
+    let drive_button = move |which: Drive, label: fn() -> String, id: &'static str| {
         view! {
             <button
                 type="button"
@@ -106,7 +107,7 @@ pub fn App() -> impl IntoView {
                     drive.set(which);
                 }
             >
-                {label}
+                {move || label()}
             </button>
         }
     };
@@ -115,21 +116,21 @@ pub fn App() -> impl IntoView {
         <header class="masthead">
             <h1>"reachlab"</h1>
             <p class="tagline">
-                "Inverse kinematics for a tabletop six-servo arm: move the target, watch the arm reach for it, and see where it can reach."
+                {move || t("app.tagline")}
             </p>
             <language::LanguagePicker />
             <share::ShareBar />
         </header>
         <main class="layout">
             <section class="card stage" aria-labelledby="stage-title">
-                <h2 id="stage-title" class="visually-hidden">"The arm in 3D"</h2>
+                <h2 id="stage-title" class="visually-hidden">{move || t("app.stage_title")}</h2>
                 <Viewport />
             </section>
             <section class="card" aria-labelledby="target-title">
-                <h2 id="target-title">"Target"</h2>
-                <div class="drive" role="group" aria-label="What moves the arm">
-                    {drive_button(Drive::Target, "Target (inverse kinematics)", "drive-target")}
-                    {drive_button(Drive::Joints, "Joints (forward kinematics)", "drive-joints")}
+                <h2 id="target-title">{move || t("target.title")}</h2>
+                <div class="drive" role="group" aria-label=move || t("app.drive_group")>
+                    {drive_button(Drive::Target, || t("app.drive_target"), "drive-target")}
+                    {drive_button(Drive::Joints, || t("app.drive_joints"), "drive-joints")}
                 </div>
                 <div hidden=move || drive.get() != Drive::Joints>
                     <JointSliders angles=sliders />
@@ -142,15 +143,15 @@ pub fn App() -> impl IntoView {
                 class:stale=move || readout.with(|r| !r.is_reachable())
                 aria-labelledby="solution-title"
             >
-                <h2 id="solution-title">"Solution"</h2>
+                <h2 id="solution-title">{move || t("app.solution_title")}</h2>
                 <p
                     class="stale-note"
                     hidden=move || readout.with(|r| r.is_reachable() || r.pose.is_none())
                 >
-                    "Showing the last reachable pose."
+                    {move || t("app.stale_note")}
                 </p>
                 <p class="mode-note" hidden=move || drive.get() != Drive::Joints>
-                    "Joint mode: the arm follows the joint sliders. The numbers below are still the target's."
+                    {move || t("app.mode_note")}
                 </p>
                 <Summary />
                 <JointTable />
@@ -163,7 +164,7 @@ pub fn App() -> impl IntoView {
             <WorkspacePanel />
             // The hardware link (connection.rs).
             <section class="card" id="connection" aria-labelledby="connection-title">
-                <h2 id="connection-title">"Arm connection"</h2>
+                <h2 id="connection-title">{move || t("app.connection_title")}</h2>
                 <connection::ConnectionPanel view=device_link />
                 <install::InstallPanel />
             </section>
@@ -172,7 +173,7 @@ pub fn App() -> impl IntoView {
         </main>
         <footer class="footer">
             <p>
-                "Paper arm: d0 = 11 cm, L1 = 12 cm, L2 = 12 cm, L3 = 12.5 cm; 0–180° hobby servos at 500–2500 µs. Every number comes from ik-core, the library the firmware runs."
+                {move || t("app.footer")}
             </p>
         </footer>
     }

@@ -7,15 +7,29 @@ use leptos::prelude::*;
 
 use super::DASH;
 use super::context::{PageArm, PageReadout, PageRequest};
-use crate::state::{Reached, Readout, distance_to_target, fixed};
+use crate::i18n::{number, t, t_with};
+use crate::state::{Reached, Readout, distance_to_target, joint_title};
 
-/// The four active joints: element id and label.
-const JOINT_ROWS: [(&str, &str); 4] = [
-    ("joint-base", "Base"),
-    ("joint-shoulder", "Shoulder"),
-    ("joint-elbow", "Elbow"),
-    ("joint-wrist-pitch", "Wrist pitch"),
+/// The four active joints' element ids, base first.
+const JOINT_ROWS: [&str; 4] = [
+    "joint-base",
+    "joint-shoulder",
+    "joint-elbow",
+    "joint-wrist-pitch",
 ];
+
+/// A tip (cm) as the readouts write it: "x, y, z" (";" between them where the decimal separator
+/// is a comma).
+fn xyz_text([x, y, z]: [f32; 3]) -> String {
+    t_with(
+        "readout.xyz",
+        &[
+            ("x", &number(x, 2)),
+            ("y", &number(y, 2)),
+            ("z", &number(z, 2)),
+        ],
+    )
+}
 
 /// Text for one field of the pose, or [`DASH`] before any pose exists.
 fn pose_text(readout: Signal<Readout>, f: impl Fn(&Reached) -> String) -> String {
@@ -31,7 +45,7 @@ pub fn JointTable() -> impl IntoView {
     let rows = JOINT_ROWS
         .iter()
         .enumerate()
-        .map(|(i, &(id, label))| {
+        .map(|(i, &id)| {
             let range = move || {
                 arm.with(|a| {
                     let limit = a.limits[i];
@@ -54,13 +68,13 @@ pub fn JointTable() -> impl IntoView {
             };
             let title = move || {
                 let (lo, hi) = range();
-                format!("{lo:.0}° … {hi:.0}°")
+                format!("{}° … {}°", number(lo, 0), number(hi, 0))
             };
             view! {
                 <tr>
-                    <th scope="row">{label}</th>
+                    <th scope="row">{move || joint_title(Joint::ALL[i])}</th>
                     <td class="num">
-                        <span id=id>{move || pose_text(readout, |p| fixed(to_deg(p.joints().to_array()[i]), 2))}</span>
+                        <span id=id>{move || pose_text(readout, |p| number(to_deg(p.joints().to_array()[i]), 2))}</span>
                         <span class="unit">"°"</span>
                     </td>
                     <td class="gauge-cell" aria-hidden="true">
@@ -74,12 +88,12 @@ pub fn JointTable() -> impl IntoView {
         .collect::<Vec<_>>();
     view! {
         <table class="readout joints">
-            <caption>"Joint angles"</caption>
+            <caption>{move || t("readout.joint_angles")}</caption>
             <thead>
                 <tr>
-                    <th scope="col">"Joint"</th>
-                    <th scope="col" class="num">"Angle"</th>
-                    <th scope="col">"Range"</th>
+                    <th scope="col">{move || t("readout.joint")}</th>
+                    <th scope="col" class="num">{move || t("readout.angle")}</th>
+                    <th scope="col">{move || t("readout.range")}</th>
                 </tr>
             </thead>
             <tbody>{rows}</tbody>
@@ -94,9 +108,8 @@ pub fn ServoTable() -> impl IntoView {
     let rows = Joint::ALL
         .iter()
         .enumerate()
-        .map(|(i, joint)| {
-            let name = joint.name();
-            let label = format!("{}{}", name[..1].to_uppercase(), &name[1..]);
+        .map(|(i, &joint)| {
+            let label = move || joint_title(joint);
             view! {
                 <tr>
                     <th scope="row">
@@ -107,7 +120,7 @@ pub fn ServoTable() -> impl IntoView {
                         <span id=format!(
                             "servo-{}",
                             i + 1,
-                        )>{move || pose_text(readout, |p| fixed(p.pulses_us[i], 1))}</span>
+                        )>{move || pose_text(readout, |p| number(p.pulses_us[i], 1))}</span>
                         <span class="unit">"µs"</span>
                     </td>
                 </tr>
@@ -116,7 +129,7 @@ pub fn ServoTable() -> impl IntoView {
         .collect::<Vec<_>>();
     view! {
         <table class="readout servos">
-            <caption>"Servo pulses"</caption>
+            <caption>{move || t("readout.servo_pulses")}</caption>
             <tbody>{rows}</tbody>
         </table>
     }
@@ -133,41 +146,33 @@ pub fn Summary() -> impl IntoView {
             r.pose
                 .as_ref()
                 .and_then(|p| request.with(|q| distance_to_target(p, q)))
-                .map_or_else(|| DASH.to_owned(), |d| fixed(d, 2))
+                .map_or_else(|| DASH.to_owned(), |d| number(d, 2))
         })
     };
     view! {
         <dl class="summary">
             <div>
-                <dt>"Branch"</dt>
+                <dt>{move || t("readout.branch")}</dt>
                 <dd id="branch">{move || pose_text(readout, |p| p.branch.name().to_owned())}</dd>
             </div>
             <div>
-                <dt>"Tool pitch"</dt>
+                <dt>{move || t("readout.tool_pitch")}</dt>
                 <dd>
-                    <span id="tool-pitch">{move || pose_text(readout, |p| fixed(to_deg(p.pitch), 2))}</span>
+                    <span id="tool-pitch">{move || pose_text(readout, |p| number(to_deg(p.pitch), 2))}</span>
                     <span class="unit">"°"</span>
                 </dd>
             </div>
             <div>
-                <dt>"Tip (forward kinematics)"</dt>
+                <dt>{move || t("readout.tip")}</dt>
                 <dd>
                     <span id="tip">
-                        {move || {
-                            pose_text(
-                                readout,
-                                |p| {
-                                    let [x, y, z] = p.tip_cm;
-                                    format!("{}, {}, {}", fixed(x, 2), fixed(y, 2), fixed(z, 2))
-                                },
-                            )
-                        }}
+                        {move || pose_text(readout, |p| xyz_text(p.tip_cm))}
                     </span>
                     <span class="unit">"cm"</span>
                 </dd>
             </div>
             <div>
-                <dt>"Tip to target"</dt>
+                <dt>{move || t("readout.tip_to_target")}</dt>
                 <dd>
                     <span id="tip-distance">{distance}</span>
                     <span class="unit">"cm"</span>
@@ -194,7 +199,7 @@ pub fn StatusLine() -> impl IntoView {
                 readout
                     .with(|r| match r.problem {
                         Some(problem) => problem.to_string(),
-                        None => "Reachable.".to_owned(),
+                        None => t("readout.reachable"),
                     })
             }}
         </p>

@@ -4,7 +4,21 @@ use leptos::prelude::*;
 
 use super::context::{AimTarget, Drive, PageDrive, PageReadout, PlaceTarget};
 use crate::defaults;
+use crate::i18n::{number, parse_number, t, t_with};
 use crate::state::{Form, NumberBox, PitchMode, Typed, pitch_note};
+
+/// `text`, a number written with a point (a slider's value, a default), in the page's number
+/// style with as many decimals, for a box: the form reads either style back
+/// (`crate::state::read_box`). A text that is no number is left as it is.
+fn box_text(text: &str) -> String {
+    let v = parse_number(text);
+    if v.is_finite() {
+        let decimals = text.split_once('.').map_or(0, |(_, f)| f.len());
+        untrack(|| number(v, decimals))
+    } else {
+        text.to_owned()
+    }
+}
 
 /// The target form's controls as typed: each box's raw text and the pitch policy. The form is
 /// their one reader and writer, except that a click on the table writes X, Y or Z
@@ -28,11 +42,11 @@ impl TargetBoxes {
     #[must_use]
     pub fn new() -> Self {
         Self {
-            x: RwSignal::new(defaults::X_CM.to_string()),
-            y: RwSignal::new(defaults::Y_CM.to_string()),
-            z: RwSignal::new(defaults::Z_CM.to_string()),
+            x: RwSignal::new(box_text(&defaults::X_CM.to_string())),
+            y: RwSignal::new(box_text(&defaults::Y_CM.to_string())),
+            z: RwSignal::new(box_text(&defaults::Z_CM.to_string())),
             mode: RwSignal::new(PitchMode::Auto),
-            pitch: RwSignal::new(defaults::PITCH_DEG.to_string()),
+            pitch: RwSignal::new(box_text(&defaults::PITCH_DEG.to_string())),
         }
     }
 
@@ -103,7 +117,8 @@ fn NumberField(
     /// The input's id (and the label's `for`); the slider's id is this plus `-range`.
     id: &'static str,
     /// Visible label text.
-    label: &'static str,
+    #[prop(into)]
+    label: Signal<String>,
     /// The current text.
     #[prop(into)]
     value: Signal<String>,
@@ -134,10 +149,11 @@ fn NumberField(
                 min=min.to_string()
                 max=max.to_string()
                 step=step.to_string()
-                aria-label=format!("{label} slider")
+                aria-label=move || t_with("target.slider", &[("label", &label.get())])
                 prop:value=move || used.get()
                 disabled=move || disabled.get()
-                on:input=move |ev| write.set(event_target_value(&ev))
+                // The slider's value has a point; the box shows the page's style.
+                on:input=move |ev| write.set(box_text(&event_target_value(&ev)))
             />
         }
     });
@@ -156,11 +172,11 @@ fn NumberField(
     });
     view! {
         <div class="field" class:has-slider=range.is_some()>
-            <label for=id>{label}</label>
+            <label for=id>{move || label.get()}</label>
             <input
                 node_ref=node
                 id=id
-                type="number"
+                type="text"
                 inputmode="decimal"
                 step=step.to_string()
                 value=value.get_untracked()
@@ -243,10 +259,10 @@ pub fn TargetForm(
     view! {
         <form class="target" class:unreachable=unreachable on:submit=|ev| ev.prevent_default()>
             <fieldset class="xyz">
-                <legend>"Tool tip (base frame)"</legend>
+                <legend>{move || t("target.xyz_legend")}</legend>
                 <NumberField
                     id="target-x"
-                    label="Target X (cm)"
+                    label=Signal::derive(|| t("target.x"))
                     value=boxes.x
                     used=used(0)
                     write=boxes.x.write_only()
@@ -256,7 +272,7 @@ pub fn TargetForm(
                 />
                 <NumberField
                     id="target-y"
-                    label="Target Y (cm)"
+                    label=Signal::derive(|| t("target.y"))
                     value=boxes.y
                     used=used(1)
                     write=boxes.y.write_only()
@@ -266,7 +282,7 @@ pub fn TargetForm(
                 />
                 <NumberField
                     id="target-z"
-                    label="Target Z (cm)"
+                    label=Signal::derive(|| t("target.z"))
                     value=boxes.z
                     used=used(2)
                     write=boxes.z.write_only()
@@ -279,9 +295,9 @@ pub fn TargetForm(
                 {box_error("target-z", message(NumberBox::Z))}
             </fieldset>
             <fieldset class="pitch">
-                <legend>"Tool pitch"</legend>
+                <legend>{move || t("target.pitch_legend")}</legend>
                 <div class="field">
-                    <label for="pitch-mode">"Pitch policy"</label>
+                    <label for="pitch-mode">{move || t("target.pitch_policy")}</label>
                     <select
                         id="pitch-mode"
                         disabled=move || off.get()
@@ -292,14 +308,14 @@ pub fn TargetForm(
                         }
                     >
                         <option value=PitchMode::Auto.key() selected=true>
-                            "Auto"
+                            {move || t("target.auto")}
                         </option>
-                        <option value=PitchMode::Fixed.key()>"Fixed angle"</option>
+                        <option value=PitchMode::Fixed.key()>{move || t("target.fixed")}</option>
                     </select>
                 </div>
                 <NumberField
                     id="pitch-deg"
-                    label="Tool pitch (°)"
+                    label=Signal::derive(|| t("target.pitch"))
                     value=boxes.pitch
                     used=used(3)
                     range=(-90.0, 90.0)
@@ -315,7 +331,7 @@ pub fn TargetForm(
                     {move || pitch_used().unwrap_or_default()}
                 </p>
                 <p class="hint">
-                    "Auto takes the reaching pitch nearest straight down. −90° points the tool straight down, 0° straight out."
+                    {move || t("target.pitch_hint")}
                 </p>
             </fieldset>
         </form>

@@ -21,20 +21,61 @@ use super::context::{
     AimTarget, Drive, PageArm, PageCamera, PageDrive, PageReadout, PageRequest, PlannedPath,
     ProgramPose, SliderAngles,
 };
+use crate::i18n::{t, t_with};
 use crate::link::now_ms;
 use crate::maps::{self, Envelope};
+#[cfg(target_arch = "wasm32")]
+use crate::render::RenderError as NoView;
 use crate::render::{EnvelopeDot, View, axis_labels};
 use crate::stage::handle::Part;
 use crate::stage::{Screen, Stage};
 use crate::state::Request;
 
+/// Why there is no 3D view (only the wasm build has a renderer to fail).
+#[cfg(not(target_arch = "wasm32"))]
+type NoView = std::convert::Infallible;
+
+/// The graphics backend the bar names.
+#[derive(Clone, Debug, PartialEq)]
+enum Graphics {
+    /// The renderer is starting.
+    Starting,
+    /// No renderer (the note says why).
+    None,
+    /// The backend's own name ("WebGPU", "WebGL2").
+    // Only the wasm build has a renderer to name.
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    Named(&'static str),
+}
+
+impl Graphics {
+    fn text(&self) -> String {
+        match self {
+            Self::Starting => t("viewport.backend_starting"),
+            Self::None => t("viewport.backend_none"),
+            Self::Named(name) => (*name).to_owned(),
+        }
+    }
+}
+
+/// What the PNG button's note says.
+#[derive(Clone, Debug, PartialEq)]
+enum PngNote {
+    /// The picture was downloaded.
+    Downloaded,
+    /// There is no 3D view to take a picture of.
+    NoView,
+    /// The download failed: why, in words.
+    Failed(String),
+}
+
 /// Where the renderer reports its backend, and why there is no 3D view when there is none.
 #[derive(Clone, Copy)]
 struct Report {
-    backend: WriteSignal<String>,
+    backend: WriteSignal<Graphics>,
     // Only the wasm build has a renderer to fail.
     #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
-    problem: WriteSignal<Option<String>>,
+    problem: WriteSignal<Option<NoView>>,
 }
 
 /// The 3D view with its toolbar.
@@ -48,8 +89,8 @@ pub fn Viewport() -> impl IntoView {
     let aim: AimTarget = expect_context();
     let canvas_ref = NodeRef::<Canvas>::new();
     let labels_ref = NodeRef::<leptos::html::Div>::new();
-    let (backend, set_backend) = signal(String::from("starting…"));
-    let (problem, set_problem) = signal(None::<String>);
+    let (backend, set_backend) = signal(Graphics::Starting);
+    let (problem, set_problem) = signal(None::<NoView>);
     let report = Report {
         backend: set_backend,
         problem: set_problem,
@@ -147,7 +188,7 @@ pub fn Viewport() -> impl IntoView {
     on_cleanup(move || alive.store(false, Ordering::Relaxed));
 
     // A PNG of the view as drawn, for a worksheet.
-    let (png_note, set_png_note) = signal(None::<String>);
+    let (png_note, set_png_note) = signal(None::<PngNote>);
     let on_png = move |_| {
         let Some(screen) = screen_cell.get_value() else {
             return;
@@ -155,16 +196,16 @@ pub fn Viewport() -> impl IntoView {
         screen.borrow_mut().capture(move |url| {
             set_png_note.set(Some(match url {
                 Some(url) => match crate::ui::files::download_url("reachlab-view.png", &url) {
-                    Ok(()) => "Downloaded reachlab-view.png.".to_owned(),
-                    Err(why) => why,
+                    Ok(()) => PngNote::Downloaded,
+                    Err(why) => PngNote::Failed(why),
                 },
-                None => "There is no 3D view to save (see the note above).".to_owned(),
+                None => PngNote::NoView,
             }));
         });
     };
     let preset = {
         let stage = Rc::clone(&stage);
-        move |view: View, label: &'static str, id: &'static str| {
+        move |view: View, label: fn() -> String, id: &'static str| {
             let stage = Rc::clone(&stage);
             view! {
                 <button
@@ -173,7 +214,7 @@ pub fn Viewport() -> impl IntoView {
                     class="view-button"
                     on:click=move |_| stage.borrow_mut().look_from(view)
                 >
-                    {label}
+                    {move || label()}
                 </button>
             }
         }
@@ -283,7 +324,7 @@ pub fn Viewport() -> impl IntoView {
                 id="scene"
                 tabindex="0"
                 role="img"
-                aria-label="The arm in 3D. Drag or use the arrow keys to turn the view, scroll or press + and − to zoom, shift-drag to pan; click the table to move the target there, alt-click to set its height; drag the target's ball to move it across the table, or its vertical line (or shift-drag the ball) to raise and lower it. The target boxes set it from the keyboard. While a program is planned, a blue line shows its tool-tip path and an amber one where the tip has been."
+                aria-label=move || t("viewport.canvas")
                 on:pointerdown=on_down
                 on:pointermove=on_move
                 on:pointerup=on_up
@@ -299,20 +340,27 @@ pub fn Viewport() -> impl IntoView {
                     .collect_view()}
             </div>
             <p class="scene-problem" id="scene-problem" role="alert" hidden=move || problem.with(Option::is_none)>
-                {move || problem.get().unwrap_or_default()}
+                {move || {
+                    problem
+                        .with(|p| {
+                            p.as_ref().map(|error| t_with("viewport.no_view", &[("error", error)]))
+                        })
+                        .unwrap_or_default()
+                }}
             </p>
             <div class="viewport-bar">
                 <span class="backend-chip">
-                    "Graphics: " <strong id="backend">{backend}</strong>
+                    {move || t("viewport.graphics")}
+                    <strong id="backend">{move || backend.with(Graphics::text)}</strong>
                 </span>
                 <span class="scene-key">
-                    "Grid: 1 cm squares, 10 cm lines. "
-                    <span class="key-x">"Red: +X, forward"</span>
+                    {move || t("viewport.key_grid")}
+                    <span class="key-x">{move || t("viewport.key_x")}</span>
                     ", "
-                    <span class="key-y">"green: +Y, left"</span>
-                    ". Green ball: target reached; red: out of reach. Dots: the rim of everything the tip can reach with this pitch policy, coloured like the maps (cm per degree of servo error). Amber line: where the tip has just been."
+                    <span class="key-y">{move || t("viewport.key_y")}</span>
+                    {move || t("viewport.key_rest")}
                     <span class="key-path" id="path-key" hidden=move || !has_path()>
-                        " Blue line: the planned program's tool-tip path; the amber trail covers it where the tip has gone."
+                        {move || t("viewport.key_path")}
                     </span>
                 </span>
                 <label
@@ -320,7 +368,7 @@ pub fn Viewport() -> impl IntoView {
                     id="envelope-toggle"
                     data-dots=move || envelope_info.get().0.to_string()
                     data-ms=move || format!("{:.1}", envelope_info.get().1)
-                    title="Dots on the rim of everything the tip can reach with the current pitch policy, drawn at 10 base angles across the base's range; coloured like the heatmap (cm of tip error per degree of servo error)."
+                    title=move || t("viewport.envelope_title")
                 >
                     <input
                         type="checkbox"
@@ -328,19 +376,29 @@ pub fn Viewport() -> impl IntoView {
                         prop:checked=move || show_envelope.get()
                         on:change=move |ev| set_show_envelope.set(event_target_checked(&ev))
                     />
-                    " Reachable envelope"
+                    {move || t("viewport.envelope")}
                 </label>
-                <span class="view-buttons" role="group" aria-label="Camera">
-                    {preset(View::Home, "Reset view", "view-reset")}
-                    {preset(View::Front, "Front", "view-front")}
-                    {preset(View::Side, "Side", "view-side")}
-                    {preset(View::Top, "Top", "view-top")}
+                <span class="view-buttons" role="group" aria-label=move || t("viewport.camera")>
+                    {preset(View::Home, || t("viewport.reset"), "view-reset")}
+                    {preset(View::Front, || t("viewport.front"), "view-front")}
+                    {preset(View::Side, || t("viewport.side"), "view-side")}
+                    {preset(View::Top, || t("viewport.top"), "view-top")}
                     <button type="button" id="view-png" class="view-button" on:click=on_png>
-                        "Save PNG"
+                        {move || t("viewport.save_png")}
                     </button>
                 </span>
                 <span id="view-png-note" class="backend-chip" role="status">
-                    {move || png_note.get()}
+                    {move || {
+                        png_note
+                            .with(|n| {
+                                n.as_ref()
+                                    .map(|n| match n {
+                                        PngNote::Downloaded => t("viewport.png_downloaded"),
+                                        PngNote::NoView => t("viewport.png_no_view"),
+                                        PngNote::Failed(why) => why.clone(),
+                                    })
+                            })
+                    }}
                 </span>
             </div>
         </div>
@@ -370,14 +428,14 @@ fn start_renderer(screen: &Rc<RefCell<Screen>>, report: Report) {
     leptos::task::spawn_local(async move {
         match Renderer::new(canvas).await {
             Ok(renderer) => {
-                report.backend.set(renderer.backend().name().to_owned());
+                report
+                    .backend
+                    .set(Graphics::Named(renderer.backend().name()));
                 screen.borrow_mut().set_renderer(renderer);
             }
             Err(error) => {
-                report.backend.set("none".to_owned());
-                report.problem.set(Some(format!(
-                    "No 3D view: {error}. The numbers and the workspace maps still work."
-                )));
+                report.backend.set(Graphics::None);
+                report.problem.set(Some(error));
             }
         }
     });
@@ -385,7 +443,7 @@ fn start_renderer(screen: &Rc<RefCell<Screen>>, report: Report) {
 
 #[cfg(not(target_arch = "wasm32"))]
 fn start_renderer(_: &Rc<RefCell<Screen>>, report: Report) {
-    report.backend.set("none".to_owned());
+    report.backend.set(Graphics::None);
 }
 
 /// Has the screen draw the stage on every animation frame until `alive` is cleared, starting a

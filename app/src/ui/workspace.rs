@@ -10,8 +10,20 @@ use wasm_bindgen::{Clamped, JsCast};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
 use super::context::{PageArm, PageMap, PageRequest};
+use crate::i18n::{number, t, t_with};
 use crate::maps::{self, DEXTERITY_TOP_DEG, MapMode, PREDICTED_TOP_CM, Section};
-use crate::state::{PitchMode, fixed};
+use crate::state::PitchMode;
+
+/// What the PNG button's note says.
+#[derive(Clone, Debug, PartialEq)]
+enum PngNote {
+    /// The maps were downloaded.
+    Downloaded,
+    /// The browser could not draw them into a PNG.
+    NotDrawn,
+    /// The download failed: why, in words.
+    Failed(String),
+}
 
 /// Drawing-buffer sizes (px) of the two canvases; CSS scales them to the card.
 const VERTICAL_PX: [u32; 2] = [640, 380];
@@ -39,9 +51,15 @@ pub fn WorkspacePanel() -> impl IntoView {
     let (single, set_single) = signal(0usize);
     let PageMap(mode) = expect_context();
     let top = move || match mode.get() {
-        MapMode::Sensitivity => format!("{:.2} cm/°", arm.with(maps::scale_max)),
-        MapMode::Dexterity => format!("{DEXTERITY_TOP_DEG:.0}° or more"),
-        MapMode::Predicted => format!("{PREDICTED_TOP_CM:.1} cm or more"),
+        MapMode::Sensitivity => format!("{} cm/°", number(arm.with(maps::scale_max), 2)),
+        MapMode::Dexterity => t_with(
+            "workspace.top_dexterity",
+            &[("n", &number(DEXTERITY_TOP_DEG, 0))],
+        ),
+        MapMode::Predicted => t_with(
+            "workspace.top_predicted",
+            &[("n", &number(PREDICTED_TOP_CM, 1))],
+        ),
     };
 
     // Recompute only when what a map depends on changes: the arm, the plane (yaw, height) and the
@@ -121,29 +139,32 @@ pub fn WorkspacePanel() -> impl IntoView {
 
     // Both sections side by side on one PNG, with what the colours say and the scale, for a
     // worksheet.
-    let (png_note, set_png_note) = signal(None::<String>);
+    let (png_note, set_png_note) = signal(None::<PngNote>);
     let on_png = move |_| {
         let (Some(v), Some(h)) = (vertical_ref.get_untracked(), horizontal_ref.get_untracked())
         else {
             return;
         };
         let m = mode.get_untracked();
-        let caption = format!(
-            "reachlab: {} (0 to {}); side section through the target, top section at z = {} cm",
-            match m {
-                MapMode::Sensitivity => "tip error per degree of servo error",
-                MapMode::Dexterity => "range of tool pitches that reach the point",
-                MapMode::Predicted => "predicted tip error (RMS)",
-            },
-            top(),
-            request.with_untracked(|r| fixed(r.z, 1)),
+        let what = match m {
+            MapMode::Sensitivity => t("workspace.caption_sensitivity"),
+            MapMode::Dexterity => t("workspace.caption_dexterity"),
+            MapMode::Predicted => t("workspace.caption_predicted"),
+        };
+        let caption = t_with(
+            "workspace.png_caption",
+            &[
+                ("what", &what),
+                ("top", &top()),
+                ("z", &request.with_untracked(|r| number(r.z, 1))),
+            ],
         );
         set_png_note.set(Some(match maps_png(&v, &h, &caption) {
             Some(url) => match super::files::download_url("reachlab-maps.png", &url) {
-                Ok(()) => "Downloaded reachlab-maps.png.".to_owned(),
-                Err(why) => why,
+                Ok(()) => PngNote::Downloaded,
+                Err(why) => PngNote::Failed(why),
             },
-            None => "The browser could not draw the maps into a PNG.".to_owned(),
+            None => PngNote::NotDrawn,
         }));
     };
 
@@ -159,9 +180,9 @@ pub fn WorkspacePanel() -> impl IntoView {
             }
             data-mode=move || mode.get().key()
         >
-            <h2 id="workspace-title">"Where the arm can reach"</h2>
+            <h2 id="workspace-title">{move || t("workspace.title")}</h2>
             <label class="map-mode">
-                <span>"Colour by"</span>
+                <span>{move || t("workspace.colour_by")}</span>
                 <select
                     id="map-mode"
                     prop:value=move || mode.get().key()
@@ -171,15 +192,15 @@ pub fn WorkspacePanel() -> impl IntoView {
                         }
                     }
                 >
-                    <option value="sensitivity">"Sensitivity: tip error per degree of servo error"</option>
-                    <option value="dexterity">"Dexterity: range of tool pitches that reach"</option>
-                    <option value="predicted">"Predicted error: what hobby servos and gravity do to the tip"</option>
+                    <option value="sensitivity">{move || t("workspace.option_sensitivity")}</option>
+                    <option value="dexterity">{move || t("workspace.option_dexterity")}</option>
+                    <option value="predicted">{move || t("workspace.option_predicted")}</option>
                 </select>
             </label>
             <p class="explain">
-                "The coloured area is the arm's "
-                <strong>"workspace"</strong>
-                ": every point the tool tip can reach with the current joint limits and pitch policy. A fixed tool pitch asks more of the arm, so the area shrinks; auto pitch reaches furthest. White means out of reach."
+                {move || t("workspace.explain_before")}
+                <strong>{move || t("workspace.explain_word")}</strong>
+                {move || t("workspace.explain_after")}
             </p>
             <div class="maps">
                 <figure>
@@ -189,11 +210,9 @@ pub fn WorkspacePanel() -> impl IntoView {
                         width=VERTICAL_PX[0]
                         height=VERTICAL_PX[1]
                         role="img"
-                        aria-label="Side section: the vertical plane through the base and the target"
+                        aria-label=move || t("workspace.side_label")
                     ></canvas>
-                    <figcaption>
-                        "Side section through the target: behind the base on the left, out towards the target on the right, the table along the bottom line."
-                    </figcaption>
+                    <figcaption>{move || t("workspace.side_caption")}</figcaption>
                 </figure>
                 <figure>
                     <canvas
@@ -202,15 +221,12 @@ pub fn WorkspacePanel() -> impl IntoView {
                         width=HORIZONTAL_PX[0]
                         height=HORIZONTAL_PX[1]
                         role="img"
-                        aria-label="Top section: the horizontal plane at the target's height"
+                        aria-label=move || t("workspace.top_label")
                     ></canvas>
                     <figcaption>
                         {move || {
                             let z = request.with(|r| r.z);
-                            format!(
-                                "Top section at the target's height (z = {} cm), x to the right, y up.",
-                                fixed(z, 1),
-                            )
+                            t_with("workspace.top_caption", &[("z", &number(z, 1))])
                         }}
                     </figcaption>
                 </figure>
@@ -218,48 +234,66 @@ pub fn WorkspacePanel() -> impl IntoView {
             <div class="legend" id="map-legend">
                 <span class="legend-title">
                     {move || match mode.get() {
-                        MapMode::Sensitivity => "Tip error per degree of servo error",
-                        MapMode::Dexterity => "Range of tool pitches that reach the point",
-                        MapMode::Predicted => "Predicted tip error (RMS) of a hobby-servo arm",
+                        MapMode::Sensitivity => t("workspace.legend_sensitivity"),
+                        MapMode::Dexterity => t("workspace.legend_dexterity"),
+                        MapMode::Predicted => t("workspace.legend_predicted"),
                     }}
                 </span>
                 <span class="legend-bar" style=format!("background: {}", maps::css_gradient())></span>
                 <span class="legend-ends">
                     <span>
                         {move || match mode.get() {
-                            MapMode::Sensitivity => "0 cm/°",
-                            MapMode::Dexterity => "0° (one pitch only)",
-                            MapMode::Predicted => "0 cm",
+                            MapMode::Sensitivity => "0 cm/°".to_owned(),
+                            MapMode::Dexterity => t("workspace.legend_dexterity_zero"),
+                            MapMode::Predicted => "0 cm".to_owned(),
                         }}
                     </span>
                     <span id="map-scale-top">{top}</span>
                 </span>
             </div>
             <p class="explain" hidden=move || mode.get() != MapMode::Sensitivity>
-                "The colour says how far the tip moves when each servo is off by one degree (from the arm's Jacobian). Dark: a small error; yellow: a large one. Far from the base every degree swings a longer lever, which is why the errors in the paper grow with reach."
+                {move || t("workspace.sensitivity_note")}
             </p>
             <p class="explain" id="map-predicted-note" hidden=move || mode.get() != MapMode::Predicted>
-                "The colour is the tip error ik-core's error model predicts at each point for a typical hobby-servo arm: each servo's dead band (5 µs), resolution (0.2°) and backlash (0.5°, taken up by gravity where it pulls one way), the 1.22 µs PWM step, and the links sagging under their own weight, sent through the arm's Jacobian. Far out, gravity's lever and the servos' errors grow together. The paper's measured errors (the accuracy lab below) are several times larger than these sources explain: most of its error comes from what they do not cover, such as servo zero offsets (which reachlab calibrate fits)."
+                {move || t("workspace.predicted_note")}
             </p>
             <p class="explain" id="map-dexterity-note" hidden=move || mode.get() != MapMode::Dexterity>
-                "The colour says from how many directions the tool can reach the point: the total range of tool pitches (any pitch, whatever the pitch policy) at which the tip gets there within the joint limits, computed exactly from the arm's geometry. Dark purple: only one pitch, as on the outer shell; yellow: a wide choice, where a gripper can approach from above or from the side. "
-                {move || format!("{} points of these sections are reached at one pitch only.", single.get())}
+                {move || t("workspace.dexterity_note")}
+                {move || t_with("workspace.single_pitch", &[("n", &single.get())])}
             </p>
             <div class="map-actions">
                 <button type="button" id="map-png" class="view-button" on:click=on_png>
-                    "Save the maps as PNG"
+                    {move || t("workspace.save_png")}
                 </button>
-                <span id="map-png-note" role="status">{move || png_note.get()}</span>
+                <span id="map-png-note" role="status">
+                    {move || {
+                        png_note
+                            .with(|n| {
+                                n.as_ref()
+                                    .map(|n| match n {
+                                        PngNote::Downloaded => t("workspace.png_downloaded"),
+                                        PngNote::NotDrawn => t("workspace.png_not_drawn"),
+                                        PngNote::Failed(why) => why.clone(),
+                                    })
+                            })
+                    }}
+                </span>
             </div>
             <p class="timing">
                 {move || {
                     ms.get()
                         .map(|m| {
                             let (v, h) = counts.get();
-                            format!(
-                                "{} points solved in {m:.1} ms; {v} + {h} reachable.",
-                                maps::VERTICAL_SIZE[0] * maps::VERTICAL_SIZE[1]
-                                    + maps::HORIZONTAL_SIZE[0] * maps::HORIZONTAL_SIZE[1],
+                            let points = maps::VERTICAL_SIZE[0] * maps::VERTICAL_SIZE[1]
+                                + maps::HORIZONTAL_SIZE[0] * maps::HORIZONTAL_SIZE[1];
+                            t_with(
+                                "workspace.timing",
+                                &[
+                                    ("points", &points),
+                                    ("ms", &number(m as f32, 1)),
+                                    ("v", &v),
+                                    ("h", &h),
+                                ],
                             )
                         })
                         .unwrap_or_default()
@@ -355,14 +389,15 @@ fn paint(canvas: &HtmlCanvasElement, px: [u32; 2], section: &Section, top: f32, 
     ctx.stroke();
     ctx.set_fill_style_str("rgba(30, 41, 59, 0.8)");
     ctx.set_font("600 15px system-ui, sans-serif");
+    let base = t("workspace.canvas_base");
     if marks.table {
-        let _ = ctx.fill_text("table", 8.0, by - 6.0);
-        let _ = ctx.fill_text("base", bx + 6.0, 18.0);
+        let _ = ctx.fill_text(&t("workspace.canvas_table"), 8.0, by - 6.0);
+        let _ = ctx.fill_text(&base, bx + 6.0, 18.0);
     } else {
-        let _ = ctx.fill_text("base", bx + 6.0, by - 6.0);
+        let _ = ctx.fill_text(&base, bx + 6.0, by - 6.0);
     }
-    if let Some(t) = marks.target {
-        let (tx, ty) = to_px(t);
+    if let Some(at) = marks.target {
+        let (tx, ty) = to_px(at);
         ctx.begin_path();
         let _ = ctx.arc(tx, ty, 7.0, 0.0, std::f64::consts::TAU);
         ctx.set_line_width(3.0);
@@ -374,7 +409,7 @@ fn paint(canvas: &HtmlCanvasElement, px: [u32; 2], section: &Section, top: f32, 
         // Keep the label inside the canvas: to the left of the marker near the right edge.
         let lx = if tx > w - 70.0 { tx - 62.0 } else { tx + 10.0 };
         let ly = if ty < 24.0 { ty + 22.0 } else { ty - 8.0 };
-        let _ = ctx.fill_text("target", lx, ly);
+        let _ = ctx.fill_text(&t("workspace.canvas_target"), lx, ly);
     }
 }
 

@@ -4,6 +4,8 @@
 
 use std::fmt;
 
+use crate::i18n::{t, t_with};
+
 /// Why the renderer could not start, or could not produce an offscreen image.
 #[derive(Debug)]
 #[non_exhaustive]
@@ -33,21 +35,20 @@ pub enum RenderError {
 
 impl fmt::Display for RenderError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Surface(e) => write!(f, "the canvas cannot be drawn on: {e}"),
-            Self::NoAdapter(e) => write!(f, "this browser offers neither WebGPU nor WebGL2 ({e})"),
-            Self::Device(e) => write!(f, "the graphics device could not start: {e}"),
-            Self::Unsupported => f.write_str("the canvas offers no usable pixel format"),
-            Self::Size { width, height, max } => write!(
-                f,
-                "an image of {width}×{height} px cannot be rendered: each side must be 1 to {max} px"
+        // In the page's language (app/src/i18n.rs); English where none is set.
+        let text = match self {
+            Self::Surface(e) => t_with("render.surface", &[("error", e)]),
+            Self::NoAdapter(e) => t_with("render.no_adapter", &[("error", e)]),
+            Self::Device(e) => t_with("render.device", &[("error", e)]),
+            Self::Unsupported => t("render.unsupported"),
+            Self::Size { width, height, max } => t_with(
+                "render.size",
+                &[("width", width), ("height", height), ("max", max)],
             ),
-            Self::Format(format) => write!(
-                f,
-                "the renderer draws in {format:?}, which cannot be read back as 8-bit RGBA"
-            ),
-            Self::Readback(e) => write!(f, "the rendered image could not be read back: {e}"),
-        }
+            Self::Format(format) => t_with("render.format", &[("format", &format!("{format:?}"))]),
+            Self::Readback(e) => t_with("render.readback", &[("error", e)]),
+        };
+        f.write_str(&text)
     }
 }
 
