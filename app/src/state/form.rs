@@ -1,6 +1,8 @@
 //! The target form checked: each box's text read as a number within its bounds or refused with a
 //! sentence ([`Refusal`]), the last good value kept ([`Form`]), and the [`Request`] they make.
 
+use core::fmt::Display;
+
 use ik_core::math::{deg, to_deg};
 use ik_core::{Arm, Joint, PitchPolicy, Target};
 
@@ -114,16 +116,16 @@ impl NumberBox {
     /// What stays when the box is refused, `kept` being its last good value.
     fn stays(self, kept: f32) -> String {
         let kept = short_number(kept);
+        let axis = self.axis();
+        let joint = match self {
+            Self::Joint(j) => super::joint_word(j),
+            _ => String::new(),
+        };
+        let args: [(&str, &dyn Display); 3] = [("kept", &kept), ("axis", &axis), ("joint", &joint)];
         match self {
-            Self::Pitch => t_with("state.stays_pitch", &[("kept", &kept)]),
-            Self::Joint(j) => t_with(
-                "state.stays_joint",
-                &[("joint", &super::joint_word(j)), ("kept", &kept)],
-            ),
-            _ => t_with(
-                "state.stays_target",
-                &[("axis", &self.axis()), ("kept", &kept)],
-            ),
+            Self::Pitch => t_with("state.stays_pitch", &args),
+            Self::Joint(_) => t_with("state.stays_joint", &args),
+            _ => t_with("state.stays_target", &args),
         }
     }
 }
@@ -181,36 +183,36 @@ impl Refusal {
     pub fn message(&self, which: NumberBox, kept: f32) -> String {
         let title = which.title();
         let cm = which.is_coordinate();
-        let why = match self {
-            Self::Empty if cm => t_with("state.empty_cm", &[("title", &title)]),
-            Self::Empty => t_with("state.empty_deg", &[("title", &title)]),
-            Self::NotANumber(text) if cm => t_with(
-                "state.not_a_number_cm",
-                &[("title", &title), ("text", text)],
-            ),
-            Self::NotANumber(text) => t_with(
-                "state.not_a_number_deg",
-                &[("title", &title), ("text", text)],
-            ),
-            Self::Outside { text, min, max } => match which {
-                NumberBox::Joint(_) => t_with(
-                    "state.outside_joint",
-                    &[
-                        ("title", &title),
-                        ("text", text),
-                        ("min", &number(*min, 1)),
-                        ("max", &number(*max, 1)),
-                    ],
-                ),
-                NumberBox::Pitch => t_with(
-                    "state.outside_pitch",
-                    &[("title", &title), ("text", text), ("max", &number(*max, 0))],
-                ),
-                _ => t_with(
-                    "state.outside_cm",
-                    &[("title", &title), ("text", text), ("max", &number(*max, 0))],
-                ),
-            },
+        let text = match self {
+            Self::NotANumber(text) | Self::Outside { text, .. } => text.as_str(),
+            Self::Empty => "",
+        };
+        let (min, max) = match self {
+            Self::Outside { min, max, .. } => (*min, *max),
+            _ => (0.0, 0.0),
+        };
+        // A joint's limits to a tenth of a degree; the target's bounds in whole units.
+        let decimals = if matches!(which, NumberBox::Joint(_)) {
+            1
+        } else {
+            0
+        };
+        let (min, max) = (number(min, 1), number(max, decimals));
+        // Every placeholder a message may have; each message takes the ones it names.
+        let args: [(&str, &dyn Display); 4] = [
+            ("title", &title),
+            ("text", &text),
+            ("min", &min),
+            ("max", &max),
+        ];
+        let why = match (self, which) {
+            (Self::Empty, _) if cm => t_with("state.empty_cm", &args),
+            (Self::Empty, _) => t_with("state.empty_deg", &args),
+            (Self::NotANumber(_), _) if cm => t_with("state.not_a_number_cm", &args),
+            (Self::NotANumber(_), _) => t_with("state.not_a_number_deg", &args),
+            (Self::Outside { .. }, NumberBox::Joint(_)) => t_with("state.outside_joint", &args),
+            (Self::Outside { .. }, NumberBox::Pitch) => t_with("state.outside_pitch", &args),
+            (Self::Outside { .. }, _) => t_with("state.outside_cm", &args),
         };
         format!("{why} {}", which.stays(kept))
     }
@@ -267,13 +269,8 @@ pub fn pitch_used_deg(typed_deg: f32) -> f32 {
 pub fn pitch_note(typed_deg: f32) -> Option<String> {
     let used = pitch_used_deg(typed_deg);
     ((used - typed_deg).abs() >= 0.05).then(|| {
-        t_with(
-            "state.pitch_note",
-            &[
-                ("typed", &short_number(typed_deg)),
-                ("used", &number(used, 1)),
-            ],
-        )
+        let (typed, used) = (short_number(typed_deg), number(used, 1));
+        t_with("state.pitch_note", &[("typed", &typed), ("used", &used)])
     })
 }
 

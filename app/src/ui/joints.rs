@@ -151,14 +151,8 @@ pub fn JointSliders(
         .collect::<Vec<_>>();
     let tip = move || {
         let [x, y, z] = arm.with(|a| a.tip(&joints_from_sliders(a, angles.get())));
-        t_with(
-            "joints.tip_xyz",
-            &[
-                ("x", &number(x, 2)),
-                ("y", &number(y, 2)),
-                ("z", &number(z, 2)),
-            ],
-        )
+        let (x, y, z) = (number(x, 2), number(y, 2), number(z, 2));
+        t_with("joints.tip_xyz", &[("x", &x), ("y", &y), ("z", &z)])
     };
     view! {
         <fieldset class="joint-sliders">

@@ -21,14 +21,8 @@ const JOINT_ROWS: [&str; 4] = [
 /// A tip (cm) as the readouts write it: "x, y, z" (";" between them where the decimal separator
 /// is a comma).
 fn xyz_text([x, y, z]: [f32; 3]) -> String {
-    t_with(
-        "readout.xyz",
-        &[
-            ("x", &number(x, 2)),
-            ("y", &number(y, 2)),
-            ("z", &number(z, 2)),
-        ],
-    )
+    let (x, y, z) = (number(x, 2), number(y, 2), number(z, 2));
+    t_with("readout.xyz", &[("x", &x), ("y", &y), ("z", &z)])
 }
 
 /// Text for one field of the pose, or [`DASH`] before any pose exists.

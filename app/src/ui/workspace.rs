@@ -3,6 +3,8 @@
 //! reaches each point (dexterity), recomputed whenever the target, the pitch policy, the mode or
 //! the arm changes.
 
+use std::fmt::Display;
+
 use ik_core::{PitchPolicy, Solver};
 use leptos::html::Canvas;
 use leptos::prelude::*;
@@ -52,14 +54,14 @@ pub fn WorkspacePanel() -> impl IntoView {
     let PageMap(mode) = expect_context();
     let top = move || match mode.get() {
         MapMode::Sensitivity => format!("{} cm/°", number(arm.with(maps::scale_max), 2)),
-        MapMode::Dexterity => t_with(
-            "workspace.top_dexterity",
-            &[("n", &number(DEXTERITY_TOP_DEG, 0))],
-        ),
-        MapMode::Predicted => t_with(
-            "workspace.top_predicted",
-            &[("n", &number(PREDICTED_TOP_CM, 1))],
-        ),
+        MapMode::Dexterity => {
+            let n = number(DEXTERITY_TOP_DEG, 0);
+            t_with("workspace.top_dexterity", &[("n", &n)])
+        }
+        MapMode::Predicted => {
+            let n = number(PREDICTED_TOP_CM, 1);
+            t_with("workspace.top_predicted", &[("n", &n)])
+        }
     };
 
     // Recompute only when what a map depends on changes: the arm, the plane (yaw, height) and the
@@ -151,14 +153,9 @@ pub fn WorkspacePanel() -> impl IntoView {
             MapMode::Dexterity => t("workspace.caption_dexterity"),
             MapMode::Predicted => t("workspace.caption_predicted"),
         };
-        let caption = t_with(
-            "workspace.png_caption",
-            &[
-                ("what", &what),
-                ("top", &top()),
-                ("z", &request.with_untracked(|r| number(r.z, 1))),
-            ],
-        );
+        let (top, z) = (top(), request.with_untracked(|r| number(r.z, 1)));
+        let args: [(&str, &dyn Display); 3] = [("what", &what), ("top", &top), ("z", &z)];
+        let caption = t_with("workspace.png_caption", &args);
         set_png_note.set(Some(match maps_png(&v, &h, &caption) {
             Some(url) => match super::files::download_url("reachlab-maps.png", &url) {
                 Ok(()) => PngNote::Downloaded,
@@ -286,15 +283,10 @@ pub fn WorkspacePanel() -> impl IntoView {
                             let (v, h) = counts.get();
                             let points = maps::VERTICAL_SIZE[0] * maps::VERTICAL_SIZE[1]
                                 + maps::HORIZONTAL_SIZE[0] * maps::HORIZONTAL_SIZE[1];
-                            t_with(
-                                "workspace.timing",
-                                &[
-                                    ("points", &points),
-                                    ("ms", &number(m as f32, 1)),
-                                    ("v", &v),
-                                    ("h", &h),
-                                ],
-                            )
+                            let ms = number(m as f32, 1);
+                            let args: [(&str, &dyn Display); 4] =
+                                [("points", &points), ("ms", &ms), ("v", &v), ("h", &h)];
+                            t_with("workspace.timing", &args)
                         })
                         .unwrap_or_default()
                 }}

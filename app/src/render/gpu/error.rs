@@ -41,10 +41,11 @@ impl fmt::Display for RenderError {
             Self::NoAdapter(e) => t_with("render.no_adapter", &[("error", e)]),
             Self::Device(e) => t_with("render.device", &[("error", e)]),
             Self::Unsupported => t("render.unsupported"),
-            Self::Size { width, height, max } => t_with(
-                "render.size",
-                &[("width", width), ("height", height), ("max", max)],
-            ),
+            Self::Size { width, height, max } => {
+                let args: [(&str, &dyn fmt::Display); 3] =
+                    [("width", width), ("height", height), ("max", max)];
+                t_with("render.size", &args)
+            }
             Self::Format(format) => t_with("render.format", &[("format", &format!("{format:?}"))]),
             Self::Readback(e) => t_with("render.readback", &[("error", e)]),
         };
