@@ -1,11 +1,13 @@
 //! The target form checked: each box's text read as a number within its bounds or refused with a
 //! sentence ([`Refusal`]), the last good value kept ([`Form`]), and the [`Request`] they make.
 
+use core::fmt::Display;
+
 use ik_core::math::{deg, to_deg};
 use ik_core::{Arm, Joint, PitchPolicy, Target};
 
-use super::fixed;
 use crate::defaults;
+use crate::i18n::{number, t, t_with};
 
 /// How the tool pitch is chosen, as the form's select offers it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -102,31 +104,49 @@ impl NumberBox {
         }
     }
 
-    fn unit(self) -> &'static str {
-        if self.is_coordinate() { " cm" } else { "°" }
-    }
-
     /// The name a sentence starts with: "Target X", "Tool pitch", "Wrist pitch".
     fn title(self) -> String {
         match self {
-            Self::Pitch => "Tool pitch".to_owned(),
-            Self::Joint(j) => {
-                let name = j.name();
-                format!("{}{}", name[..1].to_uppercase(), &name[1..])
-            }
-            _ => format!("Target {}", self.axis()),
+            Self::Pitch => t("state.title_pitch"),
+            Self::Joint(j) => super::joint_title(j),
+            _ => t_with("state.title_target", &[("axis", &self.axis())]),
         }
     }
 
     /// What stays when the box is refused, `kept` being its last good value.
     fn stays(self, kept: f32) -> String {
-        let kept = crate::arm_edit::short(kept);
+        let kept = short_number(kept);
+        let axis = self.axis();
+        let joint = match self {
+            Self::Joint(j) => super::joint_word(j),
+            _ => String::new(),
+        };
+        let args: [(&str, &dyn Display); 3] = [("kept", &kept), ("axis", &axis), ("joint", &joint)];
         match self {
-            Self::Pitch => format!("The pitch stays at {kept}°."),
-            Self::Joint(j) => format!("The {} stays at {kept}°.", j.name()),
-            _ => format!("The target stays at {} = {kept} cm.", self.axis()),
+            Self::Pitch => t_with("state.stays_pitch", &args),
+            Self::Joint(_) => t_with("state.stays_joint", &args),
+            _ => t_with("state.stays_target", &args),
         }
     }
+}
+
+/// A value as a message quotes it, in the page's number style: at most two decimals, no
+/// trailing zeros, no "-0" (as [`crate::arm_edit::short`] writes it with a point).
+fn short_number(value: f32) -> String {
+    if !value.is_finite() {
+        return value.to_string();
+    }
+    // Two decimals: the last three characters are the separator and two digits.
+    let mut chars: Vec<char> = number(value, 2).chars().collect();
+    for _ in 0..2 {
+        if chars.last() == Some(&'0') {
+            chars.pop();
+        }
+    }
+    if chars.last().is_some_and(|c| !c.is_ascii_digit()) {
+        chars.pop();
+    }
+    chars.into_iter().collect()
 }
 
 /// Why a number box's text is not used. Quoted text is cut to a few characters.
@@ -162,30 +182,37 @@ impl Refusal {
     #[must_use]
     pub fn message(&self, which: NumberBox, kept: f32) -> String {
         let title = which.title();
-        let unit = which.unit();
-        let words = if which.is_coordinate() {
-            "centimetres"
-        } else {
-            "degrees"
+        let cm = which.is_coordinate();
+        let text = match self {
+            Self::NotANumber(text) | Self::Outside { text, .. } => text.as_str(),
+            Self::Empty => "",
         };
-        let why = match self {
-            Self::Empty => {
-                format!("{title} is empty or not a number yet; type a number of {words}.")
-            }
-            Self::NotANumber(text) => {
-                format!("{title} = \"{text}\" is not a number; type a number of {words}.")
-            }
-            Self::Outside { text, min, max } => match which {
-                NumberBox::Joint(_) => {
-                    format!("{title} = {text}{unit} is beyond its limits, {min:.1}° to {max:.1}°.")
-                }
-                NumberBox::Pitch => format!(
-                    "{title} = {text}{unit} is beyond ±{max:.0}°; give degrees (-90° points the tool straight down)."
-                ),
-                _ => format!(
-                    "{title} = {text}{unit} is beyond ±{max:.0} cm, not a plausible coordinate (this arm reaches tens of centimetres)."
-                ),
-            },
+        let (min, max) = match self {
+            Self::Outside { min, max, .. } => (*min, *max),
+            _ => (0.0, 0.0),
+        };
+        // A joint's limits to a tenth of a degree; the target's bounds in whole units.
+        let decimals = if matches!(which, NumberBox::Joint(_)) {
+            1
+        } else {
+            0
+        };
+        let (min, max) = (number(min, 1), number(max, decimals));
+        // Every placeholder a message may have; each message takes the ones it names.
+        let args: [(&str, &dyn Display); 4] = [
+            ("title", &title),
+            ("text", &text),
+            ("min", &min),
+            ("max", &max),
+        ];
+        let why = match (self, which) {
+            (Self::Empty, _) if cm => t_with("state.empty_cm", &args),
+            (Self::Empty, _) => t_with("state.empty_deg", &args),
+            (Self::NotANumber(_), _) if cm => t_with("state.not_a_number_cm", &args),
+            (Self::NotANumber(_), _) => t_with("state.not_a_number_deg", &args),
+            (Self::Outside { .. }, NumberBox::Joint(_)) => t_with("state.outside_joint", &args),
+            (Self::Outside { .. }, NumberBox::Pitch) => t_with("state.outside_pitch", &args),
+            (Self::Outside { .. }, _) => t_with("state.outside_cm", &args),
         };
         format!("{why} {}", which.stays(kept))
     }
@@ -242,12 +269,8 @@ pub fn pitch_used_deg(typed_deg: f32) -> f32 {
 pub fn pitch_note(typed_deg: f32) -> Option<String> {
     let used = pitch_used_deg(typed_deg);
     ((used - typed_deg).abs() >= 0.05).then(|| {
-        format!(
-            "{}° is the same angle as {}°, a whole turn apart: the arm uses {}°.",
-            crate::arm_edit::short(typed_deg),
-            fixed(used, 1),
-            fixed(used, 1)
-        )
+        let (typed, used) = (short_number(typed_deg), number(used, 1));
+        t_with("state.pitch_note", &[("typed", &typed), ("used", &used)])
     })
 }
 
