@@ -18,5 +18,7 @@ pub mod calibration;
 pub mod notebook;
 pub mod plan;
 
-pub use notebook::{EditError, Imported, Notebook, Settings, SettingsError, point};
+pub use notebook::{
+    EditError, Imported, Notebook, Settings, SettingsError, box_value, change_words, point,
+};
 pub use plan::{Grid, GridError, PAPER_TABLE_I};

@@ -19,6 +19,8 @@ use ik_core::calibrate::{self, Corrected, Fit, Options, Skipped};
 use ik_core::lab::Experiment;
 use ik_core::proto::DeviceConfig;
 
+use crate::i18n::{t, t_with};
+
 /// A calibration of the notebook's rows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Calibration {
@@ -42,18 +44,18 @@ pub struct Calibration {
 pub fn fit(arm: &Arm, experiment: &Experiment, options: &Options) -> Result<Calibration, String> {
     let (observations, skipped) = calibrate::observations(arm, experiment);
     let fit = calibrate::calibrate(arm, &observations, options)
-        .map_err(|e| format!("No calibration: {e}."))?;
-    let corrected = fit.corrected_arm(arm).map_err(|e| {
-        format!("The corrected arm does not validate ({e}): fit without the lengths.")
-    })?;
+        .map_err(|e| t_with("lab.cal_no_calibration", &[("why", &e)]))?;
+    let corrected = fit
+        .corrected_arm(arm)
+        .map_err(|e| t_with("lab.cal_does_not_validate", &[("why", &e)]))?;
     let warnings = fit.warnings(&corrected, observations.len());
     let left_out = skipped
         .iter()
         .filter(|s| !matches!(s, Skipped::NotMeasured { .. }))
         .map(|s| match s {
-            Skipped::Unreachable { no, error } => format!(
-                "row {no}: no joints recorded and its target cannot be solved on this arm ({error})"
-            ),
+            Skipped::Unreachable { no, error } => {
+                t_with("lab.cal_row_unreachable", &[("no", no), ("why", error)])
+            }
             other => other.to_string(),
         })
         .collect();
@@ -78,13 +80,8 @@ pub enum WriteRefusal {
 impl fmt::Display for WriteRefusal {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::OtherArm => f.write_str(
-                "The arm's own settings differ from the page's arm the rows were fitted on, so the offsets would correct the wrong pulses. Load the arm's settings into the page first (Set up the arm → Save as arm file, then Import in the arm panel), measure, and fit again.",
-            ),
-            Self::Invalid(why) => write!(
-                f,
-                "The corrected settings break one of the arm's rules ({why}); nothing was written."
-            ),
+            Self::OtherArm => f.write_str(&t("lab.cal_other_arm")),
+            Self::Invalid(why) => f.write_str(&t_with("lab.cal_invalid", &[("why", why)])),
         }
     }
 }

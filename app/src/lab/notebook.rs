@@ -3,12 +3,14 @@
 
 use core::fmt;
 
-use ik_core::lab::field::{Described, FieldProblem, bounded};
+use ik_core::lab::field::{Described, FieldProblem, bounded, shown};
 use ik_core::lab::{
     Column, EXPERIMENT_VERSION, Experiment, FileError, Measurement, RowError, read,
 };
 use ik_core::metrics::ReachClasses;
 use ik_core::{MAX_COORDINATE_CM, lab};
+
+use crate::i18n::{parse_number, t, t_with};
 
 /// How many changes [`Notebook::undo`] can take back.
 pub const UNDO_DEPTH: usize = 100;
@@ -44,15 +46,52 @@ pub enum SettingsError {
 impl fmt::Display for SettingsError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NotADistance(what) => write!(
-                f,
-                "the {what} is not a distance; give a number of centimetres from 0, e.g. 1 or 0.5"
-            ),
-            Self::Order => write!(
-                f,
-                "the vertical reach bound must be below the moderate one; lower it, or raise the moderate bound"
-            ),
+            Self::NotADistance(what) => {
+                let what = match *what {
+                    "tolerance" => t("lab.setting_tolerance"),
+                    "vertical reach bound" => t("lab.setting_vertical"),
+                    "moderate reach bound" => t("lab.setting_moderate"),
+                    other => other.to_owned(),
+                };
+                f.write_str(&t_with("lab.settings_not_a_distance", &[("what", &what)]))
+            }
+            Self::Order => f.write_str(&t("lab.settings_order")),
         }
+    }
+}
+
+/// A number box's text as a value within ±`max`: written with a point or a comma (the reader's
+/// locale), or the problem with it, as a file's field would have (the box is read as the
+/// column is, only the decimal comma is taken too).
+///
+/// # Errors
+/// The [`FieldProblem`] of the text.
+pub fn box_value(text: &str, max: f32) -> Result<f32, FieldProblem> {
+    let text = text.trim();
+    let v = parse_number(text);
+    if v.is_finite() {
+        return if v.abs() > max {
+            Err(FieldProblem::Implausible)
+        } else {
+            Ok(v)
+        };
+    }
+    // Not a finite number: the file's reader says which problem (written with a point).
+    bounded(&text.replace(',', ".").replace('\u{2212}', "-"), max)
+}
+
+/// The words for a change [`Notebook::undoable`] names, in the page's language ("planning
+/// targets").
+#[must_use]
+pub fn change_words(what: &str) -> String {
+    match what {
+        "planning targets" => t("lab.change_planning_targets"),
+        "replacing the rows" => t("lab.change_replacing_rows"),
+        "a measured position" => t("lab.change_measured_position"),
+        "deleting a row" => t("lab.change_deleting_row"),
+        "clearing the rows" => t("lab.change_clearing_rows"),
+        "importing a file" => t("lab.change_importing_file"),
+        other => other.to_owned(),
     }
 }
 
@@ -63,7 +102,7 @@ impl Settings {
     /// [`SettingsError`] naming the box at fault.
     pub fn parse(tolerance: &str, vertical: &str, moderate: &str) -> Result<Self, SettingsError> {
         let distance = |text: &str, what: &'static str| {
-            bounded(text.trim(), MAX_COORDINATE_CM)
+            box_value(text, MAX_COORDINATE_CM)
                 .ok()
                 .filter(|v| *v >= 0.0)
                 .ok_or(SettingsError::NotADistance(what))
@@ -103,19 +142,36 @@ pub enum EditError {
 impl fmt::Display for EditError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NoRow(i) => write!(f, "there is no row {} any more; nothing changed", i + 1),
+            Self::NoRow(i) => f.write_str(&t_with("lab.edit_no_row", &[("n", &(i + 1))])),
             Self::Field {
                 column,
                 text,
                 problem,
-            } => Described {
-                problem: *problem,
-                column: column.name(),
-                field: text,
-                unit: "cm",
-                beyond: "is beyond ±10000 cm, far outside a tabletop arm's reach; check the unit (centimetres)",
+            } => {
+                // The column keeps its file name (actual_x_cm): it is the file's field.
+                let column = column.name();
+                let args: [(&str, &dyn fmt::Display); 2] =
+                    [("column", &column), ("field", &shown(text))];
+                let words = match problem {
+                    FieldProblem::Empty => t_with("lab.field_empty", &args),
+                    FieldProblem::NotANumber => t_with("lab.field_not_a_number", &args),
+                    FieldProblem::NotFinite => t_with("lab.field_not_finite", &args),
+                    FieldProblem::TooLarge => t_with("lab.field_too_large", &args),
+                    FieldProblem::Implausible => t_with("lab.field_implausible", &args),
+                    // Not a box's problems (a row number, a group): ik-core's words.
+                    other => {
+                        return Described {
+                            problem: *other,
+                            column,
+                            field: text,
+                            unit: "cm",
+                            beyond: "",
+                        }
+                        .fmt(f);
+                    }
+                };
+                f.write_str(&words)
             }
-            .fmt(f),
         }
     }
 }
@@ -128,7 +184,7 @@ impl fmt::Display for EditError {
 pub fn point(text: [&str; 3], columns: [Column; 3]) -> Result<[f32; 3], EditError> {
     let mut v = [0.0; 3];
     for ((slot, column), t) in v.iter_mut().zip(columns).zip(text) {
-        *slot = bounded(t.trim(), MAX_COORDINATE_CM).map_err(|problem| EditError::Field {
+        *slot = box_value(t, MAX_COORDINATE_CM).map_err(|problem| EditError::Field {
             column,
             text: t.to_owned(),
             problem,

@@ -5,6 +5,7 @@ use core::fmt;
 use ik_core::Arm;
 use ik_core::lab::{Experiment, read};
 
+use crate::i18n::{t, t_with};
 use crate::state::Request;
 use crate::state::readout::solve;
 
@@ -60,21 +61,14 @@ pub enum GridError {
 
 impl fmt::Display for GridError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Bound => write!(
-                f,
-                "a grid bound is not a usable number; give each as centimetres, e.g. 5 or -12.5"
-            ),
-            Self::Count(n) => write!(
-                f,
-                "the grid has {n} points; give 1 to {MAX_GRID_POINTS} in all (points along x times along y)"
-            ),
-            Self::NothingReachable { tried } => write!(
-                f,
-                "none of the grid's {tried} points is within the arm's reach with the pitch chosen; \
-                 move the region closer to the arm, or let the pitch be automatic"
-            ),
-        }
+        let words = match self {
+            Self::Bound => t("lab.grid_bound"),
+            Self::Count(n) => t_with("lab.grid_count", &[("n", n), ("max", &MAX_GRID_POINTS)]),
+            Self::NothingReachable { tried } => {
+                t_with("lab.grid_nothing_reachable", &[("n", tried)])
+            }
+        };
+        f.write_str(&words)
     }
 }
 

@@ -22,7 +22,8 @@ use leptos::prelude::*;
 use send_wrapper::SendWrapper;
 
 use super::files::storage;
-use crate::lab::{Notebook, Settings};
+use crate::i18n::{t, t_with, with_active};
+use crate::lab::{Notebook, Settings, change_words};
 
 /// Where the browser keeps the lab's rows: the experiment file's text.
 pub const STORAGE_KEY: &str = "reachlab.lab";
@@ -44,7 +45,7 @@ pub fn LabPanel() -> impl IntoView {
     };
     view! {
         <section class="card lab" id="lab" aria-labelledby="lab-title">
-            <h2 id="lab-title">"Accuracy lab"</h2>
+            <h2 id="lab-title">{move || t("lab.title")}</h2>
             <details
                 id="lab-details"
                 on:toggle=move |ev| {
@@ -57,10 +58,8 @@ pub fn LabPanel() -> impl IntoView {
                     }
                 }
             >
-                <summary>
-                    "Measure this arm's accuracy: the paper's experiment, its tables and figures"
-                </summary>
-                <Suspense fallback=|| view! { <p class="link-note">"Loading the lab…"</p> }>
+                <summary>{move || t("lab.summary")}</summary>
+                <Suspense fallback=|| view! { <p class="link-note">{move || t("lab.loading")}</p> }>
                     {body}
                 </Suspense>
             </details>
@@ -68,16 +67,35 @@ pub fn LabPanel() -> impl IntoView {
     }
 }
 
-/// A number box of the lab, its label and its text; `then` runs after each keystroke.
+/// A value for a number box of the lab, as the person would type it: the shortest text that reads
+/// back as `value`, with the locale's decimal separator (`12,5` in Indonesian).
+pub(super) fn box_text(value: f32) -> String {
+    decimal(format!("{value}"))
+}
+
+/// A number written with a point (`format!`'s) in the page's number style (tracked): for the
+/// `f64` figures the lab shows with Rust's own rounding (the calibration's, the success rate).
+pub(super) fn decimal(plain: String) -> String {
+    with_active(|a| {
+        if a.numbers.decimal == '.' {
+            plain
+        } else {
+            plain.replace('.', a.numbers.decimal.encode_utf8(&mut [0; 4]))
+        }
+    })
+}
+
+/// A number box of the lab, its label (in the page's language) and its text; `then` runs after
+/// each keystroke.
 pub(super) fn number_box(
     id: &'static str,
-    label: &'static str,
+    label: fn() -> String,
     text: RwSignal<String>,
     then: impl Fn() + 'static,
 ) -> impl IntoView {
     view! {
         <label class="lab-box">
-            <span>{label}</span>
+            <span>{move || label()}</span>
             <input
                 id=id
                 type="text"
@@ -128,7 +146,7 @@ fn restored() -> (Notebook, Option<Notice>) {
             Notebook::default(),
             Some(Notice {
                 fault: true,
-                text: "This browser keeps no storage for the page: the rows last until it is closed. Export keeps them in a file.".into(),
+                text: t("lab.no_storage"),
             }),
         );
     };
@@ -155,10 +173,13 @@ fn restored() -> (Notebook, Option<Notice>) {
                 let reasons: Vec<String> = rejected.iter().map(ToString::to_string).collect();
                 let notice = Notice {
                     fault: true,
-                    text: format!(
-                        "{} stored row(s) would not read and were left out ({}); the text as stored is kept under {DAMAGED_KEY} in this browser.",
-                        rejected.len(),
-                        reasons.join("; ")
+                    text: t_with(
+                        "lab.stored_rows_left_out",
+                        &[
+                            ("n", &rejected.len()),
+                            ("reasons", &reasons.join("; ")),
+                            ("key", &DAMAGED_KEY),
+                        ],
                     ),
                 };
                 (n, Some(notice))
@@ -167,8 +188,9 @@ fn restored() -> (Notebook, Option<Notice>) {
                 let _ = s.set_item(DAMAGED_KEY, &text);
                 let notice = Notice {
                     fault: true,
-                    text: format!(
-                        "The rows this browser kept would not read ({e}); the lab starts empty, and the text as stored is kept under {DAMAGED_KEY}."
+                    text: t_with(
+                        "lab.stored_rows_unreadable",
+                        &[("why", &e), ("key", &DAMAGED_KEY)],
                     ),
                 };
                 (Notebook::default(), Some(notice))
@@ -181,20 +203,20 @@ fn restored() -> (Notebook, Option<Notice>) {
 
 /// Keeps `notebook` in the browser's storage; the words for a person when it could not.
 fn keep(notebook: &Notebook) -> Result<(), String> {
-    let refused = "This browser did not keep the rows (its storage is off or full): they last until the page is closed. Export keeps them in a file.";
-    let s = storage().ok_or_else(|| refused.to_owned())?;
-    let t = notebook.settings;
+    let refused = || t("lab.not_kept");
+    let s = storage().ok_or_else(refused)?;
+    let th = notebook.settings;
     s.set_item(STORAGE_KEY, &notebook.export())
         .and_then(|()| {
             s.set_item(
                 SETTINGS_KEY,
                 &format!(
                     "{} {} {}",
-                    t.tolerance_cm, t.classes.vertical_max_cm, t.classes.moderate_max_cm
+                    th.tolerance_cm, th.classes.vertical_max_cm, th.classes.moderate_max_cm
                 ),
             )
         })
-        .map_err(|_| refused.to_owned())
+        .map_err(|_| refused())
 }
 
 /// The lab's body, behind the page's split point: its first call fetches the chunk.
@@ -216,15 +238,17 @@ fn lab_body() -> AnyView {
     });
     let undo_label = move || {
         lab.notebook.with(|n| {
-            n.undoable()
-                .map_or_else(|| "Undo".to_owned(), |what| format!("Undo {what}"))
+            n.undoable().map_or_else(
+                || t("lab.undo"),
+                |what| t_with("lab.undo_what", &[("what", &change_words(what))]),
+            )
         })
     };
     let on_undo = move |_| {
         let mut undone = None;
         lab.notebook.update(|n| undone = n.undo());
         if let Some(what) = undone {
-            lab.say(false, format!("Undid {what}."));
+            lab.say(false, t_with("lab.undid", &[("what", &change_words(what))]));
         }
     };
     view! {

@@ -9,8 +9,9 @@ use ik_core::calibrate::{Options, Parameter};
 use ik_core::proto::{Chip, DeviceConfig};
 use leptos::prelude::*;
 
-use super::Lab;
+use super::{Lab, decimal};
 use crate::arm_edit;
+use crate::i18n::{t, t_with};
 use crate::lab::calibration::{self, Calibration};
 use crate::link::{LinkPhase, Stored};
 use crate::ui::connection::{DeviceLink, DeviceSettings};
@@ -23,9 +24,9 @@ const FILE_NAME: &str = "arm-calibrated.json";
 /// A fitted parameter's row: name, value and standard error in its unit.
 fn parameter_row(c: &Calibration, p: Parameter, error: f64) -> impl IntoView + use<> {
     let digits = if p.unit() == "cm" { 3 } else { 2 };
-    let value = format!("{:.digits$}", c.fit.value(p));
+    let value = decimal(format!("{:.digits$}", c.fit.value(p)));
     let error = if error.is_finite() {
-        format!("± {error:.digits$}")
+        decimal(format!("± {error:.digits$}"))
     } else {
         "—".to_owned()
     };
@@ -42,7 +43,7 @@ fn parameter_row(c: &Calibration, p: Parameter, error: f64) -> impl IntoView + u
 /// What a fit says: the figures, the parameters, what is held, the warnings.
 fn report(c: &Calibration) -> impl IntoView + use<> {
     let f = &c.fit;
-    let cm = |v: f64| format!("{v:.2} cm");
+    let cm = |v: f64| decimal(format!("{v:.2} cm"));
     let rows = f
         .fitted
         .iter()
@@ -51,7 +52,7 @@ fn report(c: &Calibration) -> impl IntoView + use<> {
     let held = f
         .held
         .iter()
-        .map(|(p, h)| view! { <li>{format!("{p}: held at 0 — {h}")}</li> })
+        .map(|(p, h)| view! { <li>{t_with("lab.cal_held", &[("parameter", p), ("why", h)])}</li> })
         .collect::<Vec<_>>();
     let warnings = c
         .warnings
@@ -62,19 +63,19 @@ fn report(c: &Calibration) -> impl IntoView + use<> {
     let (no_held, no_warnings) = (held.is_empty(), warnings.is_empty());
     let cv = f
         .cross_validated_rms_cm
-        .map_or_else(|| "— (needs 3 rows)".to_owned(), cm);
+        .map_or_else(|| t("lab.cal_cv_needs_rows"), cm);
     view! {
         <dl class="lab-calibration-figures" id="lab-calibration-figures">
-            <dt>"Rows fitted"</dt><dd id="lab-cal-rows">{c.rows}</dd>
-            <dt>"RMS error before"</dt><dd id="lab-cal-before">{cm(f.rms_before_cm)}</dd>
-            <dt>"RMS error after (in-sample)"</dt><dd id="lab-cal-after">{cm(f.rms_after_cm)}</dd>
-            <dt>"Leave-one-out RMS (each row predicted by the others)"</dt><dd id="lab-cal-cv">{cv}</dd>
-            <dt>"Offsets and lengths alone"</dt><dd id="lab-cal-arm">{cm(f.rms_arm_cm)}</dd>
-            <dt>"Condition number (scaled; ≤ 100 to admit a parameter)"</dt><dd>{format!("{:.1}", f.condition_number)}</dd>
+            <dt>{move || t("lab.cal_rows")}</dt><dd id="lab-cal-rows">{c.rows}</dd>
+            <dt>{move || t("lab.cal_before")}</dt><dd id="lab-cal-before">{cm(f.rms_before_cm)}</dd>
+            <dt>{move || t("lab.cal_after")}</dt><dd id="lab-cal-after">{cm(f.rms_after_cm)}</dd>
+            <dt>{move || t("lab.cal_cv")}</dt><dd id="lab-cal-cv">{cv}</dd>
+            <dt>{move || t("lab.cal_arm")}</dt><dd id="lab-cal-arm">{cm(f.rms_arm_cm)}</dd>
+            <dt>{move || t("lab.cal_condition")}</dt><dd>{decimal(format!("{:.1}", f.condition_number))}</dd>
         </dl>
         <table class="lab-summary-table" id="lab-cal-parameters">
-            <caption>"Fitted (actual joint = commanded + offset)"</caption>
-            <thead><tr><th scope="col">"Parameter"</th><th scope="col">"Value"</th><th scope="col">"Std. error"</th><th scope="col">"Unit"</th></tr></thead>
+            <caption>{move || t("lab.cal_fitted")}</caption>
+            <thead><tr><th scope="col">{move || t("lab.cal_parameter")}</th><th scope="col">{move || t("lab.cal_value")}</th><th scope="col">{move || t("lab.cal_std_error")}</th><th scope="col">{move || t("lab.cal_unit")}</th></tr></thead>
             <tbody>{rows}</tbody>
         </table>
         <ul class="lab-cal-held" id="lab-cal-held" hidden=no_held>{held}</ul>
@@ -128,10 +129,7 @@ pub(super) fn Calibrate(lab: Lab) -> impl IntoView {
             return;
         };
         replace_arm.set(c.corrected.arm);
-        note.set(Some((
-            false,
-            "The page's arm now carries the calibration (the arm panel shows its zero pulses and lengths; the virtual arm follows it). Measure again to see what it changed.".to_owned(),
-        )));
+        note.set(Some((false, t("lab.cal_used"))));
     };
     let on_download = move |_| {
         let Some(Ok(c)) = result.get_untracked() else {
@@ -139,10 +137,7 @@ pub(super) fn Calibrate(lab: Lab) -> impl IntoView {
         };
         let text = arm_edit::to_file(&c.corrected.arm);
         note.set(Some(match download(FILE_NAME, "application/json", &text) {
-            Ok(()) => (
-                false,
-                format!("Saved {FILE_NAME}: the arm panel's Import and the CLI's --arm read it."),
-            ),
+            Ok(()) => (false, t_with("lab.cal_saved", &[("name", &FILE_NAME)])),
             Err(e) => (true, e),
         }));
     };
@@ -151,15 +146,11 @@ pub(super) fn Calibrate(lab: Lab) -> impl IntoView {
             return;
         };
         if settings.config.get_untracked().is_some() {
-            note.set(Some((true, "The set-up wizard is changing the arm's settings: close it (or finish there) before writing a calibration.".to_owned())));
+            note.set(Some((true, t("lab.cal_wizard_open"))));
             return;
         }
         let Some(device) = view.with_untracked(|v| v.config) else {
-            note.set(Some((
-                true,
-                "The arm has not reported its settings yet; wait a moment and try again."
-                    .to_owned(),
-            )));
+            note.set(Some((true, t("lab.cal_no_settings_yet"))));
             return;
         };
         let next = arm.with_untracked(|a| calibration::device_config(&device, a, &c));
@@ -168,7 +159,7 @@ pub(super) fn Calibrate(lab: Lab) -> impl IntoView {
                 writing.set(Some(next));
                 settings.config.set(Some(next));
                 settings.store.notify();
-                note.set(Some((false, "Writing to the arm…".to_owned())));
+                note.set(Some((false, t("lab.cal_writing"))));
             }
             Err(refusal) => note.set(Some((true, refusal.to_string()))),
         }
@@ -185,10 +176,10 @@ pub(super) fn Calibrate(lab: Lab) -> impl IntoView {
         writing.set(None);
         settings.config.set(None);
         note.set(Some(match stored {
-            Stored::Written(c) if c == sent => (false, "Written to the arm and read back: its zero pulses and lengths carry the calibration, and its own G0 solves with them. Use it in the page too, so both agree.".to_owned()),
-            Stored::Written(_) => (true, "Written, but the arm reads back other settings than those sent: fit and write again.".to_owned()),
-            Stored::Refused(reason) => (true, format!("The arm could not store the settings ({reason}); they are in force until it is switched off. Try again.")),
-            Stored::Unanswered => (true, "The arm did not answer; whether the settings were written is unknown. Write again.".to_owned()),
+            Stored::Written(c) if c == sent => (false, t("lab.cal_written")),
+            Stored::Written(_) => (true, t("lab.cal_written_other")),
+            Stored::Refused(reason) => (true, t_with("lab.cal_refused", &[("why", &reason)])),
+            Stored::Unanswered => (true, t("lab.cal_unanswered")),
         }));
     });
     // A session that ends mid-write leaves nothing held.
@@ -196,10 +187,7 @@ pub(super) fn Calibrate(lab: Lab) -> impl IntoView {
         if view.with(|v| v.phase != LinkPhase::Connected) && writing.get_untracked().is_some() {
             writing.set(None);
             settings.config.set(None);
-            note.set(Some((
-                true,
-                "The arm went away before it answered: nothing is known to be written.".to_owned(),
-            )));
+            note.set(Some((true, t("lab.cal_went_away"))));
         }
     });
 
@@ -212,43 +200,46 @@ pub(super) fn Calibrate(lab: Lab) -> impl IntoView {
             ),
         })
     };
-    let check = move |id: &'static str, signal: RwSignal<bool>, label: &'static str| {
+    let check = move |id: &'static str, signal: RwSignal<bool>, label: fn() -> String| {
         view! {
             <label class="lab-check">
                 <input type="checkbox" id=id prop:checked=move || signal.get() on:change=move |ev| signal.set(event_target_checked(&ev)) />
-                {label}
+                " "
+                {move || label()}
             </label>
         }
     };
     view! {
         <section class="lab-calibrate" id="lab-calibrate" aria-labelledby="lab-calibrate-title">
-            <h3 id="lab-calibrate-title">"Calibrate"</h3>
+            <h3 id="lab-calibrate-title">{move || t("lab.cal_title")}</h3>
             <p class="link-note">
-                "Fits the joints' zero offsets to the measured rows — and gravity sag and the link lengths where the rows can tell them apart — by least squares on the page's arm (what "
+                {move || t("lab.cal_intro_before")}
+                " "
                 <code>"reachlab calibrate"</code>
-                " computes). A calibration is only as good as its rows: spread them over x, y, z and reach, 20 or more."
+                " "
+                {move || t("lab.cal_intro_after")}
             </p>
             <div class="lab-actions">
-                {check("lab-cal-sag", sag, " sag")}
-                {check("lab-cal-lengths", lengths, " lengths")}
+                {check("lab-cal-sag", sag, || t("lab.cal_sag"))}
+                {check("lab-cal-lengths", lengths, || t("lab.cal_lengths"))}
                 <button type="button" id="lab-cal-fit" class="link-button" on:click=on_fit>
-                    "Fit a calibration"
+                    {move || t("lab.cal_fit")}
                 </button>
             </div>
             {shown}
             <div class="lab-actions" hidden=move || !fitted()>
                 <button type="button" id="lab-cal-use" class="link-button" on:click=on_use>
-                    "Use in the page"
+                    {move || t("lab.cal_use")}
                 </button>
                 <button type="button" id="lab-cal-write" class="link-button" disabled=move || !usb() || writing.with(Option::is_some) on:click=on_write>
-                    "Write to the arm"
+                    {move || t("lab.cal_write")}
                 </button>
                 <button type="button" id="lab-cal-download" class="link-button" on:click=on_download>
-                    "Save as arm file"
+                    {move || t("lab.cal_save")}
                 </button>
             </div>
             <p class="link-note" hidden=move || !fitted() || usb()>
-                "Write to the arm needs a USB arm connected (the virtual arm follows the page's arm: Use in the page)."
+                {move || t("lab.cal_needs_usb")}
             </p>
             <p
                 id="lab-cal-note"

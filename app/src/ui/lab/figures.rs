@@ -12,15 +12,16 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen::closure::Closure;
 
 use super::Lab;
+use crate::i18n::{t, t_with};
 use crate::ui::context::PageArm;
 use crate::ui::files::{download, download_url};
 
-/// A figure's tab label.
-const fn label(kind: FigureKind) -> &'static str {
+/// A figure's tab label, in the page's language.
+fn label(kind: FigureKind) -> String {
     match kind {
-        FigureKind::Xy => "Fig. 2: target and actual in XY",
-        FigureKind::Reach => "Fig. 3: error against reach",
-        FigureKind::Axes => "Error per axis",
+        FigureKind::Xy => t("lab.figure_xy"),
+        FigureKind::Reach => t("lab.figure_reach"),
+        FigureKind::Axes => t("lab.figure_axes"),
     }
 }
 
@@ -31,10 +32,7 @@ const PNG_SCALE: u32 = 2;
 /// the outcome in words.
 fn download_png(svg: &str, name: String, done: impl Fn(bool, String) + 'static) {
     let Ok(image) = web_sys::HtmlImageElement::new() else {
-        done(
-            true,
-            "The browser could not make an image to draw the PNG.".into(),
-        );
+        done(true, t("lab.png_no_image"));
         return;
     };
     let done = std::rc::Rc::new(done);
@@ -54,19 +52,13 @@ fn download_png(svg: &str, name: String, done: impl Fn(bool, String) + 'static) 
             canvas.to_data_url_with_type("image/png").ok()
         })();
         match result.map(|url| download_url(&name, &url)) {
-            Some(Ok(())) => done(false, format!("Downloaded {name}.")),
+            Some(Ok(())) => done(false, t_with("lab.downloaded", &[("name", &name)])),
             Some(Err(why)) => done(true, why),
-            None => done(
-                true,
-                "The browser could not draw the figure as a PNG.".into(),
-            ),
+            None => done(true, t("lab.png_not_drawn")),
         }
     });
     let on_error = Closure::once_into_js(move || {
-        failed(
-            true,
-            "The browser could not read the figure to draw the PNG.".into(),
-        );
+        failed(true, t("lab.png_not_read"));
     });
     image.set_onload(Some(on_load.unchecked_ref()));
     image.set_onerror(Some(on_error.unchecked_ref()));
@@ -135,7 +127,7 @@ pub(super) fn Figures(lab: Lab) -> impl IntoView {
                     kind.set(k);
                 }
             >
-                {label(k)}
+                {move || label(k)}
             </button>
         }
     };
@@ -146,7 +138,7 @@ pub(super) fn Figures(lab: Lab) -> impl IntoView {
         };
         let name = file_name("svg");
         match download(&name, "image/svg+xml", &svg) {
-            Ok(()) => lab.say(false, format!("Downloaded {name}.")),
+            Ok(()) => lab.say(false, t_with("lab.downloaded", &[("name", &name)])),
             Err(why) => lab.say(true, why),
         }
     };
@@ -161,7 +153,7 @@ pub(super) fn Figures(lab: Lab) -> impl IntoView {
     let drawable = move || figure.with(Result::is_ok);
     view! {
         <div class="lab-figures">
-            <div class="lab-tabs" role="group" aria-label="Figure">
+            <div class="lab-tabs" role="group" aria-label=move || t("lab.figure")>
                 {FigureKind::ALL.map(tab).to_vec()}
             </div>
             <label class="lab-band" hidden=move || kind.get() != FigureKind::Reach>
@@ -171,9 +163,11 @@ pub(super) fn Figures(lab: Lab) -> impl IntoView {
                     prop:checked=move || banded.get()
                     on:change=move |ev| banded.set(event_target_checked(&ev))
                 />
-                " The error model's prediction per row (5–95 % of 10"
+                " "
+                {move || t("lab.band_before")}
                 <sup>"4"</sup>
-                " Monte Carlo samples, on the page's arm): what dead band, resolution, backlash, the PWM step and sag explain"
+                " "
+                {move || t("lab.band_after")}
             </label>
             <div
                 id="lab-figure"
@@ -187,17 +181,17 @@ pub(super) fn Figures(lab: Lab) -> impl IntoView {
                 inner_html=move || figure.with(|f| f.as_ref().map(|f| f.svg.clone()).unwrap_or_default())
             ></div>
             <p id="lab-pointer" class="lab-pointer" aria-live="polite">
-                {move || pointer.get().unwrap_or_else(|| "Point at the figure to read a value.".into())}
+                {move || pointer.get().unwrap_or_else(|| t("lab.point_at_figure"))}
             </p>
             <p id="lab-figure-empty" class="link-note" hidden=drawable>
                 {move || figure.with(|f| f.as_ref().err().cloned())}
             </p>
             <div class="lab-actions">
                 <button type="button" id="lab-figure-svg" class="link-button" disabled=move || !drawable() on:click=on_svg>
-                    "Download SVG"
+                    {move || t("lab.download_svg")}
                 </button>
                 <button type="button" id="lab-figure-png" class="link-button" disabled=move || !drawable() on:click=on_png>
-                    "Download PNG"
+                    {move || t("lab.download_png")}
                 </button>
             </div>
         </div>

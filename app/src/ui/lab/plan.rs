@@ -5,6 +5,7 @@ use ik_core::lab::Column;
 use leptos::prelude::*;
 
 use super::{Lab, number_box};
+use crate::i18n::{parse_number, t, t_with};
 use crate::lab::plan::{Grid, paper_table, paper_targets};
 use crate::lab::point;
 use crate::ui::context::{PageArm, PageRequest};
@@ -35,56 +36,49 @@ pub(super) fn PlanBar(lab: Lab) -> impl IntoView {
 
     let on_paper = move |_| {
         lab.notebook.update(|n| n.plan(&paper_targets()));
-        lab.say(
-            false,
-            "Planned the paper's ten targets. Run each on the arm, measure the tip and type it in.",
-        );
+        lab.say(false, t("lab.planned_paper"));
     };
     let on_example = move |_| {
         lab.notebook.update(|n| n.replace(paper_table()));
-        lab.say(
-            false,
-            "Loaded the paper's Table I: its ten targets and the positions it measured.",
-        );
+        lab.say(false, t("lab.loaded_paper"));
     };
     let on_grid = move |_| {
-        let t: Vec<String> = grid.iter().map(|s| s.get_untracked()).collect();
-        let num = |s: &str| s.trim().parse::<f32>().unwrap_or(f32::NAN);
+        let text: Vec<String> = grid.iter().map(|s| s.get_untracked()).collect();
         let count = |s: &str| s.trim().parse::<usize>().unwrap_or(0);
         let g = Grid {
-            x: [num(&t[0]), num(&t[1])],
-            y: [num(&t[2]), num(&t[3])],
-            z: num(&t[4]),
-            count: [count(&t[5]), count(&t[6])],
+            x: [parse_number(&text[0]), parse_number(&text[1])],
+            y: [parse_number(&text[2]), parse_number(&text[3])],
+            z: parse_number(&text[4]),
+            count: [count(&text[5]), count(&text[6])],
         };
         let reached = arm.with_untracked(|a| g.reachable(a, &request.get_untracked()));
         match reached {
             Ok((points, dropped)) => {
                 lab.notebook.update(|n| n.plan(&points));
-                let left = if dropped == 0 {
-                    String::new()
+                let words = if dropped == 0 {
+                    t_with("lab.planned_grid", &[("n", &points.len())])
                 } else {
-                    format!(" ({dropped} of the grid's points are out of reach and left out)")
+                    t_with(
+                        "lab.planned_grid_dropped",
+                        &[("n", &points.len()), ("dropped", &dropped)],
+                    )
                 };
-                lab.say(
-                    false,
-                    format!("Planned {} grid targets{left}.", points.len()),
-                );
+                lab.say(false, words);
             }
-            Err(e) => lab.say(true, format!("No grid planned: {e}.")),
+            Err(e) => lab.say(true, t_with("lab.no_grid", &[("why", &e)])),
         }
     };
     let on_add = move |_| {
-        let t: Vec<String> = typed.iter().map(|s| s.get_untracked()).collect();
+        let text: Vec<String> = typed.iter().map(|s| s.get_untracked()).collect();
         match point(
-            [&t[0], &t[1], &t[2]],
+            [&text[0], &text[1], &text[2]],
             [Column::TargetX, Column::TargetY, Column::TargetZ],
         ) {
             Ok(p) => {
                 lab.notebook.update(|n| n.plan(&[p]));
-                lab.say(false, "Added the target.");
+                lab.say(false, t("lab.added_target"));
             }
-            Err(e) => lab.say(true, format!("Not added: {e}.")),
+            Err(e) => lab.say(true, t_with("lab.not_added", &[("why", &e)])),
         }
     };
     let replace = RwSignal::new(true);
@@ -99,7 +93,7 @@ pub(super) fn PlanBar(lab: Lab) -> impl IntoView {
                 Err(why) => {
                     lab.say(
                         true,
-                        format!("Could not import {name}: {why}. The rows are unchanged."),
+                        t_with("lab.import_failed", &[("name", &name), ("why", &why)]),
                     );
                     return;
                 }
@@ -110,30 +104,36 @@ pub(super) fn PlanBar(lab: Lab) -> impl IntoView {
             match result {
                 Some(Ok(imported)) if imported.rejected.is_empty() => lab.say(
                     false,
-                    format!("Imported {} row(s) from {name}.", imported.loaded),
+                    t_with("lab.imported", &[("n", &imported.loaded), ("name", &name)]),
                 ),
                 Some(Ok(imported)) => {
                     let reasons: Vec<String> = imported
                         .rejected
                         .iter()
                         .map(|r| match r.column() {
-                            Some(c) => format!("line {}, column {c}: {}", r.line, r.problem),
+                            Some(c) => t_with(
+                                "lab.import_line_column",
+                                &[("line", &r.line), ("column", &c), ("why", &r.problem)],
+                            ),
                             None => r.to_string(),
                         })
                         .collect();
                     lab.say(
                         true,
-                        format!(
-                            "Imported {} row(s) from {name}; {} row(s) were left out: {}.",
-                            imported.loaded,
-                            reasons.len(),
-                            reasons.join("; ")
+                        t_with(
+                            "lab.imported_left_out",
+                            &[
+                                ("n", &imported.loaded),
+                                ("name", &name),
+                                ("left", &reasons.len()),
+                                ("reasons", &reasons.join("; ")),
+                            ],
                         ),
                     );
                 }
                 Some(Err(e)) => lab.say(
                     true,
-                    format!("Could not import {name}: {e}. The rows are unchanged."),
+                    t_with("lab.import_failed", &[("name", &name), ("why", &e)]),
                 ),
                 None => {}
             }
@@ -142,29 +142,29 @@ pub(super) fn PlanBar(lab: Lab) -> impl IntoView {
     let on_export = move |_| {
         let text = lab.notebook.with_untracked(|n| n.export());
         match download(EXPORT_NAME, "text/csv", &text) {
-            Ok(()) => lab.say(false, format!("Exported {EXPORT_NAME}.")),
+            Ok(()) => lab.say(false, t_with("lab.exported", &[("name", &EXPORT_NAME)])),
             Err(why) => lab.say(true, why),
         }
     };
     let on_clear = move |_| {
         lab.notebook.update(|n| n.clear());
-        lab.say(false, "Cleared the rows (Undo brings them back).");
+        lab.say(false, t("lab.cleared"));
     };
 
     view! {
         <div class="lab-plan">
-            <div class="lab-actions" role="group" aria-label="Plan targets">
+            <div class="lab-actions" role="group" aria-label=move || t("lab.plan_targets")>
                 <button type="button" id="lab-plan-paper" class="link-button" on:click=on_paper>
-                    "Plan the paper's ten targets"
+                    {move || t("lab.plan_paper")}
                 </button>
                 <button type="button" id="lab-example" class="link-button" on:click=on_example>
-                    "Load the paper's data (Table I)"
+                    {move || t("lab.load_paper")}
                 </button>
                 <button type="button" id="lab-export" class="link-button" on:click=on_export>
-                    "Export CSV"
+                    {move || t("lab.export_csv")}
                 </button>
                 <label class="link-button lab-file">
-                    "Import CSV"
+                    {move || t("lab.import_csv")}
                     <input id="lab-import" type="file" accept=".csv,text/csv" on:change=on_import />
                 </label>
                 <label class="lab-check">
@@ -174,32 +174,32 @@ pub(super) fn PlanBar(lab: Lab) -> impl IntoView {
                         prop:checked=move || replace.get()
                         on:change=move |ev| replace.set(event_target_checked(&ev))
                     />
-                    "an import replaces the rows"
+                    {move || t("lab.import_replaces")}
                 </label>
                 <button type="button" id="lab-clear" class="link-button" on:click=on_clear>
-                    "Clear"
+                    {move || t("lab.clear")}
                 </button>
             </div>
             <fieldset class="lab-grid">
-                <legend>"A grid at one height (cm), with the page's pitch choice"</legend>
-                {number_box("lab-grid-x0", "x from", grid[0], || ())}
-                {number_box("lab-grid-x1", "x to", grid[1], || ())}
-                {number_box("lab-grid-y0", "y from", grid[2], || ())}
-                {number_box("lab-grid-y1", "y to", grid[3], || ())}
-                {number_box("lab-grid-z", "z", grid[4], || ())}
-                {number_box("lab-grid-nx", "points along x", grid[5], || ())}
-                {number_box("lab-grid-ny", "points along y", grid[6], || ())}
+                <legend>{move || t("lab.grid_legend")}</legend>
+                {number_box("lab-grid-x0", || t("lab.grid_x_from"), grid[0], || ())}
+                {number_box("lab-grid-x1", || t("lab.grid_x_to"), grid[1], || ())}
+                {number_box("lab-grid-y0", || t("lab.grid_y_from"), grid[2], || ())}
+                {number_box("lab-grid-y1", || t("lab.grid_y_to"), grid[3], || ())}
+                {number_box("lab-grid-z", || "z".to_owned(), grid[4], || ())}
+                {number_box("lab-grid-nx", || t("lab.grid_points_x"), grid[5], || ())}
+                {number_box("lab-grid-ny", || t("lab.grid_points_y"), grid[6], || ())}
                 <button type="button" id="lab-plan-grid" class="link-button" on:click=on_grid>
-                    "Plan the grid"
+                    {move || t("lab.plan_grid")}
                 </button>
             </fieldset>
             <fieldset class="lab-typed">
-                <legend>"One target (cm)"</legend>
-                {number_box("lab-add-x", "x", typed[0], || ())}
-                {number_box("lab-add-y", "y", typed[1], || ())}
-                {number_box("lab-add-z", "z", typed[2], || ())}
+                <legend>{move || t("lab.one_target")}</legend>
+                {number_box("lab-add-x", || "x".to_owned(), typed[0], || ())}
+                {number_box("lab-add-y", || "y".to_owned(), typed[1], || ())}
+                {number_box("lab-add-z", || "z".to_owned(), typed[2], || ())}
                 <button type="button" id="lab-add" class="link-button" on:click=on_add>
-                    "Add target"
+                    {move || t("lab.add_target")}
                 </button>
             </fieldset>
         </div>

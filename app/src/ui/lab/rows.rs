@@ -6,11 +6,13 @@
 use core::time::Duration;
 
 use ik_core::lab::stats::assess;
+use ik_core::metrics::ReachClass;
 use ik_core::proto::config::{pose_to_wire, wire_to_pose};
 use ik_core::proto::{Chip, State, WireJoints};
 use leptos::prelude::*;
 
-use super::Lab;
+use super::{Lab, box_text};
+use crate::i18n::{number, t, t_with};
 use crate::link::LinkView;
 use crate::state::{Request, fixed, solve};
 use crate::ui::DASH;
@@ -47,6 +49,15 @@ impl Run {
             | Self::Arrived { index }
             | Self::NoArm { index } => Some(index),
         }
+    }
+}
+
+/// A reach class in the page's language (the summaries' rows and the rows' column).
+pub(super) fn class_label(class: ReachClass) -> String {
+    match class {
+        ReachClass::Vertical => t("lab.class_vertical"),
+        ReachClass::Moderate => t("lab.class_moderate"),
+        ReachClass::Extended => t("lab.class_extended"),
     }
 }
 
@@ -115,23 +126,18 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
                         index,
                         wanted: pose_to_wire(pose.pose),
                     });
-                    lab.say(false, format!("Row {no}: the arm is on its way…"));
+                    lab.say(false, t_with("lab.row_on_its_way", &[("no", &no)]));
                 } else {
                     run.set(Run::NoArm { index });
-                    lab.say(
-                        false,
-                        format!(
-                            "Row {no}: the 3D view went to its target. Connect an arm (the virtual arm will do) to run it on one."
-                        ),
-                    );
+                    lab.say(false, t_with("lab.row_view_went", &[("no", &no)]));
                 }
             }
             (problem, _) => {
                 run.set(Run::Idle);
-                let why = problem.map_or_else(|| "no pose".to_owned(), |p| p.to_string());
+                let why = problem.map_or_else(|| t("lab.no_pose"), |p| p.to_string());
                 lab.say(
                     true,
-                    format!("Row {no}: the arm cannot reach its target ({why}); nothing moved."),
+                    t_with("lab.row_unreachable", &[("no", &no), ("why", &why)]),
                 );
             }
         }
@@ -145,20 +151,14 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
                 && !device.with(|v| v.device_joints().is_some())
             {
                 run.set(Run::Idle);
-                lab.say(
-                    true,
-                    "The arm was disconnected while a row ran; run it again once connected.",
-                );
+                lab.say(true, t("lab.disconnected"));
             }
             return;
         };
         if !device.with(|v| holds(v, wanted)) {
             if !connected() {
                 run.set(Run::Idle);
-                lab.say(
-                    true,
-                    "The arm was disconnected while a row ran; run it again once connected.",
-                );
+                lab.say(true, t("lab.disconnected"));
             }
             return;
         }
@@ -181,10 +181,7 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
                 {
                     run.set(Run::Arrived { index });
                     if let Some(no) = no {
-                        lab.say(
-                            false,
-                            format!("Row {no}: the arm is there and has settled. Measure the tip and type where it is."),
-                        );
+                        lab.say(false, t_with("lab.row_settled", &[("no", &no)]));
                     }
                 }
             },
@@ -204,7 +201,7 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
         lab.notebook
             .update(|n| result = n.set_actual(index, [&text[0], &text[1], &text[2]]));
         match result {
-            Ok(()) => lab.say(false, "Filled in the virtual arm's tip."),
+            Ok(()) => lab.say(false, t("lab.filled_virtual_tip")),
             Err(e) => lab.say(true, e.to_string()),
         }
     };
@@ -219,7 +216,7 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
         });
         match found {
             Some(i) => go(i),
-            None => lab.say(false, "Every row is measured."),
+            None => lab.say(false, t("lab.all_measured")),
         }
     };
 
@@ -239,8 +236,8 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
         let initial = lab
             .notebook
             .with_untracked(|n| n.rows().get(index).and_then(|m| m.actual_cm));
-        let boxes = [0, 1, 2]
-            .map(|k| RwSignal::new(initial.map_or_else(String::new, |a| format!("{}", a[k]))));
+        let boxes =
+            [0, 1, 2].map(|k| RwSignal::new(initial.map_or_else(String::new, |a| box_text(a[k]))));
         // Whether the boxes hold typing not yet kept: only that is committed (a row rebuilt, or
         // focus passing through, commits nothing).
         let dirty = StoredValue::new(false);
@@ -261,10 +258,13 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
             match result {
                 Ok(()) => {
                     if filled == 3 {
-                        lab.say(false, format!("Row {no}: measured position kept."));
+                        lab.say(false, t_with("lab.row_kept", &[("no", &no)]));
                     }
                 }
-                Err(e) => lab.say(true, format!("Row {no}: {e}. The row is unchanged.")),
+                Err(e) => lab.say(
+                    true,
+                    t_with("lab.row_unchanged", &[("no", &no), ("why", &e)]),
+                ),
             }
         };
         let actual_box = move |k: usize, axis: &'static str| {
@@ -273,7 +273,9 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
                     <input
                         class="lab-actual"
                         id=format!("lab-actual-{no}-{axis}")
-                        aria-label=format!("row {no}: measured {axis} (cm)")
+                        aria-label=move || {
+                            t_with("lab.row_measured_axis", &[("no", &no), ("axis", &axis)])
+                        }
                         type="text"
                         inputmode="decimal"
                         autocomplete="off"
@@ -318,8 +320,8 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
                 <td>{no}</td>
                 <td class="num">
                     {move || row().map(|m| {
-                        let [x, y, z] = m.target_cm.map(|v| fixed(v, 2));
-                        format!("({x}, {y}, {z})")
+                        let [x, y, z] = m.target_cm.map(|v| number(v, 2));
+                        t_with("lab.point", &[("x", &x), ("y", &y), ("z", &z)])
                     })}
                 </td>
                 <td
@@ -328,45 +330,45 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
                     title=move || {
                         row()
                             .is_some_and(|m| m.joints_deg.is_none())
-                            .then_some("not sent yet: the IK solution of the target on this arm, with the page's pitch choice")
+                            .then(|| t("lab.joints_not_sent"))
                     }
                 >
                     {move || row().and_then(|m| m.joints_deg.or_else(|| solved_joints(m.target_cm))).map_or_else(
                         || DASH.to_owned(),
-                        |j| j.map(|v| fixed(v, 1)).join(" "),
+                        |j| j.map(|v| number(v, 1)).join(" "),
                     )}
                 </td>
                 {actual_box(0, "x")}
                 {actual_box(1, "y")}
                 {actual_box(2, "z")}
                 <td class="num lab-error">
-                    {move || assessed().map_or_else(|| DASH.to_owned(), |a| fixed(a.error_cm as f32, 2))}
+                    {move || assessed().map_or_else(|| DASH.to_owned(), |a| number(a.error_cm as f32, 2))}
                 </td>
                 <td class="lab-class">
-                    {move || assessed().map_or_else(|| DASH.to_owned(), |a| a.class.to_string())}
+                    {move || assessed().map_or_else(|| DASH.to_owned(), |a| class_label(a.class))}
                 </td>
                 <td class="lab-row-actions">
                     <button
                         type="button"
                         class="link-button lab-go"
-                        aria-label=format!("run row {no} on the arm")
+                        aria-label=move || t_with("lab.row_go_label", &[("no", &no)])
                         on:click=move |_| go(index)
                     >
-                        "Go"
+                        {move || t("lab.go")}
                     </button>
                     <button
                         type="button"
                         class="link-button lab-take"
-                        aria-label=format!("fill in row {no} from the virtual arm")
+                        aria-label=move || t_with("lab.row_take_label", &[("no", &no)])
                         hidden=move || !(virtual_arm() && run.get() == Run::Arrived { index })
                         on:click=move |_| take_virtual_tip(index)
                     >
-                        "Take the virtual arm's tip"
+                        {move || t("lab.take_virtual_tip")}
                     </button>
                     <button
                         type="button"
                         class="link-button lab-delete"
-                        aria-label=format!("delete row {no}")
+                        aria-label=move || t_with("lab.row_delete_label", &[("no", &no)])
                         on:click=move |_| {
                             let mut result = Ok(());
                             lab.notebook.update(|n| result = n.delete(index));
@@ -375,13 +377,13 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
                                     if run.get_untracked().index() == Some(index) {
                                         run.set(Run::Idle);
                                     }
-                                    lab.say(false, format!("Deleted row {no} (Undo brings it back)."));
+                                    lab.say(false, t_with("lab.row_deleted", &[("no", &no)]));
                                 }
                                 Err(e) => lab.say(true, e.to_string()),
                             }
                         }
                     >
-                        "Delete"
+                        {move || t("lab.delete")}
                     </button>
                 </td>
             </tr>
@@ -389,17 +391,17 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
     };
 
     let status = move || match run.get() {
-        Run::Idle => "No row running.".to_owned(),
-        Run::Moving { .. } => "Moving…".to_owned(),
-        Run::Settling { .. } => "Settling…".to_owned(),
-        Run::Arrived { .. } => "Settled: measure the tip.".to_owned(),
-        Run::NoArm { .. } => "No arm connected.".to_owned(),
+        Run::Idle => t("lab.run_idle"),
+        Run::Moving { .. } => t("lab.run_moving"),
+        Run::Settling { .. } => t("lab.run_settling"),
+        Run::Arrived { .. } => t("lab.run_arrived"),
+        Run::NoArm { .. } => t("lab.run_no_arm"),
     };
 
     view! {
         <div class="lab-run">
             <button type="button" id="lab-next" class="link-button" on:click=next>
-                "Run the next unmeasured row"
+                {move || t("lab.run_next")}
             </button>
             <span id="lab-run-state" class="lab-run-state" data-state=move || match run.get() {
                 Run::Idle => "idle",
@@ -413,18 +415,18 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
         </div>
         <div class="lab-table-wrap">
             <table class="readout lab-rows" id="lab-rows">
-                <caption>"Targets, measurements and errors (the paper's Tables I and II)"</caption>
+                <caption>{move || t("lab.rows_caption")}</caption>
                 <thead>
                     <tr>
-                        <th scope="col">"no"</th>
-                        <th scope="col">"target x, y, z (cm)"</th>
-                        <th scope="col">"joints sent j1–j4 (°)"</th>
-                        <th scope="col">"measured x (cm)"</th>
+                        <th scope="col">{move || t("lab.col_no")}</th>
+                        <th scope="col">{move || t("lab.col_target")}</th>
+                        <th scope="col">{move || t("lab.col_joints")}</th>
+                        <th scope="col">{move || t("lab.col_measured_x")}</th>
                         <th scope="col">"y (cm)"</th>
                         <th scope="col">"z (cm)"</th>
-                        <th scope="col">"error (cm)"</th>
-                        <th scope="col">"reach class"</th>
-                        <th scope="col"><span class="visually-hidden">"actions"</span></th>
+                        <th scope="col">{move || t("lab.col_error")}</th>
+                        <th scope="col">{move || t("lab.col_class")}</th>
+                        <th scope="col"><span class="visually-hidden">{move || t("lab.col_actions")}</span></th>
                     </tr>
                 </thead>
                 <tbody>
@@ -432,7 +434,7 @@ pub(super) fn RowTable(lab: Lab) -> impl IntoView {
                 </tbody>
             </table>
             <p class="link-note" hidden=move || lab.notebook.with(|n| !n.rows().is_empty())>
-                "No rows yet: plan targets above, load the paper's data, or import a CSV file."
+                {move || t("lab.no_rows")}
             </p>
         </div>
     }
