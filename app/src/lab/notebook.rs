@@ -396,3 +396,49 @@ impl Notebook {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod boxes {
+    use super::*;
+
+    #[test]
+    fn a_box_takes_a_decimal_comma_and_says_what_is_wrong_in_english() {
+        assert_eq!(box_value(" 12,5 ", MAX_COORDINATE_CM), Ok(12.5));
+        assert_eq!(box_value("-3.25", MAX_COORDINATE_CM), Ok(-3.25));
+        assert_eq!(box_value("\u{2212}7", MAX_COORDINATE_CM), Ok(-7.0));
+        assert_eq!(
+            box_value("20000", MAX_COORDINATE_CM),
+            Err(FieldProblem::Implausible)
+        );
+        assert_eq!(
+            box_value("1e40", MAX_COORDINATE_CM),
+            Err(FieldProblem::TooLarge)
+        );
+        assert_eq!(
+            box_value("NaN", MAX_COORDINATE_CM),
+            Err(FieldProblem::NotFinite)
+        );
+        assert_eq!(
+            box_value("1,2.3", MAX_COORDINATE_CM),
+            Err(FieldProblem::NotANumber)
+        );
+        assert_eq!(box_value(" ", MAX_COORDINATE_CM), Err(FieldProblem::Empty));
+        let s = Settings::parse("0,5", "1,5", "8").unwrap();
+        assert_eq!(s.tolerance_cm, 0.5);
+        assert_eq!(s.classes.vertical_max_cm, 1.5);
+        let e = point(
+            ["1", "abc", "3"],
+            [Column::ActualX, Column::ActualY, Column::ActualZ],
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "actual_y_cm = \"abc\" is not a number; give a number of cm, written like 12.5 or -3"
+        );
+        assert_eq!(
+            Settings::parse("x", "1", "8").unwrap_err().to_string(),
+            "the tolerance is not a distance; give a number of centimetres from 0, e.g. 1 or 0.5"
+        );
+        assert_eq!(change_words("deleting a row"), "deleting a row");
+    }
+}

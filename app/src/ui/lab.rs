@@ -222,7 +222,9 @@ fn keep(notebook: &Notebook) -> Result<(), String> {
 /// The lab's body, behind the page's split point: its first call fetches the chunk.
 #[leptos::lazy(accuracy_lab)]
 fn lab_body() -> AnyView {
-    let (notebook, notice) = restored();
+    // Untracked: the words of a notice follow the language they were said in, and a change of
+    // language must not rebuild the body (and so read the stored rows again).
+    let (notebook, notice) = untrack(restored);
     let lab = Lab {
         notebook: RwSignal::new(notebook),
         notice: RwSignal::new(notice),
