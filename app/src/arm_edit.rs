@@ -17,7 +17,7 @@ use core::fmt;
 use ik_core::math::{deg, to_deg};
 use ik_core::{Arm, ArmError, Joint, JointLimit, Joints, ServoError};
 
-use crate::state::parse_number;
+use crate::i18n::{number, parse_number, t, t_with, with_active};
 
 pub use file::{
     FileError, MAX_FILE_BYTES, check_size, from_file, quoted_name, restore, restore_notice, to_file,
@@ -130,26 +130,26 @@ impl Field {
         }
     }
 
-    /// The visible label, with its unit.
+    /// The visible label, with its unit, in the page's language.
     #[must_use]
-    pub const fn label(self) -> &'static str {
+    pub fn label(self) -> String {
         match self {
-            Self::BaseHeight => "Base height d0 (cm)",
-            Self::L1 => "Upper arm L1 (cm)",
-            Self::L2 => "Forearm L2 (cm)",
-            Self::L3 => "Hand L3 (cm)",
-            Self::Min(Joint::Base) => "Base min (°)",
-            Self::Max(Joint::Base) => "Base max (°)",
-            Self::Min(Joint::Shoulder) => "Shoulder min (°)",
-            Self::Max(Joint::Shoulder) => "Shoulder max (°)",
-            Self::Min(Joint::Elbow) => "Elbow min (°)",
-            Self::Max(Joint::Elbow) => "Elbow max (°)",
-            Self::Min(Joint::WristPitch) => "Wrist pitch min (°)",
-            Self::Max(Joint::WristPitch) => "Wrist pitch max (°)",
-            Self::Min(Joint::WristRoll) => "Wrist roll min (°)",
-            Self::Max(Joint::WristRoll) => "Wrist roll max (°)",
-            Self::Min(Joint::Gripper) => "Gripper min (°)",
-            Self::Max(Joint::Gripper) => "Gripper max (°)",
+            Self::BaseHeight => t("arm.field_base_height"),
+            Self::L1 => t("arm.field_l1"),
+            Self::L2 => t("arm.field_l2"),
+            Self::L3 => t("arm.field_l3"),
+            Self::Min(Joint::Base) => t("arm.field_base_min"),
+            Self::Max(Joint::Base) => t("arm.field_base_max"),
+            Self::Min(Joint::Shoulder) => t("arm.field_shoulder_min"),
+            Self::Max(Joint::Shoulder) => t("arm.field_shoulder_max"),
+            Self::Min(Joint::Elbow) => t("arm.field_elbow_min"),
+            Self::Max(Joint::Elbow) => t("arm.field_elbow_max"),
+            Self::Min(Joint::WristPitch) => t("arm.field_wrist_pitch_min"),
+            Self::Max(Joint::WristPitch) => t("arm.field_wrist_pitch_max"),
+            Self::Min(Joint::WristRoll) => t("arm.field_wrist_roll_min"),
+            Self::Max(Joint::WristRoll) => t("arm.field_wrist_roll_max"),
+            Self::Min(Joint::Gripper) => t("arm.field_gripper_min"),
+            Self::Max(Joint::Gripper) => t("arm.field_gripper_max"),
         }
     }
 
@@ -247,7 +247,8 @@ pub fn servo_travel_deg(arm: &Arm, joint: Joint) -> (f32, f32) {
     }
 }
 
-/// A value as the panel shows it: at most two decimals, no trailing zeros, no "-0".
+/// A value in plain numbers, as the sliders and other machine-read places take it: at most two
+/// decimals, no trailing zeros, no "-0". What a person reads is [`shown`].
 #[must_use]
 pub fn short(value: f32) -> String {
     let text = format!("{value:.2}");
@@ -260,6 +261,21 @@ pub fn short(value: f32) -> String {
         "0".to_owned()
     } else {
         text.to_owned()
+    }
+}
+
+/// A value as the panel shows it to a person and writes it into its boxes: [`short`]'s, in the
+/// page's number style (`12,5` in Indonesian; `12.5` in English, the same text as [`short`]).
+#[must_use]
+pub fn shown(value: f32) -> String {
+    let text = number(value, 2);
+    let decimal = with_active(|a| a.numbers.decimal);
+    if text.contains(decimal) {
+        text.trim_end_matches('0')
+            .trim_end_matches(decimal)
+            .to_owned()
+    } else {
+        text
     }
 }
 
@@ -355,7 +371,7 @@ impl ArmForm {
     pub fn text(&self, field: Field) -> String {
         self.typed[field.index()]
             .clone()
-            .unwrap_or_else(|| short(field.value(&self.start)))
+            .unwrap_or_else(|| shown(field.value(&self.start)))
     }
 
     /// Records what was typed (or dragged) into `field`'s box.
@@ -391,12 +407,14 @@ pub fn sag_summary(arm: &Arm) -> Option<String> {
         return None;
     }
     let [s, e, w] = arm.sag.compliance_deg_per_nm;
-    Some(format!(
-        "Gravity sag is compensated in the servo pulses: shoulder {}, elbow {}, wrist pitch {} ° per N·m, with a {} g payload (from a calibration or the arm file; Reset removes it).",
-        short(s),
-        short(e),
-        short(w),
-        short(arm.sag.masses.payload_kg * 1000.0)
+    Some(t_with(
+        "arm.sag_summary",
+        &[
+            ("shoulder", &shown(s)),
+            ("elbow", &shown(e)),
+            ("wrist_pitch", &shown(w)),
+            ("payload", &shown(arm.sag.masses.payload_kg * 1000.0)),
+        ],
     ))
 }
 
@@ -550,5 +568,18 @@ mod tests {
         assert_eq!(short(-0.001), "0");
         assert_eq!(short(1.234_56), "1.23");
         assert_eq!(short(f32::NAN), "NaN");
+        // In English (the host's language) the panel shows the same text.
+        for v in [
+            11.0,
+            12.5,
+            -90.000_01,
+            -0.001,
+            1.234_56,
+            0.5,
+            100.0,
+            f32::NAN,
+        ] {
+            assert_eq!(shown(v), short(v), "{v}");
+        }
     }
 }

@@ -57,6 +57,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::arm_edit::file::excerpt;
 use crate::defaults;
+use crate::i18n::{t, t_with, with_active};
 use crate::render::{Camera, View};
 
 /// What starts the hash of a share link (after its `#`).
@@ -259,29 +260,33 @@ pub enum LinkError {
 
 impl fmt::Display for LinkError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::TooLong { bytes } => write!(
-                f,
-                "the link's situation is {bytes} bytes long, more than the {MAX_HASH_BYTES} a link may carry (one the page makes is under 2 KB); ask for the link again"
+        let text = match self {
+            Self::TooLong { bytes } => t_with(
+                "share.link_too_long",
+                &[("bytes", bytes), ("max", &MAX_HASH_BYTES)],
             ),
-            Self::NotBase64 => f.write_str(
-                "what follows #s= is not base64url text (letters, digits, - and _): the link was cut or changed on its way; ask for it again",
+            Self::NotBase64 => t("share.link_not_base64"),
+            Self::NotText => t("share.link_not_text"),
+            Self::NotJson(why) => t_with("share.link_not_json", &[("why", why)]),
+            Self::NoVersion => t("share.link_no_version"),
+            Self::Version(v) => t_with(
+                "share.link_version",
+                &[("version", &shown(*v)), ("reads", &VERSION)],
             ),
-            Self::NotText => f.write_str(
-                "what follows #s= decodes to bytes that are not text: the link was changed on its way; ask for it again",
-            ),
-            Self::NotJson(why) => write!(
-                f,
-                "what follows #s= is not a situation this page reads ({why}); ask for the link again"
-            ),
-            Self::NoVersion => f.write_str(
-                "the link's situation has no version \"v\": it was not made by this page; ask for a link made with Copy link",
-            ),
-            Self::Version(v) => write!(
-                f,
-                "the link's situation is version {v}, and this page reads version {VERSION}: open it with the reachlab that made it, or ask for a new link"
-            ),
-        }
+        };
+        f.write_str(&text)
+    }
+}
+
+/// A number from a link as a message quotes it: as written (Rust's shortest form, which reads
+/// back the same), with the page's decimal separator (`1,5` in Indonesian).
+fn shown(value: impl fmt::Display) -> String {
+    let text = value.to_string();
+    let decimal = with_active(|a| a.numbers.decimal);
+    if decimal == '.' {
+        text
+    } else {
+        text.replace('.', decimal.encode_utf8(&mut [0; 4]))
     }
 }
 
@@ -317,42 +322,34 @@ pub enum PartError {
 
 impl fmt::Display for PartError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Arm(e) => write!(f, "its arm is not one the page can use ({e}): the paper's arm is shown"),
-            Self::Target([x, y, z]) => write!(
-                f,
-                "its target ({x}, {y}, {z}) cm is not three numbers within ±{MAX_COORDINATE_CM} cm: the opening target is shown"
+        let text = match self {
+            Self::Arm(e) => t_with("share.part_arm", &[("error", e)]),
+            Self::Target([x, y, z]) => t_with(
+                "share.part_target",
+                &[
+                    ("x", &shown(x)),
+                    ("y", &shown(y)),
+                    ("z", &shown(z)),
+                    ("max", &shown(MAX_COORDINATE_CM)),
+                ],
             ),
-            Self::Pitch(p) => write!(
-                f,
-                "its tool pitch {p}° is not a number within ±{MAX_PITCH_DEG}°: auto pitch is used"
+            Self::Pitch(p) => t_with(
+                "share.part_pitch",
+                &[("pitch", &shown(p)), ("max", &shown(MAX_PITCH_DEG))],
             ),
-            Self::Map(name) => write!(
-                f,
-                "its map “{name}” is not one of sensitivity, dexterity, predicted: the sensitivity map is shown"
-            ),
-            Self::View => f.write_str(
-                "its 3D view has an angle, distance or focus out of range: the opening view is shown",
-            ),
-            Self::LessonId(id) => write!(
-                f,
-                "its lesson id “{id}” is not a lesson's id (lowercase letters, digits, - and _): no lesson is opened"
-            ),
-            Self::NoSuchLesson(id) => write!(
-                f,
-                "its lesson “{id}” is not one this page ships (a link carries only shipped lessons): no lesson is opened"
-            ),
+            Self::Map(name) => t_with("share.part_map", &[("name", name)]),
+            Self::View => t("share.part_view"),
+            Self::LessonId(id) => t_with("share.part_lesson_id", &[("id", id)]),
+            Self::NoSuchLesson(id) => t_with("share.part_no_such_lesson", &[("id", id)]),
             Self::LessonStep { id, step, steps } => match steps {
-                Some(n) => write!(
-                    f,
-                    "its lesson “{id}” has {n} steps, not a step {step}: the lesson opens at its first step"
+                Some(n) => t_with(
+                    "share.part_lesson_steps",
+                    &[("id", id), ("steps", n), ("step", step)],
                 ),
-                None => write!(
-                    f,
-                    "its lesson step {step} of “{id}” is not a step number (from 1): no lesson is opened"
-                ),
+                None => t_with("share.part_lesson_step", &[("id", id), ("step", step)]),
             },
-        }
+        };
+        f.write_str(&text)
     }
 }
 

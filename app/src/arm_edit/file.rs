@@ -18,6 +18,8 @@ use core::fmt;
 use ik_core::Arm;
 use ik_core::arm::{ARM_FILE_VERSION, ArmError, ArmFile, ArmFileVersion, NewerVersion};
 
+use crate::i18n::t_with;
+
 /// The largest arm file the page reads (bytes): 1 MB. An exported arm is under 2 KB; a larger
 /// file is refused before it is read, so a stray video or log never reaches the parser.
 pub const MAX_FILE_BYTES: usize = 1_000_000;
@@ -165,16 +167,13 @@ pub enum FileError {
 impl fmt::Display for FileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::TooLarge(bytes) => write!(
-                f,
-                "it is {bytes} bytes, larger than the 1 MB ({MAX_FILE_BYTES} bytes) an arm file may be; an exported arm is under 2 KB"
-            ),
+            Self::TooLarge(bytes) => f.write_str(&t_with(
+                "arm.file_too_large",
+                &[("bytes", bytes), ("max", &MAX_FILE_BYTES)],
+            )),
             Self::Newer(e) => e.fmt(f),
-            Self::Syntax(e) => write!(
-                f,
-                "not an arm file: {e}; export an arm from this panel, or run `reachlab arm`, for a complete example to edit"
-            ),
-            Self::Arm(e) => write!(f, "not a usable arm: {e}"),
+            Self::Syntax(e) => f.write_str(&t_with("arm.file_not_arm_file", &[("error", e)])),
+            Self::Arm(e) => f.write_str(&t_with("arm.file_not_usable", &[("error", e)])),
         }
     }
 }
@@ -247,9 +246,7 @@ pub fn restore(saved: Option<&str>) -> (Arm, Option<FileError>) {
 /// What the panel says when the saved arm could not be used.
 #[must_use]
 pub fn restore_notice(error: &FileError) -> String {
-    format!(
-        "The arm saved in this browser could not be used ({error}), so the page opened with the paper's arm. Your next change replaces the saved copy."
-    )
+    t_with("arm.restore_notice", &[("error", error)])
 }
 
 #[cfg(test)]

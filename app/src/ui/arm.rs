@@ -14,6 +14,7 @@ use web_sys::HtmlInputElement;
 use crate::arm_edit::{
     self, ArmForm, EditError, FILE_NAME, Field, JOINTS, LENGTHS, Row, STORAGE_KEY, short,
 };
+use crate::i18n::{parse_number, t, t_with};
 
 use super::context::SharedVisit;
 use super::files::storage;
@@ -29,10 +30,10 @@ pub fn saved_arm() -> (Arm, Option<String>) {
 
 /// Keeps `arm` in this browser as the CLI's arm file.
 fn save(arm: &Arm) -> Result<(), String> {
-    let refused = "This browser did not keep the arm (its local storage is off or full): the edits last until the page is closed. Export keeps them in a file.";
-    let s = storage().ok_or_else(|| refused.to_owned())?;
+    let refused = || t("arm.save_refused");
+    let s = storage().ok_or_else(refused)?;
     s.set_item(STORAGE_KEY, &arm_edit::to_file(arm))
-        .map_err(|_| refused.to_owned())
+        .map_err(|_| refused())
 }
 
 /// Hands the arm file `text` to the browser as a download named `name`.
@@ -61,17 +62,22 @@ fn row_key(row: Row) -> &'static str {
 }
 
 /// What an `input` event on `field`'s box or slider does: the text goes into the form, and a
-/// slider's also into the box (`rewrite`). The box never rewrites itself: a number box's value
-/// reads "" or "3" while "-" or "3." is being typed, and writing that back would eat the keystroke.
+/// slider's also into the box (`rewrite`), written in the page's number style (`12,5` in
+/// Indonesian; the slider's own value is always `12.5`). The box never rewrites itself: writing
+/// back what is being typed ("-", "3,") would move the caret or eat the keystroke.
 fn on_input(
     field: Field,
     enter: impl Fn(Field, String) + Copy + 'static,
     rewrite: Option<Trigger>,
 ) -> impl Fn(leptos::ev::Event) + Copy + 'static {
     move |ev| {
-        enter(field, event_target_value(&ev));
-        if let Some(box_text) = rewrite {
-            box_text.notify();
+        let text = event_target_value(&ev);
+        match rewrite {
+            Some(box_text) => {
+                enter(field, arm_edit::shown(parse_number(&text)));
+                box_text.notify();
+            }
+            None => enter(field, text),
         }
     }
 }
@@ -88,14 +94,13 @@ fn number_field(
     enter: impl Fn(Field, String) + Copy + Send + Sync + 'static,
 ) -> impl IntoView {
     let id = field.id();
-    let label = field.label();
     let range = move || form.with(|f| field.slider(f.start()));
     view! {
         <div class="field has-slider">
-            <label for=id>{label}</label>
+            <label for=id>{move || field.label()}</label>
             <input
                 id=id
-                type="number"
+                type="text"
                 inputmode="decimal"
                 step=field.step().to_string()
                 prop:value=move || {
@@ -119,7 +124,7 @@ fn number_field(
                 step=field.step().to_string()
                 min=move || short(range().0)
                 max=move || short(range().1)
-                aria-label=format!("{label} slider")
+                aria-label=move || t_with("arm.slider", &[("label", &field.label())])
                 prop:value=move || arm.with(|a| short(field.value(a)))
                 on:input=on_input(field, enter, Some(rewrite))
             />
@@ -221,7 +226,7 @@ pub fn ArmPanel(
     let on_export = move |_| {
         let text = arm.with_untracked(arm_edit::to_file);
         match download(FILE_NAME, &text) {
-            Ok(()) => say(false, Some(format!("Exported {FILE_NAME}."))),
+            Ok(()) => say(false, Some(t_with("arm.exported", &[("name", &FILE_NAME)]))),
             Err(why) => say(true, Some(why)),
         }
     };
@@ -248,15 +253,16 @@ pub fn ArmPanel(
                     .and_then(|t| t.as_string())
                 {
                     Some(text) => arm_edit::from_file(&text).map_err(|e| e.to_string()),
-                    None => Err("the browser could not read it".to_owned()),
+                    None => Err(t("files.unreadable")),
                 },
             };
             match read {
-                Ok(next) => replace(next, Some(format!("Imported {name}."))),
+                Ok(next) => replace(next, Some(t_with("arm.imported", &[("name", &name)]))),
                 Err(why) => say(
                     true,
-                    Some(format!(
-                        "Could not import {name}: {why}. The arm is unchanged."
+                    Some(t_with(
+                        "arm.import_failed",
+                        &[("name", &name), ("why", &why)],
                     )),
                 ),
             }
@@ -280,11 +286,11 @@ pub fn ArmPanel(
         let limits = JOINTS
             .iter()
             .map(|&joint| {
-                let title = match joint {
-                    Joint::Base => "Base limits",
-                    Joint::Shoulder => "Shoulder limits",
-                    Joint::Elbow => "Elbow limits",
-                    _ => "Wrist pitch limits",
+                let title = move || match joint {
+                    Joint::Base => t("arm.limits_base"),
+                    Joint::Shoulder => t("arm.limits_shoulder"),
+                    Joint::Elbow => t("arm.limits_elbow"),
+                    _ => t("arm.limits_wrist_pitch"),
                 };
                 view! {
                     <div class="arm-row arm-joint" role="group" aria-label=title>
@@ -297,11 +303,11 @@ pub fn ArmPanel(
             .collect::<Vec<_>>();
         view! {
             <fieldset class="arm-lengths">
-                <legend>"Lengths"</legend>
+                <legend>{move || t("arm.lengths")}</legend>
                 {lengths}
             </fieldset>
             <fieldset class="arm-limits">
-                <legend>"Joint limits"</legend>
+                <legend>{move || t("arm.joint_limits")}</legend>
                 {limits}
             </fieldset>
         }
@@ -309,13 +315,13 @@ pub fn ArmPanel(
 
     view! {
         <section class="card arm-panel" id="arm-panel" aria-labelledby="arm-title">
-            <h2 id="arm-title">"The arm"</h2>
+            <h2 id="arm-title">{move || t("arm.title")}</h2>
             <p class="explain">
-                "Change the arm and see what it can do: make a link longer, raise the shoulder or narrow a joint's range, and the 3D view, the solution and the workspace maps follow while you drag. Lengths are in centimetres, limits in degrees; a limit's slider ends where its servo's travel does. The arm is kept in this browser, and Export saves it as "
+                {move || t("arm.explain_start")}
                 <code>{FILE_NAME}</code>
-                ", the file "
+                {move || t("arm.explain_middle")}
                 <code>"reachlab --arm arm.json"</code>
-                " reads."
+                {move || t("arm.explain_end")}
             </p>
             <div class="arm-fields">{fields}</div>
             <p class="explain" id="arm-sag" hidden=move || arm.with(|a| a.sag.is_none())>
@@ -324,13 +330,13 @@ pub fn ArmPanel(
             {row_error(None, problem)}
             <div class="arm-actions">
                 <button type="button" id="arm-reset" on:click=on_reset>
-                    "Reset to the paper's arm"
+                    {move || t("arm.reset")}
                 </button>
                 <button type="button" id="arm-export" on:click=on_export>
-                    "Export arm.json"
+                    {move || t("arm.export")}
                 </button>
                 <label class="arm-import" for="arm-import">
-                    "Import an arm file"
+                    {move || t("arm.import")}
                 </label>
                 <input id="arm-import" type="file" accept=".json,application/json" on:change=on_import />
             </div>

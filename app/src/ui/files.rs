@@ -5,6 +5,8 @@ use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 use web_sys::{HtmlAnchorElement, HtmlInputElement};
 
+use crate::i18n::{number, t, t_with};
+
 /// The browser's `localStorage`, when the page may use it.
 pub fn storage() -> Option<web_sys::Storage> {
     window().local_storage().ok().flatten()
@@ -24,7 +26,7 @@ pub fn download(name: &str, mime: &str, text: &str) -> Result<(), String> {
 /// # Errors
 /// The words for a person when the browser did not start it.
 pub fn download_url(name: &str, url: &str) -> Result<(), String> {
-    let failed = || format!("The browser did not start the download of {name}.");
+    let failed = || t_with("files.download_failed", &[("name", &name)]);
     let anchor: HtmlAnchorElement = document()
         .create_element("a")
         .map_err(|_| failed())?
@@ -50,17 +52,17 @@ pub fn chosen(ev: &leptos::ev::Event) -> Option<web_sys::File> {
 /// it is in memory; unreadable).
 pub async fn text_of(file: &web_sys::File, max_bytes: f64) -> Result<String, String> {
     if file.size() > max_bytes {
-        return Err(format!(
-            "it is {:.0} KB, larger than the {:.0} KB a file here may be",
-            file.size() / 1024.0,
-            max_bytes / 1024.0
+        let kb = |bytes: f64| number((bytes / 1024.0) as f32, 0);
+        return Err(t_with(
+            "files.too_large",
+            &[("size", &kb(file.size())), ("max", &kb(max_bytes))],
         ));
     }
     wasm_bindgen_futures::JsFuture::from(file.text())
         .await
         .ok()
         .and_then(|t| t.as_string())
-        .ok_or_else(|| "the browser could not read it".to_owned())
+        .ok_or_else(|| t("files.unreadable"))
 }
 
 /// The text at `url` (relative to the page), fetched.
@@ -71,21 +73,22 @@ pub async fn fetch_text(url: &str) -> Result<String, String> {
     let promise = window().fetch_with_str(url);
     let response = wasm_bindgen_futures::JsFuture::from(promise)
         .await
-        .map_err(|_| {
-            format!(
-                "could not fetch {url} (offline, or the server does not allow this page to read it)"
-            )
-        })?;
+        .map_err(|_| t_with("files.fetch_failed", &[("url", &url)]))?;
     let response: web_sys::Response = response
         .dyn_into()
-        .map_err(|_| format!("{url} gave no response"))?;
+        .map_err(|_| t_with("files.no_response", &[("url", &url)]))?;
     if !response.ok() {
-        return Err(format!("{url} answered HTTP {}", response.status()));
+        return Err(t_with(
+            "files.http_status",
+            &[("url", &url), ("status", &response.status())],
+        ));
     }
-    let text = response.text().map_err(|_| format!("{url} has no text"))?;
+    let text = response
+        .text()
+        .map_err(|_| t_with("files.no_text", &[("url", &url)]))?;
     wasm_bindgen_futures::JsFuture::from(text)
         .await
         .ok()
         .and_then(|t| t.as_string())
-        .ok_or_else(|| format!("{url} has no text"))
+        .ok_or_else(|| t_with("files.no_text", &[("url", &url)]))
 }

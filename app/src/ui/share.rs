@@ -29,6 +29,7 @@ use super::context::{
     PageArm, PageCamera, PageLesson, PageMap, PageRequest, PlaceTarget, ReplaceArm, SharedVisit,
 };
 use super::files::storage;
+use crate::i18n::{t, t_with};
 use crate::share::{self, LinkError, MAX_HASH_BYTES, Orbit, Shared};
 use crate::state::PitchMode;
 
@@ -98,9 +99,7 @@ fn show_target(place: PlaceTarget, map: RwSignal<MapMode>, shared: &Shared) {
 fn keep(shared: &Shared) -> Result<(), String> {
     storage()
         .and_then(|s| s.set_item(SITUATION_KEY, &share::kept_text(shared)).ok())
-        .ok_or_else(|| {
-            "This browser did not keep the target (its storage is off or full).".to_owned()
-        })
+        .ok_or_else(|| t("share.storage_refused"))
 }
 
 /// The bar: Copy link, the link, and the notice of a visit or of a kept record that would not
@@ -124,9 +123,7 @@ pub fn ShareBar() -> impl IntoView {
         match share::read_kept(&text) {
             Ok(own) => show_target(place, map, &own),
             Err(why) => {
-                own_problem.set(Some(format!(
-                    "The target saved in this browser could not be used ({why}), so the page opened at the opening target. Your next change replaces it."
-                )));
+                own_problem.set(Some(t_with("share.own_damaged", &[("why", &why)])));
                 state.set("damaged");
             }
         }
@@ -175,19 +172,17 @@ pub fn ShareBar() -> impl IntoView {
             .get_untracked()
             .then(|| lesson.shown.get_untracked())
             .flatten();
-        let (lesson_at, extra) = match shown {
+        // Whether the lesson open is a teacher's own, which the link leaves out.
+        let (lesson_at, teachers) = match shown {
             Some(l) if l.shipped => (
                 Some(share::LessonAt {
                     id: l.id,
                     step: l.step + 1,
                 }),
-                "",
+                false,
             ),
-            Some(_) => (
-                None,
-                " The lesson open is a teacher's own, which a link cannot carry (only the shipped lessons): the link leaves it out; hand out its file or a ?lesson= link for it.",
-            ),
-            None => (None, ""),
+            Some(_) => (None, true),
+            None => (None, false),
         };
         let shared = Shared {
             arm: arm.get_untracked(),
@@ -199,29 +194,33 @@ pub fn ShareBar() -> impl IntoView {
                 .map_or_else(Orbit::opening, |c| Orbit::of(&c)),
             lesson: lesson_at,
         };
-        said.set(Some("Making the link…".to_owned()));
+        said.set(Some(t("share.making")));
         wasm_bindgen_futures::spawn_local(async move {
             let url = format!("{}{}", page_address(), link_for(shared).await);
             link.set(Some(url.clone()));
             let first = if copy(&url).await {
-                "Copied the link: it opens this situation (the arm, the target, the pitch, the map, the view and the lesson step)."
+                t("share.copied")
             } else {
-                "This browser did not let the page copy: select the link below and copy it."
+                t("share.copy_refused")
             };
-            said.set(Some(format!("{first}{extra}")));
+            said.set(Some(if teachers {
+                format!("{first} {}", t("share.teachers_lesson_left_out"))
+            } else {
+                first
+            }));
         });
     };
 
     view! {
         <div class="share-bar" id="share-bar">
             <button type="button" id="share-copy" class="view-button" on:click=on_copy>
-                "Copy link"
+                {move || t("share.copy")}
             </button>
             <span id="share-said" class="share-said" role="status">
                 {move || said.get()}
             </span>
             <label class="share-link" hidden=move || link.with(Option::is_none)>
-                <span class="visually-hidden">"Link to this situation"</span>
+                <span class="visually-hidden">{move || t("share.link_label")}</span>
                 <input
                     id="share-link"
                     type="text"
@@ -272,9 +271,7 @@ fn visit_body(hash: Hash, state: RwSignal<&'static str>) -> AnyView {
         None => return ().into_any(),
         Some(Err(e)) => {
             state.set("refused");
-            let text = format!(
-                "This link's situation could not be opened: {e}. Your own situation is shown, and nothing was saved."
-            );
+            let text = move || t_with("share.refused", &[("error", &e)]);
             return view! { <p class="lab-notice fault">{text}</p> }.into_any();
         }
         Some(Ok(opened)) => opened,
@@ -310,9 +307,9 @@ fn visit_body(hash: Hash, state: RwSignal<&'static str>) -> AnyView {
     };
     let text = move || {
         if kept.get() {
-            "Kept: the shared situation is now your own, saved in this browser (the arm, the target, the pitch, the map and the lesson step; the view is not kept)."
+            t("share.kept")
         } else {
-            "Opened a shared situation — your own is kept; Keep this to make it yours."
+            t("share.opened")
         }
     };
     let problems = move || {
@@ -329,10 +326,10 @@ fn visit_body(hash: Hash, state: RwSignal<&'static str>) -> AnyView {
         </ul>
         <p class="share-actions" hidden=move || kept.get()>
             <button type="button" id="share-keep" class="view-button" on:click=on_keep>
-                "Keep this"
+                {move || t("share.keep")}
             </button>
             <button type="button" id="share-mine" class="view-button" on:click=on_mine>
-                "Back to mine"
+                {move || t("share.mine")}
             </button>
         </p>
     }
