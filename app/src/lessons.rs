@@ -12,6 +12,8 @@ use ik_core::lesson::{Lesson, LessonError, LessonIndex, MapMode, Situation};
 use ik_core::{Arm, IkError, Joints, Solution, Solver, Target};
 use serde::{Deserialize, Serialize};
 
+use crate::i18n::t_with;
+
 /// The shipped lessons' files, by id (the index gives the order).
 const SHIPPED: [(&str, &str); 7] = [
     (
@@ -62,14 +64,14 @@ pub fn shipped() -> Vec<Lesson> {
         .collect()
 }
 
-/// A teacher's lesson file read, or why not (the reason with its line and column).
+/// A teacher's lesson file read, or why not (the reason with its line and column), in the page's
+/// language around the reader's own (English) words.
 ///
 /// # Errors
 /// The reader's [`LessonError`], in words for the page.
 pub fn read_teachers(text: &str, from: &str) -> Result<Lesson, String> {
-    Lesson::from_json(text).map_err(|e: LessonError| {
-        format!("{from} is not a lesson the page can use: {e}. The lesson shown stays.")
-    })
+    Lesson::from_json(text)
+        .map_err(|e: LessonError| t_with("lessons.not_a_lesson", &[("from", &from), ("why", &e)]))
 }
 
 /// What the page is showing, as a lesson's check sees it: `solved` is the page's own solve of
@@ -122,11 +124,11 @@ impl Progress {
     /// The reason in words.
     pub fn restore(text: &str) -> Result<Self, String> {
         let p: Self = serde_json::from_str(text)
-            .map_err(|e| format!("the kept progress does not read ({e})"))?;
+            .map_err(|e| t_with("lessons.progress_unreadable", &[("why", &e)]))?;
         if p.version != PROGRESS_VERSION {
-            return Err(format!(
-                "the kept progress is version {}, this page reads {PROGRESS_VERSION}",
-                p.version
+            return Err(t_with(
+                "lessons.progress_version",
+                &[("version", &p.version), ("reads", &PROGRESS_VERSION)],
             ));
         }
         Ok(p)
@@ -192,6 +194,89 @@ mod tests {
         for id in &index.lessons {
             assert!(SHIPPED.iter().any(|(n, _)| n == id), "{id} is not embedded");
         }
+    }
+
+    /// Every text of a lesson, each named by where it is (`step 2 hint`).
+    fn texts(lesson: &Lesson) -> Vec<(String, &ik_core::lesson::Text)> {
+        let mut all = vec![("title".to_owned(), &lesson.title)];
+        all.extend(lesson.summary.iter().map(|t| ("summary".to_owned(), t)));
+        for (i, s) in lesson.steps.iter().enumerate() {
+            let n = i + 1;
+            all.push((format!("step {n} explanation"), &s.explanation));
+            all.push((format!("step {n} task"), &s.task));
+            all.push((format!("step {n} hint"), &s.hint));
+            if let Some(q) = &s.question {
+                all.push((format!("step {n} question prompt"), &q.prompt));
+                for c in &q.choices {
+                    all.push((format!("step {n} choice {:?}", c.id), &c.text));
+                }
+            }
+        }
+        all
+    }
+
+    /// The page's languages besides English that `text` lacks.
+    fn lacking(text: &ik_core::lesson::Text) -> Vec<&'static str> {
+        crate::i18n::Language::ALL
+            .iter()
+            .map(|l| l.code())
+            .filter(|&code| code != "en" && !text.languages().any(|have| have == code))
+            .collect()
+    }
+
+    #[test]
+    fn every_shipped_lesson_has_every_text_in_every_language_of_the_page() {
+        let mut faults = Vec::new();
+        for (name, json) in SHIPPED {
+            let lesson = Lesson::from_json(json)
+                .unwrap_or_else(|e| panic!("{name}.json does not read: {e}"));
+            let texts = texts(&lesson);
+            assert!(texts.len() > 4, "{name}: only {} texts found", texts.len());
+            for (place, text) in texts {
+                let missing = lacking(text);
+                if !missing.is_empty() {
+                    faults.push(format!("{name}.json, {place}: no {}", missing.join(", ")));
+                }
+                for code in ["id", "es"] {
+                    // Numbers and unit symbols ("1500 µs") read the same in every language.
+                    let words = text
+                        .en()
+                        .split_whitespace()
+                        .any(|w| w.chars().filter(|c| c.is_alphabetic()).count() > 2);
+                    if words && !missing.contains(&code) && text.get(code) == text.en() {
+                        faults.push(format!(
+                            "{name}.json, {place}: the {code} text is the English one"
+                        ));
+                    }
+                }
+            }
+        }
+        assert!(
+            faults.is_empty(),
+            "shipped lessons lacking a language:\n{}",
+            faults.join("\n")
+        );
+        // The check itself finds a text in one language only.
+        let plain = Lesson::from_json(
+            r#"{"format": "reachlab lesson", "version": 1, "id": "x",
+                "title": {"en": "T", "id": "J", "es": "T2"},
+                "steps": [{"explanation": "e", "task": {"en": "t", "es": "t"}, "hint": "h",
+                           "check": {"quantity": "reachable", "is": true}}]}"#,
+        )
+        .unwrap();
+        let found: Vec<_> = texts(&plain)
+            .into_iter()
+            .map(|(place, t)| (place, lacking(t)))
+            .filter(|(_, l)| !l.is_empty())
+            .collect();
+        assert_eq!(
+            found,
+            vec![
+                ("step 1 explanation".to_owned(), vec!["id", "es"]),
+                ("step 1 task".to_owned(), vec!["id"]),
+                ("step 1 hint".to_owned(), vec!["id", "es"]),
+            ]
+        );
     }
 
     #[test]

@@ -20,6 +20,7 @@ use super::context::{
     SharedVisit,
 };
 use super::files::{chosen, fetch_text, storage, text_of};
+use crate::i18n::{self, t, t_with};
 use crate::lessons::{self, Progress};
 use crate::share;
 
@@ -56,7 +57,7 @@ pub fn LessonsPanel() -> impl IntoView {
     };
     view! {
         <section class="card lessons" id="lessons" aria-labelledby="lessons-title">
-            <h2 id="lessons-title">"Lessons"</h2>
+            <h2 id="lessons-title">{move || t("lessons.title")}</h2>
             <details
                 id="lessons-details"
                 prop:open=move || open.get()
@@ -69,8 +70,8 @@ pub fn LessonsPanel() -> impl IntoView {
                     }
                 }
             >
-                <summary>"Guided lessons with checks: the workspace, limits, pitch, branches, error, pulses"</summary>
-                <Suspense fallback=|| view! { <p class="link-note">"Loading the lessons…"</p> }>
+                <summary>{move || t("lessons.summary")}</summary>
+                <Suspense fallback=|| view! { <p class="link-note">{move || t("lessons.loading")}</p> }>
                     {body}
                 </Suspense>
             </details>
@@ -78,23 +79,25 @@ pub fn LessonsPanel() -> impl IntoView {
     }
 }
 
-/// The progress the browser kept, and what to say about it.
+/// The progress the browser kept, and what to say about it (in the language the page has now:
+/// read untracked, so a change of language does not run the panel's body again).
 fn restored() -> (Progress, Option<String>) {
     let Some(text) = storage().and_then(|s| s.get_item(PROGRESS_KEY).ok().flatten()) else {
         return (Progress::default(), None);
     };
-    match Progress::restore(&text) {
+    match untrack(|| Progress::restore(&text)) {
         Ok(p) => (p, None),
         Err(why) => {
             if let Some(s) = storage() {
                 let _ = s.set_item(DAMAGED_KEY, &text);
             }
-            (
-                Progress::default(),
-                Some(format!(
-                    "Starting the lessons afresh: {why}. The old record is kept aside ({DAMAGED_KEY})."
-                )),
-            )
+            let said = untrack(|| {
+                t_with(
+                    "lessons.progress_afresh",
+                    &[("why", &why), ("key", &DAMAGED_KEY)],
+                )
+            });
+            (Progress::default(), Some(said))
         }
     }
 }
@@ -102,9 +105,7 @@ fn restored() -> (Progress, Option<String>) {
 fn keep(progress: &Progress) -> Result<(), String> {
     storage()
         .and_then(|s| s.set_item(PROGRESS_KEY, &progress.to_text()).ok())
-        .ok_or_else(|| {
-            "This browser did not keep the progress (its storage is off or full).".to_owned()
-        })
+        .ok_or_else(|| untrack(|| t("lessons.progress_not_kept")))
 }
 
 /// The `lesson` parameter of the page's address, if any.
@@ -129,7 +130,8 @@ fn lessons_body() -> AnyView {
     let shipped_count = all.len();
     let mut said = None;
     if let Some(text) = storage().and_then(|s| s.get_item(TEACHER_KEY).ok().flatten()) {
-        match lessons::read_teachers(&text, "The kept teacher's lesson") {
+        let from = untrack(|| t("lessons.kept_teachers_lesson"));
+        match untrack(|| lessons::read_teachers(&text, &from)) {
             Ok(l) => all.push(l),
             Err(e) => said = Some((true, e)),
         }
@@ -185,11 +187,7 @@ fn lessons_body() -> AnyView {
         {
             arm_before.set_value(None);
             replace_arm.set(before);
-            notice.set(Some((
-                false,
-                "The arm's joint ranges are back as they were before the last lesson changed them."
-                    .to_owned(),
-            )));
+            notice.set(Some((false, untrack(|| t("lessons.ranges_back")))));
         }
     };
 
@@ -313,22 +311,24 @@ fn lessons_body() -> AnyView {
         if let Some(s) = storage() {
             let _ = s.set_item(TEACHER_KEY, &text);
         }
-        let title = lesson.title.en().to_owned();
+        let title = untrack(|| lesson.title.get(i18n::language().code()).to_owned());
         lessons.update(|l| {
             l.truncate(shipped_count);
             l.push(lesson);
         });
         current.set(shipped_count);
-        notice.set(Some((false, format!("Opened “{title}” from {from}."))));
+        let said = untrack(|| t_with("lessons.opened", &[("title", &title), ("from", &from)]));
+        notice.set(Some((false, said)));
         let id = id();
         restore_arm(&id);
         let at = progress.with_untracked(|p| p.of(&id).step);
         go_to(at);
     };
-    let take = move |text: String, from: String| match lessons::read_teachers(&text, &from) {
-        Ok(l) => adopt(l, text, from),
-        Err(e) => notice.set(Some((true, e))),
-    };
+    let take =
+        move |text: String, from: String| match untrack(|| lessons::read_teachers(&text, &from)) {
+            Ok(l) => adopt(l, text, from),
+            Err(e) => notice.set(Some((true, e))),
+        };
     let on_import = move |ev: leptos::ev::Event| {
         let Some(file) = chosen(&ev) else {
             return;
@@ -339,7 +339,9 @@ fn lessons_body() -> AnyView {
                 Ok(text) => take(text, name),
                 Err(why) => notice.set(Some((
                     true,
-                    format!("Could not read {name}: {why}. The lesson shown stays."),
+                    untrack(|| {
+                        t_with("lessons.file_unreadable", &[("name", &name), ("why", &why)])
+                    }),
                 ))),
             }
         });
@@ -349,13 +351,16 @@ fn lessons_body() -> AnyView {
         if u.trim().is_empty() {
             return;
         }
-        notice.set(Some((false, format!("Fetching {u}…"))));
+        notice.set(Some((
+            false,
+            untrack(|| t_with("lessons.fetching", &[("url", &u)])),
+        )));
         wasm_bindgen_futures::spawn_local(async move {
             match fetch_text(u.trim()).await {
                 Ok(text) => take(text, u),
                 Err(why) => notice.set(Some((
                     true,
-                    format!("Could not open the lesson: {why}. The lesson shown stays."),
+                    untrack(|| t_with("lessons.url_unreadable", &[("why", &why)])),
                 ))),
             }
         });
@@ -370,20 +375,23 @@ fn lessons_body() -> AnyView {
         go_to(0);
     };
 
+    // The lessons by title, in the page's language (tracked: a change of language redraws them).
     let options = move || {
+        let code = i18n::language().code();
+        let mark = t("lessons.teachers_mark");
         lessons.with(|l| {
             l.iter()
                 .enumerate()
                 .map(|(i, x)| {
                     let done = progress.with(|p| p.passed(&x.id, x.steps.len()));
                     let mark = if i >= shipped_count {
-                        " (teacher's)"
+                        mark.as_str()
                     } else {
                         ""
                     };
                     view! {
                         <option value=i.to_string() selected=move || current.get() == i>
-                            {format!("{}{mark} — {done}/{}", x.title.en(), x.steps.len())}
+                            {format!("{}{mark} — {done}/{}", x.title.get(code), x.steps.len())}
                         </option>
                     }
                 })
@@ -413,7 +421,9 @@ fn lessons_body() -> AnyView {
             })
             .collect::<Vec<_>>()
     };
+    // The step shown, in the page's language (tracked: a change of language redraws it).
     let shown = move || {
+        let code = i18n::language().code();
         let l = lesson()?;
         let i = step();
         let s = l.steps.get(i)?.clone();
@@ -433,27 +443,27 @@ fn lessons_body() -> AnyView {
                                 prop:checked=move || answer.with(|a| a.as_deref() == Some(picked.as_str()))
                                 on:change=move |_| answer.set(Some(cid.clone()))
                             />
-                            {c.text.en().to_owned()}
+                            {c.text.get(code).to_owned()}
                         </label>
                     }
                 })
                 .collect::<Vec<_>>();
             view! {
                 <fieldset class="lesson-question" id="lesson-question">
-                    <legend>{q.prompt.en().to_owned()}</legend>
+                    <legend>{q.prompt.get(code).to_owned()}</legend>
                     {choices}
                 </fieldset>
             }
         });
         Some(view! {
             <p class="lesson-summary" hidden=i != 0 || l.summary.is_none()>
-                {l.summary.as_ref().map(|t| t.en().to_owned())}
+                {l.summary.as_ref().map(|text| text.get(code).to_owned())}
             </p>
-            <p id="lesson-explanation" class="lesson-explanation">{s.explanation.en().to_owned()}</p>
-            <p id="lesson-task" class="lesson-task"><strong>"Task: "</strong>{s.task.en().to_owned()}</p>
+            <p id="lesson-explanation" class="lesson-explanation">{s.explanation.get(code).to_owned()}</p>
+            <p id="lesson-task" class="lesson-task"><strong>{t("lessons.task")}</strong>{s.task.get(code).to_owned()}</p>
             {question}
             <p id="lesson-hint" class="lesson-hint" hidden=move || tries.get() == 0 || outcome.with(|o| o.as_ref().is_some_and(|o| o.passed))>
-                <strong>"Hint: "</strong>{s.hint.en().to_owned()}
+                <strong>{t("lessons.hint")}</strong>{s.hint.get(code).to_owned()}
             </p>
         })
     };
@@ -461,11 +471,11 @@ fn lessons_body() -> AnyView {
         outcome.with(|o| {
             o.as_ref().map(|o| {
                 if o.passed {
-                    "Done! That is right.".to_owned()
+                    t("lessons.passed")
                 } else {
                     match &o.miss {
-                        Some(m) => format!("Not yet. What the check saw: {m}."),
-                        None => "Not yet.".to_owned(),
+                        Some(m) => t_with("lessons.not_yet_saw", &[("miss", m)]),
+                        None => t("lessons.not_yet"),
                     }
                 }
             })
@@ -477,27 +487,27 @@ fn lessons_body() -> AnyView {
         <div class="lessons-body" id="lessons-body">
             <div class="lesson-pick">
                 <label>
-                    <span>"Lesson "</span>
+                    <span>{move || t("lessons.lesson")}</span>
                     <select id="lesson-select" on:change=on_select>{options}</select>
                 </label>
                 <button type="button" id="lesson-reset" class="link-button" on:click=on_reset>
-                    "Start the lesson again"
+                    {move || t("lessons.reset")}
                 </button>
             </div>
-            <ol class="lesson-steps" id="lesson-steps" aria-label="Steps">{step_buttons}</ol>
+            <ol class="lesson-steps" id="lesson-steps" aria-label=move || t("lessons.steps")>{step_buttons}</ol>
             <div class="lesson-step" id="lesson-step" aria-live="polite">{shown}</div>
             <div class="lab-actions">
                 <button type="button" id="lesson-check" class="link-button" on:click=on_check>
-                    "Check"
+                    {move || t("lessons.check")}
                 </button>
                 <button type="button" id="lesson-setup" class="link-button" on:click=move |_| set_up(step())>
-                    "Set the step up again"
+                    {move || t("lessons.setup_again")}
                 </button>
                 <button type="button" id="lesson-prev" class="link-button" disabled=move || step() == 0 on:click=move |_| go_to(step().saturating_sub(1))>
-                    "Back"
+                    {move || t("lessons.back")}
                 </button>
                 <button type="button" id="lesson-next" class="link-button" disabled=last on:click=move |_| go_to(step() + 1)>
-                    "Next step"
+                    {move || t("lessons.next")}
                 </button>
             </div>
             <p
@@ -510,24 +520,24 @@ fn lessons_body() -> AnyView {
                 {result_text}
             </p>
             <details class="lesson-teacher">
-                <summary>"For teachers: open your own lesson"</summary>
+                <summary>{move || t("lessons.teachers")}</summary>
                 <p class="link-note">
-                    "A lesson is a JSON file (the format is in the repository's docs/LESSONS.md; "
+                    {move || t("lessons.teachers_note_format")}
                     <code>"reachlab lesson check FILE"</code>
-                    " checks one). Open it from a file, from a URL, or hand students a link to this page with "
+                    {move || t("lessons.teachers_note_open")}
                     <code>"?lesson=URL"</code>
-                    "."
+                    {move || t("lessons.teachers_note_end")}
                 </p>
                 <label class="lab-file">
-                    "Import a lesson file"
+                    {move || t("lessons.import")}
                     <input id="lesson-import" type="file" accept=".json,application/json" on:change=on_import />
                 </label>
                 <label class="lab-box">
-                    <span>"Lesson URL"</span>
+                    <span>{move || t("lessons.url")}</span>
                     <input id="lesson-url" type="url" prop:value=move || url.get() on:input=move |ev| url.set(event_target_value(&ev)) />
                 </label>
                 <button type="button" id="lesson-open-url" class="link-button" on:click=move |_| open_url(url.get_untracked())>
-                    "Open"
+                    {move || t("lessons.open")}
                 </button>
             </details>
             <p
