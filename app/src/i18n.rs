@@ -6,10 +6,15 @@
 //! [`t_with`] inside a closure (`{move || t("target.title")}`), which reads the page's language
 //! signal, so a change of language redraws every label without reloading the page.
 //!
-//! English is compiled into the page (`include_str!`) and is what a message falls back to; the
-//! other catalogs are fetched when chosen (the service worker keeps them for offline use). A key
-//! no catalog has shows as the key itself, which `catalogs_are_complete` (the host test in
-//! `i18n/tests.rs`) makes a failing build long before a reader sees it.
+//! The page fetches the catalog of the language it opens in, before it draws (the service worker
+//! keeps all three for offline use), and another when the reader picks it; English is what a
+//! message falls back to once loaded, and the language the page opens in when another cannot be
+//! loaded. The catalogs are not compiled into the wasm: English alone is 49 KB (15 KB gzipped),
+//! a good part of it the lazily loaded panels' text, and the first load's budget has no room
+//! for it. On the host, where the tests run, English is compiled in. A key no catalog has
+//! shows as the key itself, which `catalogs_are_complete` and
+//! `every_key_the_page_asks_for_is_in_english` (the host tests in `i18n/tests.rs`) turn into a
+//! failing build long before a reader sees it.
 //!
 //! Numbers follow the locale (`number`: `12,5` in Indonesian and Spanish, `12.5` in English;
 //! the separator is the browser's `Intl.NumberFormat`'s for the locale) and are read back in
@@ -40,11 +45,7 @@ pub use catalog::{Catalog, CatalogError};
 pub use language::Language;
 pub use numbers::{NumberStyle, parse_number};
 
-/// The English catalog, compiled in: the fallback of every message.
-pub const ENGLISH_JSON: &str = include_str!("../../assets/locales/en.json");
-
-/// The catalogs the page ships, by language (the tests read all three; the page fetches the
-/// non-English ones from `assets/locales/` when they are chosen).
+/// Where the catalogs are, relative to the page (`<code>.json`).
 pub const CATALOG_PATH: &str = "assets/locales";
 
 /// What the page shows in: the language, its catalog and its number style.
@@ -59,26 +60,45 @@ pub struct Active {
 }
 
 thread_local! {
-    static ENGLISH: Rc<Catalog> = Rc::new(
-        Catalog::parse(Language::English, ENGLISH_JSON)
-            .unwrap_or_else(|e| panic!("the English catalog in the build does not read: {e}")),
-    );
+    /// English, once loaded (on the host: compiled in).
+    static ENGLISH: RefCell<Option<Rc<Catalog>>> = RefCell::new(compiled_english());
     static PAGE: RefCell<Option<RwSignal<Active, LocalStorage>>> = const { RefCell::new(None) };
 }
 
-/// The English catalog.
+/// English compiled in, for the host's tests (the page fetches it).
+#[cfg(not(target_arch = "wasm32"))]
+fn compiled_english() -> Option<Rc<Catalog>> {
+    let json = include_str!("../../assets/locales/en.json");
+    Some(Rc::new(
+        Catalog::parse(Language::English, json)
+            .unwrap_or_else(|e| panic!("the English catalog does not read: {e}")),
+    ))
+}
+
+#[cfg(target_arch = "wasm32")]
+fn compiled_english() -> Option<Rc<Catalog>> {
+    None
+}
+
+/// The English catalog, if loaded.
 #[must_use]
-pub fn english() -> Rc<Catalog> {
-    ENGLISH.with(Rc::clone)
+pub fn english() -> Option<Rc<Catalog>> {
+    ENGLISH.with(|en| en.borrow().clone())
+}
+
+/// Keeps `catalog` as the English every message falls back to.
+pub fn set_english(catalog: Rc<Catalog>) {
+    ENGLISH.with(|en| *en.borrow_mut() = Some(catalog));
 }
 
 impl Active {
-    /// English, with English numbers.
+    /// English (as loaded so far: on the page, nothing before its catalog is in), with English
+    /// numbers.
     #[must_use]
     pub fn english() -> Self {
         Self {
             language: Language::English,
-            catalog: english(),
+            catalog: english().unwrap_or_else(|| Rc::new(Catalog::empty(Language::English))),
             numbers: NumberStyle::POINT,
         }
     }
@@ -89,7 +109,12 @@ impl Active {
         if let Some(text) = self.catalog.get(key) {
             return text.to_owned();
         }
-        ENGLISH.with(|en| en.get(key).map_or_else(|| key.to_owned(), str::to_owned))
+        ENGLISH.with(|en| {
+            en.borrow()
+                .as_ref()
+                .and_then(|en| en.get(key))
+                .map_or_else(|| key.to_owned(), str::to_owned)
+        })
     }
 }
 

@@ -16,7 +16,13 @@ import { launch, pageUrl } from "./lib/browser.mjs";
 
 const LESSONS = new URL("../../assets/lessons/", import.meta.url);
 const index = JSON.parse(readFileSync(new URL("index.json", LESSONS), "utf8")).lessons;
-const lessonFile = (id) => JSON.parse(readFileSync(new URL(`${id}.json`, LESSONS), "utf8"));
+// A lesson's text: a plain string, or one per language (the shipped lessons); these specs read
+// the English (i18n.test.mjs reads the others).
+const english = (text) => (typeof text === "string" ? text : text.en);
+const lessonFile = (id) =>
+  JSON.parse(readFileSync(new URL(`${id}.json`, LESSONS), "utf8"), (key, value) =>
+    value && typeof value === "object" && !Array.isArray(value) && typeof value.en === "string" ? english(value) : value,
+  );
 
 /** What a student does to pass each step, lesson by lesson (the hints say as much). */
 const SOLUTIONS = {

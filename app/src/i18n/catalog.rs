@@ -79,6 +79,15 @@ impl Catalog {
         Ok(Self { language, messages })
     }
 
+    /// A catalog with no messages (every message shows as its key).
+    #[must_use]
+    pub fn empty(language: Language) -> Self {
+        Self {
+            language,
+            messages: HashMap::new(),
+        }
+    }
+
     /// Its language.
     #[must_use]
     pub const fn language(&self) -> Language {

@@ -51,8 +51,8 @@ fn differences(reference: &Catalog, other: &Catalog) -> Vec<String> {
 fn catalogs_are_complete() {
     let english = shipped(Language::English);
     assert_eq!(
-        english,
-        *super::english(),
+        Some(&english),
+        super::english().as_deref(),
         "the compiled-in English is the file"
     );
     let mut faults = Vec::new();
@@ -183,11 +183,11 @@ fn messages_fall_back_to_english_then_to_the_key() {
         numbers: NumberStyle::COMMA,
     };
     assert_eq!(active.message("page.title"), "Judul");
-    let en = english();
+    let en = english().unwrap();
     let some_english_key = *en.keys().iter().next().unwrap();
     assert_eq!(
         active.message(some_english_key),
-        english().get(some_english_key).unwrap()
+        en.get(some_english_key).unwrap()
     );
     assert_eq!(active.message("no.such.key"), "no.such.key");
 }

@@ -42,14 +42,19 @@ fn stored() -> Option<Language> {
 async fn load(language: Language) -> Result<Active, CatalogError> {
     let tags = preferred();
     let numbers = NumberStyle::of_locale(language.locale(&tags));
-    let catalog = if language == Language::English {
-        i18n::english()
-    } else {
-        let url = format!("{}/{}.json", i18n::CATALOG_PATH, language.code());
-        let text = fetch_text(&url)
-            .await
-            .map_err(|message| CatalogError::Fetch { language, message })?;
-        Rc::new(Catalog::parse(language, &text)?)
+    let catalog = match i18n::english().filter(|_| language == Language::English) {
+        Some(english) => english,
+        None => {
+            let url = format!("{}/{}.json", i18n::CATALOG_PATH, language.code());
+            let text = fetch_text(&url)
+                .await
+                .map_err(|message| CatalogError::Fetch { language, message })?;
+            let catalog = Rc::new(Catalog::parse(language, &text)?);
+            if language == Language::English {
+                i18n::set_english(Rc::clone(&catalog));
+            }
+            catalog
+        }
     };
     Ok(Active {
         language,
@@ -58,22 +63,24 @@ async fn load(language: Language) -> Result<Active, CatalogError> {
     })
 }
 
-/// English in the browser's number style for English (`en-IN` and `en-US` both write a point).
-fn english() -> Active {
-    Active {
-        numbers: NumberStyle::of_locale(Language::English.locale(&preferred())),
-        ..Active::english()
-    }
-}
-
-/// Chooses and loads the language the page opens in, and makes it the page's.
+/// Chooses and loads the language the page opens in, and makes it the page's: English when the
+/// wanted one cannot be loaded (with a notice), and if not even English can, messages by their
+/// keys (with the notice).
 pub async fn open() {
     let wanted = stored().unwrap_or_else(|| Language::negotiate(&preferred()));
     let active = match load(wanted).await {
         Ok(active) => active,
         Err(e) => {
             OPENING_NOTICE.with(|n| *n.borrow_mut() = Some(e.to_string()));
-            english()
+            let english = if wanted == Language::English {
+                Err(e)
+            } else {
+                load(Language::English).await
+            };
+            english.unwrap_or_else(|_| Active {
+                numbers: NumberStyle::of_locale(Language::English.locale(&preferred())),
+                ..Active::english()
+            })
         }
     };
     mark_document(active.language);
