@@ -182,3 +182,18 @@ pub fn fill(template: &str, args: &[(&str, &dyn Display)]) -> String {
 pub fn number(value: f32, decimals: usize) -> String {
     with_active(|a| a.numbers.format(value, decimals))
 }
+
+/// A joint's name in the page's language (tracked), lower case as ik-core's `Joint::name`
+/// ("wrist pitch"), for inside a sentence.
+#[must_use]
+pub fn joint_name(joint: ik_core::Joint) -> String {
+    use ik_core::Joint;
+    t(match joint {
+        Joint::Base => "joint.base",
+        Joint::Shoulder => "joint.shoulder",
+        Joint::Elbow => "joint.elbow",
+        Joint::WristPitch => "joint.wrist_pitch",
+        Joint::WristRoll => "joint.wrist_roll",
+        Joint::Gripper => "joint.gripper",
+    })
+}

@@ -51,12 +51,77 @@ impl Problem {
     }
 }
 
+/// In the page's language: ik-core's own words (which the CLI and the firmware's console print)
+/// said again from the catalogs, with the same numbers, so the English is ik-core's exactly.
 impl fmt::Display for Problem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Ik(e) => e.fmt(f),
-            Self::Servo(e) => e.fmt(f),
-        }
+        use crate::i18n::{joint_name, number, t, t_with};
+        use ik_core::math::to_deg;
+        let text = match *self {
+            Self::Ik(IkError::NotFinite) => t("ik.not_finite"),
+            Self::Ik(IkError::OutOfReach {
+                distance_cm,
+                max_reach_cm,
+            }) => t_with(
+                "ik.out_of_reach",
+                &[
+                    ("distance", &number(distance_cm, 2)),
+                    ("reach", &number(max_reach_cm, 2)),
+                ],
+            ),
+            Self::Ik(IkError::TooClose {
+                distance_cm,
+                min_reach_cm,
+            }) => t_with(
+                "ik.too_close",
+                &[
+                    ("distance", &number(distance_cm, 2)),
+                    ("reach", &number(min_reach_cm, 2)),
+                ],
+            ),
+            Self::Ik(IkError::PitchInfeasible { pitch, nearest }) => t_with(
+                "ik.pitch_infeasible",
+                &[
+                    ("pitch", &number(to_deg(pitch), 1)),
+                    ("nearest", &number(to_deg(nearest), 1)),
+                ],
+            ),
+            Self::Ik(IkError::JointLimit {
+                joint,
+                angle,
+                min,
+                max,
+            }) => t_with(
+                "ik.joint_limit",
+                &[
+                    ("joint", &joint_name(joint)),
+                    ("angle", &number(to_deg(angle), 1)),
+                    ("min", &number(to_deg(min), 1)),
+                    ("max", &number(to_deg(max), 1)),
+                ],
+            ),
+            Self::Servo(ServoError::NotFinite { joint }) => {
+                t_with("ik.servo_not_finite", &[("joint", &joint_name(joint))])
+            }
+            Self::Servo(ServoError::PulseOutOfRange {
+                joint,
+                pulse_us,
+                min_us,
+                max_us,
+            }) => t_with(
+                "ik.servo_pulse",
+                &[
+                    ("joint", &joint_name(joint)),
+                    ("pulse", &number(pulse_us, 1)),
+                    ("min", &number(min_us, 0)),
+                    ("max", &number(max_us, 0)),
+                ],
+            ),
+            // A reason a newer ik-core adds, in its own (English) words until the catalogs have it.
+            Self::Ik(e) => e.to_string(),
+            Self::Servo(e) => e.to_string(),
+        };
+        f.write_str(&text)
     }
 }
 

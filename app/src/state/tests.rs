@@ -415,3 +415,46 @@ fn messages_write_numbers_in_the_pages_style() {
         "200° is the same angle as -160,0°, a whole turn apart: the arm uses -160,0°."
     );
 }
+
+#[test]
+fn a_problem_in_english_is_ik_cores_own_words() {
+    use ik_core::ServoError;
+    use ik_core::math::deg;
+    let cases = [
+        Problem::Ik(IkError::NotFinite),
+        Problem::Ik(IkError::OutOfReach {
+            distance_cm: 40.123,
+            max_reach_cm: 36.5,
+        }),
+        Problem::Ik(IkError::TooClose {
+            distance_cm: 1.5,
+            min_reach_cm: 4.25,
+        }),
+        Problem::Ik(IkError::PitchInfeasible {
+            pitch: deg(90.0),
+            nearest: deg(-12.34),
+        }),
+        Problem::Ik(IkError::JointLimit {
+            joint: Joint::WristPitch,
+            angle: deg(101.0),
+            min: deg(-90.0),
+            max: deg(90.0),
+        }),
+        Problem::Servo(ServoError::NotFinite {
+            joint: Joint::Elbow,
+        }),
+        Problem::Servo(ServoError::PulseOutOfRange {
+            joint: Joint::Base,
+            pulse_us: 2612.3,
+            min_us: 500.0,
+            max_us: 2500.0,
+        }),
+    ];
+    for problem in cases {
+        let ik_core_words = match problem {
+            Problem::Ik(e) => e.to_string(),
+            Problem::Servo(e) => e.to_string(),
+        };
+        assert_eq!(problem.to_string(), ik_core_words);
+    }
+}
