@@ -46,7 +46,8 @@ function visibleTexts(page) {
     for (let n = walker.nextNode(); n; n = walker.nextNode()) {
       const el = n.parentElement;
       const text = n.textContent.trim();
-      if (!text || !el || el.closest("script, style, select")) continue;
+      // Code (a command, a file name) is the same in every language.
+      if (!text || !el || el.closest("script, style, select, code")) continue;
       if (el.checkVisibility && !el.checkVisibility()) continue;
       found.add(text);
     }
@@ -78,12 +79,19 @@ describe("the page in the reader's language", () => {
     const shown = await visibleTexts(page);
     // A text shown in both the English and the Indonesian page, unchanged, is English left over
     // (the language names in the picker aside).
+    // A word Indonesian writes as English does is the catalog's choice ("Target", "Baud"); an
+    // arm branch's name (`front-elbow-up`) is ik-core's stable name, the same in the CLI.
+    const idValues = new Set(Object.values(CATALOGS.id));
     const leftOver = shown.filter(
-      (t) => english.has(t) && hasWords(t) && !["English", "Bahasa Indonesia", "Español"].includes(t),
+      (t) =>
+        english.has(t) &&
+        hasWords(t) &&
+        !idValues.has(t) &&
+        !/^(front|over)-elbow-(up|down)$/.test(t) &&
+        !["English", "Bahasa Indonesia", "Español"].includes(t),
     );
     assert.deepEqual(leftOver, [], "English text on the Indonesian page");
     // And what it shows is the catalog's.
-    const idValues = new Set(Object.values(CATALOGS.id));
     assert.ok(shown.filter((t) => idValues.has(t)).length > 15, "few catalog texts shown");
     assert.deepEqual(problems, []);
     await context.close();

@@ -13,7 +13,8 @@ pub struct Catalog {
     messages: HashMap<String, String>,
 }
 
-/// Why a catalog was not taken.
+/// Why a catalog was not taken. Its words are the page's (said when shown, so a notice follows a
+/// later change of language).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum CatalogError {
     /// The file is not a JSON object of strings; where (1-based) and what serde_json says.
@@ -27,37 +28,49 @@ pub enum CatalogError {
         /// serde_json's description.
         message: String,
     },
-    /// The file could not be fetched (offline before it was ever loaded, or the server lacks it).
-    Fetch {
+    /// The server answered with an HTTP error status.
+    Http {
         /// The catalog's language.
         language: Language,
-        /// What the browser said.
-        message: String,
+        /// The status (404, …).
+        status: u16,
+    },
+    /// No answer at all: offline before the catalog was ever kept, or the server is gone.
+    Unreachable {
+        /// The catalog's language.
+        language: Language,
     },
 }
 
 impl fmt::Display for CatalogError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
+        use super::t_with;
+        let text = match self {
             Self::Json {
                 language,
                 line,
                 column,
                 message,
-            } => write!(
-                f,
-                "the {} catalog (assets/locales/{}.json) does not read at line {line}, column \
-                 {column}: {message}; the page stays in English",
-                language.native_name(),
-                language.code()
+            } => t_with(
+                "language.error_json",
+                &[
+                    ("language", &language.native_name()),
+                    ("code", &language.code()),
+                    ("line", line),
+                    ("column", column),
+                    ("message", message),
+                ],
             ),
-            Self::Fetch { language, message } => write!(
-                f,
-                "the {} catalog could not be loaded ({message}); the page stays in English. \
-                 Connect to the network once and choose the language again",
-                language.native_name()
+            Self::Http { language, status } => t_with(
+                "language.error_http",
+                &[("language", &language.native_name()), ("status", status)],
             ),
-        }
+            Self::Unreachable { language } => t_with(
+                "language.error_offline",
+                &[("language", &language.native_name())],
+            ),
+        };
+        f.write_str(&text)
     }
 }
 

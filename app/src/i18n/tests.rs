@@ -169,7 +169,7 @@ fn a_catalog_that_is_not_json_says_where() {
     let e = Catalog::parse(Language::Spanish, "{\n  \"a\": \"b\",\n  \"c\": 3\n}").unwrap_err();
     match e {
         CatalogError::Json { line, column, .. } => assert_eq!((line, column), (3, 8)),
-        other @ CatalogError::Fetch { .. } => panic!("{other}"),
+        ref other => panic!("{other}"),
     }
     assert!(e.to_string().contains("line 3"), "{e}");
 }

@@ -6,7 +6,10 @@ use std::rc::Rc;
 
 use leptos::prelude::*;
 
-use super::files::{fetch_text, storage};
+use wasm_bindgen::JsCast;
+use wasm_bindgen_futures::JsFuture;
+
+use super::files::storage;
 use crate::i18n::{self, Active, Catalog, CatalogError, Language, NumberStyle, t};
 
 /// The `localStorage` key of the reader's chosen language (its code).
@@ -14,7 +17,7 @@ pub const LANGUAGE_KEY: &str = "reachlab.language";
 
 thread_local! {
     /// Why the page opened in English although another language was wanted, for the picker.
-    static OPENING_NOTICE: RefCell<Option<String>> = const { RefCell::new(None) };
+    static OPENING_NOTICE: RefCell<Option<CatalogError>> = const { RefCell::new(None) };
 }
 
 /// The browser's preferred locales, best first (`navigator.languages`, else `language`).
@@ -46,9 +49,7 @@ async fn load(language: Language) -> Result<Active, CatalogError> {
         Some(english) => english,
         None => {
             let url = format!("{}/{}.json", i18n::CATALOG_PATH, language.code());
-            let text = fetch_text(&url)
-                .await
-                .map_err(|message| CatalogError::Fetch { language, message })?;
+            let text = fetch_catalog(&url, language).await?;
             let catalog = Rc::new(Catalog::parse(language, &text)?);
             if language == Language::English {
                 i18n::set_english(Rc::clone(&catalog));
@@ -63,6 +64,28 @@ async fn load(language: Language) -> Result<Active, CatalogError> {
     })
 }
 
+/// The catalog file at `url`, as text.
+async fn fetch_catalog(url: &str, language: Language) -> Result<String, CatalogError> {
+    let unreachable = || CatalogError::Unreachable { language };
+    let response: web_sys::Response = JsFuture::from(window().fetch_with_str(url))
+        .await
+        .map_err(|_| unreachable())?
+        .dyn_into()
+        .map_err(|_| unreachable())?;
+    if !response.ok() {
+        return Err(CatalogError::Http {
+            language,
+            status: response.status(),
+        });
+    }
+    let text = response.text().map_err(|_| unreachable())?;
+    JsFuture::from(text)
+        .await
+        .ok()
+        .and_then(|t| t.as_string())
+        .ok_or_else(unreachable)
+}
+
 /// Chooses and loads the language the page opens in, and makes it the page's: English when the
 /// wanted one cannot be loaded (with a notice), and if not even English can, messages by their
 /// keys (with the notice).
@@ -71,7 +94,7 @@ pub async fn open() {
     let active = match load(wanted).await {
         Ok(active) => active,
         Err(e) => {
-            OPENING_NOTICE.with(|n| *n.borrow_mut() = Some(e.to_string()));
+            OPENING_NOTICE.with(|n| *n.borrow_mut() = Some(e.clone()));
             let english = if wanted == Language::English {
                 Err(e)
             } else {
@@ -97,7 +120,7 @@ fn mark_document(language: Language) {
 /// The language picker: every language by its own name; a choice is kept in this browser.
 #[component]
 pub fn LanguagePicker() -> impl IntoView {
-    let notice = RwSignal::new(OPENING_NOTICE.with(|n| n.borrow_mut().take()));
+    let notice = RwSignal::new_local(OPENING_NOTICE.with(|n| n.borrow_mut().take()));
     let choose = move |code: String| {
         let Some(language) = Language::from_tag(&code) else {
             return;
@@ -112,7 +135,7 @@ pub fn LanguagePicker() -> impl IntoView {
                     i18n::set_active(active);
                     notice.set(None);
                 }
-                Err(e) => notice.set(Some(e.to_string())),
+                Err(e) => notice.set(Some(e)),
             }
         });
     };
@@ -139,7 +162,8 @@ pub fn LanguagePicker() -> impl IntoView {
                     .collect_view()}
             </select>
             <p class="notice" id="language-notice" role="status" hidden=move || notice.with(Option::is_none)>
-                {move || notice.get().unwrap_or_default()}
+                // Said in the page's language, now: a later change of language says it again.
+                {move || notice.with(|n| n.as_ref().map(ToString::to_string).unwrap_or_default())}
             </p>
         </div>
     }
