@@ -25,6 +25,21 @@ fn label(kind: FigureKind) -> String {
     }
 }
 
+/// Why a figure is not drawn, in the page's language (ik-core's words in English; the figure
+/// named as its tab is).
+fn figure_problem(e: &ik_core::lab::figure::FigureError) -> String {
+    use ik_core::lab::figure::FigureError;
+    match e {
+        FigureError::Nothing {
+            kind,
+            measured: true,
+        } => t_with("lab.figure_unmeasured", &[("kind", kind)]),
+        FigureError::Nothing { kind, .. } => t_with("lab.figure_no_rows", &[("kind", kind)]),
+        // plotters' own words, and whatever a newer ik-core adds.
+        other => other.to_string(),
+    }
+}
+
 /// The PNG's pixels per SVG pixel: sharp on a worksheet.
 const PNG_SCALE: u32 = 2;
 
@@ -88,7 +103,7 @@ pub(super) fn Figures(lab: Lab) -> impl IntoView {
                     Some(b) => k.figure_predicted(n.experiment(), &n.settings.classes, b),
                     None => k.figure(n.experiment(), &n.settings.classes),
                 })
-                .map_err(|e| e.to_string())
+                .map_err(|e| figure_problem(&e))
         })
     });
     let pointer = RwSignal::new(None::<String>);
