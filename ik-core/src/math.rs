@@ -90,8 +90,12 @@ const ATAN_COEFFS: [f32; 8] = [
 pub fn atan2(y: f32, x: f32) -> f32 {
     let ax = x.abs();
     let ay = y.abs();
-    let hi = ax.max(ay);
-    let lo = ax.min(ay);
+    // Plain selects rather than `f32::max`/`min`: those must drop a NaN operand, which costs a
+    // dozen instructions per call on x86 (callgrind, issue 17); here a NaN is restored below
+    // whatever the selects give, so the results are the same bits for every input.
+    let y_larger = ay > ax;
+    let hi = if y_larger { ay } else { ax };
+    let lo = if y_larger { ax } else { ay };
     // `hi == 0` only for (0, 0): divide by 1 instead so `t = 0`.
     let t = lo / if hi > 0.0 { hi } else { 1.0 };
     let s = t * t;
@@ -105,13 +109,13 @@ pub fn atan2(y: f32, x: f32) -> f32 {
     let p = p * s + c[1];
     let p = p * s + c[0];
     let mut a = p * t;
-    if ay > ax {
+    if y_larger {
         a = FRAC_PI_2 - a;
     }
     if x < 0.0 {
         a = PI - a;
     }
-    // `min`/`max` drop a NaN operand, so restore it explicitly.
+    // A NaN operand may have been dropped by the selects above, so restore it explicitly.
     if x.is_nan() || y.is_nan() {
         a = f32::NAN;
     }
@@ -213,6 +217,65 @@ mod tests {
             }
         }
         assert!(worst < 3e-7, "worst atan2 error {worst}");
+    }
+
+    /// `atan2` as first written, with `f32::max`/`min`: the selects that replaced them (issue 17)
+    /// must give the same bits everywhere, NaN, infinities, zeros and subnormals included.
+    fn atan2_with_max_min(y: f32, x: f32) -> f32 {
+        let (ax, ay) = (x.abs(), y.abs());
+        let (hi, lo) = (ax.max(ay), ax.min(ay));
+        let t = lo / if hi > 0.0 { hi } else { 1.0 };
+        let s = t * t;
+        let p = ATAN_COEFFS.iter().rev().fold(0.0, |p, &c| p * s + c);
+        let mut a = p * t;
+        if ay > ax {
+            a = FRAC_PI_2 - a;
+        }
+        if x < 0.0 {
+            a = PI - a;
+        }
+        if x.is_nan() || y.is_nan() {
+            a = f32::NAN;
+        }
+        a.copysign(y)
+    }
+
+    #[test]
+    fn atan2_same_bits_as_with_max_min() {
+        let same = |y: f32, x: f32| {
+            let (got, want) = (atan2(y, x), atan2_with_max_min(y, x));
+            assert_eq!(got.to_bits(), want.to_bits(), "atan2({y:e}, {x:e})");
+        };
+        let special = [
+            0.0f32,
+            f32::MIN_POSITIVE,
+            1e-40,
+            1.0,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        for a in special.into_iter().flat_map(|v| [v, -v]) {
+            for b in special.into_iter().flat_map(|v| [v, -v]) {
+                same(a, b);
+            }
+        }
+        let mut seed = 0x9e37_79b9u32;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            f32::from_bits(seed)
+        };
+        for _ in 0..200_000 {
+            same(next(), next());
+        }
+        // Equal magnitudes, where the selects and max/min could first differ.
+        for i in 0..1000 {
+            let v = i as f32 * 0.37;
+            same(v, -v);
+            same(-v, v);
+        }
     }
 
     #[test]

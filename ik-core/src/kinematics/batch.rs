@@ -158,16 +158,11 @@ impl Solver {
             y[..m].copy_from_slice(&ys[i..i + m]);
             z[..m].copy_from_slice(&zs[i..i + m]);
             // Structure of arrays in and out, one loop over the lanes: the shape LLVM vectorises.
-            let mut joints = [[0.0f32; LANES]; 4];
-            let mut verdict = [LANE_SCALAR; LANES];
-            for l in 0..LANES {
-                let lane = self.lane(&k, x[l], y[l], z[l]);
-                joints[0][l] = lane.joints[0];
-                joints[1][l] = lane.joints[1];
-                joints[2][l] = lane.joints[2];
-                joints[3][l] = lane.joints[3];
-                verdict[l] = lane.verdict;
-            }
+            let (joints, verdict) = if k.fixed {
+                self.lanes::<true>(&k, &x, &y, &z)
+            } else {
+                self.lanes::<false>(&k, &x, &y, &z)
+            };
             for l in 0..m {
                 let idx = i + l;
                 let (j, status) = match verdict[l] {
@@ -268,13 +263,40 @@ impl Solver {
         }
     }
 
+    /// [`Self::lane`] over one block of [`LANES`] targets, in columns.
+    #[inline(always)]
+    fn lanes<const FIXED: bool>(
+        &self,
+        k: &KernelConstants,
+        x: &[f32; LANES],
+        y: &[f32; LANES],
+        z: &[f32; LANES],
+    ) -> ([[f32; LANES]; 4], [u32; LANES]) {
+        let mut joints = [[0.0f32; LANES]; 4];
+        let mut verdict = [LANE_SCALAR; LANES];
+        for l in 0..LANES {
+            let lane = self.lane::<FIXED>(k, x[l], y[l], z[l]);
+            joints[0][l] = lane.joints[0];
+            joints[1][l] = lane.joints[1];
+            joints[2][l] = lane.joints[2];
+            joints[3][l] = lane.joints[3];
+            verdict[l] = lane.verdict;
+        }
+        (joints, verdict)
+    }
+
     /// The common case of `solve_near(target, home)` without branches: every lane runs the same
     /// instructions, so the loop over lanes vectorises. A lane is `settled` only when the result is
     /// certainly what the scalar solver returns; anything unusual (off-envelope, on the base axis,
     /// a fixed pitch near the edge of its window, no branch within limits at the reaching pitch) is
     /// left to the scalar path.
+    ///
+    /// `FIXED` is `k.fixed` as a constant, so each policy's kernel leaves out the other's work
+    /// (auto never needs the fixed window's tolerance, fixed never the reaching pitch's `atan2`):
+    /// the same results, with 10 % fewer instructions per target at a fixed pitch and 1 % fewer
+    /// with auto pitch, where the scalar limit search dominates (callgrind, issue 17).
     #[inline(always)]
-    fn lane(&self, k: &KernelConstants, x: f32, y: f32, z: f32) -> Lane {
+    fn lane<const FIXED: bool>(&self, k: &KernelConstants, x: f32, y: f32, z: f32) -> Lane {
         let rho = sqrt(x * x + y * y);
         let yaw = atan2(y, x);
         let r = rho;
@@ -312,7 +334,7 @@ impl Solver {
         let sin_d = side * sqrt(((1.0 - bound) * (1.0 + bound)).max(0.0));
         let cos_b = cos_psi * bound - sin_psi * sin_d;
         let sin_b = sin_psi * bound + cos_psi * sin_d;
-        let use_pref = k.fixed || interior;
+        let use_pref = FIXED || interior;
         let cos_phi = pick(use_pref, k.cos_pitch, cos_b);
         let sin_phi = pick(use_pref, k.sin_pitch, sin_b);
         let phi = pick(use_pref, k.pitch, atan2(sin_b, cos_b));
@@ -360,7 +382,7 @@ impl Solver {
                 best[q] = pick(take, c[q], best[q]);
             }
         }
-        let pitch_ok = k.pitch_finite && pick(k.fixed, fixed_ok as u8 as f32, 1.0) > 0.5;
+        let pitch_ok = k.pitch_finite && pick(FIXED, fixed_ok as u8 as f32, 1.0) > 0.5;
         Lane {
             joints: best,
             verdict: if !finite {
@@ -373,11 +395,11 @@ impl Solver {
                 LANE_TOO_CLOSE
             } else if !geometric {
                 LANE_SCALAR
-            } else if k.fixed & k.pitch_finite & !fixed_ok {
+            } else if FIXED & k.pitch_finite & !fixed_ok {
                 LANE_PITCH_INFEASIBLE
             } else if pitch_ok & best_d.is_finite() {
                 LANE_SOLVED
-            } else if k.fixed & k.pitch_finite {
+            } else if FIXED & k.pitch_finite {
                 LANE_JOINT_LIMIT
             } else {
                 LANE_SCALAR
