@@ -107,18 +107,8 @@ fn centi(cdeg: i16) -> String {
     i18n::number(f32::from(cdeg) / 100.0, 2)
 }
 
-/// A joint's name in the page's language (ik-core's [`Joint::name`] is the English one).
-#[must_use]
-pub fn joint_name(joint: Joint) -> String {
-    match joint {
-        Joint::Base => t("setup.joint_base"),
-        Joint::Shoulder => t("setup.joint_shoulder"),
-        Joint::Elbow => t("setup.joint_elbow"),
-        Joint::WristPitch => t("setup.joint_wrist_pitch"),
-        Joint::WristRoll => t("setup.joint_wrist_roll"),
-        Joint::Gripper => t("setup.joint_gripper"),
-    }
-}
+/// A joint's name in the page's language ("base", "wrist pitch", …).
+pub use crate::i18n::joint_name;
 
 /// What a field may be, for [`SetupError::OutOfRange`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

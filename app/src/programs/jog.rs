@@ -63,17 +63,7 @@ impl Axis {
 }
 
 /// A joint's name in the page's language ("base", "wrist pitch", …).
-#[must_use]
-pub fn joint_name(joint: Joint) -> String {
-    match joint {
-        Joint::Base => t("programs.joint_base"),
-        Joint::Shoulder => t("programs.joint_shoulder"),
-        Joint::Elbow => t("programs.joint_elbow"),
-        Joint::WristPitch => t("programs.joint_wrist_pitch"),
-        Joint::WristRoll => t("programs.joint_wrist_roll"),
-        Joint::Gripper => t("programs.joint_gripper"),
-    }
-}
+pub use crate::i18n::joint_name;
 
 /// What a jog did: the pose now, and why it stopped short, if it did.
 #[derive(Clone, Debug, PartialEq)]

@@ -70,25 +70,45 @@ pub async fn text_of(file: &web_sys::File, max_bytes: f64) -> Result<String, Str
 /// # Errors
 /// The words for a person when it could not be fetched.
 pub async fn fetch_text(url: &str) -> Result<String, String> {
-    let promise = window().fetch_with_str(url);
-    let response = wasm_bindgen_futures::JsFuture::from(promise)
+    fetch_body(url).await.map_err(|e| match e {
+        FetchError::Unreachable => t_with("files.fetch_failed", &[("url", &url)]),
+        FetchError::NoResponse => t_with("files.no_response", &[("url", &url)]),
+        FetchError::Http(status) => {
+            t_with("files.http_status", &[("url", &url), ("status", &status)])
+        }
+        FetchError::NoText => t_with("files.no_text", &[("url", &url)]),
+    })
+}
+
+/// Why a fetch gave no text.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FetchError {
+    /// No answer: offline (and not cached), or the server refused the page.
+    Unreachable,
+    /// The browser's answer was not a response.
+    NoResponse,
+    /// The server answered with this HTTP error status.
+    Http(u16),
+    /// The response had no text.
+    NoText,
+}
+
+/// The text at `url` (relative to the page), fetched; [`fetch_text`] says a failure in words.
+///
+/// # Errors
+/// What went wrong, as [`FetchError`].
+pub async fn fetch_body(url: &str) -> Result<String, FetchError> {
+    let response = wasm_bindgen_futures::JsFuture::from(window().fetch_with_str(url))
         .await
-        .map_err(|_| t_with("files.fetch_failed", &[("url", &url)]))?;
-    let response: web_sys::Response = response
-        .dyn_into()
-        .map_err(|_| t_with("files.no_response", &[("url", &url)]))?;
+        .map_err(|_| FetchError::Unreachable)?;
+    let response: web_sys::Response = response.dyn_into().map_err(|_| FetchError::NoResponse)?;
     if !response.ok() {
-        return Err(t_with(
-            "files.http_status",
-            &[("url", &url), ("status", &response.status())],
-        ));
+        return Err(FetchError::Http(response.status()));
     }
-    let text = response
-        .text()
-        .map_err(|_| t_with("files.no_text", &[("url", &url)]))?;
+    let text = response.text().map_err(|_| FetchError::NoText)?;
     wasm_bindgen_futures::JsFuture::from(text)
         .await
         .ok()
         .and_then(|t| t.as_string())
-        .ok_or_else(|| t_with("files.no_text", &[("url", &url)]))
+        .ok_or(FetchError::NoText)
 }

@@ -6,10 +6,7 @@ use std::rc::Rc;
 
 use leptos::prelude::*;
 
-use wasm_bindgen::JsCast;
-use wasm_bindgen_futures::JsFuture;
-
-use super::files::storage;
+use super::files::{FetchError, fetch_body, storage};
 use crate::i18n::{self, Active, Catalog, CatalogError, Language, NumberStyle, t};
 
 /// The `localStorage` key of the reader's chosen language (its code).
@@ -49,7 +46,10 @@ async fn load(language: Language) -> Result<Active, CatalogError> {
         Some(english) => english,
         None => {
             let url = format!("{}/{}.json", i18n::CATALOG_PATH, language.code());
-            let text = fetch_catalog(&url, language).await?;
+            let text = fetch_body(&url).await.map_err(|e| match e {
+                FetchError::Http(status) => CatalogError::Http { language, status },
+                _ => CatalogError::Unreachable { language },
+            })?;
             let catalog = Rc::new(Catalog::parse(language, &text)?);
             if language == Language::English {
                 i18n::set_english(Rc::clone(&catalog));
@@ -62,28 +62,6 @@ async fn load(language: Language) -> Result<Active, CatalogError> {
         catalog,
         numbers,
     })
-}
-
-/// The catalog file at `url`, as text.
-async fn fetch_catalog(url: &str, language: Language) -> Result<String, CatalogError> {
-    let unreachable = || CatalogError::Unreachable { language };
-    let response: web_sys::Response = JsFuture::from(window().fetch_with_str(url))
-        .await
-        .map_err(|_| unreachable())?
-        .dyn_into()
-        .map_err(|_| unreachable())?;
-    if !response.ok() {
-        return Err(CatalogError::Http {
-            language,
-            status: response.status(),
-        });
-    }
-    let text = response.text().map_err(|_| unreachable())?;
-    JsFuture::from(text)
-        .await
-        .ok()
-        .and_then(|t| t.as_string())
-        .ok_or_else(unreachable)
 }
 
 /// Chooses and loads the language the page opens in, and makes it the page's: English when the
