@@ -25,6 +25,18 @@ after(async () => {
 const mark = async (page, name) => page.getAttribute("#scene", `data-${name}`);
 const count = async (page, name) => Number(await mark(page, name));
 
+/** Waits until the view's `data-<name>` reads `want` (a move may not have begun when the jog's
+ * readout already shows its goal, so "not moving" alone can be read too early), then asserts it. */
+async function markReaches(page, name, want) {
+  await page
+    .waitForFunction(([n, w]) => document.querySelector("#scene")?.getAttribute(`data-${n}`) === w, [name, want], {
+      timeout: 10_000,
+    })
+    .catch(() => {});
+  await still(page);
+  assert.equal(await mark(page, name), want);
+}
+
 /** The page with its 3D view drawn and the Programs panel open. */
 async function ready() {
   const { page, problems } = await open(browser, { width: 1200, height: 1400 });
@@ -125,8 +137,7 @@ describe("the 3D view of a program and the hand", () => {
     // `.` opens by the step (5°) a press: 90° + 4 × 5° = 110°, 0.61 of the range.
     for (let k = 0; k < 4; k++) await page.keyboard.press(".");
     await page.waitForFunction(() => document.querySelector("#jog-pose").getAttribute("data-gripper") === "110.00");
-    await still(page);
-    assert.equal(await mark(page, "jaw"), "0.61");
+    await markReaches(page, "jaw", "0.61");
     const opened = await picture(page);
     const jawChange = changedShare(before, opened);
     assert.ok(jawChange > 0.0005, `the jaws opened on screen: ${(jawChange * 100).toFixed(3)} % of pixels`);
@@ -135,8 +146,7 @@ describe("the 3D view of a program and the hand", () => {
     // `,` closes it again, past home: 110° − 8 × 5° = 70°, 0.39.
     for (let k = 0; k < 8; k++) await page.keyboard.press(",");
     await page.waitForFunction(() => document.querySelector("#jog-pose").getAttribute("data-gripper") === "70.00");
-    await still(page);
-    assert.equal(await mark(page, "jaw"), "0.39");
+    await markReaches(page, "jaw", "0.39");
     assert.ok(changedShare(opened, await picture(page)) > 0.0005, "the jaws closed on screen");
 
     // 5 picks the wrist roll; → turns it by the step, and the hand's plane turns on screen.
