@@ -114,6 +114,9 @@ const LANE_TOO_CLOSE: u32 = 4;
 const LANE_PITCH_INFEASIBLE: u32 = 5;
 /// The fixed pitch reaches but no branch is within the limits, as the scalar solver would report.
 const LANE_JOINT_LIMIT: u32 = 6;
+/// Auto pitch, the reaching pitch breaks a limit on every branch: for the in-limit pitch search
+/// without the kernel's work done again ([`Solver::search_one`]).
+const LANE_SEARCH: u32 = 7;
 
 impl Solver {
     /// Solves every target `(xs[i], ys[i], zs[i])` with one pitch policy, from the home pose.
@@ -147,6 +150,41 @@ impl Solver {
             }
         }
         let k = self.kernel_constants(pitch);
+        let cols = Columns { xs, ys, zs };
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been seen to have AVX2.
+            return Ok(unsafe { self.columns_avx2(&k, pitch, cols, out) });
+        }
+        Ok(self.columns(&k, pitch, cols, out))
+    }
+
+    /// [`Self::columns`] compiled for AVX2: eight lanes in one register instead of two of four
+    /// (the host build's baseline is SSE2). The same operations in the same order, and no fused
+    /// multiply-add (Rust never contracts), so the same bits.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2")]
+    fn columns_avx2(
+        &self,
+        k: &KernelConstants,
+        pitch: PitchPolicy,
+        cols: Columns<'_>,
+        out: JointColumns<'_>,
+    ) -> usize {
+        self.columns(k, pitch, cols, out)
+    }
+
+    /// The batch after its lengths are checked: blocks of [`LANES`] through the lane kernel.
+    #[inline(always)]
+    fn columns(
+        &self,
+        k: &KernelConstants,
+        pitch: PitchPolicy,
+        cols: Columns<'_>,
+        out: JointColumns<'_>,
+    ) -> usize {
+        let Columns { xs, ys, zs } = cols;
+        let n = xs.len();
         let mut solved = 0;
         let mut i = 0;
         while i < n {
@@ -159,9 +197,9 @@ impl Solver {
             z[..m].copy_from_slice(&zs[i..i + m]);
             // Structure of arrays in and out, one loop over the lanes: the shape LLVM vectorises.
             let (joints, verdict) = if k.fixed {
-                self.lanes::<true>(&k, &x, &y, &z)
+                self.lanes::<true>(k, &x, &y, &z)
             } else {
-                self.lanes::<false>(&k, &x, &y, &z)
+                self.lanes::<false>(k, &x, &y, &z)
             };
             for l in 0..m {
                 let idx = i + l;
@@ -175,6 +213,7 @@ impl Solver {
                     LANE_TOO_CLOSE => ([f32::NAN; 4], BatchStatus::TooClose),
                     LANE_PITCH_INFEASIBLE => ([f32::NAN; 4], BatchStatus::PitchInfeasible),
                     LANE_JOINT_LIMIT => ([f32::NAN; 4], BatchStatus::JointLimit),
+                    LANE_SEARCH => self.search_one(k, x[l], y[l], z[l]),
                     _ => self.scalar_fallback(Target {
                         x: x[l],
                         y: y[l],
@@ -191,7 +230,22 @@ impl Solver {
             }
             i += m;
         }
-        Ok(solved)
+        solved
+    }
+
+    /// The in-limit pitch search alone for a target the kernel settled all but that: what
+    /// `solve_near` does after its first pitch, without doing the first part again.
+    #[inline(never)]
+    fn search_one(&self, k: &KernelConstants, x: f32, y: f32, z: f32) -> ([f32; 4], BatchStatus) {
+        let home = &self.arm().home.joints;
+        let found = self
+            .plane(x, y, z, home.base)
+            .ok()
+            .and_then(|p| self.constrained(&p, k.preferred, home, None));
+        match found {
+            Some(s) => (s.joints.to_array(), BatchStatus::Solved),
+            None => ([f32::NAN; 4], BatchStatus::JointLimit),
+        }
     }
 
     fn scalar_fallback(&self, t: Target) -> ([f32; 4], BatchStatus) {
@@ -202,10 +256,20 @@ impl Solver {
     }
 }
 
+/// The input columns of a batch, of one length.
+#[derive(Clone, Copy)]
+struct Columns<'a> {
+    xs: &'a [f32],
+    ys: &'a [f32],
+    zs: &'a [f32],
+}
+
 /// Per-batch constants of the lane kernel.
 #[derive(Clone, Copy)]
 struct KernelConstants {
     fixed: bool,
+    /// The policy's pitch as given (the search ranks its candidates against it).
+    preferred: f32,
     /// Whether the policy's pitch is finite (else the scalar solver reports it).
     pitch_finite: bool,
     pitch: f32,
@@ -248,6 +312,7 @@ impl Solver {
         }
         KernelConstants {
             fixed: matches!(pitch, PitchPolicy::Fixed(_)),
+            preferred: raw,
             pitch_finite: raw.is_finite(),
             pitch: p,
             sin_pitch,
@@ -401,9 +466,110 @@ impl Solver {
                 LANE_SOLVED
             } else if FIXED & k.pitch_finite {
                 LANE_JOINT_LIMIT
+            } else if k.pitch_finite {
+                LANE_SEARCH
             } else {
                 LANE_SCALAR
             },
+        }
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::*;
+    use crate::Arm;
+    use std::vec;
+    use std::vec::Vec;
+
+    /// Columns of one solve, owned.
+    struct Owned {
+        joints: [Vec<f32>; 4],
+        status: Vec<BatchStatus>,
+        solved: usize,
+    }
+
+    fn run(
+        n: usize,
+        f: impl FnOnce(Columns<'_>, JointColumns<'_>) -> usize,
+        cols: Columns<'_>,
+    ) -> Owned {
+        let mut joints: [Vec<f32>; 4] = core::array::from_fn(|_| vec![0.0; n]);
+        let mut status = vec![BatchStatus::Solved; n];
+        let [b, s, e, w] = &mut joints;
+        let solved = f(
+            cols,
+            JointColumns {
+                base: b,
+                shoulder: s,
+                elbow: e,
+                wrist_pitch: w,
+                status: &mut status,
+            },
+        );
+        Owned {
+            joints,
+            status,
+            solved,
+        }
+    }
+
+    /// The AVX2 build of the batch and the baseline one give the same bits for every target
+    /// (on a CPU without AVX2 only the baseline runs, and this says so).
+    #[test]
+    fn the_avx2_batch_is_the_baseline_batch_bit_for_bit() {
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let n = 3001;
+        let mut seed = 0x9e37_79b9u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let mut xs: Vec<f32> = (0..n).map(|_| next() * 80.0 - 40.0).collect();
+        let ys: Vec<f32> = (0..n).map(|_| next() * 80.0 - 40.0).collect();
+        let zs: Vec<f32> = (0..n).map(|_| next() * 60.0 - 5.0).collect();
+        xs[5] = f32::NAN;
+        xs[6] = 1e30;
+        let cols = Columns {
+            xs: &xs,
+            ys: &ys,
+            zs: &zs,
+        };
+        for pitch in [
+            PitchPolicy::auto(),
+            PitchPolicy::auto_preferring_degrees(30.0),
+            PitchPolicy::fixed_degrees(-45.0),
+        ] {
+            let k = solver.kernel_constants(pitch);
+            let base = run(n, |c, o| solver.columns(&k, pitch, c, o), cols);
+            assert!(base.solved > n / 20, "{pitch:?}: {}", base.solved);
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            {
+                if !std::is_x86_feature_detected!("avx2") {
+                    std::eprintln!("NOT COMPARED: this CPU has no AVX2; only the baseline ran");
+                    continue;
+                }
+                // SAFETY: AVX2 is there.
+                let wide = run(
+                    n,
+                    |c, o| unsafe { solver.columns_avx2(&k, pitch, c, o) },
+                    cols,
+                );
+                assert_eq!(wide.solved, base.solved, "{pitch:?}");
+                assert_eq!(wide.status, base.status, "{pitch:?}");
+                for q in 0..4 {
+                    for i in 0..n {
+                        assert_eq!(
+                            wide.joints[q][i].to_bits(),
+                            base.joints[q][i].to_bits(),
+                            "{pitch:?}, joint {q} of target {i}"
+                        );
+                    }
+                }
+            }
         }
     }
 }

@@ -477,7 +477,7 @@ impl Solver {
 
     /// The in-limit solution whose pitch is nearest `preferred`, exactly (see [`super::pitch`]);
     /// among branches at that pitch, the one nearest `previous`. `only` restricts it to one branch.
-    fn constrained(
+    pub(crate) fn constrained(
         &self,
         p: &Plane,
         preferred: f32,
