@@ -47,6 +47,8 @@ mod backend {
 use backend::sin_cos_wide;
 pub use backend::{hypot, sqrt};
 
+pub(crate) mod lanes;
+
 /// `√(a² + b²)`: the plain formula (fast, vectorisable, identical in the batch kernel) when the
 /// squares cannot overflow, `hypot` otherwise.
 #[inline(always)]
@@ -69,7 +71,7 @@ pub const FRAC_PI_2: f32 = core::f32::consts::FRAC_PI_2;
 /// Fitted for this crate by iteratively re-weighted least squares on Chebyshev nodes; evaluated in
 /// `f32` with Horner's rule its largest error over `[0, 1]` is 1.1e-7 rad (about one ulp of π/4),
 /// measured on 200 001 evenly spaced points against a double-precision `atan`.
-const ATAN_COEFFS: [f32; 8] = [
+pub(crate) const ATAN_COEFFS: [f32; 8] = [
     0.999_999_34,
     -0.333_298_62,
     0.199_465_66,
@@ -165,7 +167,7 @@ pub fn sin_cos(x: f32) -> (f32, f32) {
 
 /// Adding and subtracting 1.5·2²³ rounds an `f32` of magnitude below 2²² to the nearest integer
 /// (ties to even): the sum's unit in the last place is 1. Two additions, no conversion, no branch.
-const ROUNDING_MAGIC: f32 = 12_582_912.0;
+pub(crate) const ROUNDING_MAGIC: f32 = 12_582_912.0;
 
 /// Nearest integer to `t` (|t| < 2²²), as `f32`.
 #[inline(always)]

@@ -14,6 +14,10 @@ use crate::kinematics::inverse::{AXIS_EPS_CM, REACH_SLACK, Solver};
 use crate::kinematics::target::{PitchPolicy, Target};
 use crate::math::{PI, atan2, sin_cos, sqrt, wrap_angle};
 
+mod search;
+
+use search::Pending;
+
 /// Targets processed together by the lane kernel.
 pub const LANES: usize = 8;
 
@@ -115,7 +119,7 @@ const LANE_PITCH_INFEASIBLE: u32 = 5;
 /// The fixed pitch reaches but no branch is within the limits, as the scalar solver would report.
 const LANE_JOINT_LIMIT: u32 = 6;
 /// Auto pitch, the reaching pitch breaks a limit on every branch: for the in-limit pitch search
-/// without the kernel's work done again ([`Solver::search_one`]).
+/// over lanes (`batch/search.rs`).
 const LANE_SEARCH: u32 = 7;
 
 impl Solver {
@@ -181,11 +185,12 @@ impl Solver {
         k: &KernelConstants,
         pitch: PitchPolicy,
         cols: Columns<'_>,
-        out: JointColumns<'_>,
+        mut out: JointColumns<'_>,
     ) -> usize {
         let Columns { xs, ys, zs } = cols;
         let n = xs.len();
         let mut solved = 0;
+        let mut pending = Pending::new();
         let mut i = 0;
         while i < n {
             let m = LANES.min(n - i);
@@ -213,7 +218,12 @@ impl Solver {
                     LANE_TOO_CLOSE => ([f32::NAN; 4], BatchStatus::TooClose),
                     LANE_PITCH_INFEASIBLE => ([f32::NAN; 4], BatchStatus::PitchInfeasible),
                     LANE_JOINT_LIMIT => ([f32::NAN; 4], BatchStatus::JointLimit),
-                    LANE_SEARCH => self.search_one(k, x[l], y[l], z[l]),
+                    LANE_SEARCH => {
+                        if pending.push(idx, x[l], y[l], z[l]) {
+                            solved += self.write_search(k, &mut pending, &mut out);
+                        }
+                        continue;
+                    }
                     _ => self.scalar_fallback(Target {
                         x: x[l],
                         y: y[l],
@@ -230,22 +240,40 @@ impl Solver {
             }
             i += m;
         }
+        if pending.len > 0 {
+            pending.pad();
+            solved += self.write_search(k, &mut pending, &mut out);
+        }
         solved
     }
 
-    /// The in-limit pitch search alone for a target the kernel settled all but that: what
-    /// `solve_near` does after its first pitch, without doing the first part again.
-    #[inline(never)]
-    fn search_one(&self, k: &KernelConstants, x: f32, y: f32, z: f32) -> ([f32; 4], BatchStatus) {
-        let home = &self.arm().home.joints;
-        let found = self
-            .plane(x, y, z, home.base)
-            .ok()
-            .and_then(|p| self.constrained(&p, k.preferred, home, None));
-        match found {
-            Some(s) => (s.joints.to_array(), BatchStatus::Solved),
-            None => ([f32::NAN; 4], BatchStatus::JointLimit),
+    /// Runs the search on the pending targets and writes their answers: the in-limit pose, or a
+    /// joint limit (what `solve_near` reports when the search finds none). Empties `pending`;
+    /// returns how many were solved.
+    #[inline(always)]
+    fn write_search(
+        &self,
+        k: &KernelConstants,
+        pending: &mut Pending,
+        out: &mut JointColumns<'_>,
+    ) -> usize {
+        let found = self.search_lanes(k, pending);
+        let mut solved = 0;
+        for l in 0..pending.len {
+            let idx = pending.index[l];
+            solved += found.found[l] as usize;
+            out.base[idx] = found.joints[0][l];
+            out.shoulder[idx] = found.joints[1][l];
+            out.elbow[idx] = found.joints[2][l];
+            out.wrist_pitch[idx] = found.joints[3][l];
+            out.status[idx] = if found.found[l] {
+                BatchStatus::Solved
+            } else {
+                BatchStatus::JointLimit
+            };
         }
+        pending.len = 0;
+        solved
     }
 
     fn scalar_fallback(&self, t: Target) -> ([f32; 4], BatchStatus) {

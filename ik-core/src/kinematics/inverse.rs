@@ -57,6 +57,23 @@ const BOUNDARY_ROUNDING: f32 = 1e-4;
 /// [`super::pitch`]).
 const SLACK_WIDENING: f32 = 0.99 * LIMIT_SLACK;
 
+/// The scalar search's constants, for the batch's search over lanes
+/// (`kinematics/batch/search.rs`), which must use them exactly as `nearest_candidate` does.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SearchConstants {
+    /// [`NUDGES`].
+    pub nudges: [(f32, f32); 5],
+    /// [`NUDGE_EXCESS`].
+    pub nudge_excess: f32,
+    /// The wrist distances squared a boundary pitch must keep, with their relative slack.
+    pub lo_sq: f32,
+    pub hi_sq: f32,
+    /// The home pose (the batch solves from it).
+    pub home: [f32; 4],
+    /// Each active joint's (min, max), for the excess.
+    pub limits: [(f32, f32); 4],
+}
+
 /// Constants of one arm, precomputed for many solves. `Arm::solve` builds one per call; hot loops
 /// (batches, the workspace map) build it once.
 #[derive(Clone, Debug)]
@@ -152,6 +169,37 @@ impl Solver {
     pub(crate) fn limit_geometry(&self) -> &LimitGeometry {
         self.limit_geometry
             .get_or_init(|| LimitGeometry::new(&self.arm))
+    }
+
+    /// The limits widened by [`SLACK_WIDENING`], for the second pass of the in-limit pitch search.
+    pub(crate) fn slack_geometry(&self) -> &LimitGeometry {
+        self.slack_geometry
+            .get_or_init(|| LimitGeometry::widened(&self.arm, SLACK_WIDENING))
+    }
+
+    /// The constants `nearest_candidate` uses, for the batch's search over lanes.
+    pub(crate) fn search_constants(&self) -> SearchConstants {
+        let (lo_sq, hi_sq) = self.wrist_bounds_sq();
+        SearchConstants {
+            nudges: NUDGES,
+            nudge_excess: NUDGE_EXCESS,
+            lo_sq,
+            hi_sq,
+            home: self.arm.home.joints.to_array(),
+            limits: core::array::from_fn(|i| (self.arm.limits[i].min, self.arm.limits[i].max)),
+        }
+    }
+
+    /// The bounds (squared, with relative slack) on the wrist distance a boundary pitch must keep.
+    fn wrist_bounds_sq(&self) -> (f32, f32) {
+        let w_bounds = [self.w_max * self.w_max, self.w_min * self.w_min];
+        (w_bounds[1] * (1.0 - 1e-5), w_bounds[0] * (1.0 + 1e-5))
+    }
+
+    /// Whether a pose found on the limits' boundaries is on them to rounding (else the widened
+    /// limits are searched too).
+    pub(crate) fn on_limits(&self, j: &Joints) -> bool {
+        self.excess(j) <= BOUNDARY_ROUNDING
     }
 
     /// The arm this solver was built for.
@@ -494,15 +542,13 @@ impl Solver {
         let exact = self.limit_geometry();
         let on_limits = self.nearest_candidate(p, exact, preferred, previous, open);
         if let Some(s) = on_limits
-            && self.excess(&s.joints) <= BOUNDARY_ROUNDING
+            && self.on_limits(&s.joints)
         {
             return Some(s);
         }
         // In limits only within the slack (or not at all): the boundaries of the widened limits
         // bound what the limit check accepts; the nearer of the two passes wins.
-        let widened = self
-            .slack_geometry
-            .get_or_init(|| LimitGeometry::widened(&self.arm, SLACK_WIDENING));
+        let widened = self.slack_geometry();
         let in_slack = self.nearest_candidate(p, widened, preferred, previous, open);
         match (on_limits, in_slack) {
             (Some(a), Some(b)) => {
@@ -523,7 +569,6 @@ impl Solver {
         previous: &Joints,
         open: [bool; 4],
     ) -> Option<Solution> {
-        let w_bounds = [self.w_max * self.w_max, self.w_min * self.w_min];
         let cands = Candidates::build(geometry, self.l3, p.r, p.h, p.dist);
         let (s, c) = sin_cos(preferred);
         let pref = Dir { c, s };
@@ -532,7 +577,7 @@ impl Solver {
         for (g, d) in gap.iter_mut().zip(&cands.dirs[..cands.len]) {
             *g = -(d.c * pref.c + d.s * pref.s);
         }
-        let (lo_sq, hi_sq) = (w_bounds[1] * (1.0 - 1e-5), w_bounds[0] * (1.0 + 1e-5));
+        let (lo_sq, hi_sq) = self.wrist_bounds_sq();
         for _ in 0..cands.len {
             // Nearest untried candidate.
             let mut i = 0;
