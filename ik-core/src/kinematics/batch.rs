@@ -261,19 +261,40 @@ impl Solver {
         let mut solved = 0;
         for l in 0..pending.len {
             let idx = pending.index[l];
-            solved += found.found[l] as usize;
-            out.base[idx] = found.joints[0][l];
-            out.shoulder[idx] = found.joints[1][l];
-            out.elbow[idx] = found.joints[2][l];
-            out.wrist_pitch[idx] = found.joints[3][l];
-            out.status[idx] = if found.found[l] {
-                BatchStatus::Solved
+            let (j, status) = if found.unsettled[l] {
+                self.search_one(k, pending.x[l], pending.y[l], pending.z[l])
+            } else if found.found[l] {
+                (
+                    [0, 1, 2, 3].map(|q| found.joints[q][l]),
+                    BatchStatus::Solved,
+                )
             } else {
-                BatchStatus::JointLimit
+                ([f32::NAN; 4], BatchStatus::JointLimit)
             };
+            solved += status.is_solved() as usize;
+            out.base[idx] = j[0];
+            out.shoulder[idx] = j[1];
+            out.elbow[idx] = j[2];
+            out.wrist_pitch[idx] = j[3];
+            out.status[idx] = status;
         }
         pending.len = 0;
         solved
+    }
+
+    /// The in-limit pitch search alone, scalar, for a target the kernel settled all but that:
+    /// what `solve_near` does after its first pitch, without doing the first part again.
+    #[inline(never)]
+    fn search_one(&self, k: &KernelConstants, x: f32, y: f32, z: f32) -> ([f32; 4], BatchStatus) {
+        let home = &self.arm().home.joints;
+        let found = self
+            .plane(x, y, z, home.base)
+            .ok()
+            .and_then(|p| self.constrained(&p, k.preferred, home, None));
+        match found {
+            Some(s) => (s.joints.to_array(), BatchStatus::Solved),
+            None => ([f32::NAN; 4], BatchStatus::JointLimit),
+        }
     }
 
     fn scalar_fallback(&self, t: Target) -> ([f32; 4], BatchStatus) {

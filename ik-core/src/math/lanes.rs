@@ -35,8 +35,8 @@ pub(crate) fn all_true() -> Mask {
 }
 
 /// The mask of a `bool` per lane.
-#[inline(always)]
-pub(crate) fn mask(b: [bool; 8]) -> Mask {
+#[cfg(test)]
+fn mask(b: [bool; 8]) -> Mask {
     V::new(b.map(|t| f32::from_bits(if t { u32::MAX } else { 0 })))
 }
 
@@ -168,7 +168,8 @@ mod tests {
             let cl = clamp(V::new(xs), -1.0, 1.0).to_array();
             let ng = neg(V::new(xs)).to_array();
             for l in 0..8 {
-                let same = |a: f32, b: f32| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+                let same =
+                    |a: f32, b: f32| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
                 assert!(
                     same(at[l], super::super::atan2(ys[l], xs[l])),
                     "atan2({}, {})",
@@ -176,7 +177,11 @@ mod tests {
                     xs[l]
                 );
                 if xs[l].abs() < 1e7 {
-                    assert!(same(wr[l], super::super::wrap_angle(xs[l])), "wrap {}", xs[l]);
+                    assert!(
+                        same(wr[l], super::super::wrap_angle(xs[l])),
+                        "wrap {}",
+                        xs[l]
+                    );
                 }
                 assert!(same(cl[l], xs[l].clamp(-1.0, 1.0)), "clamp {}", xs[l]);
                 assert!(same(ng[l], -xs[l]), "neg {}", xs[l]);

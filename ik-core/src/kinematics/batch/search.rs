@@ -5,16 +5,23 @@
 //! first that leaves some branch within every limit. Here every lane takes, round by round, its
 //! own nearest untried candidate, and all lanes try theirs together in one vector: the same
 //! constructions, the same order of candidates and nudges per lane, the same IEEE operations in
-//! the same order (`math/lanes.rs`), so the same bits as `solve_near`. The rounds end when every
-//! lane has its answer or has run out of candidates.
+//! the same order (`math/lanes.rs`), so the same bits as `solve_near`.
+//!
+//! After [`ROUNDS`] rounds the lanes still searching go to the scalar search. Measured with
+//! callgrind (issue 17): on random reachable targets two rounds settle nearly every lane and the
+//! batch with auto pitch costs 384 instructions a target against 566 with every search scalar;
+//! a lane with no in-limit pose tries every candidate of both passes, and eight such lanes in step
+//! are no cheaper than one at a time, so on a grid over the workspace box (where many are) the two
+//! cost the same. One round settles almost nothing (the nearest candidate is usually the reaching
+//! pitch that already failed): 680; three rounds: 396.
 
-use crate::joints::Joints;
-use crate::kinematics::pitch::{LimitGeometry, MAX_CANDIDATES};
-use crate::kinematics::inverse::SearchConstants;
-use crate::kinematics::target::{Branch, Elbow, Reach};
-use crate::math::lanes::{Mask, V, atan2, bools, clamp, mask, max0, neg, not, pick, wrap_angle};
-use crate::math::{PI, sin_cos};
 use crate::Solver;
+use crate::joints::Joints;
+use crate::kinematics::inverse::SearchConstants;
+use crate::kinematics::pitch::{LimitGeometry, MAX_CANDIDATES};
+use crate::kinematics::target::{Branch, Elbow, Reach};
+use crate::math::PI;
+use crate::math::lanes::{Mask, V, atan2, bools, clamp, max0, neg, not, pick, wrap_angle};
 use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt};
 
 use super::{KernelConstants, LANES};
@@ -63,10 +70,18 @@ impl Pending {
     }
 }
 
-/// What the search found, per lane: the joints (rad) where `found`.
+/// Rounds of candidates the lanes try together before the lanes still searching are handed to
+/// the scalar search: a lane that finds its pose finds it in one or two (random reachable
+/// targets), while one with no pose at all tries every candidate of both passes, which eight
+/// lanes in step do no faster than one at a time.
+const ROUNDS: usize = 2;
+
+/// What the search found, per lane: the joints (rad) where `found`; `unsettled` lanes are for the
+/// scalar search.
 pub(super) struct Found {
     pub joints: [[f32; LANES]; 4],
     pub found: [bool; LANES],
+    pub unsettled: [bool; LANES],
 }
 
 /// One pass's answer per lane: the pose and its pitch.
@@ -221,49 +236,31 @@ impl Solver {
     pub(super) fn search_lanes(&self, k: &KernelConstants, p: &Pending) -> Found {
         let lanes = self.search_planes(p);
         let live = lanes.front | lanes.over;
-        let none = Found {
-            joints: [[f32::NAN; LANES]; 4],
-            found: [false; LANES],
-        };
         if live.none() {
-            return none;
+            return Found {
+                joints: [[f32::NAN; LANES]; 4],
+                found: [false; LANES],
+                unsettled: [false; LANES],
+            };
         }
         let sc = self.search_constants();
-        let a = self.search_pass(k, &sc, &lanes, self.limit_geometry(), live);
-        let a_joints = a.joints.map(V::to_array);
-        let a_found = bools(a.found);
-        let a_pitch = a.pitch.to_array();
-        // On the limits themselves, to rounding: the answer. Otherwise the widened limits too.
+        let a = self.search_pass(k, &sc, &lanes, self.limit_geometry(), live, ROUNDS);
+        let joints = a.joints.map(V::to_array);
+        let found = bools(a.found);
         let live = bools(live);
-        let again: [bool; LANES] = core::array::from_fn(|l| {
-            let j = Joints::new(a_joints[0][l], a_joints[1][l], a_joints[2][l], a_joints[3][l]);
-            live[l] && !(a_found[l] && self.on_limits(&j))
-        });
-        let mut out = Found {
-            joints: a_joints,
-            found: a_found,
-        };
-        if !again.iter().any(|&a| a) {
-            return out;
-        }
-        let b = self.search_pass(k, &sc, &lanes, self.slack_geometry(), mask(again));
-        let b_joints = b.joints.map(V::to_array);
-        let b_found = bools(b.found);
-        let b_pitch = b.pitch.to_array();
-        let gap = |pitch: f32| -sin_cos(pitch - k.preferred).1;
+        // Settled here: a pose on the limits themselves (to rounding) within the first rounds.
+        // Anything else (more candidates to try, the widened limits' pass, no pose at all) is
+        // left to the scalar search, which the rounds so far would only have repeated.
+        let mut settled = [false; LANES];
         for l in 0..LANES {
-            if !(again[l] && b_found[l]) {
-                continue;
-            }
-            // Both found: the pitch nearer the preference, the first pass's on a tie (as scalar).
-            if !a_found[l] || gap(b_pitch[l]) < gap(a_pitch[l]) {
-                for q in 0..4 {
-                    out.joints[q][l] = b_joints[q][l];
-                }
-            }
-            out.found[l] = true;
+            let j = Joints::new(joints[0][l], joints[1][l], joints[2][l], joints[3][l]);
+            settled[l] = !live[l] || (found[l] && self.on_limits(&j));
         }
-        out
+        Found {
+            joints,
+            found,
+            unsettled: settled.map(|s| !s),
+        }
     }
 
     /// Each lane's plane as `Solver::plane` builds it for a plain target off the base axis, and
@@ -291,8 +288,9 @@ impl Solver {
         }
     }
 
-    /// `nearest_candidate` for the lanes in `live`: every boundary pitch of `g` built for every
-    /// lane, then tried nearest-first, one candidate per lane per round.
+    /// `nearest_candidate` for the lanes in `live`, for at most `rounds` candidates each: every
+    /// boundary pitch of `g` built for every lane, then tried nearest-first, one candidate per
+    /// lane per round.
     #[inline(always)]
     fn search_pass(
         &self,
@@ -301,6 +299,7 @@ impl Solver {
         lanes: &Planes,
         g: &LimitGeometry,
         live: Mask,
+        rounds: usize,
     ) -> Pass {
         let (pc, ps) = (splat(k.cos_pitch), splat(k.sin_pitch));
         // The candidates in `Candidates::build`'s order; a missing one has an infinite gap.
@@ -337,7 +336,7 @@ impl Solver {
             found: splat(0.0),
         };
         let mut todo = live;
-        loop {
+        for _ in 0..rounds {
             // Each lane's nearest untried candidate (the first of equals, as the scalar loop).
             let mut best_gap = splat(f32::INFINITY);
             let mut best_slot = splat(-1.0);
@@ -350,9 +349,9 @@ impl Solver {
                 ec = pick(take, d.c, ec);
                 es = pick(take, d.s, es);
             }
-            todo = todo & best_gap.cmp_lt(splat(f32::INFINITY));
+            todo &= best_gap.cmp_lt(splat(f32::INFINITY));
             if todo.none() {
-                return out;
+                break;
             }
             for (s, g) in gap[..slots].iter_mut().enumerate() {
                 *g = pick(best_slot.cmp_eq(splat(s as f32)), splat(f32::INFINITY), *g);
@@ -369,12 +368,12 @@ impl Solver {
                 };
                 let (found, nudge, joints, phi) = self.try_pitch(sc, lanes, c, s);
                 let done = want & found;
-                for q in 0..4 {
-                    out.joints[q] = pick(done, joints[q], out.joints[q]);
+                for (o, j) in out.joints.iter_mut().zip(joints) {
+                    *o = pick(done, j, *o);
                 }
                 out.pitch = pick(done, phi, out.pitch);
-                out.found = out.found | done;
-                todo = todo & not(done);
+                out.found |= done;
+                todo &= not(done);
                 // The scalar loop's nudges: past the exact pitch only when it fell outside the
                 // wrist's range or missed a limit by a hair; past a nudge, always.
                 want = if n == 0 {
@@ -387,6 +386,7 @@ impl Solver {
                 }
             }
         }
+        out
     }
 
     /// One pitch `(cos φ, sin φ)` per lane tried, as one step of `nearest_candidate`'s loop:
@@ -445,7 +445,7 @@ impl Solver {
             let d3 = j[3] - splat(home[3]);
             let dj = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
             let take = inside & (not(found) | dj.cmp_lt(pick_d));
-            found = found | inside;
+            found |= inside;
             pick_d = pick(take, dj, pick_d);
             for i in 0..4 {
                 pick_j[i] = pick(take, j[i], pick_j[i]);
