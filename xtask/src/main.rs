@@ -7,6 +7,8 @@
 //! - `test [STEP…]` runs every check CI runs, in order, and stops at the first failure.
 //! - `bench [--quick]` measures the page in headless Chromium (wasm size with and without
 //!   wasm-opt, first frame, script per frame, the 10⁶-sample workspace map) and prints the goals.
+//! - `bench firmware [--base COMMIT]` counts the instructions of one on-device solve on the
+//!   ESP32-C3 in its emulator, for this tree's ik-core and the base commit's (`solve_cost`).
 //!
 //! Everything runs through ordinary `cargo`, `rustup`, `npm` and `node` invocations, printed as they
 //! run, so any step can be repeated by hand.
@@ -19,6 +21,7 @@ mod firmware;
 mod fixture;
 mod offline;
 mod serve;
+mod solve_cost;
 mod test;
 mod vendor;
 mod workspace;
@@ -44,6 +47,10 @@ commands:
                      name steps to run only those (`cargo xtask test --list` lists them)
   bench [--quick]    measure the page in headless Chromium: wasm size with and without
                      wasm-opt, first frame, script per frame, the 10^6-sample workspace map
+  bench firmware [--base COMMIT] [--icount-shift N]
+                     instructions per on-device solve on the ESP32-C3, counted by its
+                     emulator (QEMU -icount), this tree's ik-core against COMMIT's
+                     (default a561706); fails loudly without an emulator
   help               this text
 ";
 
@@ -68,7 +75,10 @@ fn run(args: &[String]) -> Result<()> {
         "dist" => dist::dist(&ws, parse_dist(rest)?).map(|_| ()),
         "serve" => serve::serve_command(&ws, parse_port(rest)?),
         "test" => test::test_command(&ws, rest),
-        "bench" => bench::bench_command(&ws, rest),
+        "bench" => match rest.split_first() {
+            Some((sub, args)) if sub == "firmware" => solve_cost::command(&ws, args),
+            _ => bench::bench_command(&ws, rest),
+        },
         "help" | "--help" | "-h" => {
             print!("{USAGE}");
             Ok(())
