@@ -223,8 +223,13 @@ fn tree_with_base_ik_core(ws: &Workspace, commit: &str, dir: &Path) -> Result<()
         "--exclude-standard",
         "-z",
     ]))?;
+    // A copy inside the repository (under its `target/`) already gets the repository's cargo
+    // configuration, which cargo reads from every folder above the build: a second copy of it
+    // would add its linker arguments twice (`-Tlinkall.x` twice: "region 'ICACHE' already
+    // defined").
+    let nested = dir.starts_with(&ws.root);
     for rel in listed.split('\0').filter(|p| !p.is_empty()) {
-        if rel.starts_with("ik-core/") {
+        if rel.starts_with("ik-core/") || (nested && rel.starts_with(".cargo/")) {
             continue;
         }
         let from = ws.root.join(rel);
