@@ -6,7 +6,8 @@
 //! ```
 //!
 //! counts only them; divide the total by the number of targets it prints. MODE is one of
-//! `naive`, `near-auto`, `near-fixed`, `columns-auto`, `columns-fixed`, `dexterity`.
+//! `naive`, `near-auto`, `near-fixed`, `columns-auto`, `columns-fixed`, `columns-grid` (auto
+//! pitch over the bench's 46³ grid of the workspace box, reachable or not), `dexterity`.
 
 use std::hint::black_box;
 
@@ -41,6 +42,22 @@ fn targets(arm: &Arm, n: usize) -> Vec<[f32; 3]> {
         }
     }
     out
+}
+
+/// The bench's grid over the arm's bounding box, `n`³ points (x, y in ±40 cm, z in 0–50 cm).
+fn box_grid(n: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let (mut xs, mut ys, mut zs) = (vec![], vec![], vec![]);
+    let f = |v: usize| v as f32 / (n - 1) as f32;
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                xs.push(-40.0 + 80.0 * f(i));
+                ys.push(-40.0 + 80.0 * f(j));
+                zs.push(50.0 * f(k));
+            }
+        }
+    }
+    (xs, ys, zs)
 }
 
 /// The region callgrind counts.
@@ -112,6 +129,28 @@ fn main() {
         }
         "columns-auto" => (TARGETS, counted(&mut || columns(PitchPolicy::auto()))),
         "columns-fixed" => (TARGETS, counted(&mut || columns(fixed))),
+        "columns-grid" => {
+            let (gx, gy, gz) = box_grid(46);
+            let n = gx.len();
+            let mut g: [Vec<f32>; 4] = std::array::from_fn(|_| vec![0.0; n]);
+            let mut st = vec![BatchStatus::Solved; n];
+            let [b, s, e, w] = &mut g;
+            (
+                n,
+                counted(&mut || {
+                    let out = JointColumns {
+                        base: b,
+                        shoulder: s,
+                        elbow: e,
+                        wrist_pitch: w,
+                        status: &mut st,
+                    };
+                    solver
+                        .solve_columns(PitchPolicy::auto(), black_box(&gx), &gy, &gz, out)
+                        .unwrap()
+                }),
+            )
+        }
         "dexterity" => (
             grid.len(),
             counted(&mut || {
