@@ -97,7 +97,9 @@ export async function bootAndAskM115(flash, { keepRunning = false } = {}) {
       );
       socket.on("data", (d) => {
         text += d.toString("latin1");
-        const lines = text.split(/\r?\n/);
+        // Complete lines only: a line can arrive in pieces, and its first piece alone (say
+        // "reachlab firmware 0.1.0" without the rest of the banner) must not be taken for it.
+        const lines = text.split(/\r?\n/).slice(0, -1);
         if (banner === null) {
           banner = lines.find((l) => l.startsWith("reachlab firmware ")) ?? null;
           if (banner !== null) socket.write("M115\n");
