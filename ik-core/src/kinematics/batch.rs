@@ -75,6 +75,19 @@ pub struct JointColumns<'a> {
     pub status: &'a mut [BatchStatus],
 }
 
+impl JointColumns<'_> {
+    /// Writes target `idx`'s joints and status; 1 when solved, else 0.
+    #[inline(always)]
+    fn put(&mut self, idx: usize, j: [f32; 4], status: BatchStatus) -> usize {
+        self.base[idx] = j[0];
+        self.shoulder[idx] = j[1];
+        self.elbow[idx] = j[2];
+        self.wrist_pitch[idx] = j[3];
+        self.status[idx] = status;
+        status.is_solved() as usize
+    }
+}
+
 /// Columns of unequal length.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LengthMismatch {
@@ -231,12 +244,7 @@ impl Solver {
                         pitch,
                     }),
                 };
-                solved += status.is_solved() as usize;
-                out.base[idx] = j[0];
-                out.shoulder[idx] = j[1];
-                out.elbow[idx] = j[2];
-                out.wrist_pitch[idx] = j[3];
-                out.status[idx] = status;
+                solved += out.put(idx, j, status);
             }
             i += m;
         }
@@ -271,12 +279,7 @@ impl Solver {
             } else {
                 ([f32::NAN; 4], BatchStatus::JointLimit)
             };
-            solved += status.is_solved() as usize;
-            out.base[idx] = j[0];
-            out.shoulder[idx] = j[1];
-            out.elbow[idx] = j[2];
-            out.wrist_pitch[idx] = j[3];
-            out.status[idx] = status;
+            solved += out.put(idx, j, status);
         }
         pending.len = 0;
         solved
