@@ -720,7 +720,8 @@ fn a_target_in_limits_only_within_the_slack_is_found_by_auto() {
 fn batch_matches_scalar() {
     let arm = Arm::paper();
     let solver = Solver::new(&arm);
-    let n = 4096;
+    // Not a whole number of lane blocks: the last block is partial.
+    let n = 4093;
     let mut xs = Vec::new();
     let mut ys = Vec::new();
     let mut zs = Vec::new();
@@ -750,6 +751,9 @@ fn batch_matches_scalar() {
     for (i, (x, y, z)) in odd.into_iter().enumerate() {
         (xs[7 + 13 * i], ys[7 + 13 * i], zs[7 + 13 * i]) = (x, y, z);
     }
+    // And in the partial block: on the base axis (the scalar solver's), NaN.
+    (xs[n - 3], ys[n - 3], zs[n - 3]) = (0.0, 0.0, 30.0);
+    (xs[n - 2], ys[n - 2], zs[n - 2]) = (f32::NAN, 0.0, 20.0);
     for policy in [
         PitchPolicy::auto(),
         PitchPolicy::auto_preferring_degrees(30.0),

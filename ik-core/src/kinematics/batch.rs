@@ -86,6 +86,61 @@ impl JointColumns<'_> {
         self.status[idx] = status;
         status.is_solved() as usize
     }
+
+    /// Writes a block's first `m` lanes from target `at` on: the kernel's joints (NaN unless
+    /// solved) and the status of each verdict (a placeholder for the lanes left for later).
+    /// Returns (how many lanes the kernel solved, whether some lane is left for later).
+    #[inline(always)]
+    fn put_block(
+        &mut self,
+        at: usize,
+        m: usize,
+        joints: &[[f32; LANES]; 4],
+        verdict: &[u32; LANES],
+    ) -> (usize, bool) {
+        let verdict = &verdict[..m];
+        // Sums and ors over the verdicts, which vectorise.
+        let solved: u32 = verdict.iter().map(|&v| u32::from(v == LANE_SOLVED)).sum();
+        let later = verdict.iter().fold(0, |acc, &v| {
+            acc | u32::from((v == LANE_SCALAR) | (v == LANE_SEARCH))
+        });
+        let [b, s, e, w] = joints;
+        let status = &mut self.status[at..at + m];
+        if solved as usize == m {
+            status.fill(BatchStatus::Solved);
+        } else {
+            for (st, &v) in status.iter_mut().zip(verdict) {
+                *st = status_of(v);
+            }
+        }
+        if m == LANES {
+            // A whole block: fixed-length copies, which compile to vector stores.
+            self.base[at..at + LANES].copy_from_slice(b);
+            self.shoulder[at..at + LANES].copy_from_slice(s);
+            self.elbow[at..at + LANES].copy_from_slice(e);
+            self.wrist_pitch[at..at + LANES].copy_from_slice(w);
+        } else {
+            self.base[at..at + m].copy_from_slice(&b[..m]);
+            self.shoulder[at..at + m].copy_from_slice(&s[..m]);
+            self.elbow[at..at + m].copy_from_slice(&e[..m]);
+            self.wrist_pitch[at..at + m].copy_from_slice(&w[..m]);
+        }
+        (solved as usize, later != 0)
+    }
+}
+
+/// The batch status of a lane verdict; `LANE_SCALAR` and `LANE_SEARCH` get a placeholder that
+/// their solver overwrites. A `match`, not a table: it compiles to arithmetic over the lanes.
+#[inline(always)]
+fn status_of(verdict: u32) -> BatchStatus {
+    match verdict {
+        LANE_NOT_FINITE => BatchStatus::NotFinite,
+        LANE_OUT_OF_REACH => BatchStatus::OutOfReach,
+        LANE_TOO_CLOSE => BatchStatus::TooClose,
+        LANE_PITCH_INFEASIBLE => BatchStatus::PitchInfeasible,
+        LANE_JOINT_LIMIT | LANE_SEARCH => BatchStatus::JointLimit,
+        _ => BatchStatus::Solved,
+    }
 }
 
 /// Columns of unequal length.
@@ -210,41 +265,47 @@ impl Solver {
             let mut x = [0.0f32; LANES];
             let mut y = [0.0f32; LANES];
             let mut z = [0.0f32; LANES];
-            x[..m].copy_from_slice(&xs[i..i + m]);
-            y[..m].copy_from_slice(&ys[i..i + m]);
-            z[..m].copy_from_slice(&zs[i..i + m]);
+            if m == LANES {
+                // A whole block: fixed-length copies, which compile to vector loads.
+                x.copy_from_slice(&xs[i..i + LANES]);
+                y.copy_from_slice(&ys[i..i + LANES]);
+                z.copy_from_slice(&zs[i..i + LANES]);
+            } else {
+                x[..m].copy_from_slice(&xs[i..i + m]);
+                y[..m].copy_from_slice(&ys[i..i + m]);
+                z[..m].copy_from_slice(&zs[i..i + m]);
+            }
             // Structure of arrays in and out, one loop over the lanes: the shape LLVM vectorises.
             let (joints, verdict) = if k.fixed {
                 self.lanes::<true>(k, &x, &y, &z)
             } else {
                 self.lanes::<false>(k, &x, &y, &z)
             };
-            for l in 0..m {
-                let idx = i + l;
-                let (j, status) = match verdict[l] {
-                    LANE_SOLVED => (
-                        [joints[0][l], joints[1][l], joints[2][l], joints[3][l]],
-                        BatchStatus::Solved,
-                    ),
-                    LANE_NOT_FINITE => ([f32::NAN; 4], BatchStatus::NotFinite),
-                    LANE_OUT_OF_REACH => ([f32::NAN; 4], BatchStatus::OutOfReach),
-                    LANE_TOO_CLOSE => ([f32::NAN; 4], BatchStatus::TooClose),
-                    LANE_PITCH_INFEASIBLE => ([f32::NAN; 4], BatchStatus::PitchInfeasible),
-                    LANE_JOINT_LIMIT => ([f32::NAN; 4], BatchStatus::JointLimit),
-                    LANE_SEARCH => {
-                        if pending.push(idx, x[l], y[l], z[l]) {
-                            solved += self.write_search(k, &mut pending, &mut out);
+            let (by_kernel, later) = out.put_block(i, m, &joints, &verdict);
+            solved += by_kernel;
+            if later {
+                // The few lanes the kernel could not settle, one by one, over what was written.
+                for l in 0..m {
+                    let idx = i + l;
+                    match verdict[l] {
+                        LANE_SEARCH => {
+                            let full = pending.push(idx, x[l], y[l], z[l]);
+                            if full {
+                                solved += self.write_search(k, &mut pending, &mut out);
+                            }
                         }
-                        continue;
+                        LANE_SCALAR => {
+                            let (j, status) = self.scalar_fallback(Target {
+                                x: x[l],
+                                y: y[l],
+                                z: z[l],
+                                pitch,
+                            });
+                            solved += out.put(idx, j, status);
+                        }
+                        _ => {}
                     }
-                    _ => self.scalar_fallback(Target {
-                        x: x[l],
-                        y: y[l],
-                        z: z[l],
-                        pitch,
-                    }),
-                };
-                solved += out.put(idx, j, status);
+                }
             }
             i += m;
         }
@@ -500,29 +561,32 @@ impl Solver {
             }
         }
         let pitch_ok = k.pitch_finite && pick(FIXED, fixed_ok as u8 as f32, 1.0) > 0.5;
+        let verdict = if !finite {
+            LANE_NOT_FINITE
+        } else if !plain | (rho < AXIS_EPS_CM) {
+            LANE_SCALAR
+        } else if out_of_reach {
+            LANE_OUT_OF_REACH
+        } else if too_close {
+            LANE_TOO_CLOSE
+        } else if !geometric {
+            LANE_SCALAR
+        } else if FIXED & k.pitch_finite & !fixed_ok {
+            LANE_PITCH_INFEASIBLE
+        } else if pitch_ok & best_d.is_finite() {
+            LANE_SOLVED
+        } else if FIXED & k.pitch_finite {
+            LANE_JOINT_LIMIT
+        } else if k.pitch_finite {
+            LANE_SEARCH
+        } else {
+            LANE_SCALAR
+        };
+        // NaN unless solved, as the batch writes them.
+        let solved = verdict == LANE_SOLVED;
         Lane {
-            joints: best,
-            verdict: if !finite {
-                LANE_NOT_FINITE
-            } else if !plain | (rho < AXIS_EPS_CM) {
-                LANE_SCALAR
-            } else if out_of_reach {
-                LANE_OUT_OF_REACH
-            } else if too_close {
-                LANE_TOO_CLOSE
-            } else if !geometric {
-                LANE_SCALAR
-            } else if FIXED & k.pitch_finite & !fixed_ok {
-                LANE_PITCH_INFEASIBLE
-            } else if pitch_ok & best_d.is_finite() {
-                LANE_SOLVED
-            } else if FIXED & k.pitch_finite {
-                LANE_JOINT_LIMIT
-            } else if k.pitch_finite {
-                LANE_SEARCH
-            } else {
-                LANE_SCALAR
-            },
+            joints: best.map(|b| pick(solved, b, f32::NAN)),
+            verdict,
         }
     }
 }
