@@ -1,20 +1,29 @@
-//! The scalar functions of [`super`] over eight lanes at once (`wide::f32x8`: AVX, SSE, wasm
-//! simd128 or NEON, whatever the build targets), for the batch's limit search.
+//! The scalar functions of [`super`] over eight lanes at once ([`V`]), for the batch's limit
+//! search.
 //!
 //! Each function performs its scalar twin's IEEE operations in the same order, so every lane's
-//! result has the same bits as the scalar call. Two rules keep it so: no unary minus from `wide`
-//! (it computes `0 − x`, which turns −0 into +0; [`neg`] flips the sign bit as `-x` does), and no
-//! fused multiply-add.
+//! result has the same bits as the scalar call. Two rules keep it so: [`neg`] flips the sign bit
+//! as the scalar `-x` does (a subtraction `0 − x` would turn −0 into +0), and no fused
+//! multiply-add.
 
-use wide::{CmpGt, CmpLt, f32x8};
+#[cfg(any(test, not(target_arch = "x86_64")))]
+mod packed;
+#[cfg(any(test, target_arch = "x86_64"))]
+mod v8;
 
 use super::{ATAN_COEFFS, FRAC_PI_2, PI, ROUNDING_MAGIC};
 
-/// Eight `f32`s.
-pub(crate) type V = f32x8;
+/// Eight `f32`s: element loops on x86-64 (AVX inside the batch's AVX2 build), `wide`'s
+/// explicit SIMD elsewhere (simd128 in wasm); `lanes/packed.rs` says why.
+#[cfg(target_arch = "x86_64")]
+pub(crate) type V = v8::V8;
+/// Eight `f32`s: element loops on x86-64 (AVX inside the batch's AVX2 build), `wide`'s
+/// explicit SIMD elsewhere (simd128 in wasm); `lanes/packed.rs` says why.
+#[cfg(not(target_arch = "x86_64"))]
+pub(crate) type V = packed::Packed;
 
 /// A lane mask: all bits set where true.
-pub(crate) type Mask = f32x8;
+pub(crate) type Mask = V;
 
 /// `-x` lane by lane (the sign bit flipped, as the scalar `-` does).
 #[inline(always)]

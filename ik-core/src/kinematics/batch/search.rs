@@ -22,7 +22,6 @@ use crate::kinematics::pitch::{LimitGeometry, MAX_CANDIDATES};
 use crate::kinematics::target::{Branch, Elbow, Reach};
 use crate::math::PI;
 use crate::math::lanes::{Mask, V, atan2, bools, clamp, max0, neg, not, pick, wrap_angle};
-use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt};
 
 use super::{KernelConstants, LANES};
 
@@ -233,6 +232,7 @@ impl Solver {
     /// `constrained(plane, preferred, home, None)` for each lane of `p`: targets the lane kernel
     /// found geometric, plain and with auto pitch, yet with no branch within the limits at the
     /// reaching pitch.
+    #[cfg_attr(all(feature = "std", target_arch = "x86_64"), inline(always))]
     pub(super) fn search_lanes(&self, k: &KernelConstants, p: &Pending) -> Found {
         let lanes = self.search_planes(p);
         let live = lanes.front | lanes.over;
