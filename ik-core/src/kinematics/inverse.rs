@@ -36,6 +36,21 @@ pub(crate) const AXIS_EPS_CM: f32 = 1e-4;
 /// Relative slack on the reach bounds, so targets exactly on the envelope (the upright pose) solve.
 pub(crate) const REACH_SLACK: f32 = 1e-6;
 
+/// The most any of [`NUDGES`] turns a direction, bounded by |1 − cos| + |sin|.
+const NUDGE_TURN: f32 = {
+    let mut most = 0.0f32;
+    let mut i = 0;
+    while i < NUDGES.len() {
+        let (c, s) = NUDGES[i];
+        let turn = (1.0 - c).abs() + s.abs();
+        if turn > most {
+            most = turn;
+        }
+        i += 1;
+    }
+    most
+};
+
 /// A limit-boundary pitch that misses its limit by at most this much (rad) is retried nudged.
 const NUDGE_EXCESS: f32 = 2e-3;
 /// (cos, sin) of the nudges tried after the exact boundary pitch: ±1e-4 rad, then ±1e-3 rad
@@ -52,6 +67,11 @@ const NUDGES: [(f32, f32); 5] = [
 /// may land from rounding and still count as on it; a candidate further out is in limits only
 /// within [`LIMIT_SLACK`], and auto pitch then also tries the boundaries of the widened limits.
 const BOUNDARY_ROUNDING: f32 = 1e-4;
+
+/// How far (rad) past its joint's range a pose must be for the search to pass its pitch by untried
+/// (`Solver::clearly_outside`): beyond what the exact test still accepts ([`LIMIT_SLACK`]) or
+/// retries nudged ([`NUDGE_EXCESS`]) by 2e-3 rad, a thousand times the rounding of either test.
+const CLEAR_MARGIN: f32 = 5e-3;
 
 /// How far (rad) the second pass widens each limit: 0.99 of [`LIMIT_SLACK`] (see
 /// [`super::pitch`]).
@@ -104,6 +124,10 @@ pub struct Solver {
     reach_hi: f32,
     reach_lo: f32,
     reach_lo_hand: f32,
+    /// Shoulder, elbow and wrist pitch: the centre of each range as a direction (cos, sin) and the
+    /// cosine of its half-width plus [`CLEAR_MARGIN`], below which a joint's direction lies
+    /// clearly outside the range (−2, never, for a range within 0.05 rad of a full turn).
+    clear: [(f32, f32, f32); 3],
 }
 
 /// Branch-independent geometry of one target.
@@ -162,6 +186,20 @@ impl Solver {
             limit_geometry: OnceCell::new(),
             slack_geometry: OnceCell::new(),
             centres: core::array::from_fn(|i| 0.5 * (arm.limits[i].min + arm.limits[i].max)),
+            clear: core::array::from_fn(|i| {
+                let l = arm.limits[i + 1];
+                let (s, c) = sin_cos(0.5 * (l.min + l.max));
+                let half = 0.5 * (l.max - l.min) + CLEAR_MARGIN;
+                (
+                    c,
+                    s,
+                    if half < PI - 0.05 {
+                        sin_cos(half).1
+                    } else {
+                        -2.0
+                    },
+                )
+            }),
         }
     }
 
@@ -532,6 +570,18 @@ impl Solver {
         previous: &Joints,
         only: Option<Branch>,
     ) -> Option<Solution> {
+        self.constrained_with::<true>(p, preferred, previous, only)
+    }
+
+    /// [`Self::constrained`]; with `SKIP_CLEAR` false every candidate is tried in full, for the
+    /// test that passing clearly outside pitches by changes no answer.
+    fn constrained_with<const SKIP_CLEAR: bool>(
+        &self,
+        p: &Plane,
+        preferred: f32,
+        previous: &Joints,
+        only: Option<Branch>,
+    ) -> Option<Solution> {
         // The base angle does not depend on the pitch: rule branches out once.
         let open = Branch::ALL.map(|b| {
             only.is_none_or(|o| o == b) && self.arm.limits[0].contains(self.base_angle(p, b))
@@ -540,7 +590,7 @@ impl Solver {
             return None;
         }
         let exact = self.limit_geometry();
-        let on_limits = self.nearest_candidate(p, exact, preferred, previous, open);
+        let on_limits = self.nearest_candidate::<SKIP_CLEAR>(p, exact, preferred, previous, open);
         if let Some(s) = on_limits
             && self.on_limits(&s.joints)
         {
@@ -549,7 +599,7 @@ impl Solver {
         // In limits only within the slack (or not at all): the boundaries of the widened limits
         // bound what the limit check accepts; the nearer of the two passes wins.
         let widened = self.slack_geometry();
-        let in_slack = self.nearest_candidate(p, widened, preferred, previous, open);
+        let in_slack = self.nearest_candidate::<SKIP_CLEAR>(p, widened, preferred, previous, open);
         match (on_limits, in_slack) {
             (Some(a), Some(b)) => {
                 let gap = |s: &Solution| -sin_cos(s.pitch - preferred).1;
@@ -561,7 +611,7 @@ impl Solver {
 
     /// The in-limit solution at the boundary pitch of `geometry` nearest `preferred`, among the
     /// `open` branches.
-    fn nearest_candidate(
+    fn nearest_candidate<const SKIP_CLEAR: bool>(
         &self,
         p: &Plane,
         geometry: &LimitGeometry,
@@ -578,8 +628,17 @@ impl Solver {
             *g = -(d.c * pref.c + d.s * pref.s);
         }
         let (lo_sq, hi_sq) = self.wrist_bounds_sq();
+        // No nudge turns the hand by more than NUDGE_TURN, so none moves the wrist by more than
+        // `shift`, nor its squared distance by more than `2 |w| shift + shift²` (|w| ≤ P + L3);
+        // twice that clears rounding. A candidate whose wrist is further out of range than that
+        // has every nudge out of range too, and is passed by.
+        let shift = self.l3 * NUDGE_TURN;
+        let beyond = 2.0 * (2.0 * (p.dist + self.l3) * shift + shift * shift);
         for _ in 0..cands.len {
-            // Nearest untried candidate.
+            // Nearest untried candidate (the first of equals). Sorting them once instead was
+            // measured (callgrind, `ik_count`): 4 % fewer instructions on the grid, where many
+            // targets try every candidate, 2.4 % more on random reachable ones, where the first or
+            // second holds.
             let mut i = 0;
             for j in 1..cands.len {
                 if gap[j] < gap[i] {
@@ -607,6 +666,18 @@ impl Solver {
                 let wh = p.h - self.l3 * d.s;
                 let w_sq = wr * wr + wh * wh;
                 if !(lo_sq..=hi_sq).contains(&w_sq) {
+                    if SKIP_CLEAR && k == 0 && !(lo_sq - beyond..=hi_sq + beyond).contains(&w_sq) {
+                        break;
+                    }
+                    continue;
+                }
+                // Most candidates of a target with no in-limit pose leave every branch far
+                // outside some range: that costs a third of the full try below to see, and the
+                // full try would find nothing and (its least excess over NUDGE_EXCESS) not nudge.
+                if SKIP_CLEAR && self.clearly_outside(d, wr, wh, w_sq, open) {
+                    if k == 0 {
+                        break;
+                    }
                     continue;
                 }
                 let phi = d.angle();
@@ -643,6 +714,50 @@ impl Solver {
             }
         }
         None
+    }
+
+    /// Whether at pitch `d` (wrist at (`wr`, `wh`), `w_sq` from the shoulder) every `open` branch
+    /// has a planar joint more than [`CLEAR_MARGIN`] outside its range: the joints as directions,
+    /// from the same triangle `planar` solves with three `atan2`, here with one square root and
+    /// products of unit vectors, each tested by one dot product with its range's centre. NaN (a
+    /// degenerate triangle) never counts as outside.
+    #[inline(always)]
+    fn clearly_outside(&self, d: Dir, wr: f32, wh: f32, w_sq: f32, open: [bool; 4]) -> bool {
+        let c3 = ((w_sq - self.l1l2_sq) * self.inv_2l1l2).clamp(-1.0, 1.0);
+        let s3 = sqrt((1.0 - c3) * (1.0 + c3));
+        // The shoulder's angle of the triangle (`planar`'s k) as (a, b); |(a, b)| = |w|.
+        let a = self.l1 + self.l2 * c3;
+        let b = self.l2 * s3;
+        let inv = 1.0 / sqrt(w_sq * (a * a + b * b));
+        // θ2 = line ± k, the wrist's direction turned by the triangle's angle.
+        let up2 = ((wr * a - wh * b) * inv, (wh * a + wr * b) * inv);
+        let down2 = ((wr * a + wh * b) * inv, (wh * a - wr * b) * inv);
+        let times = |(x, y): (f32, f32), (u, v): (f32, f32)| (x * u - y * v, x * v + y * u);
+        let conj = |(x, y): (f32, f32)| (x, -y);
+        let outside = |i: usize, (x, y): (f32, f32)| {
+            let (cc, cs, below) = self.clear[i];
+            x * cc + y * cs < below
+        };
+        for branch in Branch::ALL {
+            if !open[branch.index()] {
+                continue;
+            }
+            let (t2, t3) = match branch.elbow {
+                Elbow::Up => (up2, (c3, -s3)),
+                Elbow::Down => (down2, (c3, s3)),
+            };
+            // θ4 = φ − θ2 − θ3.
+            let t4 = times((d.c, d.s), conj(times(t2, t3)));
+            let (t2, t3, t4) = match branch.reach {
+                Reach::Front => (t2, t3, t4),
+                // π − θ2, −θ3, −θ4.
+                Reach::Over => ((-t2.0, t2.1), conj(t3), conj(t4)),
+            };
+            if !(outside(0, t2) || outside(1, t3) || outside(2, t4)) {
+                return false;
+            }
+        }
+        true
     }
 
     /// Every branch's solution. With auto pitch each branch gets its own in-limit pitch nearest the
@@ -713,5 +828,164 @@ impl Arm {
     /// [`IkError`] when no pitch reaches the target at all.
     pub fn solutions(&self, target: Target) -> Result<Solutions, IkError> {
         Solver::new(self).solutions_near(target, &self.home.joints)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::JointLimit;
+
+    /// A small deterministic generator of `f32` in [0, 1).
+    struct Noise(u32);
+
+    impl Noise {
+        fn next(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 17;
+            self.0 ^= self.0 << 5;
+            (self.0 >> 8) as f32 / (1u32 << 24) as f32
+        }
+
+        fn within(&mut self, lo: f32, hi: f32) -> f32 {
+            lo + (hi - lo) * self.next()
+        }
+    }
+
+    /// The paper's arm, then arms with random links and random sub-ranges of the first four
+    /// joints, some of them nearly a full turn (where the clear test must never pass a pitch by).
+    fn arms(n: usize) -> impl Iterator<Item = Arm> {
+        let mut noise = Noise(0x2545_f491);
+        (0..n).map(move |i| {
+            let mut arm = Arm::paper();
+            if i == 0 {
+                return arm;
+            }
+            arm.base_height = noise.within(0.0, 20.0);
+            arm.l1 = noise.within(3.0, 30.0);
+            arm.l2 = noise.within(3.0, 30.0);
+            arm.l3 = noise.within(3.0, 30.0);
+            for limit in &mut arm.limits[..4] {
+                let width = if noise.next() < 0.15 {
+                    noise.within(350.0, 360.0)
+                } else {
+                    noise.within(5.0, 300.0)
+                };
+                let min = noise.within(-180.0, 180.0 - width.min(359.0));
+                *limit = JointLimit::from_degrees(min, min + width);
+            }
+            arm
+        })
+    }
+
+    fn same(a: Option<Solution>, b: Option<Solution>) -> bool {
+        match (a, b) {
+            (None, None) => true,
+            (Some(a), Some(b)) => {
+                a.branch == b.branch
+                    && a.pitch.to_bits() == b.pitch.to_bits()
+                    && a.joints
+                        .to_array()
+                        .iter()
+                        .zip(b.joints.to_array())
+                        .all(|(x, y)| x.to_bits() == y.to_bits())
+            }
+            _ => false,
+        }
+    }
+
+    /// Where `clearly_outside` says a pitch is, every open branch's pose (as the full try builds
+    /// it) is outside the limits and past them by more than the nudges' threshold: passing it by
+    /// is what the full try would do. Pitches at random, and every boundary pitch of both passes'
+    /// geometries, where one joint is exactly on its limit.
+    #[test]
+    fn a_clearly_outside_pitch_is_outside_every_open_branch() {
+        let mut noise = Noise(0x0bad_cafe);
+        let (mut passed_by, mut tried) = (0, 0);
+        for arm in arms(60) {
+            let solver = Solver::new(&arm);
+            let reach = solver.max_reach();
+            for _ in 0..400 {
+                let (x, y) = (noise.within(-reach, reach), noise.within(-reach, reach));
+                let z = arm.base_height + noise.within(-reach, reach);
+                let Ok(p) = solver.plane(x, y, z, 0.0) else {
+                    continue;
+                };
+                let open =
+                    Branch::ALL.map(|b| solver.arm.limits[0].contains(solver.base_angle(&p, b)));
+                let mut dirs = [Dir { c: 1.0, s: 0.0 }; 2 * MAX_CANDIDATES + 8];
+                let mut len = 0;
+                for g in [solver.limit_geometry(), solver.slack_geometry()] {
+                    let c = Candidates::build(g, solver.l3, p.r, p.h, p.dist);
+                    dirs[len..len + c.len].copy_from_slice(&c.dirs[..c.len]);
+                    len += c.len;
+                }
+                for _ in 0..8 {
+                    let (s, c) = sin_cos(noise.within(-PI, PI));
+                    dirs[len] = Dir { c, s };
+                    len += 1;
+                }
+                for d in &dirs[..len] {
+                    let wr = p.r - solver.l3 * d.c;
+                    let wh = p.h - solver.l3 * d.s;
+                    let w_sq = wr * wr + wh * wh;
+                    if !solver.clearly_outside(*d, wr, wh, w_sq, open) {
+                        tried += 1;
+                        continue;
+                    }
+                    passed_by += 1;
+                    let pair = solver.planar(&p, d.angle(), d.s, d.c);
+                    for branch in Branch::ALL.into_iter().filter(|b| open[b.index()]) {
+                        let j = solver.branch_joints(&p, &pair, branch);
+                        assert!(
+                            !solver.in_limits(&j) && solver.excess(&j) > NUDGE_EXCESS,
+                            "{arm:?}: target ({x}, {y}, {z}), pitch {d:?}, {branch:?}: {j:?}"
+                        );
+                    }
+                }
+            }
+        }
+        // Both outcomes are common, so the test sees the filter at work.
+        assert!(
+            passed_by > 10_000 && tried > 10_000,
+            "{passed_by} passed by, {tried} tried"
+        );
+    }
+
+    /// The search with the clear test and the far-out-of-range shortcut gives the same answer, to
+    /// the bit, as trying every candidate in full, for every branch restriction, on arms with
+    /// random links and limits.
+    #[test]
+    fn passing_clear_pitches_by_changes_no_answer() {
+        let mut noise = Noise(0x1234_5678);
+        let (mut found, mut none) = (0, 0);
+        for arm in arms(40) {
+            let solver = Solver::new(&arm);
+            let reach = solver.max_reach();
+            for _ in 0..300 {
+                let (x, y) = (noise.within(-reach, reach), noise.within(-reach, reach));
+                let z = arm.base_height + noise.within(-reach, reach);
+                let Ok(p) = solver.plane(x, y, z, 0.0) else {
+                    continue;
+                };
+                let preferred = noise.within(-PI, PI);
+                let previous = arm.home.joints;
+                for only in [None].into_iter().chain(Branch::ALL.map(Some)) {
+                    let fast = solver.constrained_with::<true>(&p, preferred, &previous, only);
+                    let full = solver.constrained_with::<false>(&p, preferred, &previous, only);
+                    assert!(
+                        same(fast, full),
+                        "{arm:?}: target ({x}, {y}, {z}), preferring {preferred}, {only:?}: \
+                         {fast:?} against {full:?}"
+                    );
+                    if fast.is_some() {
+                        found += 1
+                    } else {
+                        none += 1
+                    }
+                }
+            }
+        }
+        assert!(found > 5_000 && none > 5_000, "{found} found, {none} none");
     }
 }

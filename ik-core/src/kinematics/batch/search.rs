@@ -194,7 +194,9 @@ impl Target {
         let t = self.t;
         let (w, meet) = circles(elbow, l2, t, splat(l3));
         let inv_l3 = splat(1.0 / l3);
-        w.map(|w| {
+        // (Written out rather than `map`, which LLVM leaves a function of its own, compiled
+        // without the batch's AVX2; so with `core::array::from_fn` below.)
+        let dir = |w: [V; 2]| {
             let c = (t[0] - w[0]) * inv_l3;
             let s = (t[1] - w[1]) * inv_l3;
             Dir {
@@ -202,7 +204,8 @@ impl Target {
                 s,
                 ok: meet & is_unit(c, s),
             }
-        })
+        };
+        [dir(w[0]), dir(w[1])]
     }
 
     /// `PlanarTarget::wrist_pair`.
@@ -213,18 +216,11 @@ impl Target {
         let (vc, vs) = (splat(v[0] / v[2]), splat(v[1] / v[2]));
         let (e, meet) = circles([0.0, 0.0], l1, t, splat(v[2]));
         let v2 = splat(v[2]);
-        e.map(|e| {
-            let tx = (t[0] - e[0]) / v2;
-            let ty = (t[1] - e[1]) / v2;
-            let c = tx * vc + ty * vs;
-            let s = ty * vc - tx * vs;
-            let ok = meet & is_unit(c, s);
-            Dir {
-                c,
-                s,
-                ok: if usable { ok } else { splat(0.0) },
-            }
-        })
+        let ok = if usable { meet } else { splat(0.0) };
+        [
+            wrist_dir(t, e[0], v2, vc, vs, ok),
+            wrist_dir(t, e[1], v2, vc, vs, ok),
+        ]
     }
 }
 
@@ -274,17 +270,13 @@ impl Solver {
         let dist = (r * r + h * h).sqrt();
         let c0 = splat(self.centres[0]);
         let (lo, hi) = (splat(self.lo[0]), splat(self.hi[0]));
-        let open = |raw: V| {
-            let b = c0 + wrap_angle(raw - c0);
-            b.cmp_ge(lo) & b.cmp_le(hi)
-        };
         Planes {
             yaw,
             r,
             h,
             dist,
-            front: open(yaw),
-            over: open(yaw + splat(PI)),
+            front: within(yaw, c0, lo, hi),
+            over: within(yaw + splat(PI), c0, lo, hi),
         }
     }
 
@@ -430,10 +422,11 @@ impl Solver {
                 ),
             };
             // `Solver::branch_joints`, `in_limits`, `Joints::distance_squared`, `excess`.
-            let j: [V; 4] = core::array::from_fn(|i| {
+            let wrapped = |i: usize| {
                 let ci = splat(self.centres[i]);
                 ci + wrap_angle(raw[i] - ci)
-            });
+            };
+            let j = [wrapped(0), wrapped(1), wrapped(2), wrapped(3)];
             let mut inside = open;
             for (i, j) in j.iter().enumerate() {
                 inside = inside & j.cmp_ge(splat(self.lo[i])) & j.cmp_le(splat(self.hi[i]));
@@ -463,6 +456,29 @@ impl Solver {
         let nudge = not(in_range) | (not(found) & least_excess.cmp_le(splat(sc.nudge_excess)));
         (in_range & found, nudge, pick_j, phi)
     }
+}
+
+/// The pitch of `wrist_pair` from the elbow `e`: (target − E) / |v| turned back by dir(v), where
+/// `ok` (the circles meet, v is usable) and it is a unit vector. (A function rather than a
+/// closure: LLVM left the closure uninlined, compiled without the batch's AVX2.)
+#[inline(always)]
+fn wrist_dir(t: [V; 2], e: [V; 2], v2: V, vc: V, vs: V, ok: Mask) -> Dir {
+    let tx = (t[0] - e[0]) / v2;
+    let ty = (t[1] - e[1]) / v2;
+    let c = tx * vc + ty * vs;
+    let s = ty * vc - tx * vs;
+    Dir {
+        c,
+        s,
+        ok: ok & is_unit(c, s),
+    }
+}
+
+/// Whether the angle `raw`, wrapped into the turn centred on `c0`, lies in [`lo`, `hi`].
+#[inline(always)]
+fn within(raw: V, c0: V, lo: V, hi: V) -> Mask {
+    let b = c0 + wrap_angle(raw - c0);
+    b.cmp_ge(lo) & b.cmp_le(hi)
 }
 
 /// `a.max(b)` of two finite values.
