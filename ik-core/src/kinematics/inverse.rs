@@ -127,7 +127,7 @@ pub struct Solver {
     /// Shoulder, elbow and wrist pitch: the centre of each range as a direction (cos, sin) and the
     /// cosine of its half-width plus [`CLEAR_MARGIN`], below which a joint's direction lies
     /// clearly outside the range (−2, never, for a range within 0.05 rad of a full turn).
-    clear: [(f32, f32, f32); 3],
+    pub(crate) clear: [(f32, f32, f32); 3],
 }
 
 /// Branch-independent geometry of one target.

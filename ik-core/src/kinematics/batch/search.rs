@@ -7,13 +7,17 @@
 //! constructions, the same order of candidates and nudges per lane, the same IEEE operations in
 //! the same order (`math/lanes.rs`), so the same bits as `solve_near`.
 //!
-//! After [`ROUNDS`] rounds the lanes still searching go to the scalar search. Measured with
-//! callgrind (issue 17): on random reachable targets two rounds settle nearly every lane and the
-//! batch with auto pitch costs 384 instructions a target against 566 with every search scalar;
-//! a lane with no in-limit pose tries every candidate of both passes, and eight such lanes in step
-//! are no cheaper than one at a time, so on a grid over the workspace box (where many are) the two
-//! cost the same. One round settles almost nothing (the nearest candidate is usually the reaching
-//! pitch that already failed): 680; three rounds: 396.
+//! First every candidate that is in range yet clearly outside the limits on every open branch
+//! (`Solver::clearly_outside`, here per lane) is struck off: the scalar search tries it, finds no
+//! pose and does not nudge it, so the order of the rest is unchanged. Then, after [`ROUNDS`]
+//! rounds, the lanes still searching go to the scalar search. Measured with callgrind (issue 17;
+//! `ik_count`, instructions a target on random reachable ones / a point of the 46³ grid over the
+//! workspace box): before the strike-off, two rounds settled nearly every lane, 266 / 374 (one
+//! round settled almost nothing, the nearest candidate being usually the reaching pitch that has
+//! just failed: 632 / 744 in the stop before). With it the first round goes to a candidate that may hold: one round
+//! 249 / 362, two 254 / 385, three 254 / 404. A lane with no in-limit pose tries every
+//! candidate of both passes, and eight such lanes in step are no cheaper than one at a time, so
+//! the rounds stay few.
 
 use crate::Solver;
 use crate::joints::Joints;
@@ -21,7 +25,9 @@ use crate::kinematics::inverse::SearchConstants;
 use crate::kinematics::pitch::{LimitGeometry, MAX_CANDIDATES};
 use crate::kinematics::target::{Branch, Elbow, Reach};
 use crate::math::PI;
-use crate::math::lanes::{Mask, V, atan2, bools, clamp, max0, neg, not, pick, wrap_angle};
+use crate::math::lanes::{
+    Mask, V, all_true, atan2, bools, clamp, max0, neg, not, pick, wrap_angle,
+};
 
 use super::{KernelConstants, LANES};
 
@@ -70,10 +76,10 @@ impl Pending {
 }
 
 /// Rounds of candidates the lanes try together before the lanes still searching are handed to
-/// the scalar search: a lane that finds its pose finds it in one or two (random reachable
-/// targets), while one with no pose at all tries every candidate of both passes, which eight
-/// lanes in step do no faster than one at a time.
-const ROUNDS: usize = 2;
+/// the scalar search: with the clearly outside candidates struck off, a lane that finds its pose
+/// mostly finds it in the first (random reachable targets), while one with no pose at all would
+/// try every candidate of both passes, which eight lanes in step do no faster than one at a time.
+const ROUNDS: usize = 1;
 
 /// What the search found, per lane: the joints (rad) where `found`; `unsettled` lanes are for the
 /// scalar search.
@@ -318,8 +324,21 @@ impl Solver {
             put(t.wrist_pair(g.l1, v));
         }
         let mut gap = [splat(f32::INFINITY); MAX_CANDIDATES];
+        let l3 = splat(self.l3);
         for (g, d) in gap.iter_mut().zip(&cand[..slots]) {
-            *g = pick(d.ok, neg(d.c * pc + d.s * ps), splat(f32::INFINITY));
+            // A candidate in range yet clearly outside the limits on every open branch
+            // (`Solver::clearly_outside`) would be tried, found wanting and not nudged: it is
+            // passed by here, so the rounds go to candidates that may hold.
+            let wr = lanes.r - l3 * d.c;
+            let wh = lanes.h - l3 * d.s;
+            let w_sq = wr * wr + wh * wh;
+            let in_range = splat(sc.lo_sq).cmp_le(w_sq) & w_sq.cmp_le(splat(sc.hi_sq));
+            let clear = in_range & self.clear_lanes(lanes, d.c, d.s, wr, wh, w_sq);
+            *g = pick(
+                d.ok & not(clear),
+                neg(d.c * pc + d.s * ps),
+                splat(f32::INFINITY),
+            );
         }
 
         let mut out = Pass {
@@ -379,6 +398,41 @@ impl Solver {
             }
         }
         out
+    }
+
+    /// `Solver::clearly_outside` per lane, for the branches `p` leaves open: the same
+    /// construction in the same operations, so the same verdicts.
+    #[inline(always)]
+    fn clear_lanes(&self, p: &Planes, c: V, s: V, wr: V, wh: V, w_sq: V) -> Mask {
+        let one = splat(1.0);
+        let c3 = clamp(
+            (w_sq - splat(self.l1l2_sq)) * splat(self.inv_2l1l2),
+            -1.0,
+            1.0,
+        );
+        let s3 = ((one - c3) * (one + c3)).sqrt();
+        let a = splat(self.l1) + splat(self.l2) * c3;
+        let b = splat(self.l2) * s3;
+        let inv = one / (w_sq * (a * a + b * b)).sqrt();
+        let up2 = ((wr * a - wh * b) * inv, (wh * a + wr * b) * inv);
+        let down2 = ((wr * a + wh * b) * inv, (wh * a - wr * b) * inv);
+        let outside = |i: usize, (x, y): (V, V)| {
+            let (cc, cs, below) = self.clear[i];
+            (x * splat(cc) + y * splat(cs)).cmp_lt(splat(below))
+        };
+        let mut clear = all_true();
+        for (t2, t3) in [(up2, (c3, neg(s3))), (down2, (c3, s3))] {
+            // θ4 = φ − θ2 − θ3: φ times the conjugate of θ2 + θ3.
+            let t23 = (t2.0 * t3.0 - t2.1 * t3.1, t2.0 * t3.1 + t2.1 * t3.0);
+            let t4 = (c * t23.0 + s * t23.1, s * t23.0 - c * t23.1);
+            let front = outside(0, t2) | outside(1, t3) | outside(2, t4);
+            // Reaching over: π − θ2, −θ3, −θ4.
+            let over = outside(0, (neg(t2.0), t2.1))
+                | outside(1, (t3.0, neg(t3.1)))
+                | outside(2, (t4.0, neg(t4.1)));
+            clear &= (not(p.front) | front) & (not(p.over) | over);
+        }
+        clear
     }
 
     /// One pitch `(cos φ, sin φ)` per lane tried, as one step of `nearest_candidate`'s loop:
