@@ -722,7 +722,14 @@ impl Solver {
     /// products of unit vectors, each tested by one dot product with its range's centre. NaN (a
     /// degenerate triangle) never counts as outside.
     #[inline(always)]
-    fn clearly_outside(&self, d: Dir, wr: f32, wh: f32, w_sq: f32, open: [bool; 4]) -> bool {
+    pub(crate) fn clearly_outside(
+        &self,
+        d: Dir,
+        wr: f32,
+        wh: f32,
+        w_sq: f32,
+        open: [bool; 4],
+    ) -> bool {
         let c3 = ((w_sq - self.l1l2_sq) * self.inv_2l1l2).clamp(-1.0, 1.0);
         let s3 = sqrt((1.0 - c3) * (1.0 + c3));
         // The shoulder's angle of the triangle (`planar`'s k) as (a, b); |(a, b)| = |w|.

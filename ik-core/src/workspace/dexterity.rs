@@ -222,11 +222,13 @@ impl Solver {
     /// reaches the point whatever the limits; within reach, a set empty of pitches means the
     /// limits rule every one out.
     pub fn pitch_set(&self, point: [f32; 3]) -> Result<PitchSet, IkError> {
-        self.pitch_set_with(&LimitGeometry::widened(self.arm(), LIMIT_SLACK), point)
+        self.pitch_set_with::<true>(&LimitGeometry::widened(self.arm(), LIMIT_SLACK), point)
     }
 
-    /// [`Solver::pitch_set`] with the slack-widened limit geometry built once (for maps).
-    fn pitch_set_with(
+    /// [`Solver::pitch_set`] with the slack-widened limit geometry built once (for maps). With
+    /// `SKIP_CLEAR` false every pitch is judged in full, for the test that the clear test changes
+    /// no set.
+    fn pitch_set_with<const SKIP_CLEAR: bool>(
         &self,
         geometry: &LimitGeometry,
         point: [f32; 3],
@@ -237,8 +239,15 @@ impl Solver {
         if !open.iter().any(|&o| o) {
             return Ok(PitchSet::EMPTY);
         }
-        // Some open branch keeps every joint in range at this pitch.
+        // Some open branch keeps every joint in range at this pitch. Where every open branch is
+        // clearly outside some range (`Solver::clearly_outside`: one square root and dot products
+        // instead of `planar`'s three atan2), none is in range: the same verdict, cheaper.
         let reaches = |d: Dir, phi: f32| {
+            let wr = p.r - self.l3 * d.c;
+            let wh = p.h - self.l3 * d.s;
+            if SKIP_CLEAR && self.clearly_outside(d, wr, wh, wr * wr + wh * wh, open) {
+                return false;
+            }
             let pair = self.planar(&p, phi, d.s, d.c);
             Branch::ALL
                 .iter()
@@ -353,7 +362,8 @@ impl Solver {
         for j in 0..grid.size[1] {
             for i in 0..grid.size[0] {
                 let idx = j * grid.size[0] + i;
-                let (status, width) = match self.pitch_set_with(&geometry, grid.point(i, j)) {
+                let (status, width) = match self.pitch_set_with::<true>(&geometry, grid.point(i, j))
+                {
                     Ok(set) if !set.is_empty() => (BatchStatus::Solved, set.width()),
                     Ok(_) => (BatchStatus::JointLimit, f32::NAN),
                     Err(e) => (BatchStatus::from_error(&e), f32::NAN),

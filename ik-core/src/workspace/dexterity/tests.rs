@@ -220,6 +220,27 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
 
     /// The paper's arm, points over its reach: the same agreement.
+    /// Judging a pitch clearly outside the limits by the clear test instead of in full changes no
+    /// set, to the bit: random valid arms, random points.
+    #[test]
+    fn the_clear_test_changes_no_set(
+        (arm, point) in random_arm().prop_flat_map(|arm| (Just(arm), point_for(arm))),
+    ) {
+        let solver = Solver::new(&arm);
+        let geometry = LimitGeometry::widened(&arm, LIMIT_SLACK);
+        let fast = solver.pitch_set_with::<true>(&geometry, point);
+        let full = solver.pitch_set_with::<false>(&geometry, point);
+        fn bits(r: &Result<PitchSet, IkError>) -> Result<vec::Vec<(u32, u32)>, IkError> {
+            r.map(|s| {
+                s.intervals()
+                    .iter()
+                    .map(|i| (i.min.to_bits(), i.max.to_bits()))
+                    .collect()
+            })
+        }
+        prop_assert_eq!(bits(&fast), bits(&full), "{:?} at {:?}", arm, point);
+    }
+
     #[test]
     fn paper_arm_agrees_with_a_sweep(point in point_for(Arm::paper())) {
         check_point(&Arm::paper(), point)?;
