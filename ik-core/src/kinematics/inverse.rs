@@ -124,10 +124,12 @@ pub struct Solver {
     reach_hi: f32,
     reach_lo: f32,
     reach_lo_hand: f32,
-    /// Shoulder, elbow and wrist pitch: the centre of each range as a direction (cos, sin) and the
-    /// cosine of its half-width plus [`CLEAR_MARGIN`], below which a joint's direction lies
-    /// clearly outside the range (−2, never, for a range within 0.05 rad of a full turn).
-    pub(crate) clear: [(f32, f32, f32); 3],
+    /// Built on first need, as the limit geometry (six `sin_cos`, which `Arm::solve` would
+    /// otherwise pay on every call): shoulder, elbow and wrist pitch, the centre of each range as
+    /// a direction (cos, sin) and the cosine of its half-width plus [`CLEAR_MARGIN`], below which
+    /// a joint's direction lies clearly outside the range (−2, never, for a range within 0.05 rad
+    /// of a full turn).
+    clear: OnceCell<[(f32, f32, f32); 3]>,
 }
 
 /// Branch-independent geometry of one target.
@@ -186,8 +188,22 @@ impl Solver {
             limit_geometry: OnceCell::new(),
             slack_geometry: OnceCell::new(),
             centres: core::array::from_fn(|i| 0.5 * (arm.limits[i].min + arm.limits[i].max)),
-            clear: core::array::from_fn(|i| {
-                let l = arm.limits[i + 1];
+            clear: OnceCell::new(),
+        }
+    }
+
+    /// The geometry of the limits themselves, for the first pass of the in-limit pitch search.
+    pub(crate) fn limit_geometry(&self) -> &LimitGeometry {
+        self.limit_geometry
+            .get_or_init(|| LimitGeometry::new(&self.arm))
+    }
+
+    /// The clear test's ranges (see the field).
+    #[inline]
+    pub(crate) fn clear_ranges(&self) -> &[(f32, f32, f32); 3] {
+        self.clear.get_or_init(|| {
+            core::array::from_fn(|i| {
+                let l = self.arm.limits[i + 1];
                 let (s, c) = sin_cos(0.5 * (l.min + l.max));
                 let half = 0.5 * (l.max - l.min) + CLEAR_MARGIN;
                 (
@@ -199,14 +215,8 @@ impl Solver {
                         -2.0
                     },
                 )
-            }),
-        }
-    }
-
-    /// The geometry of the limits themselves, for the first pass of the in-limit pitch search.
-    pub(crate) fn limit_geometry(&self) -> &LimitGeometry {
-        self.limit_geometry
-            .get_or_init(|| LimitGeometry::new(&self.arm))
+            })
+        })
     }
 
     /// The limits widened by [`SLACK_WIDENING`], for the second pass of the in-limit pitch search.
@@ -628,6 +638,7 @@ impl Solver {
             *g = -(d.c * pref.c + d.s * pref.s);
         }
         let (lo_sq, hi_sq) = self.wrist_bounds_sq();
+        let ranges = self.clear_ranges();
         // No nudge turns the hand by more than NUDGE_TURN, so none moves the wrist by more than
         // `shift`, nor its squared distance by more than `2 |w| shift + shift²` (|w| ≤ P + L3);
         // twice that clears rounding. A candidate whose wrist is further out of range than that
@@ -674,7 +685,7 @@ impl Solver {
                 // Most candidates of a target with no in-limit pose leave every branch far
                 // outside some range: that costs a third of the full try below to see, and the
                 // full try would find nothing and (its least excess over NUDGE_EXCESS) not nudge.
-                if SKIP_CLEAR && self.clearly_outside(d, wr, wh, w_sq, open) {
+                if SKIP_CLEAR && self.clearly_outside(ranges, d, wr, wh, w_sq, open) {
                     if k == 0 {
                         break;
                     }
@@ -724,6 +735,7 @@ impl Solver {
     #[inline(always)]
     pub(crate) fn clearly_outside(
         &self,
+        ranges: &[(f32, f32, f32); 3],
         d: Dir,
         wr: f32,
         wh: f32,
@@ -742,7 +754,7 @@ impl Solver {
         let times = |(x, y): (f32, f32), (u, v): (f32, f32)| (x * u - y * v, x * v + y * u);
         let conj = |(x, y): (f32, f32)| (x, -y);
         let outside = |i: usize, (x, y): (f32, f32)| {
-            let (cc, cs, below) = self.clear[i];
+            let (cc, cs, below) = ranges[i];
             x * cc + y * cs < below
         };
         for branch in Branch::ALL {
@@ -936,7 +948,7 @@ mod tests {
                     let wr = p.r - solver.l3 * d.c;
                     let wh = p.h - solver.l3 * d.s;
                     let w_sq = wr * wr + wh * wh;
-                    if !solver.clearly_outside(*d, wr, wh, w_sq, open) {
+                    if !solver.clearly_outside(solver.clear_ranges(), *d, wr, wh, w_sq, open) {
                         tried += 1;
                         continue;
                     }

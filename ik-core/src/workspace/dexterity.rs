@@ -242,10 +242,11 @@ impl Solver {
         // Some open branch keeps every joint in range at this pitch. Where every open branch is
         // clearly outside some range (`Solver::clearly_outside`: one square root and dot products
         // instead of `planar`'s three atan2), none is in range: the same verdict, cheaper.
+        let ranges = self.clear_ranges();
         let reaches = |d: Dir, phi: f32| {
             let wr = p.r - self.l3 * d.c;
             let wh = p.h - self.l3 * d.s;
-            if SKIP_CLEAR && self.clearly_outside(d, wr, wh, wr * wr + wh * wh, open) {
+            if SKIP_CLEAR && self.clearly_outside(ranges, d, wr, wh, wr * wr + wh * wh, open) {
                 return false;
             }
             let pair = self.planar(&p, phi, d.s, d.c);

@@ -325,6 +325,7 @@ impl Solver {
         }
         let mut gap = [splat(f32::INFINITY); MAX_CANDIDATES];
         let l3 = splat(self.l3);
+        let ranges = self.clear_ranges();
         for (g, d) in gap.iter_mut().zip(&cand[..slots]) {
             // A candidate in range yet clearly outside the limits on every open branch
             // (`Solver::clearly_outside`) would be tried, found wanting and not nudged: it is
@@ -333,7 +334,7 @@ impl Solver {
             let wh = lanes.h - l3 * d.s;
             let w_sq = wr * wr + wh * wh;
             let in_range = splat(sc.lo_sq).cmp_le(w_sq) & w_sq.cmp_le(splat(sc.hi_sq));
-            let clear = in_range & self.clear_lanes(lanes, d.c, d.s, wr, wh, w_sq);
+            let clear = in_range & self.clear_lanes(ranges, lanes, d.c, d.s, wr, wh, w_sq);
             *g = pick(
                 d.ok & not(clear),
                 neg(d.c * pc + d.s * ps),
@@ -403,7 +404,17 @@ impl Solver {
     /// `Solver::clearly_outside` per lane, for the branches `p` leaves open: the same
     /// construction in the same operations, so the same verdicts.
     #[inline(always)]
-    fn clear_lanes(&self, p: &Planes, c: V, s: V, wr: V, wh: V, w_sq: V) -> Mask {
+    #[allow(clippy::too_many_arguments)]
+    fn clear_lanes(
+        &self,
+        ranges: &[(f32, f32, f32); 3],
+        p: &Planes,
+        c: V,
+        s: V,
+        wr: V,
+        wh: V,
+        w_sq: V,
+    ) -> Mask {
         let one = splat(1.0);
         let c3 = clamp(
             (w_sq - splat(self.l1l2_sq)) * splat(self.inv_2l1l2),
@@ -417,7 +428,7 @@ impl Solver {
         let up2 = ((wr * a - wh * b) * inv, (wh * a + wr * b) * inv);
         let down2 = ((wr * a + wh * b) * inv, (wh * a - wr * b) * inv);
         let outside = |i: usize, (x, y): (V, V)| {
-            let (cc, cs, below) = self.clear[i];
+            let (cc, cs, below) = ranges[i];
             (x * splat(cc) + y * splat(cs)).cmp_lt(splat(below))
         };
         let mut clear = all_true();
