@@ -6,7 +6,7 @@
 //! ```
 //!
 //! counts only them; divide the total by the number of targets it prints. MODE is one of
-//! `naive`, `near-auto`, `near-fixed`, `columns-auto`, `columns-fixed`, `columns-grid` (auto
+//! `naive`, `near-auto`, `near-fixed`, `arm-auto` (`Arm::solve`, a `Solver` built per call), `columns-auto`, `columns-fixed`, `columns-grid` (auto
 //! pitch over the bench's 46³ grid of the workspace box, reachable or not), `dexterity`.
 
 use std::hint::black_box;
@@ -127,6 +127,14 @@ fn main() {
                 }),
             )
         }
+        "arm-auto" => (
+            TARGETS,
+            counted(&mut || {
+                ts.iter()
+                    .filter(|t| arm.solve(black_box(Target::new(t[0], t[1], t[2]))).is_ok())
+                    .count()
+            }),
+        ),
         "columns-auto" => (TARGETS, counted(&mut || columns(PitchPolicy::auto()))),
         "columns-fixed" => (TARGETS, counted(&mut || columns(fixed))),
         "columns-grid" => {
