@@ -75,11 +75,20 @@ impl Pending {
     }
 }
 
+/// Whether the lanes strike off the clearly outside candidates before their rounds: on x86-64
+/// (`V8`, AVX in the AVX2 build), where it pays (above). In wasm (`wide`'s simd128) it did not:
+/// 10⁶ Cartesian targets over the reach's cube in Node, the page's settings, nine interleaved
+/// rounds, fastest of each 232–241 ms without it (two rounds) against 237–252 ms with it (one
+/// round), and it made the page's first load 765 B larger gzipped (996 273 → 997 038 B), which
+/// the page's budget can hardly spare.
+const STRIKE_OFF: bool = cfg!(target_arch = "x86_64");
+
 /// Rounds of candidates the lanes try together before the lanes still searching are handed to
-/// the scalar search: with the clearly outside candidates struck off, a lane that finds its pose
-/// mostly finds it in the first (random reachable targets), while one with no pose at all would
-/// try every candidate of both passes, which eight lanes in step do no faster than one at a time.
-const ROUNDS: usize = 1;
+/// the scalar search: a lane that finds its pose mostly finds it in the first round once the
+/// clearly outside candidates are struck off (in the first two without), while one with no pose
+/// at all would try every candidate of both passes, which eight lanes in step do no faster than
+/// one at a time.
+const ROUNDS: usize = if STRIKE_OFF { 1 } else { 2 };
 
 /// What the search found, per lane: the joints (rad) where `found`; `unsettled` lanes are for the
 /// scalar search.
@@ -324,22 +333,29 @@ impl Solver {
             put(t.wrist_pair(g.l1, v));
         }
         let mut gap = [splat(f32::INFINITY); MAX_CANDIDATES];
-        let l3 = splat(self.l3);
-        let ranges = self.clear_ranges();
-        for (g, d) in gap.iter_mut().zip(&cand[..slots]) {
+        if STRIKE_OFF {
             // A candidate in range yet clearly outside the limits on every open branch
             // (`Solver::clearly_outside`) would be tried, found wanting and not nudged: it is
-            // passed by here, so the rounds go to candidates that may hold.
-            let wr = lanes.r - l3 * d.c;
-            let wh = lanes.h - l3 * d.s;
-            let w_sq = wr * wr + wh * wh;
-            let in_range = splat(sc.lo_sq).cmp_le(w_sq) & w_sq.cmp_le(splat(sc.hi_sq));
-            let clear = in_range & self.clear_lanes(ranges, lanes, d.c, d.s, wr, wh, w_sq);
-            *g = pick(
-                d.ok & not(clear),
-                neg(d.c * pc + d.s * ps),
-                splat(f32::INFINITY),
-            );
+            // passed by here, so the rounds go to candidates that may hold. (In the loop that
+            // ranks them: as a loop of its own, 276 instructions a target instead of 254.)
+            let l3 = splat(self.l3);
+            let ranges = self.clear_ranges();
+            for (g, d) in gap.iter_mut().zip(&cand[..slots]) {
+                let wr = lanes.r - l3 * d.c;
+                let wh = lanes.h - l3 * d.s;
+                let w_sq = wr * wr + wh * wh;
+                let in_range = splat(sc.lo_sq).cmp_le(w_sq) & w_sq.cmp_le(splat(sc.hi_sq));
+                let clear = in_range & self.clear_lanes(ranges, lanes, d.c, d.s, wr, wh, w_sq);
+                *g = pick(
+                    d.ok & not(clear),
+                    neg(d.c * pc + d.s * ps),
+                    splat(f32::INFINITY),
+                );
+            }
+        } else {
+            for (g, d) in gap.iter_mut().zip(&cand[..slots]) {
+                *g = pick(d.ok, neg(d.c * pc + d.s * ps), splat(f32::INFINITY));
+            }
         }
 
         let mut out = Pass {
