@@ -70,7 +70,8 @@ const BOUNDARY_ROUNDING: f32 = 1e-4;
 
 /// How far (rad) past its joint's range a pose must be for the search to pass its pitch by untried
 /// (`Solver::clearly_outside`): beyond what the exact test still accepts ([`LIMIT_SLACK`]) or
-/// retries nudged ([`NUDGE_EXCESS`]) by 2e-3 rad, a thousand times the rounding of either test.
+/// retries nudged ([`NUDGE_EXCESS`], 2e-3 rad) by 3e-3 rad, a thousand times the rounding of
+/// either test.
 const CLEAR_MARGIN: f32 = 5e-3;
 
 /// How far (rad) the second pass widens each limit: 0.99 of [`LIMIT_SLACK`] (see
