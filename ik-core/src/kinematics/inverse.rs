@@ -199,6 +199,13 @@ impl Solver {
             .get_or_init(|| LimitGeometry::new(&self.arm))
     }
 
+    /// The branches whose base angle is within its range: it does not depend on the pitch, so
+    /// the pitch searches rule branches out once.
+    #[inline]
+    pub(crate) fn open_branches(&self, p: &Plane) -> [bool; 4] {
+        Branch::ALL.map(|b| self.arm.limits[0].contains(self.base_angle(p, b)))
+    }
+
     /// The clear test's ranges (see the field).
     #[inline]
     pub(crate) fn clear_ranges(&self) -> &[(f32, f32, f32); 3] {
@@ -593,10 +600,12 @@ impl Solver {
         previous: &Joints,
         only: Option<Branch>,
     ) -> Option<Solution> {
-        // The base angle does not depend on the pitch: rule branches out once.
-        let open = Branch::ALL.map(|b| {
-            only.is_none_or(|o| o == b) && self.arm.limits[0].contains(self.base_angle(p, b))
-        });
+        let mut open = self.open_branches(p);
+        if let Some(only) = only {
+            for b in Branch::ALL {
+                open[b.index()] &= b == only;
+            }
+        }
         if !open.iter().any(|&o| o) {
             return None;
         }
@@ -870,6 +879,13 @@ mod tests {
         fn within(&mut self, lo: f32, hi: f32) -> f32 {
             lo + (hi - lo) * self.next()
         }
+
+        /// A point anywhere in the cube of `solver`'s reach about its shoulder.
+        fn point(&mut self, solver: &Solver) -> [f32; 3] {
+            let reach = solver.max_reach();
+            let (x, y) = (self.within(-reach, reach), self.within(-reach, reach));
+            [x, y, solver.arm.base_height + self.within(-reach, reach)]
+        }
     }
 
     /// The paper's arm, then arms with random links and random sub-ranges of the first four
@@ -924,15 +940,12 @@ mod tests {
         let (mut passed_by, mut tried) = (0, 0);
         for arm in arms(60) {
             let solver = Solver::new(&arm);
-            let reach = solver.max_reach();
             for _ in 0..400 {
-                let (x, y) = (noise.within(-reach, reach), noise.within(-reach, reach));
-                let z = arm.base_height + noise.within(-reach, reach);
+                let [x, y, z] = noise.point(&solver);
                 let Ok(p) = solver.plane(x, y, z, 0.0) else {
                     continue;
                 };
-                let open =
-                    Branch::ALL.map(|b| solver.arm.limits[0].contains(solver.base_angle(&p, b)));
+                let open = solver.open_branches(&p);
                 let mut dirs = [Dir { c: 1.0, s: 0.0 }; 2 * MAX_CANDIDATES + 8];
                 let mut len = 0;
                 for g in [solver.limit_geometry(), solver.slack_geometry()] {
@@ -981,10 +994,8 @@ mod tests {
         let (mut found, mut none) = (0, 0);
         for arm in arms(40) {
             let solver = Solver::new(&arm);
-            let reach = solver.max_reach();
             for _ in 0..300 {
-                let (x, y) = (noise.within(-reach, reach), noise.within(-reach, reach));
-                let z = arm.base_height + noise.within(-reach, reach);
+                let [x, y, z] = noise.point(&solver);
                 let Ok(p) = solver.plane(x, y, z, 0.0) else {
                     continue;
                 };

@@ -233,9 +233,8 @@ impl Solver {
         geometry: &LimitGeometry,
         point: [f32; 3],
     ) -> Result<PitchSet, IkError> {
-        let base = self.arm().limit(Joint::Base);
         let p = self.plane(point[0], point[1], point[2], self.arm().home.joints.base)?;
-        let open = Branch::ALL.map(|b| base.contains(self.base_angle(&p, b)));
+        let open = self.open_branches(&p);
         if !open.iter().any(|&o| o) {
             return Ok(PitchSet::EMPTY);
         }

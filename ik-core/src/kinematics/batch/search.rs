@@ -14,8 +14,9 @@
 //! `ik_count`, instructions a target on random reachable ones / a point of the 46³ grid over the
 //! workspace box): before the strike-off, two rounds settled nearly every lane, 266 / 374 (one
 //! round settled almost nothing, the nearest candidate being usually the reaching pitch that has
-//! just failed: 632 / 744 in the stop before). With it the first round goes to a candidate that may hold: one round
-//! 249 / 362, two 254 / 385, three 254 / 404. A lane with no in-limit pose tries every
+//! just failed: 632 / 744 in the stop before). With it the first round goes to a candidate that
+//! may hold: one round 254 / 368 (249 / 362 with the clear test's ranges built in
+//! `Solver::new`), two 254 / 385, three 254 / 404. A lane with no in-limit pose tries every
 //! candidate of both passes, and eight such lanes in step are no cheaper than one at a time, so
 //! the rounds stay few.
 
