@@ -2,12 +2,13 @@
 //!
 //! ```text
 //! cargo build -p ik-core --profile bench --example ik_count
-//! valgrind --tool=callgrind --toggle-collect='*counted*' target/bench/examples/ik_count MODE
+//! valgrind --tool=callgrind --toggle-collect='*counted*' target/release/examples/ik_count MODE
 //! ```
 //!
 //! counts only them; divide the total by the number of targets it prints. MODE is one of
 //! `naive`, `near-auto`, `near-fixed`, `arm-auto` (`Arm::solve`, a `Solver` built per call), `columns-auto`, `columns-fixed`, `columns-grid` (auto
-//! pitch over the bench's 46³ grid of the workspace box, reachable or not), `dexterity`.
+//! pitch over the bench's 46³ grid of the workspace box, reachable or not), `columns-page` (auto
+//! pitch over the page bench's 100³ points in the cube of the reach), `dexterity`.
 
 use std::hint::black_box;
 
@@ -54,6 +55,24 @@ fn box_grid(n: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
                 xs.push(-40.0 + 80.0 * f(i));
                 ys.push(-40.0 + 80.0 * f(j));
                 zs.push(50.0 * f(k));
+            }
+        }
+    }
+    (xs, ys, zs)
+}
+
+/// The page's Cartesian bench (`app/src/bench.rs`, `cartesian_run`): `n`³ points over the cube
+/// of the arm's reach about the shoulder.
+fn reach_cube(arm: &Arm, n: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let reach = arm.max_reach();
+    let at = |i: usize| -reach + 2.0 * reach * i as f32 / (n - 1) as f32;
+    let (mut xs, mut ys, mut zs) = (vec![], vec![], vec![]);
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                xs.push(at(i));
+                ys.push(at(j));
+                zs.push(arm.base_height + at(k));
             }
         }
     }
@@ -137,8 +156,12 @@ fn main() {
         ),
         "columns-auto" => (TARGETS, counted(&mut || columns(PitchPolicy::auto()))),
         "columns-fixed" => (TARGETS, counted(&mut || columns(fixed))),
-        "columns-grid" => {
-            let (gx, gy, gz) = box_grid(46);
+        "columns-grid" | "columns-page" => {
+            let (gx, gy, gz) = if mode == "columns-grid" {
+                box_grid(46)
+            } else {
+                reach_cube(&arm, 100)
+            };
             let n = gx.len();
             let mut g: [Vec<f32>; 4] = std::array::from_fn(|_| vec![0.0; n]);
             let mut st = vec![BatchStatus::Solved; n];

@@ -86,6 +86,8 @@ pub(crate) struct SearchConstants {
     pub nudges: [(f32, f32); 5],
     /// [`NUDGE_EXCESS`].
     pub nudge_excess: f32,
+    /// How far (cm) a nudge moves the wrist at most: L3 · [`NUDGE_TURN`].
+    pub nudge_shift: f32,
     /// The wrist distances squared a boundary pitch must keep, with their relative slack.
     pub lo_sq: f32,
     pub hi_sq: f32,
@@ -239,6 +241,7 @@ impl Solver {
         SearchConstants {
             nudges: NUDGES,
             nudge_excess: NUDGE_EXCESS,
+            nudge_shift: self.l3 * NUDGE_TURN,
             lo_sq,
             hi_sq,
             home: self.arm.home.joints.to_array(),

@@ -7,18 +7,25 @@
 //! constructions, the same order of candidates and nudges per lane, the same IEEE operations in
 //! the same order (`math/lanes.rs`), so the same bits as `solve_near`.
 //!
-//! First every candidate that is in range yet clearly outside the limits on every open branch
-//! (`Solver::clearly_outside`, here per lane) is struck off: the scalar search tries it, finds no
-//! pose and does not nudge it, so the order of the rest is unchanged. Then, after [`ROUNDS`]
-//! rounds, the lanes still searching go to the scalar search. Measured with callgrind (issue 17;
-//! `ik_count`, instructions a target on random reachable ones / a point of the 46³ grid over the
-//! workspace box): before the strike-off, two rounds settled nearly every lane, 266 / 374 (one
-//! round settled almost nothing, the nearest candidate being usually the reaching pitch that has
-//! just failed: 632 / 744 in the stop before). With it the first round goes to a candidate that
-//! may hold: one round 254 / 368 (249 / 362 with the clear test's ranges built in
-//! `Solver::new`), two 254 / 385, three 254 / 404. A lane with no in-limit pose tries every
-//! candidate of both passes, and eight such lanes in step are no cheaper than one at a time, so
-//! the rounds stay few.
+//! First every candidate that cannot hold a pose is struck off: one in range yet clearly outside
+//! the limits on every open branch (`Solver::clearly_outside`, here per lane), which the scalar
+//! search tries, finds wanting and does not nudge; and one whose wrist is further out of range
+//! than any nudge moves it (the scalar search's `beyond`). The order of the rest is unchanged.
+//! Then, after [`ROUNDS`] rounds, a lane that found its pose on the limits is settled; a lane the
+//! pass has nothing left for (every candidate tried or struck off, and no out-of-range one whose
+//! nudges would reach a pose: `any_left`) goes to the second pass, over the widened limits,
+//! whose pose — or none — is `constrained`'s answer; the lanes still searching go to the scalar
+//! search.
+//!
+//! Measured with callgrind (issue 17; `ik_count`, instructions a target on random reachable ones
+//! / a point of the 46³ grid over the workspace box / a point of the page bench's 100³ over the
+//! cube of the reach): before the strike-off, two rounds settled nearly every lane, 266 / 374
+//! (one round settled almost nothing, the nearest candidate being usually the reaching pitch that
+//! has just failed). With the clearly outside ones struck off one round did, 254 / 368 / 541
+//! (two 254 / 385, three 254 / 404), but a lane with no in-limit pose at all still went to the
+//! scalar search, which tries every candidate of both passes: on the page's cube 7.9 % of the
+//! points, 2.2 % on the box grid. Settling those here (and striking off the far-out candidates):
+//! 258 / 286 / 358.
 
 use crate::Solver;
 use crate::joints::Joints;
@@ -76,20 +83,10 @@ impl Pending {
     }
 }
 
-/// Whether the lanes strike off the clearly outside candidates before their rounds: on x86-64
-/// (`V8`, AVX in the AVX2 build), where it pays (above). In wasm (`wide`'s simd128) it did not:
-/// 10⁶ Cartesian targets over the reach's cube in Node, the page's settings, nine interleaved
-/// rounds, fastest of each 232–241 ms without it (two rounds) against 237–252 ms with it (one
-/// round), and it made the page's first load 765 B larger gzipped (996 273 → 997 038 B), which
-/// the page's budget can hardly spare.
-const STRIKE_OFF: bool = cfg!(target_arch = "x86_64");
-
-/// Rounds of candidates the lanes try together before the lanes still searching are handed to
-/// the scalar search: a lane that finds its pose mostly finds it in the first round once the
-/// clearly outside candidates are struck off (in the first two without), while one with no pose
-/// at all would try every candidate of both passes, which eight lanes in step do no faster than
-/// one at a time.
-const ROUNDS: usize = if STRIKE_OFF { 1 } else { 2 };
+/// Rounds of candidates the lanes try together per pass before the lanes still searching are
+/// handed to the scalar search: with the candidates that cannot hold struck off, a lane that
+/// finds its pose nearly always finds it in the first.
+const ROUNDS: usize = 1;
 
 /// What the search found, per lane: the joints (rad) where `found`; `unsettled` lanes are for the
 /// scalar search.
@@ -104,6 +101,20 @@ struct Pass {
     joints: [V; 4],
     pitch: V,
     found: Mask,
+    /// Lanes not found with no candidate left to try: the pass has nothing for them.
+    exhausted: Mask,
+}
+
+impl Pass {
+    /// A pass that has not run: nothing found, nothing ruled out.
+    fn empty() -> Self {
+        Self {
+            joints: [splat(f32::NAN); 4],
+            pitch: splat(0.0),
+            found: splat(0.0),
+            exhausted: splat(0.0),
+        }
+    }
 }
 
 /// Each lane's plane as `Solver::plane` builds it, and which reaches the base leaves open.
@@ -135,6 +146,15 @@ struct Target {
     psi_s: V,
     k: V,
     base: V,
+}
+
+/// The wrist centre (`wr`, `wh`) at the pitch (`c`, `s`) and its distance squared from the
+/// shoulder, as `nearest_candidate` computes them.
+#[inline(always)]
+fn wrist(p: &Planes, l3: V, c: V, s: V) -> (V, V, V) {
+    let wr = p.r - l3 * c;
+    let wh = p.h - l3 * s;
+    (wr, wh, wr * wr + wh * wh)
 }
 
 /// `Dir::rotated` of `pitch.rs`.
@@ -256,23 +276,58 @@ impl Solver {
             };
         }
         let sc = self.search_constants();
-        let a = self.search_pass(k, &sc, &lanes, self.limit_geometry(), live, ROUNDS);
-        let joints = a.joints.map(V::to_array);
-        let found = bools(a.found);
+        // The first pass over the limits themselves; for the lanes it has nothing for, the second
+        // over the widened limits, whose answer (or none) `constrained` then takes. One call in a
+        // loop, so the pass is inlined once (the page's wasm is counted in bytes).
+        let mut passes = [Pass::empty(), Pass::empty()];
+        let mut open = live;
+        for (i, slot) in passes.iter_mut().enumerate() {
+            let g = if i == 0 {
+                self.limit_geometry()
+            } else {
+                self.slack_geometry()
+            };
+            let pass = self.search_pass(k, &sc, &lanes, g, open, ROUNDS);
+            open = pass.exhausted;
+            *slot = pass;
+            if open.none() {
+                break;
+            }
+        }
+        let [first, second] = passes;
+        let mut out = Found {
+            joints: first.joints.map(V::to_array),
+            found: bools(first.found),
+            unsettled: [false; LANES],
+        };
         let live = bools(live);
-        // Settled here: a pose on the limits themselves (to rounding) within the first rounds.
-        // Anything else (more candidates to try, the widened limits' pass, no pose at all) is
-        // left to the scalar search, which the rounds so far would only have repeated.
-        let mut settled = [false; LANES];
+        let exhausted = bools(first.exhausted);
+        let (joints2, found2, exhausted2) = (
+            second.joints.map(V::to_array),
+            bools(second.found),
+            bools(second.exhausted),
+        );
+        // Settled here: a pose on the limits themselves (to rounding) in the first pass's rounds;
+        // the second pass's pose, or none, where the first had nothing. Anything else (more
+        // candidates to try, a first pose within the slack only) is left to the scalar search,
+        // which the rounds so far would only have repeated.
         for l in 0..LANES {
-            let j = Joints::new(joints[0][l], joints[1][l], joints[2][l], joints[3][l]);
-            settled[l] = !live[l] || (found[l] && self.on_limits(&j));
+            let j = &out.joints;
+            let on_limits =
+                out.found[l] && self.on_limits(&Joints::new(j[0][l], j[1][l], j[2][l], j[3][l]));
+            if !live[l] || on_limits {
+                continue;
+            }
+            if exhausted[l] && (found2[l] || exhausted2[l]) {
+                out.found[l] = found2[l];
+                for (q, col) in joints2.iter().enumerate() {
+                    out.joints[q][l] = col[l];
+                }
+            } else {
+                out.unsettled[l] = true;
+            }
         }
-        Found {
-            joints,
-            found,
-            unsettled: settled.map(|s| !s),
-        }
+        out
     }
 
     /// Each lane's plane as `Solver::plane` builds it for a plain target off the base axis, and
@@ -334,36 +389,29 @@ impl Solver {
             put(t.wrist_pair(g.l1, v));
         }
         let mut gap = [splat(f32::INFINITY); MAX_CANDIDATES];
-        if STRIKE_OFF {
-            // A candidate in range yet clearly outside the limits on every open branch
-            // (`Solver::clearly_outside`) would be tried, found wanting and not nudged: it is
-            // passed by here, so the rounds go to candidates that may hold. (In the loop that
-            // ranks them: as a loop of its own, 276 instructions a target instead of 254.)
-            let l3 = splat(self.l3);
-            let ranges = self.clear_ranges();
-            for (g, d) in gap.iter_mut().zip(&cand[..slots]) {
-                let wr = lanes.r - l3 * d.c;
-                let wh = lanes.h - l3 * d.s;
-                let w_sq = wr * wr + wh * wh;
-                let in_range = splat(sc.lo_sq).cmp_le(w_sq) & w_sq.cmp_le(splat(sc.hi_sq));
-                let clear = in_range & self.clear_lanes(ranges, lanes, d.c, d.s, wr, wh, w_sq);
-                *g = pick(
-                    d.ok & not(clear),
-                    neg(d.c * pc + d.s * ps),
-                    splat(f32::INFINITY),
-                );
-            }
-        } else {
-            for (g, d) in gap.iter_mut().zip(&cand[..slots]) {
-                *g = pick(d.ok, neg(d.c * pc + d.s * ps), splat(f32::INFINITY));
-            }
+        let l3 = splat(self.l3);
+        let ranges = self.clear_ranges();
+        let (lo_sq, hi_sq) = (splat(sc.lo_sq), splat(sc.hi_sq));
+        // A candidate in range yet clearly outside the limits on every open branch
+        // (`Solver::clearly_outside`) would be tried, found wanting and not nudged: it is passed
+        // by here, so the rounds go to candidates that may hold. (In the loop that ranks them: as
+        // a loop of its own, 276 instructions a target instead of 254.)
+        let shift = splat(sc.nudge_shift);
+        let beyond = splat(2.0) * (splat(2.0) * (lanes.dist + l3) * shift + shift * shift);
+        let (far_lo, far_hi) = (lo_sq - beyond, hi_sq + beyond);
+        for (g, d) in gap.iter_mut().zip(&cand[..slots]) {
+            let (wr, wh, w_sq) = wrist(lanes, l3, d.c, d.s);
+            let in_range = lo_sq.cmp_le(w_sq) & w_sq.cmp_le(hi_sq);
+            let clear = in_range & self.clear_lanes(ranges, lanes, d.c, d.s, wr, wh, w_sq);
+            let near = far_lo.cmp_le(w_sq) & w_sq.cmp_le(far_hi);
+            *g = pick(
+                d.ok & near & not(clear),
+                neg(d.c * pc + d.s * ps),
+                splat(f32::INFINITY),
+            );
         }
 
-        let mut out = Pass {
-            joints: [splat(f32::NAN); 4],
-            pitch: splat(0.0),
-            found: splat(0.0),
-        };
+        let mut out = Pass::empty();
         let mut todo = live;
         for _ in 0..rounds {
             // Each lane's nearest untried candidate (the first of equals, as the scalar loop).
@@ -415,7 +463,47 @@ impl Solver {
                 }
             }
         }
+        let open = live & not(out.found);
+        if !open.none() {
+            out.exhausted = open & not(self.any_left(sc, lanes, &cand[..slots], &gap[..slots]));
+        }
         out
+    }
+
+    /// Per lane, whether some candidate not yet tried may still hold a pose: one the scalar search
+    /// would try in full (in range, not clearly outside), or one out of range whose nudges it
+    /// would try and one of them is. A candidate out of range by more than any nudge moves the
+    /// wrist (the scalar search's `beyond`) holds nothing.
+    #[inline(always)]
+    fn any_left(&self, sc: &SearchConstants, lanes: &Planes, cand: &[Dir], gap: &[V]) -> Mask {
+        let l3 = splat(self.l3);
+        let ranges = self.clear_ranges();
+        let (lo_sq, hi_sq) = (splat(sc.lo_sq), splat(sc.hi_sq));
+        let mut left = splat(0.0);
+        for (d, g) in cand.iter().zip(gap) {
+            let untried = g.cmp_lt(splat(f32::INFINITY));
+            let (_, _, w_sq) = wrist(lanes, l3, d.c, d.s);
+            let in_range = lo_sq.cmp_le(w_sq) & w_sq.cmp_le(hi_sq);
+            // Untried and in range: not clearly outside (else struck off), so tried in full.
+            left |= untried & in_range;
+            // Untried and out of range: near enough that a nudge may bring the wrist in (the
+            // ranking struck off the rest).
+            let near = untried & not(in_range);
+            if near.none() {
+                continue;
+            }
+            for &(nc, ns) in &sc.nudges[1..] {
+                let (c, s) = (
+                    d.c * splat(nc) - d.s * splat(ns),
+                    d.s * splat(nc) + d.c * splat(ns),
+                );
+                let (wr, wh, w_sq) = wrist(lanes, l3, c, s);
+                let in_range = lo_sq.cmp_le(w_sq) & w_sq.cmp_le(hi_sq);
+                let clear = self.clear_lanes(ranges, lanes, c, s, wr, wh, w_sq);
+                left |= near & in_range & not(clear);
+            }
+        }
+        left
     }
 
     /// `Solver::clearly_outside` per lane, for the branches `p` leaves open: the same
@@ -573,4 +661,145 @@ fn max_of(a: V, b: V) -> V {
 #[inline(always)]
 fn max0_keep(x: V) -> V {
     pick(x.cmp_gt(splat(0.0)), x, splat(0.0))
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::super::LANE_SEARCH;
+    use super::*;
+    use crate::Arm;
+    use crate::kinematics::target::PitchPolicy;
+
+    /// What the lanes settled on the page bench's cube of the reach, checked lane by lane.
+    #[derive(Debug, Default)]
+    struct Settled {
+        found: usize,
+        none: usize,
+        left_to_scalar: usize,
+    }
+
+    /// Runs the search on `p` and checks every lane it settles against the scalar search.
+    fn check(solver: &Solver, k: &KernelConstants, p: &Pending, tally: &mut Settled) {
+        let home = solver.arm().home.joints;
+        let got = solver.search_lanes(k, p);
+        for l in 0..p.len {
+            if got.unsettled[l] {
+                tally.left_to_scalar += 1;
+                continue;
+            }
+            let want = solver
+                .plane(p.x[l], p.y[l], p.z[l], home.base)
+                .ok()
+                .and_then(|plane| solver.constrained(&plane, k.preferred, &home, None));
+            let at = (p.x[l], p.y[l], p.z[l]);
+            match want {
+                Some(s) => {
+                    assert!(
+                        got.found[l],
+                        "{at:?}: the lanes found nothing, the scalar {s:?}"
+                    );
+                    for (q, want) in s.joints.to_array().into_iter().enumerate() {
+                        assert_eq!(
+                            got.joints[q][l].to_bits(),
+                            want.to_bits(),
+                            "{at:?} joint {q}"
+                        );
+                    }
+                    tally.found += 1;
+                }
+                None => {
+                    assert!(
+                        !got.found[l],
+                        "{at:?}: the lanes found a pose, the scalar none"
+                    );
+                    tally.none += 1;
+                }
+            }
+        }
+    }
+
+    /// A candidate whose wrist is out of range by a hair is still open when a nudge brings the
+    /// wrist in at a pose within the limits (the scalar search tries the nudges of an
+    /// out-of-range candidate), and closed once tried.
+    #[test]
+    fn a_candidate_out_of_range_by_a_hair_is_left_for_its_nudges() {
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let sc = solver.search_constants();
+        let (l1, l2, l3) = (solver.l1, solver.l2, solver.l3);
+        // The arm outstretched at 45° with the hand turned 30° further: the wrist at L1 + L2,
+        // the top of its range, in limits on the elbow-up and elbow-down branches alike.
+        let (shoulder, pitch) = (crate::math::deg(45.0), crate::math::deg(75.0));
+        let w = l1 + l2;
+        let (r, h) = (
+            w * shoulder.cos() + l3 * pitch.cos(),
+            w * shoulder.sin() + l3 * pitch.sin(),
+        );
+        let mut p = Pending::new();
+        while !p.push(0, r, 0.0, h + arm.base_height) {}
+        let lanes = solver.search_planes(&p);
+        let dir = |phi: f32| Dir {
+            c: splat(phi.cos()),
+            s: splat(phi.sin()),
+            ok: all_true(),
+        };
+        let wrist_sq = |d: &Dir| {
+            let (_, _, w_sq) = wrist(&lanes, splat(l3), d.c, d.s);
+            w_sq.to_array()[0]
+        };
+        // Turned 7e-5 rad away from the target's direction the wrist is out of range; the
+        // nudge of −1e-4 rad brings it back in.
+        let out = dir(pitch + 7e-5);
+        let back = dir(pitch + 7e-5 - 1e-4);
+        assert!(
+            wrist_sq(&out) > sc.hi_sq,
+            "{} ≤ {}",
+            wrist_sq(&out),
+            sc.hi_sq
+        );
+        assert!(
+            wrist_sq(&back) < sc.hi_sq,
+            "{} ≥ {}",
+            wrist_sq(&back),
+            sc.hi_sq
+        );
+        let untried = [splat(-0.5)];
+        let left = bools(solver.any_left(&sc, &lanes, &[out], &untried));
+        assert_eq!(left, [true; LANES], "the nudge holds a pose in limits");
+        let tried = [splat(f32::INFINITY)];
+        let left = bools(solver.any_left(&sc, &lanes, &[out], &tried));
+        assert_eq!(left, [false; LANES], "tried already");
+        // Far out of the limits (the wrist range's own boundary, the hand folded back): the nudges
+        // bring the wrist in range but every branch is clearly outside.
+        let folded = dir(pitch + 7e-5 - crate::math::PI);
+        let left = bools(solver.any_left(&sc, &lanes, &[folded], &untried));
+        assert_eq!(left, [false; LANES], "{}", wrist_sq(&folded));
+    }
+
+    /// The lanes settle a target with no in-limit pose at all themselves (every candidate of both
+    /// passes tried or ruled out, the rest as the scalar search would), and every target they
+    /// settle, with a pose or without, gets the scalar search's answer bit for bit.
+    #[test]
+    fn the_lanes_settle_what_the_scalar_search_would() {
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let k = solver.kernel_constants(PitchPolicy::auto());
+        let n = 36;
+        let reach = arm.max_reach();
+        let at = |i: usize| -reach + 2.0 * reach * i as f32 / (n - 1) as f32;
+        let mut pending = Pending::new();
+        let mut tally = Settled::default();
+        for i in 0..n * n * n {
+            let (x, y, z) = (at(i % n), at(i / n % n), arm.base_height + at(i / (n * n)));
+            if solver.lane::<false>(&k, x, y, z).verdict == LANE_SEARCH && pending.push(i, x, y, z)
+            {
+                check(&solver, &k, &pending, &mut tally);
+                pending.len = 0;
+            }
+        }
+        std::eprintln!("{tally:?}");
+        assert!(tally.found > 1000, "{tally:?}");
+        // Without the proof of no pose every one of these went to the scalar search.
+        assert!(tally.none > 5 * tally.left_to_scalar, "{tally:?}");
+    }
 }

@@ -136,7 +136,9 @@ impl V8 {
     /// Whether no lane of the mask is true.
     #[inline(always)]
     pub(crate) fn none(self) -> bool {
-        self.move_mask() == 0
+        // An or over the lanes' bits, which LLVM reduces in a few vector instructions (the
+        // sign-bit gather of `move_mask` stays a loop of fifteen).
+        self.0.iter().fold(0, |acc, x| acc | x.to_bits()) >> 31 == 0
     }
 }
 
