@@ -790,6 +790,104 @@ fn batch_matches_scalar() {
     }
 }
 
+/// Whole blocks of targets on the edge of the reach, at relative distances from −3e-4 to +1e-3
+/// of it (the batch passes by the kernel for blocks certainly beyond, with a margin of 1e-4), and
+/// blocks beyond it with one odd lane (NaN, infinite, huge, on the base axis, a hair off it), all
+/// as the scalar solver decides them, bit for bit; and the next, reachable block still solved.
+#[test]
+fn whole_blocks_at_the_edge_of_the_reach_are_the_scalar_solvers() {
+    let arm = Arm::paper();
+    let solver = Solver::new(&arm);
+    let reach = arm.max_reach();
+    let mut seed = 0x1234_5678u32;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed as f32 / u32::MAX as f32
+    };
+    let (mut xs, mut ys, mut zs) = (vec![], vec![], vec![]);
+    let mut push = |[x, y, z]: [f32; 3]| {
+        xs.push(x);
+        ys.push(y);
+        zs.push(z);
+    };
+    // Up and out, where the arm held straight is within its limits: at the reach itself the
+    // lanes solve, so a block wrongly called out of reach loses them.
+    let mut about_shoulder = |d: f32| {
+        let yaw = (next() * 2.0 - 1.0) * 1.4;
+        let up = (10.0 + 60.0 * next()).to_radians();
+        [
+            d * up.cos() * yaw.cos(),
+            d * up.cos() * yaw.sin(),
+            arm.base_height + d * up.sin(),
+        ]
+    };
+    let edges = [
+        -3e-4, -1e-4, -3e-5, -1e-5, -1e-6, 0.0, 1e-6, 1e-5, 3e-5, 6e-5, 9e-5, 1e-4, 1.2e-4, 2e-4,
+        1e-3,
+    ];
+    let mut blocks = vec![];
+    for &e in &edges {
+        for _ in 0..4 {
+            blocks.push((0..8).map(|_| about_shoulder(reach * (1.0 + e))).collect::<Vec<_>>());
+        }
+    }
+    let odd = [
+        [f32::NAN, 0.0, 20.0],
+        [f32::INFINITY, 0.0, 20.0],
+        [0.0, f32::NEG_INFINITY, 20.0],
+        [1e20, 0.0, 0.0],
+        [0.0, 0.0, arm.base_height + 2.0 * reach],
+        [5e-5, 0.0, arm.base_height - 1.5 * reach],
+    ];
+    for o in odd {
+        for at in [0, 3, 7] {
+            let mut b: Vec<_> = (0..8).map(|_| about_shoulder(reach * 1.5)).collect();
+            b[at] = o;
+            blocks.push(b);
+        }
+    }
+    // A reachable block after each beyond one: solved as ever.
+    for b in blocks {
+        for t in b {
+            push(t);
+        }
+        for _ in 0..8 {
+            push(about_shoulder(reach * 0.7));
+        }
+    }
+    // A partial block at the end, beyond the reach.
+    for _ in 0..5 {
+        push(about_shoulder(reach * 1.5));
+    }
+    let n = xs.len();
+    for policy in [PitchPolicy::auto(), PitchPolicy::fixed_degrees(0.0)] {
+        let batch = Batch::solve(&solver, policy, &xs, &ys, &zs);
+        let (mut solved, mut beyond) = (0, 0);
+        for i in 0..n {
+            let want = arm.solve(Target::new(xs[i], ys[i], zs[i]).with_pitch(policy));
+            match want {
+                Ok(sol) => {
+                    assert_eq!(batch.status[i], ik_core::BatchStatus::Solved, "{policy:?} {i}");
+                    assert_eq!(batch.joints(i), sol.joints, "{policy:?} {i}");
+                    solved += 1;
+                }
+                Err(e) => {
+                    let status = ik_core::BatchStatus::from_error(&e);
+                    assert_eq!(batch.status[i], status, "{policy:?} {i}: {e}");
+                    assert!(batch.joints(i).to_array().iter().all(|j| j.is_nan()));
+                    beyond += usize::from(status == ik_core::BatchStatus::OutOfReach);
+                }
+            }
+        }
+        assert_eq!(batch.solved, solved, "{policy:?}");
+        // Both sides of the edge are there: lanes at the reach solve, the rest are beyond it.
+        // (Half the targets are the reachable blocks, fewer of them in reach of a level hand.)
+        assert!(solved > n / 5 && beyond > n / 4, "{policy:?}: {solved} solved, {beyond} beyond");
+    }
+}
+
 #[test]
 fn batch_rejects_mismatched_columns() {
     let solver = Solver::new(&Arm::paper());

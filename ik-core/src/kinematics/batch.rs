@@ -377,6 +377,10 @@ struct Columns<'a> {
     zs: &'a [f32],
 }
 
+/// The relative margin past the reach beyond which a whole block is out of reach without the
+/// kernel (`Solver::all_out_of_reach`).
+const BEYOND_MARGIN: f32 = 1e-4;
+
 /// Per-batch constants of the lane kernel.
 #[derive(Clone, Copy)]
 struct KernelConstants {
@@ -393,6 +397,8 @@ struct KernelConstants {
     reach_lo_hand: f32,
     w_max_sq: f32,
     w_min_sq: f32,
+    /// `x² + y² + h²` above which a target is certainly beyond `reach_hi` (the reach widened).
+    beyond_sq: f32,
     /// (min − slack, max + slack) for the four active joints.
     lo: [f32; 4],
     hi: [f32; 4],
@@ -423,14 +429,17 @@ impl Solver {
             lo[i] = arm.limits[i].min - LIMIT_SLACK;
             hi[i] = arm.limits[i].max + LIMIT_SLACK;
         }
+        let reach_hi = self.w_max + self.l3 + slack;
+        let beyond = reach_hi * (1.0 + BEYOND_MARGIN);
         KernelConstants {
+            beyond_sq: beyond * beyond,
             fixed: matches!(pitch, PitchPolicy::Fixed(_)),
             preferred: raw,
             pitch_finite: raw.is_finite(),
             pitch: p,
             sin_pitch,
             cos_pitch,
-            reach_hi: self.w_max + self.l3 + slack,
+            reach_hi,
             reach_lo: self.w_min - slack,
             reach_lo_hand: self.l3 - self.w_max - slack,
             w_max_sq: self.w_max * self.w_max,
@@ -439,6 +448,34 @@ impl Solver {
             hi,
             home: arm.home.joints.to_array(),
         }
+    }
+
+    /// Whether every lane of a block is certainly out of reach: finite, and beyond `reach_hi`
+    /// (the scalar solver's first test after finiteness, so out of reach whatever else: on the
+    /// base axis or past the plain formula's range the kernel would hand the lane to the scalar
+    /// solver, which says the same). Seen on the squares without a square root, against the
+    /// reach widened by 1e-4: thousands of ulps, where the kernel's roots and squares differ from
+    /// the plain sum by a few; the lanes within the margin go through the kernel, which decides
+    /// them exactly.
+    #[inline(always)]
+    fn all_out_of_reach(
+        &self,
+        k: &KernelConstants,
+        x: &[f32; LANES],
+        y: &[f32; LANES],
+        z: &[f32; LANES],
+    ) -> bool {
+        // The least distance squared over the lanes, a lane counting 0 unless it is finite
+        // (`s < 1e30` fails for infinities and NaN). The values are never negative, so their bits
+        // order as they do: an integer minimum, which (unlike a float one) the compiler may fold
+        // in any order, so it vectorises.
+        let mut least = u32::MAX;
+        for l in 0..LANES {
+            let h = z[l] - self.arm().base_height;
+            let s = x[l] * x[l] + y[l] * y[l] + h * h;
+            least = least.min(pick(s < 1e30, s, 0.0).to_bits());
+        }
+        f32::from_bits(least) > k.beyond_sq
     }
 
     /// [`Self::lane`] over one block of [`LANES`] targets, in columns.
@@ -450,6 +487,11 @@ impl Solver {
         y: &[f32; LANES],
         z: &[f32; LANES],
     ) -> ([[f32; LANES]; 4], [u32; LANES]) {
+        if self.all_out_of_reach(k, x, y, z) {
+            // The whole block beyond the reach (half the points of a cube about the arm): what
+            // the kernel would give, without its thousand instructions.
+            return ([[f32::NAN; LANES]; 4], [LANE_OUT_OF_REACH; LANES]);
+        }
         let mut joints = [[0.0f32; LANES]; 4];
         let mut verdict = [LANE_SCALAR; LANES];
         for l in 0..LANES {
