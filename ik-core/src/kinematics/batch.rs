@@ -259,6 +259,7 @@ impl Solver {
         let n = xs.len();
         let mut solved = 0;
         let mut pending = Pending::new();
+        let mut retry = Pending::new();
         let mut i = 0;
         while i < n {
             let m = LANES.min(n - i);
@@ -291,7 +292,7 @@ impl Solver {
                         LANE_SEARCH => {
                             let full = pending.push(idx, x[l], y[l], z[l]);
                             if full {
-                                solved += self.write_search(k, &mut pending, &mut out);
+                                solved += self.write_search(k, &mut pending, &mut retry, &mut out);
                             }
                         }
                         LANE_SCALAR => {
@@ -311,39 +312,80 @@ impl Solver {
         }
         if pending.len > 0 {
             pending.pad();
-            solved += self.write_search(k, &mut pending, &mut out);
+            solved += self.write_search(k, &mut pending, &mut retry, &mut out);
+        }
+        if retry.len > 0 {
+            retry.pad();
+            solved += self.write_second(k, &mut retry, &mut out);
         }
         solved
     }
 
-    /// Runs the search on the pending targets and writes their answers: the in-limit pose, or a
-    /// joint limit (what `solve_near` reports when the search finds none). Empties `pending`;
-    /// returns how many were solved.
+    /// Runs the search's first pass on the pending targets and writes their answers: the
+    /// in-limit pose, or a joint limit (what `solve_near` reports when the search finds none);
+    /// the targets it has nothing for join `retry`, for the second pass, which runs when
+    /// [`LANES`] are there. Empties `pending`; returns how many were solved.
     #[inline(always)]
     fn write_search(
         &self,
         k: &KernelConstants,
         pending: &mut Pending,
+        retry: &mut Pending,
         out: &mut JointColumns<'_>,
     ) -> usize {
-        let found = self.search_lanes(k, pending);
+        let found = self.search_lanes(k, pending, false);
         let mut solved = 0;
         for l in 0..pending.len {
-            let idx = pending.index[l];
-            let (j, status) = if found.unsettled[l] {
-                self.search_one(k, pending.x[l], pending.y[l], pending.z[l])
-            } else if found.found[l] {
-                (
-                    [0, 1, 2, 3].map(|q| found.joints[q][l]),
-                    BatchStatus::Solved,
-                )
-            } else {
-                ([f32::NAN; 4], BatchStatus::JointLimit)
-            };
-            solved += out.put(idx, j, status);
+            if found.retry[l] {
+                if retry.push(pending.index[l], pending.x[l], pending.y[l], pending.z[l]) {
+                    solved += self.write_second(k, retry, out);
+                }
+                continue;
+            }
+            solved += self.write_found(k, pending, &found, l, out);
         }
         pending.len = 0;
         solved
+    }
+
+    /// Runs the search's second pass on the targets the first had nothing for and writes their
+    /// answers. Empties `retry`; returns how many were solved.
+    #[inline(always)]
+    fn write_second(
+        &self,
+        k: &KernelConstants,
+        retry: &mut Pending,
+        out: &mut JointColumns<'_>,
+    ) -> usize {
+        let found = self.search_lanes(k, retry, true);
+        let solved = (0..retry.len)
+            .map(|l| self.write_found(k, retry, &found, l, out))
+            .sum();
+        retry.len = 0;
+        solved
+    }
+
+    /// Writes lane `l` of a search pass: its pose, none, or the scalar search's answer.
+    #[inline(always)]
+    fn write_found(
+        &self,
+        k: &KernelConstants,
+        p: &Pending,
+        found: &search::Found,
+        l: usize,
+        out: &mut JointColumns<'_>,
+    ) -> usize {
+        let (j, status) = if found.unsettled[l] {
+            self.search_one(k, p.x[l], p.y[l], p.z[l])
+        } else if found.found[l] {
+            (
+                [0, 1, 2, 3].map(|q| found.joints[q][l]),
+                BatchStatus::Solved,
+            )
+        } else {
+            ([f32::NAN; 4], BatchStatus::JointLimit)
+        };
+        out.put(p.index[l], j, status)
     }
 
     /// The in-limit pitch search alone, scalar, for a target the kernel settled all but that:

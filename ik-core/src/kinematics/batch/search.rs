@@ -13,9 +13,9 @@
 //! than any nudge moves it (the scalar search's `beyond`). The order of the rest is unchanged.
 //! Then, after [`ROUNDS`] rounds, a lane that found its pose on the limits is settled; a lane the
 //! pass has nothing left for (every candidate tried or struck off, and no out-of-range one whose
-//! nudges would reach a pose: `any_left`) goes to the second pass, over the widened limits,
-//! whose pose — or none — is `constrained`'s answer; the lanes still searching go to the scalar
-//! search.
+//! nudges would reach a pose: `any_left`) waits for the second pass, over the widened limits,
+//! which runs on [`LANES`] such targets at once and whose pose — or none — is `constrained`'s
+//! answer; the lanes still searching go to the scalar search.
 //!
 //! Measured with callgrind (issue 17; `ik_count`, instructions a target on random reachable ones
 //! / a point of the 46³ grid over the workspace box / a point of the page bench's 100³ over the
@@ -25,7 +25,9 @@
 //! (two 254 / 385, three 254 / 404), but a lane with no in-limit pose at all still went to the
 //! scalar search, which tries every candidate of both passes: on the page's cube 7.9 % of the
 //! points, 2.2 % on the box grid. Settling those here (and striking off the far-out candidates):
-//! 258 / 286 / 358.
+//! 258 / 286 / 358. With the second pass on lanes of its own rather than beside the first's (where
+//! it ran for nearly every block) and the blocks wholly out of reach passed by before the kernel:
+//! 262 / 228 / 308.
 
 use crate::Solver;
 use crate::joints::Joints;
@@ -88,12 +90,13 @@ impl Pending {
 /// finds its pose nearly always finds it in the first.
 const ROUNDS: usize = 1;
 
-/// What the search found, per lane: the joints (rad) where `found`; `unsettled` lanes are for the
-/// scalar search.
+/// What a pass of the search found, per lane: the joints (rad) where `found`; `unsettled` lanes
+/// are for the scalar search, `retry` lanes for the second pass; the rest have no pose.
 pub(super) struct Found {
     pub joints: [[f32; LANES]; 4],
     pub found: [bool; LANES],
     pub unsettled: [bool; LANES],
+    pub retry: [bool; LANES],
 }
 
 /// One pass's answer per lane: the pose and its pitch.
@@ -261,71 +264,58 @@ impl Target {
 }
 
 impl Solver {
-    /// `constrained(plane, preferred, home, None)` for each lane of `p`: targets the lane kernel
-    /// found geometric, plain and with auto pitch, yet with no branch within the limits at the
-    /// reaching pitch.
+    /// One pass of `constrained(plane, preferred, home, None)` for each lane of `p`: targets the
+    /// lane kernel found geometric, plain and with auto pitch, yet with no branch within the
+    /// limits at the reaching pitch. The first pass (`second` false) searches over the limits
+    /// themselves and settles a pose on them; a lane it has nothing for is `retry`, for the
+    /// second pass, over the widened limits, whose pose — or none — is `constrained`'s answer.
+    /// Anything else (more candidates to try, a first pose within the slack only) is left to the
+    /// scalar search, which the rounds so far would only have repeated.
+    ///
+    /// The second pass runs on lanes of its own, gathered from many first passes: a third of
+    /// the lanes searched over the page's cube have no pose, and in one block with the rest, the
+    /// second pass ran for nearly every block (callgrind, issue 17: 318 → 268 instructions a
+    /// point on the cube). Out of line in wasm, so the pass is compiled once for its two callers
+    /// (the page's wasm is counted in bytes).
     #[cfg_attr(all(feature = "std", target_arch = "x86_64"), inline(always))]
-    pub(super) fn search_lanes(&self, k: &KernelConstants, p: &Pending) -> Found {
+    pub(super) fn search_lanes(&self, k: &KernelConstants, p: &Pending, second: bool) -> Found {
+        let mut out = Found {
+            joints: [[f32::NAN; LANES]; 4],
+            found: [false; LANES],
+            unsettled: [false; LANES],
+            retry: [false; LANES],
+        };
         let lanes = self.search_planes(p);
         let live = lanes.front | lanes.over;
         if live.none() {
-            return Found {
-                joints: [[f32::NAN; LANES]; 4],
-                found: [false; LANES],
-                unsettled: [false; LANES],
-            };
+            return out;
         }
         let sc = self.search_constants();
-        // The first pass over the limits themselves; for the lanes it has nothing for, the second
-        // over the widened limits, whose answer (or none) `constrained` then takes. One call in a
-        // loop, so the pass is inlined once (the page's wasm is counted in bytes).
-        let mut passes = [Pass::empty(), Pass::empty()];
-        let mut open = live;
-        for (i, slot) in passes.iter_mut().enumerate() {
-            let g = if i == 0 {
-                self.limit_geometry()
-            } else {
-                self.slack_geometry()
-            };
-            let pass = self.search_pass(k, &sc, &lanes, g, open, ROUNDS);
-            open = pass.exhausted;
-            *slot = pass;
-            if open.none() {
-                break;
-            }
-        }
-        let [first, second] = passes;
-        let mut out = Found {
-            joints: first.joints.map(V::to_array),
-            found: bools(first.found),
-            unsettled: [false; LANES],
+        let g = if second {
+            self.slack_geometry()
+        } else {
+            self.limit_geometry()
         };
+        let pass = self.search_pass(k, &sc, &lanes, g, live, ROUNDS);
+        out.joints = pass.joints.map(V::to_array);
+        out.found = bools(pass.found);
         let live = bools(live);
-        let exhausted = bools(first.exhausted);
-        let (joints2, found2, exhausted2) = (
-            second.joints.map(V::to_array),
-            bools(second.found),
-            bools(second.exhausted),
-        );
-        // Settled here: a pose on the limits themselves (to rounding) in the first pass's rounds;
-        // the second pass's pose, or none, where the first had nothing. Anything else (more
-        // candidates to try, a first pose within the slack only) is left to the scalar search,
-        // which the rounds so far would only have repeated.
+        let exhausted = bools(pass.exhausted);
         for l in 0..LANES {
-            let j = &out.joints;
-            let on_limits =
-                out.found[l] && self.on_limits(&Joints::new(j[0][l], j[1][l], j[2][l], j[3][l]));
-            if !live[l] || on_limits {
+            if !live[l] {
                 continue;
             }
-            if exhausted[l] && (found2[l] || exhausted2[l]) {
-                out.found[l] = found2[l];
-                for (q, col) in joints2.iter().enumerate() {
-                    out.joints[q][l] = col[l];
-                }
-            } else {
-                out.unsettled[l] = true;
+            if second {
+                out.unsettled[l] = !out.found[l] && !exhausted[l];
+                continue;
             }
+            let j = &out.joints;
+            if out.found[l] && self.on_limits(&Joints::new(j[0][l], j[1][l], j[2][l], j[3][l])) {
+                continue;
+            }
+            out.found[l] = false;
+            out.retry[l] = exhausted[l];
+            out.unsettled[l] = !exhausted[l];
         }
         out
     }
@@ -676,15 +666,36 @@ mod tests {
         found: usize,
         none: usize,
         left_to_scalar: usize,
+        /// Lanes the first pass had nothing for, for the second.
+        retried: usize,
     }
 
-    /// Runs the search on `p` and checks every lane it settles against the scalar search.
-    fn check(solver: &Solver, k: &KernelConstants, p: &Pending, tally: &mut Settled) {
+    /// Runs a pass of the search on `p` and checks every lane it settles against the scalar
+    /// search; the first pass's lanes for the second join `retry`, which runs when full.
+    fn check(
+        solver: &Solver,
+        k: &KernelConstants,
+        p: &Pending,
+        retry: Option<&mut Pending>,
+        tally: &mut Settled,
+    ) {
         let home = solver.arm().home.joints;
-        let got = solver.search_lanes(k, p);
+        let second = retry.is_none();
+        let got = solver.search_lanes(k, p, second);
+        let mut retry = retry;
         for l in 0..p.len {
             if got.unsettled[l] {
                 tally.left_to_scalar += 1;
+                continue;
+            }
+            if got.retry[l] {
+                assert!(!second, "the second pass retries nothing");
+                let r = retry.as_deref_mut().unwrap();
+                tally.retried += 1;
+                if r.push(p.index[l], p.x[l], p.y[l], p.z[l]) {
+                    check(solver, k, r, None, tally);
+                    r.len = 0;
+                }
                 continue;
             }
             let want = solver
@@ -788,17 +799,28 @@ mod tests {
         let reach = arm.max_reach();
         let at = |i: usize| -reach + 2.0 * reach * i as f32 / (n - 1) as f32;
         let mut pending = Pending::new();
+        let mut retry = Pending::new();
         let mut tally = Settled::default();
         for i in 0..n * n * n {
             let (x, y, z) = (at(i % n), at(i / n % n), arm.base_height + at(i / (n * n)));
             if solver.lane::<false>(&k, x, y, z).verdict == LANE_SEARCH && pending.push(i, x, y, z)
             {
-                check(&solver, &k, &pending, &mut tally);
+                check(&solver, &k, &pending, Some(&mut retry), &mut tally);
                 pending.len = 0;
             }
         }
+        if pending.len > 0 {
+            pending.pad();
+            check(&solver, &k, &pending, Some(&mut retry), &mut tally);
+        }
+        if retry.len > 0 {
+            retry.pad();
+            check(&solver, &k, &retry, None, &mut tally);
+        }
         std::eprintln!("{tally:?}");
         assert!(tally.found > 1000, "{tally:?}");
+        // Most of the lanes with no pose were the second pass's.
+        assert!(2 * tally.retried > tally.none, "{tally:?}");
         // Without the proof of no pose every one of these went to the scalar search.
         assert!(tally.none > 5 * tally.left_to_scalar, "{tally:?}");
     }
