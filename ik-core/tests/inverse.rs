@@ -830,7 +830,11 @@ fn whole_blocks_at_the_edge_of_the_reach_are_the_scalar_solvers() {
     let mut blocks = vec![];
     for &e in &edges {
         for _ in 0..4 {
-            blocks.push((0..8).map(|_| about_shoulder(reach * (1.0 + e))).collect::<Vec<_>>());
+            blocks.push(
+                (0..8)
+                    .map(|_| about_shoulder(reach * (1.0 + e)))
+                    .collect::<Vec<_>>(),
+            );
         }
     }
     let odd = [
@@ -869,7 +873,11 @@ fn whole_blocks_at_the_edge_of_the_reach_are_the_scalar_solvers() {
             let want = arm.solve(Target::new(xs[i], ys[i], zs[i]).with_pitch(policy));
             match want {
                 Ok(sol) => {
-                    assert_eq!(batch.status[i], ik_core::BatchStatus::Solved, "{policy:?} {i}");
+                    assert_eq!(
+                        batch.status[i],
+                        ik_core::BatchStatus::Solved,
+                        "{policy:?} {i}"
+                    );
                     assert_eq!(batch.joints(i), sol.joints, "{policy:?} {i}");
                     solved += 1;
                 }
@@ -884,7 +892,10 @@ fn whole_blocks_at_the_edge_of_the_reach_are_the_scalar_solvers() {
         assert_eq!(batch.solved, solved, "{policy:?}");
         // Both sides of the edge are there: lanes at the reach solve, the rest are beyond it.
         // (Half the targets are the reachable blocks, fewer of them in reach of a level hand.)
-        assert!(solved > n / 5 && beyond > n / 4, "{policy:?}: {solved} solved, {beyond} beyond");
+        assert!(
+            solved > n / 5 && beyond > n / 4,
+            "{policy:?}: {solved} solved, {beyond} beyond"
+        );
     }
 }
 
