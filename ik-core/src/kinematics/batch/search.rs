@@ -276,14 +276,10 @@ impl Solver {
     /// the lanes searched over the page's cube have no pose, and in one block with the rest, the
     /// second pass ran for nearly every block (callgrind, issue 17: 318 → 268 instructions a
     /// point on the cube). Out of line in wasm, so the pass is compiled once for its two callers
-    /// (the page's wasm is counted in bytes). Out of line in unoptimised builds too: there each
-    /// inlined copy keeps every temporary in a stack slot of its own, and four copies (two
-    /// callers in each of the batch's two builds) overflowed a test thread's 2 MB stack. (So in
-    /// a debug build the AVX2 batch runs the baseline search, the same operations and bits.)
-    #[cfg_attr(
-        all(feature = "std", target_arch = "x86_64", not(debug_assertions)),
-        inline(always)
-    )]
+    /// (the page's wasm is counted in bytes). Unoptimised, its four inlined copies (two callers
+    /// in each of the batch's two builds) overflow a test thread's 2 MB stack, so the tests'
+    /// profile builds ik-core at `opt-level = 1` (the workspace's `Cargo.toml`).
+    #[cfg_attr(all(feature = "std", target_arch = "x86_64"), inline(always))]
     pub(super) fn search_lanes(&self, k: &KernelConstants, p: &Pending, second: bool) -> Found {
         let mut out = Found {
             joints: [[f32::NAN; LANES]; 4],
