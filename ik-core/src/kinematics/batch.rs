@@ -90,6 +90,10 @@ impl JointColumns<'_> {
     /// Writes a block's first `m` lanes from target `at` on: the kernel's joints (NaN unless
     /// solved) and the status of each verdict (a placeholder for the lanes left for later).
     /// Returns (how many lanes the kernel solved, whether some lane is left for later).
+    ///
+    /// A whole block's copies are of a fixed length (vector stores); the last, partial block is
+    /// written out of line, so that LLVM cannot merge the two into one `memcpy` call of a
+    /// variable length, which it did for every block (callgrind, issue 17).
     #[inline(always)]
     fn put_block(
         &mut self,
@@ -98,33 +102,63 @@ impl JointColumns<'_> {
         joints: &[[f32; LANES]; 4],
         verdict: &[u32; LANES],
     ) -> (usize, bool) {
-        let verdict = &verdict[..m];
-        // Sums and ors over the verdicts, which vectorise.
-        let solved: u32 = verdict.iter().map(|&v| u32::from(v == LANE_SOLVED)).sum();
-        let later = verdict.iter().fold(0, |acc, &v| {
-            acc | u32::from((v == LANE_SCALAR) | (v == LANE_SEARCH))
-        });
+        if m == LANES {
+            self.put_lanes::<LANES>(at, joints, verdict)
+        } else {
+            self.put_part(at, m, joints, verdict)
+        }
+    }
+
+    /// [`Self::put_block`] for the last block of a batch, `m` < [`LANES`] lanes.
+    #[inline(never)]
+    #[cold]
+    fn put_part(
+        &mut self,
+        at: usize,
+        m: usize,
+        joints: &[[f32; LANES]; 4],
+        verdict: &[u32; LANES],
+    ) -> (usize, bool) {
+        let (mut solved, mut later) = (0, false);
+        for l in 0..m {
+            let (s, t) = self.put_lanes::<1>(at + l, &joints.map(|q| [q[l]]), &[verdict[l]]);
+            solved += s;
+            later |= t;
+        }
+        (solved, later)
+    }
+
+    /// Writes `M` lanes from target `at` on (see [`Self::put_block`]).
+    #[inline(always)]
+    fn put_lanes<const M: usize>(
+        &mut self,
+        at: usize,
+        joints: &[[f32; M]; 4],
+        verdict: &[u32; M],
+    ) -> (usize, bool) {
+        // A bit per lane, which compiles to a vector compare and a move of its mask (a sum of
+        // the lanes' truths compiled to a shuffle, eight byte extractions and their adds).
+        let bits = |f: fn(u32) -> bool| {
+            verdict
+                .iter()
+                .enumerate()
+                .fold(0u32, |acc, (l, &v)| acc | (u32::from(f(v)) << l))
+        };
+        let solved = bits(|v| v == LANE_SOLVED).count_ones();
+        let later = bits(|v| (v == LANE_SCALAR) | (v == LANE_SEARCH));
         let [b, s, e, w] = joints;
-        let status = &mut self.status[at..at + m];
-        if solved as usize == m {
+        let status = &mut self.status[at..at + M];
+        if solved as usize == M {
             status.fill(BatchStatus::Solved);
         } else {
             for (st, &v) in status.iter_mut().zip(verdict) {
                 *st = status_of(v);
             }
         }
-        if m == LANES {
-            // A whole block: fixed-length copies, which compile to vector stores.
-            self.base[at..at + LANES].copy_from_slice(b);
-            self.shoulder[at..at + LANES].copy_from_slice(s);
-            self.elbow[at..at + LANES].copy_from_slice(e);
-            self.wrist_pitch[at..at + LANES].copy_from_slice(w);
-        } else {
-            self.base[at..at + m].copy_from_slice(&b[..m]);
-            self.shoulder[at..at + m].copy_from_slice(&s[..m]);
-            self.elbow[at..at + m].copy_from_slice(&e[..m]);
-            self.wrist_pitch[at..at + m].copy_from_slice(&w[..m]);
-        }
+        self.base[at..at + M].copy_from_slice(b);
+        self.shoulder[at..at + M].copy_from_slice(s);
+        self.elbow[at..at + M].copy_from_slice(e);
+        self.wrist_pitch[at..at + M].copy_from_slice(w);
         (solved as usize, later != 0)
     }
 }
@@ -224,8 +258,8 @@ impl Solver {
         let k = self.kernel_constants(pitch);
         let cols = Columns { xs, ys, zs };
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has just been seen to have AVX2.
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("popcnt") {
+            // SAFETY: the CPU has just been seen to have AVX2 and POPCNT.
             return Ok(unsafe { self.columns_avx2(&k, pitch, cols, out) });
         }
         Ok(self.columns(&k, pitch, cols, out))
@@ -233,9 +267,10 @@ impl Solver {
 
     /// [`Self::columns`] compiled for AVX2: eight lanes in one register instead of two of four
     /// (the host build's baseline is SSE2). The same operations in the same order, and no fused
-    /// multiply-add (Rust never contracts), so the same bits.
+    /// multiply-add (Rust never contracts), so the same bits. POPCNT (on every CPU with AVX2)
+    /// counts a block's solved lanes in one instruction.
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,popcnt")]
     fn columns_avx2(
         &self,
         k: &KernelConstants,
@@ -260,27 +295,31 @@ impl Solver {
         let mut solved = 0;
         let mut pending = Pending::new();
         let mut retry = Pending::new();
+        let mut tail = [[0.0f32; LANES]; 3];
         let mut i = 0;
         while i < n {
             let m = LANES.min(n - i);
-            let mut x = [0.0f32; LANES];
-            let mut y = [0.0f32; LANES];
-            let mut z = [0.0f32; LANES];
-            if m == LANES {
-                // A whole block: fixed-length copies, which compile to vector loads.
-                x.copy_from_slice(&xs[i..i + LANES]);
-                y.copy_from_slice(&ys[i..i + LANES]);
-                z.copy_from_slice(&zs[i..i + LANES]);
-            } else {
-                x[..m].copy_from_slice(&xs[i..i + m]);
-                y[..m].copy_from_slice(&ys[i..i + m]);
-                z[..m].copy_from_slice(&zs[i..i + m]);
-            }
+            // A whole block is read where it lies; the last, partial one from a copy padded
+            // with zeros (whose lanes' answers are not written).
+            let (x, y, z) = match (
+                xs[i..].first_chunk::<LANES>(),
+                ys[i..].first_chunk::<LANES>(),
+                zs[i..].first_chunk::<LANES>(),
+            ) {
+                (Some(x), Some(y), Some(z)) => (x, y, z),
+                _ => {
+                    tail[0][..m].copy_from_slice(&xs[i..]);
+                    tail[1][..m].copy_from_slice(&ys[i..]);
+                    tail[2][..m].copy_from_slice(&zs[i..]);
+                    let [x, y, z] = &tail;
+                    (x, y, z)
+                }
+            };
             // Structure of arrays in and out, one loop over the lanes: the shape LLVM vectorises.
             let (joints, verdict) = if k.fixed {
-                self.lanes::<true>(k, &x, &y, &z)
+                self.lanes::<true>(k, x, y, z)
             } else {
-                self.lanes::<false>(k, &x, &y, &z)
+                self.lanes::<false>(k, x, y, z)
             };
             let (by_kernel, later) = out.put_block(i, m, &joints, &verdict);
             solved += by_kernel;
@@ -617,6 +656,25 @@ impl Solver {
             [yaw_over, PI - up2, mag, -(phi - up2 + mag)],
             [yaw_over, PI - down2, -mag, -(phi - down2 - mag)],
         ];
+        // Every verdict but the branches' own, decided here, before the candidates: one value
+        // a lane carries through their loop instead of seven masks (fewer registers spilled).
+        let pre = if !finite {
+            LANE_NOT_FINITE
+        } else if !plain | (rho < AXIS_EPS_CM) {
+            LANE_SCALAR
+        } else if out_of_reach {
+            LANE_OUT_OF_REACH
+        } else if too_close {
+            LANE_TOO_CLOSE
+        } else if !geometric {
+            LANE_SCALAR
+        } else if FIXED & k.pitch_finite & !fixed_ok {
+            LANE_PITCH_INFEASIBLE
+        } else if !k.pitch_finite {
+            LANE_SCALAR
+        } else {
+            LANE_SOLVED
+        };
         let mut best = [f32::NAN; 4];
         let mut best_d = f32::INFINITY;
         for raw in &cands {
@@ -644,27 +702,16 @@ impl Solver {
                 best[q] = pick(take, c[q], best[q]);
             }
         }
-        let pitch_ok = k.pitch_finite && pick(FIXED, fixed_ok as u8 as f32, 1.0) > 0.5;
-        let verdict = if !finite {
-            LANE_NOT_FINITE
-        } else if !plain | (rho < AXIS_EPS_CM) {
-            LANE_SCALAR
-        } else if out_of_reach {
-            LANE_OUT_OF_REACH
-        } else if too_close {
-            LANE_TOO_CLOSE
-        } else if !geometric {
-            LANE_SCALAR
-        } else if FIXED & k.pitch_finite & !fixed_ok {
-            LANE_PITCH_INFEASIBLE
-        } else if pitch_ok & best_d.is_finite() {
+        // Past `pre`, the pitch is finite (and at a fixed pitch within its window): a branch
+        // within the limits solves; none is a joint limit at a fixed pitch, else for the search.
+        let verdict = if pre != LANE_SOLVED {
+            pre
+        } else if best_d.is_finite() {
             LANE_SOLVED
-        } else if FIXED & k.pitch_finite {
+        } else if FIXED {
             LANE_JOINT_LIMIT
-        } else if k.pitch_finite {
-            LANE_SEARCH
         } else {
-            LANE_SCALAR
+            LANE_SEARCH
         };
         // NaN unless solved, as the batch writes them.
         let solved = verdict == LANE_SOLVED;
@@ -748,8 +795,12 @@ mod tests {
             assert!(base.solved > n / 20, "{pitch:?}: {}", base.solved);
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
             {
-                if !std::is_x86_feature_detected!("avx2") {
-                    std::eprintln!("NOT COMPARED: this CPU has no AVX2; only the baseline ran");
+                if !(std::is_x86_feature_detected!("avx2")
+                    && std::is_x86_feature_detected!("popcnt"))
+                {
+                    std::eprintln!(
+                        "NOT COMPARED: this CPU has no AVX2 or no POPCNT; only the baseline ran"
+                    );
                     continue;
                 }
                 // SAFETY: AVX2 is there.
