@@ -389,11 +389,13 @@ describe("the Programs panel", () => {
     assert.ok(await page.$eval("#program-onboard-result", (p) => p.classList.contains("fault")));
     assert.equal(await text(page, "#program-onboard-stored"), stored, "the stored program is the one it had");
 
-    // Run what is stored (the arm runs it from rest: after its soft start, which a loaded machine
-    // may still be in): the 3D view follows the arm; Stop ends the run and nothing resumes.
-    await page.waitForFunction(() => document.querySelector("#device-state")?.textContent.trim() === "idle", null, { timeout: 30_000 });
+    // Run what is stored. The arm runs it only from rest; it may still be in its soft start, or
+    // on its way to the page's pose just after it: the run then waits for rest (the page says
+    // so) instead of being refused. The 3D view follows the arm; Stop ends the run and nothing
+    // resumes.
     await page.click("#program-run");
-    await page.waitForFunction(() => /^Running on the arm/.test(document.querySelector("#program-onboard-result")?.textContent), null, { timeout: 10_000 });
+    await page.waitForFunction(() => /^(Running on the arm|Waiting for the arm to come to rest)/.test(document.querySelector("#program-onboard-result")?.textContent), null, { timeout: 10_000 });
+    await page.waitForFunction(() => /^Running on the arm/.test(document.querySelector("#program-onboard-result")?.textContent), null, { timeout: 30_000 });
     await page.waitForFunction(() => /running \(waypoint \d+\)/.test(document.querySelector("#program-onboard-stored")?.textContent) || document.querySelector("#program-run")?.disabled, null, { timeout: 10_000 });
     const joints = () => attr(page, "#program-device", "data-joints");
     const first = await joints();

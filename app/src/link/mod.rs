@@ -133,6 +133,8 @@ pub struct LinkView {
     pub program_event: Option<ProgramEvent>,
     /// Whether a program upload is under way.
     pub uploading: bool,
+    /// Whether a run of the stored program waits for the arm to come to rest.
+    pub run_waiting: bool,
 }
 
 impl LinkView {
@@ -283,6 +285,7 @@ impl Link {
         let line = protocol.last_line().map(str::to_owned);
         let halted = protocol.is_halted();
         let (program, uploading) = (protocol.program(), protocol.is_uploading());
+        let run_waiting = protocol.is_run_waiting();
         drop(protocol);
         self.inner.view.update(|v| {
             v.phase = phase;
@@ -294,6 +297,7 @@ impl Link {
             v.halted = halted;
             v.program = program;
             v.uploading = uploading;
+            v.run_waiting = run_waiting;
             if stored.is_some() {
                 v.stored = stored;
             }

@@ -32,7 +32,7 @@ use std::fmt;
 use ik_core::program::stored::{ProgramInfo, StoredProgram};
 use ik_core::proto::{
     self, ConfigItem, Decoder, DeviceConfig, DeviceInfo, DeviceMessage, Flags, HostMessage, Reason,
-    Received, Seq, Status, WireJoints,
+    Received, Seq, State, Status, WireJoints,
 };
 
 use crate::i18n::t_with;
@@ -309,14 +309,45 @@ impl LinkCore {
         self.program_event = None;
     }
 
-    /// Starts the stored program (the device refuses while it is not idle, or with none).
+    /// Starts the stored program. The device runs one only from rest: while it is starting up
+    /// or on its way to the last pose streamed, the run waits ([`LinkCore::is_run_waiting`]) and
+    /// goes out once the device reports it idle; meanwhile no new pose is streamed (heartbeats
+    /// go on), so the person's Run is not refused for a move of the page's own making. Any other
+    /// state (stopped, outputs off, no program) is the device's to refuse, at once.
     pub fn run_program(&mut self) {
         self.program_due = Some(ProgramStep::Run);
         self.program_event = None;
     }
 
-    /// Asks what program the device stores.
+    /// Whether a run waits for the device to come to rest ([`LinkCore::run_program`]).
+    #[must_use]
+    pub fn is_run_waiting(&self) -> bool {
+        self.program_due == Some(ProgramStep::Run) && !self.at_rest()
+    }
+
+    /// Whether the device's last status leaves it free to start a program from where it is: not
+    /// starting up, not on its way to a target (no status yet counts as at rest: the device
+    /// answers for itself).
+    fn at_rest(&self) -> bool {
+        !self
+            .status
+            .is_some_and(|s| matches!(s.state, State::Starting | State::Moving))
+    }
+
+    /// Whether a run is due or unanswered: the stream holds still until the device says.
+    fn run_pending(&self) -> bool {
+        self.program_due == Some(ProgramStep::Run)
+            || self
+                .in_flight
+                .iter()
+                .any(|f| f.program == Some(ProgramStep::Run))
+    }
+
+    /// Asks what program the device stores (not in place of a run still due: the run goes first).
     pub fn query_program(&mut self) {
+        if self.program_due == Some(ProgramStep::Run) {
+            return;
+        }
         self.program_due = Some(ProgramStep::Query);
     }
 
@@ -341,6 +372,10 @@ impl LinkCore {
     /// stop: it holds and refuses moves); no joints are streamed until [`LinkCore::resume`].
     pub fn stop(&mut self) {
         self.halt = Halt::StopDue;
+        // A run still waiting for the arm to come to rest never goes out.
+        if self.program_due == Some(ProgramStep::Run) {
+            self.program_due = None;
+        }
     }
 
     /// Leaves the stop at the person's word: an attach, then the wanted joints again.
@@ -659,7 +694,7 @@ impl LinkCore {
         self.send_program(now_ms, &mut out);
         if let Some(joints) = self
             .wanted
-            .filter(|_| self.halt == Halt::Running && !self.program_running)
+            .filter(|_| self.halt == Halt::Running && !self.program_running && !self.run_pending())
         {
             let changed = self.sent.is_none_or(|(s, _)| s != joints);
             let retry = self.accepted != Some(joints)
@@ -687,6 +722,7 @@ impl LinkCore {
         if now_ms - self.last_send_ms >= HEARTBEAT_MS
             && (self.halt == Halt::Stopped
                 || self.program_running
+                || self.run_pending()
                 || self.wanted == self.sent.map(|(j, _)| j))
         {
             let seq = self.seq();
@@ -700,7 +736,7 @@ impl LinkCore {
     /// is acked.
     fn send_program(&mut self, now_ms: f64, out: &mut Vec<u8>) {
         let awaited = self.in_flight.iter().any(|f| f.program.is_some());
-        if awaited {
+        if awaited || (self.program_due == Some(ProgramStep::Run) && !self.at_rest()) {
             return;
         }
         let (step, message) = if let Some(step) = self.program_due.take() {
@@ -766,7 +802,12 @@ impl LinkCore {
                 self.upload = None;
                 self.program_event = self.program.map(ProgramEvent::Stored);
             }
-            ProgramStep::Run => self.program_event = Some(ProgramEvent::Started),
+            ProgramStep::Run => {
+                // The device says it runs: nothing is streamed over it, even before its next
+                // status says so.
+                self.program_running = true;
+                self.program_event = Some(ProgramEvent::Started);
+            }
             ProgramStep::Query => self.program_event = self.program.map(ProgramEvent::Reported),
         }
     }

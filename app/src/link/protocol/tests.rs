@@ -646,3 +646,129 @@ fn a_program_frame_lost_on_the_line_ends_the_upload_unanswered_and_the_next_is_s
         matches!(program_event(&mut b, 3000), Some(ProgramEvent::Stored(i)) if i.crc == p.crc())
     );
 }
+
+/// One tick, as [`Bench::step`], returning what the link sent and the device's state as the
+/// link knew it when it sent.
+fn step_seen(b: &mut Bench) -> (Vec<HostMessage>, Option<State>) {
+    let state = b.link.status().map(|s| s.state);
+    let now = f64::from(b.now);
+    let out = b.link.poll(now).unwrap();
+    let mut decoder = Decoder::<HostMessage, { proto::MAX_LINE }>::new();
+    let mut sent = Vec::new();
+    decoder.feed(&out, |r| {
+        if let Received::Message(m) = r {
+            sent.push(m);
+        }
+    });
+    b.arm.receive(&out);
+    b.arm.tick(b.now);
+    let back = b.arm.output().to_vec();
+    b.arm.consume_output(back.len());
+    b.link.receive(&back, now).unwrap();
+    b.now += 20;
+    (sent, state)
+}
+
+/// A link whose device stores [`small_program`] and is still in its soft start, the page
+/// wanting [`target`].
+fn stored_while_starting() -> Bench {
+    let mut b = Bench::new();
+    b.link.set_wanted(Some(target()));
+    b.link.upload_program(small_program("corner", 15.0));
+    assert!(matches!(
+        program_event(&mut b, 3000),
+        Some(ProgramEvent::Stored(_))
+    ));
+    assert_eq!(b.link.status().unwrap().state, State::Starting);
+    b
+}
+
+#[test]
+fn a_run_asked_before_the_arm_is_at_rest_waits_for_it_then_runs() {
+    let mut b = stored_while_starting();
+    b.link.run_program();
+    assert!(b.link.is_run_waiting());
+    // Until the device is at rest: no run (it would refuse: busy), no new pose (it would move
+    // the arm away from rest), and heartbeats, so the watchdog never holds.
+    let mut started = None;
+    for tick in 0..1000 {
+        let (sent, state) = step_seen(&mut b);
+        for m in &sent {
+            assert!(
+                !matches!(m, HostMessage::SetJoints { .. }),
+                "tick {tick}: {m:?}"
+            );
+            if matches!(m, HostMessage::RunProgram { .. }) {
+                assert_eq!(state, Some(State::Idle), "tick {tick}: sent in {state:?}");
+            }
+        }
+        assert_ne!(b.link.status().unwrap().state, State::Holding);
+        if let Some(e) = b.link.take_program_event() {
+            started = Some(e);
+            break;
+        }
+    }
+    assert_eq!(started, Some(ProgramEvent::Started));
+    assert!(!b.link.is_run_waiting());
+    b.run(200);
+    assert!(b.link.status().unwrap().flags.contains(Flags::PROGRAM));
+    assert_eq!(
+        b.link.health().last_nack,
+        Some(Reason::Busy),
+        "only the soft start's"
+    );
+    assert_eq!(b.link.health().dropped, 0);
+}
+
+#[test]
+fn a_run_asked_while_the_arm_moves_to_the_page_pose_goes_out_once_it_is_there() {
+    let mut b = Bench::new();
+    b.link.upload_program(small_program("corner", 15.0));
+    assert!(matches!(
+        program_event(&mut b, 3000),
+        Some(ProgramEvent::Stored(_))
+    ));
+    b.run(6000);
+    assert_eq!(b.link.status().unwrap().state, State::Idle);
+    // The page's pose changes: the arm is on its way when the person presses Run.
+    b.link.set_wanted(Some(target()));
+    while b.link.status().unwrap().state != State::Moving {
+        b.step(false);
+    }
+    b.link.run_program();
+    assert!(b.link.is_run_waiting());
+    assert_eq!(program_event(&mut b, 10_000), Some(ProgramEvent::Started));
+    // It ran from where the page had sent it: the move was finished first.
+    let nack = b.link.health().last_nack;
+    assert_ne!(nack, Some(Reason::Moving), "{nack:?}");
+    b.run(200);
+    assert!(b.link.status().unwrap().flags.contains(Flags::PROGRAM));
+}
+
+#[test]
+fn stop_cancels_a_waiting_run_and_the_next_run_is_served() {
+    let mut b = stored_while_starting();
+    b.link.run_program();
+    b.run(100);
+    assert!(b.link.is_run_waiting());
+    b.link.stop();
+    assert!(!b.link.is_run_waiting());
+    // Well past the soft start: the run never went out, nothing runs.
+    for tick in 0..500 {
+        let (sent, _) = step_seen(&mut b);
+        assert!(
+            !sent
+                .iter()
+                .any(|m| matches!(m, HostMessage::RunProgram { .. })),
+            "tick {tick}: {sent:?}"
+        );
+        assert!(!b.link.status().unwrap().flags.contains(Flags::PROGRAM));
+    }
+    assert_eq!(b.link.take_program_event(), None);
+    // Resumed, the arm goes to the page's pose; a new Run then runs the program.
+    b.link.resume();
+    b.run(6000);
+    assert_eq!(b.link.status().unwrap().joints, target());
+    b.link.run_program();
+    assert_eq!(program_event(&mut b, 1000), Some(ProgramEvent::Started));
+}

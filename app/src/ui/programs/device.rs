@@ -91,7 +91,9 @@ pub(super) fn OnTheArm(programs: Programs) -> impl IntoView {
                     type="button"
                     id="program-run"
                     on:click=on_run
-                    disabled=move || !connected() || !has_program() || running()
+                    disabled=move || {
+                        !connected() || !has_program() || running() || link.with(|v| v.run_waiting)
+                    }
                 >
                     {move || t("programs.onboard_run")}
                 </button>
@@ -106,6 +108,8 @@ pub(super) fn OnTheArm(programs: Programs) -> impl IntoView {
                 {move || {
                     if link.with(|v| v.uploading) {
                         Some(t("programs.onboard_storing"))
+                    } else if link.with(|v| v.run_waiting) {
+                        Some(t("programs.onboard_run_waiting"))
                     } else {
                         outcome().map(|(_, text)| text)
                     }
