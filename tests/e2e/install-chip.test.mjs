@@ -119,14 +119,19 @@ describe("Install firmware: the emulated ESP32-C3's ROM", () => {
     try {
       port.setBoard(tcpBoard(chip.port));
       await page.click("#install-button");
+      // Until the write is far enough into the app, or the install has ended before it (then
+      // the assertion says how, rather than waiting out the bound).
       await page.waitForFunction(
         (at) => {
           const bar = document.querySelector("#install-progress");
-          return bar?.dataset.part === "reachlab.bin" && Number(bar.value) >= at;
+          const ended = document.querySelector('#install-result:is([data-outcome="ok"], [data-outcome="error"])');
+          return ended || (bar?.dataset.part === "reachlab.bin" && Number(bar.value) >= at);
         },
         PULL_AT,
         { timeout: INSTALL_MS, polling: 20 },
       );
+      const early = await page.getAttribute("#install-result", "data-outcome");
+      assert.equal(early, "running", `the install ended before the cable was pulled: ${await text(page, "#install-result")}`);
       const pulledAt = await page.getAttribute("#install-progress", "value");
       await port.unplug();
       const result = await outcome(page);
