@@ -19,7 +19,8 @@ impl Bench {
     }
 
     /// One tick: host sends, device ticks, device answers. `corrupt` damages what is sent.
-    fn step(&mut self, corrupt: bool) {
+    /// Returns the bytes the device got.
+    fn step(&mut self, corrupt: bool) -> Vec<u8> {
         let now = f64::from(self.now);
         let mut out = self.link.poll(now).unwrap();
         if corrupt {
@@ -33,6 +34,7 @@ impl Bench {
         self.arm.consume_output(back.len());
         self.link.receive(&back, now).unwrap();
         self.now += 20;
+        out
     }
 
     fn run(&mut self, ms: u32) {
@@ -647,12 +649,11 @@ fn a_program_frame_lost_on_the_line_ends_the_upload_unanswered_and_the_next_is_s
     );
 }
 
-/// One tick, as [`Bench::step`], returning what the link sent and the device's state as the
+/// One [`Bench::step`], returning what the link sent, decoded, and the device's state as the
 /// link knew it when it sent.
 fn step_seen(b: &mut Bench) -> (Vec<HostMessage>, Option<State>) {
     let state = b.link.status().map(|s| s.state);
-    let now = f64::from(b.now);
-    let out = b.link.poll(now).unwrap();
+    let out = b.step(false);
     let mut decoder = Decoder::<HostMessage, { proto::MAX_LINE }>::new();
     let mut sent = Vec::new();
     decoder.feed(&out, |r| {
@@ -660,12 +661,6 @@ fn step_seen(b: &mut Bench) -> (Vec<HostMessage>, Option<State>) {
             sent.push(m);
         }
     });
-    b.arm.receive(&out);
-    b.arm.tick(b.now);
-    let back = b.arm.output().to_vec();
-    b.arm.consume_output(back.len());
-    b.link.receive(&back, now).unwrap();
-    b.now += 20;
     (sent, state)
 }
 
