@@ -163,8 +163,8 @@ impl JointColumns<'_> {
     }
 }
 
-/// The batch status of a lane verdict; `LANE_SCALAR` and `LANE_SEARCH` get a placeholder that
-/// their solver overwrites. A `match`, not a table: it compiles to arithmetic over the lanes.
+/// The batch status of a lane verdict; `LANE_SCALAR`, `LANE_SEARCH` and `LANE_BRANCHES` get a
+/// placeholder that their solver overwrites. A `match`, not a table: it compiles to arithmetic over the lanes.
 #[inline(always)]
 fn status_of(verdict: u32) -> BatchStatus {
     match verdict {
@@ -172,7 +172,7 @@ fn status_of(verdict: u32) -> BatchStatus {
         LANE_OUT_OF_REACH => BatchStatus::OutOfReach,
         LANE_TOO_CLOSE => BatchStatus::TooClose,
         LANE_PITCH_INFEASIBLE => BatchStatus::PitchInfeasible,
-        LANE_JOINT_LIMIT | LANE_SEARCH => BatchStatus::JointLimit,
+        LANE_JOINT_LIMIT | LANE_SEARCH | LANE_BRANCHES => BatchStatus::JointLimit,
         _ => BatchStatus::Solved,
     }
 }
@@ -223,6 +223,9 @@ const LANE_JOINT_LIMIT: u32 = 6;
 /// Auto pitch, the reaching pitch breaks a limit on every branch: for the in-limit pitch search
 /// over lanes (`batch/search.rs`).
 const LANE_SEARCH: u32 = 7;
+/// A fixed pitch within its window: the branches are tried later, on a block of such lanes
+/// (`Branches`), so the lanes the window rules out do not pay for them.
+const LANE_BRANCHES: u32 = 8;
 
 impl Solver {
     /// Solves every target `(xs[i], ys[i], zs[i])` with one pitch policy, from the home pose.
@@ -262,7 +265,7 @@ impl Solver {
             // SAFETY: the CPU has just been seen to have AVX2 and POPCNT.
             return Ok(unsafe { self.columns_avx2(&k, pitch, cols, out) });
         }
-        Ok(self.columns(&k, pitch, cols, out))
+        Ok(self.columns::<QUEUE_FIXED>(&k, pitch, cols, out))
     }
 
     /// [`Self::columns`] compiled for AVX2: eight lanes in one register instead of two of four
@@ -278,12 +281,15 @@ impl Solver {
         cols: Columns<'_>,
         out: JointColumns<'_>,
     ) -> usize {
-        self.columns(k, pitch, cols, out)
+        self.columns::<QUEUE_FIXED>(k, pitch, cols, out)
     }
 
     /// The batch after its lengths are checked: blocks of [`LANES`] through the lane kernel.
+    /// With `QUEUE` at a fixed pitch the branches run on blocks of the lanes within the pitch's
+    /// window ([`Self::write_branches`]); without, on every lane of each block (the same answers:
+    /// the tests compare the two bit for bit).
     #[inline(always)]
-    fn columns(
+    fn columns<const QUEUE: bool>(
         &self,
         k: &KernelConstants,
         pitch: PitchPolicy,
@@ -295,6 +301,7 @@ impl Solver {
         let mut solved = 0;
         let mut pending = Pending::new();
         let mut retry = Pending::new();
+        let mut branches = Branches::new();
         let mut tail = [[0.0f32; LANES]; 3];
         let mut i = 0;
         while i < n {
@@ -316,13 +323,35 @@ impl Solver {
                 }
             };
             // Structure of arrays in and out, one loop over the lanes: the shape LLVM vectorises.
-            let (joints, verdict) = if k.fixed {
+            let Block {
+                joints,
+                verdict,
+                plane,
+            } = if QUEUE && k.fixed {
+                self.lanes_fixed(k, x, y, z)
+            } else if k.fixed {
                 self.lanes::<true>(k, x, y, z)
             } else {
                 self.lanes::<false>(k, x, y, z)
             };
             let (by_kernel, later) = out.put_block(i, m, &joints, &verdict);
             solved += by_kernel;
+            if QUEUE && k.fixed {
+                // Every lane is written at the queue's end, which moves on by one where the lane
+                // is within the window: no branch on the lane's verdict (random on random
+                // targets, so mispredicted: a queue that branched per lane was slower, issue 17).
+                for l in 0..m {
+                    let e = branches.len;
+                    branches.index[e] = i + l;
+                    branches.yaw[e] = plane[0][l];
+                    branches.r[e] = plane[1][l];
+                    branches.h[e] = plane[2][l];
+                    branches.len = e + usize::from(verdict[l] == LANE_BRANCHES);
+                }
+                if branches.len >= LANES {
+                    solved += self.write_branches(k, &mut branches, &mut out);
+                }
+            }
             if later {
                 // The few lanes the kernel could not settle, one by one, over what was written.
                 for l in 0..m {
@@ -348,6 +377,10 @@ impl Solver {
                 }
             }
             i += m;
+        }
+        if QUEUE && branches.len > 0 {
+            branches.pad();
+            solved += self.write_branches(k, &mut branches, &mut out);
         }
         if pending.len > 0 {
             pending.pad();
@@ -427,6 +460,41 @@ impl Solver {
         out.put(p.index[l], j, status)
     }
 
+    /// Tries the branches of the queued fixed-pitch lanes, all at once, and writes their
+    /// answers: the branch within the limits nearest home, or a joint limit (the pitch is
+    /// finite and within its window, so what `solve_near` reports). Empties `q`; returns how
+    /// many were solved. Out of line outside the AVX2 build, so that it is compiled once for its
+    /// two callers (the page's wasm is counted in bytes).
+    #[cfg_attr(all(feature = "std", target_arch = "x86_64"), inline(always))]
+    #[cfg_attr(not(all(feature = "std", target_arch = "x86_64")), inline(never))]
+    fn write_branches(
+        &self,
+        k: &KernelConstants,
+        q: &mut Branches,
+        out: &mut JointColumns<'_>,
+    ) -> usize {
+        let mut joints = [[0.0f32; LANES]; 4];
+        let mut reached = [false; LANES];
+        for l in 0..LANES {
+            let (j, d) = self.branches(k, q.yaw[l], q.r[l], q.h[l], k.aim());
+            for (c, v) in joints.iter_mut().zip(j) {
+                c[l] = v;
+            }
+            reached[l] = d.is_finite();
+        }
+        let mut solved = 0;
+        let done = q.len.min(LANES);
+        // No branch on whether a lane reached (random on random targets): an unreached lane's
+        // joints are already NaN (no candidate was taken), and its status is looked up.
+        const STATUS: [BatchStatus; 2] = [BatchStatus::JointLimit, BatchStatus::Solved];
+        for l in 0..done {
+            let j = joints.map(|c| c[l]);
+            solved += out.put(q.index[l], j, STATUS[usize::from(reached[l])]);
+        }
+        q.shift();
+        solved
+    }
+
     /// The in-limit pitch search alone, scalar, for a target the kernel settled all but that:
     /// what `solve_near` does after its first pitch, without doing the first part again.
     #[inline(never)]
@@ -458,6 +526,66 @@ struct Columns<'a> {
     zs: &'a [f32],
 }
 
+/// Fixed-pitch lanes waiting for their branches (`LANE_BRANCHES`), gathered from the kernel's
+/// blocks until [`LANES`] are there: each target's place in the batch and its plane (yaw, r, h),
+/// as the kernel computed it. Room for two blocks: fewer than [`LANES`] wait between blocks,
+/// and a block adds at most [`LANES`] (each of its lanes written past the end, kept or not).
+struct Branches {
+    index: [usize; 2 * LANES],
+    yaw: [f32; 2 * LANES],
+    r: [f32; 2 * LANES],
+    h: [f32; 2 * LANES],
+    len: usize,
+}
+
+impl Branches {
+    const fn new() -> Self {
+        Self {
+            index: [0; 2 * LANES],
+            yaw: [0.0; 2 * LANES],
+            r: [0.0; 2 * LANES],
+            h: [0.0; 2 * LANES],
+            len: 0,
+        }
+    }
+
+    /// Drops the first block's lanes (done), moving the rest to the front.
+    #[inline(always)]
+    fn shift(&mut self) {
+        self.index.copy_within(LANES.., 0);
+        self.yaw.copy_within(LANES.., 0);
+        self.r.copy_within(LANES.., 0);
+        self.h.copy_within(LANES.., 0);
+        self.len = self.len.saturating_sub(LANES);
+    }
+
+    /// Fills the unused lanes with copies of the first (their answers are dropped).
+    fn pad(&mut self) {
+        for l in self.len..LANES {
+            self.yaw[l] = self.yaw[0];
+            self.r[l] = self.r[0];
+            self.h[l] = self.h[0];
+        }
+    }
+}
+
+/// What the kernel gives for a block: the joints (NaN unless solved), the verdicts, and each
+/// lane's plane (yaw, r, h) for the lanes whose branches come later.
+struct Block {
+    joints: [[f32; LANES]; 4],
+    verdict: [u32; LANES],
+    plane: [[f32; LANES]; 3],
+}
+
+/// Whether the batch queues a fixed pitch's lanes for their branches (`Solver::columns`): on
+/// the host, where it takes `ik_count columns-fixed` from 114 to 105 instructions a target and
+/// criterion's batch fixed-pitch row from 0.160 to 0.138 of the naive reference (issue 17); not
+/// in the page's wasm, where it costs the first load 1 225 B gzipped that its 1 000 000 B budget
+/// has no room for (998 452 → 999 677 B); there the fixed-pitch envelope, the one
+/// fixed-pitch batch the page runs, keeps the whole-block path (5.3 ms for its 10⁶ samples
+/// against a goal of 50 ms).
+const QUEUE_FIXED: bool = !cfg!(target_arch = "wasm32");
+
 /// The relative margin past the reach beyond which a whole block is out of reach without the
 /// kernel (`Solver::all_out_of_reach`).
 const BEYOND_MARGIN: f32 = 1e-4;
@@ -484,6 +612,14 @@ struct KernelConstants {
     lo: [f32; 4],
     hi: [f32; 4],
     home: [f32; 4],
+}
+
+impl KernelConstants {
+    /// The policy's pitch as (cos φ, sin φ, φ): where a fixed pitch aims the tool.
+    #[inline(always)]
+    fn aim(&self) -> (f32, f32, f32) {
+        (self.cos_pitch, self.sin_pitch, self.pitch)
+    }
 }
 
 /// Selects `a` where `c`, else `b` (kept as a function so every lane runs the same instructions).
@@ -567,23 +703,60 @@ impl Solver {
         x: &[f32; LANES],
         y: &[f32; LANES],
         z: &[f32; LANES],
-    ) -> ([[f32; LANES]; 4], [u32; LANES]) {
+    ) -> Block {
+        let mut out = Block {
+            joints: [[f32::NAN; LANES]; 4],
+            verdict: [LANE_OUT_OF_REACH; LANES],
+            plane: [[0.0; LANES]; 3],
+        };
         if self.all_out_of_reach(k, x, y, z) {
             // The whole block beyond the reach (half the points of a cube about the arm): what
             // the kernel would give, without its thousand instructions.
-            return ([[f32::NAN; LANES]; 4], [LANE_OUT_OF_REACH; LANES]);
+            return out;
         }
-        let mut joints = [[0.0f32; LANES]; 4];
-        let mut verdict = [LANE_SCALAR; LANES];
         for l in 0..LANES {
             let lane = self.lane::<FIXED>(k, x[l], y[l], z[l]);
-            joints[0][l] = lane.joints[0];
-            joints[1][l] = lane.joints[1];
-            joints[2][l] = lane.joints[2];
-            joints[3][l] = lane.joints[3];
-            verdict[l] = lane.verdict;
+            for (c, v) in out.joints.iter_mut().zip(lane.joints) {
+                c[l] = v;
+            }
+            out.verdict[l] = lane.verdict;
         }
-        (joints, verdict)
+        out
+    }
+
+    /// The kernel's first part over one block at a fixed pitch: every verdict but the
+    /// branches', and `LANE_BRANCHES` with the plane for the lanes the pitch's window leaves
+    /// open. Most random targets are out of a fixed pitch's window (68 % at 0°), so the branches
+    /// (three `atan2` and four candidates) run only on blocks of the lanes within it
+    /// ([`Self::write_branches`]).
+    #[inline(always)]
+    fn lanes_fixed(
+        &self,
+        k: &KernelConstants,
+        x: &[f32; LANES],
+        y: &[f32; LANES],
+        z: &[f32; LANES],
+    ) -> Block {
+        let mut out = Block {
+            joints: [[f32::NAN; LANES]; 4],
+            verdict: [LANE_OUT_OF_REACH; LANES],
+            plane: [[0.0; LANES]; 3],
+        };
+        if self.all_out_of_reach(k, x, y, z) {
+            return out;
+        }
+        for l in 0..LANES {
+            let f = self.lane_front::<true>(k, x[l], y[l], z[l]);
+            out.verdict[l] = if f.pre == LANE_SOLVED {
+                LANE_BRANCHES
+            } else {
+                f.pre
+            };
+            out.plane[0][l] = f.yaw;
+            out.plane[1][l] = f.r;
+            out.plane[2][l] = f.h;
+        }
+        out
     }
 
     /// The common case of `solve_near(target, home)` without branches: every lane runs the same
@@ -598,6 +771,31 @@ impl Solver {
     /// with auto pitch, where the scalar limit search dominates (callgrind, issue 17).
     #[inline(always)]
     fn lane<const FIXED: bool>(&self, k: &KernelConstants, x: f32, y: f32, z: f32) -> Lane {
+        let f = self.lane_front::<FIXED>(k, x, y, z);
+        let (best, best_d) = self.branches(k, f.yaw, f.r, f.h, f.aim);
+        // Past `pre`, the pitch is finite (and at a fixed pitch within its window): a branch
+        // within the limits solves; none is a joint limit at a fixed pitch, else for the search.
+        let verdict = if f.pre != LANE_SOLVED {
+            f.pre
+        } else if best_d.is_finite() {
+            LANE_SOLVED
+        } else if FIXED {
+            LANE_JOINT_LIMIT
+        } else {
+            LANE_SEARCH
+        };
+        // NaN unless solved, as the batch writes them.
+        let solved = verdict == LANE_SOLVED;
+        Lane {
+            joints: best.map(|b| pick(solved, b, f32::NAN)),
+            verdict,
+        }
+    }
+
+    /// The lane kernel up to the branches: the plane, the pitch to aim the tool at, and every
+    /// verdict but the branches' own (`LANE_SOLVED` where they decide).
+    #[inline(always)]
+    fn lane_front<const FIXED: bool>(&self, k: &KernelConstants, x: f32, y: f32, z: f32) -> Front {
         let rho = sqrt(x * x + y * y);
         let yaw = atan2(y, x);
         let r = rho;
@@ -639,25 +837,8 @@ impl Solver {
         let cos_phi = pick(use_pref, k.cos_pitch, cos_b);
         let sin_phi = pick(use_pref, k.sin_pitch, sin_b);
         let phi = pick(use_pref, k.pitch, atan2(sin_b, cos_b));
-        // Planar two-link solution for the wrist centre (see `inverse`).
-        let wr = r - self.l3 * cos_phi;
-        let wh = h - self.l3 * sin_phi;
-        let c3 = ((wr * wr + wh * wh - self.l1l2_sq) * self.inv_2l1l2).clamp(-1.0, 1.0);
-        let s3 = sqrt(((1.0 - c3) * (1.0 + c3)).max(0.0));
-        let mag = atan2(s3, c3);
-        let line = atan2(wh, wr);
-        let kangle = atan2(self.l2 * s3, self.l1 + self.l2 * c3);
-        let up2 = line + kangle;
-        let down2 = line - kangle;
-        let yaw_over = yaw + PI;
-        let cands: [[f32; 4]; 4] = [
-            [yaw, up2, -mag, phi - up2 + mag],
-            [yaw, down2, mag, phi - down2 - mag],
-            [yaw_over, PI - up2, mag, -(phi - up2 + mag)],
-            [yaw_over, PI - down2, -mag, -(phi - down2 - mag)],
-        ];
-        // Every verdict but the branches' own, decided here, before the candidates: one value
-        // a lane carries through their loop instead of seven masks (fewer registers spilled).
+        // Every verdict but the branches' own, decided before them: one value a lane carries
+        // through the candidates' loop instead of seven masks (fewer registers spilled).
         let pre = if !finite {
             LANE_NOT_FINITE
         } else if !plain | (rho < AXIS_EPS_CM) {
@@ -675,6 +856,44 @@ impl Solver {
         } else {
             LANE_SOLVED
         };
+        Front {
+            yaw,
+            r,
+            h,
+            aim: (cos_phi, sin_phi, phi),
+            pre,
+        }
+    }
+
+    /// The four branches at the pitch `aim` = (cos φ, sin φ, φ) for the plane (yaw, r, h): the
+    /// one within the limits nearest home and its distance (infinite when none is).
+    #[inline(always)]
+    fn branches(
+        &self,
+        k: &KernelConstants,
+        yaw: f32,
+        r: f32,
+        h: f32,
+        aim: (f32, f32, f32),
+    ) -> ([f32; 4], f32) {
+        let (cos_phi, sin_phi, phi) = aim;
+        // Planar two-link solution for the wrist centre (see `inverse`).
+        let wr = r - self.l3 * cos_phi;
+        let wh = h - self.l3 * sin_phi;
+        let c3 = ((wr * wr + wh * wh - self.l1l2_sq) * self.inv_2l1l2).clamp(-1.0, 1.0);
+        let s3 = sqrt(((1.0 - c3) * (1.0 + c3)).max(0.0));
+        let mag = atan2(s3, c3);
+        let line = atan2(wh, wr);
+        let kangle = atan2(self.l2 * s3, self.l1 + self.l2 * c3);
+        let up2 = line + kangle;
+        let down2 = line - kangle;
+        let yaw_over = yaw + PI;
+        let cands: [[f32; 4]; 4] = [
+            [yaw, up2, -mag, phi - up2 + mag],
+            [yaw, down2, mag, phi - down2 - mag],
+            [yaw_over, PI - up2, mag, -(phi - up2 + mag)],
+            [yaw_over, PI - down2, -mag, -(phi - down2 - mag)],
+        ];
         let mut best = [f32::NAN; 4];
         let mut best_d = f32::INFINITY;
         for raw in &cands {
@@ -702,30 +921,27 @@ impl Solver {
                 best[q] = pick(take, c[q], best[q]);
             }
         }
-        // Past `pre`, the pitch is finite (and at a fixed pitch within its window): a branch
-        // within the limits solves; none is a joint limit at a fixed pitch, else for the search.
-        let verdict = if pre != LANE_SOLVED {
-            pre
-        } else if best_d.is_finite() {
-            LANE_SOLVED
-        } else if FIXED {
-            LANE_JOINT_LIMIT
-        } else {
-            LANE_SEARCH
-        };
-        // NaN unless solved, as the batch writes them.
-        let solved = verdict == LANE_SOLVED;
-        Lane {
-            joints: best.map(|b| pick(solved, b, f32::NAN)),
-            verdict,
-        }
+        (best, best_d)
     }
+}
+
+/// The lane kernel's first part for one lane (`Solver::lane_front`).
+#[derive(Clone, Copy)]
+struct Front {
+    yaw: f32,
+    r: f32,
+    h: f32,
+    /// The pitch the tool aims at, (cos φ, sin φ, φ).
+    aim: (f32, f32, f32),
+    /// Every verdict but the branches'; `LANE_SOLVED` where they decide.
+    pre: u32,
 }
 
 #[cfg(all(test, feature = "std"))]
 mod tests {
     use super::*;
     use crate::Arm;
+    use std::format;
     use std::vec;
     use std::vec::Vec;
 
@@ -791,7 +1007,11 @@ mod tests {
             PitchPolicy::fixed_degrees(-45.0),
         ] {
             let k = solver.kernel_constants(pitch);
-            let base = run(n, |c, o| solver.columns(&k, pitch, c, o), cols);
+            let base = run(
+                n,
+                |c, o| solver.columns::<QUEUE_FIXED>(&k, pitch, c, o),
+                cols,
+            );
             assert!(base.solved > n / 20, "{pitch:?}: {}", base.solved);
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
             {
@@ -809,17 +1029,76 @@ mod tests {
                     |c, o| unsafe { solver.columns_avx2(&k, pitch, c, o) },
                     cols,
                 );
-                assert_eq!(wide.solved, base.solved, "{pitch:?}");
-                assert_eq!(wide.status, base.status, "{pitch:?}");
-                for q in 0..4 {
-                    for i in 0..n {
-                        assert_eq!(
-                            wide.joints[q][i].to_bits(),
-                            base.joints[q][i].to_bits(),
-                            "{pitch:?}, joint {q} of target {i}"
-                        );
-                    }
-                }
+                assert_same(&wide, &base, &format!("{pitch:?}"));
+            }
+        }
+    }
+
+    /// Two batches' answers are the same bits, target by target.
+    fn assert_same(a: &Owned, b: &Owned, what: &str) {
+        assert_eq!(a.solved, b.solved, "{what}: solved");
+        assert_eq!(a.status, b.status, "{what}: statuses");
+        for q in 0..4 {
+            for i in 0..a.status.len() {
+                assert_eq!(
+                    a.joints[q][i].to_bits(),
+                    b.joints[q][i].to_bits(),
+                    "{what}: joint {q} of target {i}"
+                );
+            }
+        }
+    }
+
+    /// At a fixed pitch the host queues the lanes within the pitch's window for their branches
+    /// and the page's wasm runs the branches on whole blocks: both give the same bits, for
+    /// pitches whose windows leave few lanes, many or none open, with odd lanes among them
+    /// (NaN, infinite, huge, on the base axis) and a batch that ends in a partial block and a
+    /// queue flushed part full. Both builds of each: the baseline and AVX2.
+    #[test]
+    fn the_fixed_pitch_queue_gives_the_whole_block_answers() {
+        let arm = Arm::paper();
+        let solver = Solver::new(&arm);
+        let n = 4099;
+        let mut seed = 0x2545_f491u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let mut xs: Vec<f32> = (0..n).map(|_| next() * 70.0 - 35.0).collect();
+        let mut ys: Vec<f32> = (0..n).map(|_| next() * 70.0 - 35.0).collect();
+        let zs: Vec<f32> = (0..n).map(|_| next() * 60.0 - 5.0).collect();
+        for (i, v) in [(3, f32::NAN), (10, f32::INFINITY), (17, 1e30), (40, -1e20)] {
+            xs[i] = v;
+        }
+        (xs[50], ys[50]) = (0.0, 0.0);
+        (xs[51], ys[51]) = (1e-5, 0.0);
+        let cols = Columns {
+            xs: &xs,
+            ys: &ys,
+            zs: &zs,
+        };
+        for deg in [0.0, -45.0, -90.0, 30.0, 90.0, 200.0] {
+            let pitch = PitchPolicy::fixed_degrees(deg);
+            let k = solver.kernel_constants(pitch);
+            let queued = run(n, |c, o| solver.columns::<true>(&k, pitch, c, o), cols);
+            let whole = run(n, |c, o| solver.columns::<false>(&k, pitch, c, o), cols);
+            assert!(queued.solved > 0 || deg == 200.0, "{deg}°: nothing solved");
+            assert_same(&queued, &whole, &format!("{deg}°, baseline"));
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("popcnt") {
+                // SAFETY: AVX2 and POPCNT are there.
+                let wide = run(
+                    n,
+                    |c, o| unsafe { solver.columns_avx2(&k, pitch, c, o) },
+                    cols,
+                );
+                assert_same(&wide, &whole, &format!("{deg}°, AVX2"));
+            } else {
+                std::eprintln!(
+                    "NOT COMPARED: this CPU has no AVX2 or no POPCNT; only the baseline ran"
+                );
             }
         }
     }
