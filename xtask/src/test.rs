@@ -46,6 +46,13 @@ fn not_run() {
     NOT_RUN.with(|n| n.set(true));
 }
 
+/// The features of every host build here: the `test` step's, and the CLI and simulator that the
+/// `serial` and `e2e` steps run. One feature set is one build of ik-core and the firmware's
+/// library (and of their dependencies' features) for all of them; a step of its own per feature
+/// set (`cargo test -p ik-core --features cli`, `-p firmware --features sim`) rebuilt them, 438 s
+/// and 139 s of a fresh machine's 2 990 s run (2026-12-22).
+const HOST_FEATURES: &str = "ik-core/cli,firmware/sim";
+
 const STEPS: &[Step] = &[
     Step {
         name: "targets",
@@ -108,26 +115,8 @@ const STEPS: &[Step] = &[
     },
     Step {
         name: "test",
-        about: "cargo test --workspace (host)",
-        run: |ws| cargo(ws, &["test", "--workspace"]),
-    },
-    Step {
-        name: "cli",
-        about: "the reachlab CLI's tests, Table II among them (cargo test -p ik-core --features cli)",
-        run: |ws| {
-            cargo(
-                ws,
-                &[
-                    "test",
-                    "--package",
-                    "ik-core",
-                    "--features",
-                    "cli",
-                    "--test",
-                    "cli",
-                ],
-            )
-        },
+        about: "cargo test --workspace --features ik-core/cli,firmware/sim (host: the CLI's tests, Table II among them, and the pty simulator's)",
+        run: |ws| cargo(ws, &["test", "--workspace", "--features", HOST_FEATURES]),
     },
     Step {
         name: "no-std",
@@ -153,11 +142,6 @@ const STEPS: &[Step] = &[
         about: "the ESP32-C3 image (USB-Serial-JTAG and UART0; -p firmware alone, so no features unify)",
         // The same build `dist-firmware` lays out, with its build id read back.
         run: |ws| crate::firmware::build_elf(ws).map(|elf| println!("build id: {}", elf.build)),
-    },
-    Step {
-        name: "sim",
-        about: "firmware tests with the pty simulator (cargo test -p firmware --features sim)",
-        run: |ws| cargo(ws, &["test", "--package", "firmware", "--features", "sim"]),
     },
     Step {
         name: "serial",
@@ -338,10 +322,9 @@ fn build_cli(ws: &Workspace) -> Result<std::path::PathBuf> {
         ws,
         &[
             "build",
-            "--package",
-            "ik-core",
+            "--workspace",
             "--features",
-            "cli",
+            HOST_FEATURES,
             "--bin",
             "reachlab",
         ],
@@ -355,10 +338,9 @@ fn build_sim(ws: &Workspace) -> Result<std::path::PathBuf> {
         ws,
         &[
             "build",
-            "--package",
-            "firmware",
+            "--workspace",
             "--features",
-            "sim",
+            HOST_FEATURES,
             "--bin",
             "firmware-sim",
         ],
