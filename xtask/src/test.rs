@@ -66,7 +66,8 @@ const STEPS: &[Step] = &[
     },
     Step {
         name: "clippy",
-        about: "cargo clippy --workspace --all-targets -- -D warnings",
+        about: "cargo clippy --workspace --all-targets --features ik-core/cli,firmware/sim -- -D warnings",
+        // The host tests' features, so the CLI's and the simulator's code is linted too.
         run: |ws| {
             cargo(
                 ws,
@@ -74,6 +75,8 @@ const STEPS: &[Step] = &[
                     "clippy",
                     "--workspace",
                     "--all-targets",
+                    "--features",
+                    HOST_FEATURES,
                     "--",
                     "-D",
                     "warnings",
