@@ -577,6 +577,16 @@ struct Block {
     plane: [[f32; LANES]; 3],
 }
 
+impl Block {
+    /// A block whose every lane is out of reach: what the kernel gives for one wholly beyond it,
+    /// and where each kernel starts, writing every lane over it.
+    const OUT_OF_REACH: Self = Self {
+        joints: [[f32::NAN; LANES]; 4],
+        verdict: [LANE_OUT_OF_REACH; LANES],
+        plane: [[0.0; LANES]; 3],
+    };
+}
+
 /// Whether the batch queues a fixed pitch's lanes for their branches (`Solver::columns`): on
 /// the host, where it takes `ik_count columns-fixed` from 114 to 105 instructions a target and
 /// criterion's batch fixed-pitch row from 0.160 to 0.138 of the naive reference (issue 17); not
@@ -704,11 +714,7 @@ impl Solver {
         y: &[f32; LANES],
         z: &[f32; LANES],
     ) -> Block {
-        let mut out = Block {
-            joints: [[f32::NAN; LANES]; 4],
-            verdict: [LANE_OUT_OF_REACH; LANES],
-            plane: [[0.0; LANES]; 3],
-        };
+        let mut out = Block::OUT_OF_REACH;
         if self.all_out_of_reach(k, x, y, z) {
             // The whole block beyond the reach (half the points of a cube about the arm): what
             // the kernel would give, without its thousand instructions.
@@ -737,11 +743,7 @@ impl Solver {
         y: &[f32; LANES],
         z: &[f32; LANES],
     ) -> Block {
-        let mut out = Block {
-            joints: [[f32::NAN; LANES]; 4],
-            verdict: [LANE_OUT_OF_REACH; LANES],
-            plane: [[0.0; LANES]; 3],
-        };
+        let mut out = Block::OUT_OF_REACH;
         if self.all_out_of_reach(k, x, y, z) {
             return out;
         }
@@ -984,13 +986,7 @@ mod tests {
         let arm = Arm::paper();
         let solver = Solver::new(&arm);
         let n = 3001;
-        let mut seed = 0x9e37_79b9u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed as f32 / u32::MAX as f32
-        };
+        let mut next = uniform(0x9e37_79b9);
         let mut xs: Vec<f32> = (0..n).map(|_| next() * 80.0 - 40.0).collect();
         let ys: Vec<f32> = (0..n).map(|_| next() * 80.0 - 40.0).collect();
         let zs: Vec<f32> = (0..n).map(|_| next() * 60.0 - 5.0).collect();
@@ -1034,6 +1030,16 @@ mod tests {
         }
     }
 
+    /// Uniform numbers in [0, 1] from a fixed seed (xorshift32).
+    fn uniform(mut seed: u32) -> impl FnMut() -> f32 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        }
+    }
+
     /// Two batches' answers are the same bits, target by target.
     fn assert_same(a: &Owned, b: &Owned, what: &str) {
         assert_eq!(a.solved, b.solved, "{what}: solved");
@@ -1059,13 +1065,7 @@ mod tests {
         let arm = Arm::paper();
         let solver = Solver::new(&arm);
         let n = 4099;
-        let mut seed = 0x2545_f491u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed as f32 / u32::MAX as f32
-        };
+        let mut next = uniform(0x2545_f491);
         let mut xs: Vec<f32> = (0..n).map(|_| next() * 70.0 - 35.0).collect();
         let mut ys: Vec<f32> = (0..n).map(|_| next() * 70.0 - 35.0).collect();
         let zs: Vec<f32> = (0..n).map(|_| next() * 60.0 - 5.0).collect();
