@@ -589,7 +589,7 @@ impl Block {
 
 /// Whether the batch queues a fixed pitch's lanes for their branches (`Solver::columns`): on
 /// the host, where it takes `ik_count columns-fixed` from 114 to 105 instructions a target and
-/// criterion's batch fixed-pitch row from 0.160 to 0.138 of the naive reference (issue 17); not
+/// criterion's batch fixed-pitch row from 0.150 to 0.138 of the naive reference (issue 17); not
 /// in the page's wasm, where it costs the first load 1 225 B gzipped that its 1 000 000 B budget
 /// has no room for (998 452 → 999 677 B); there the fixed-pitch envelope, the one
 /// fixed-pitch batch the page runs, keeps the whole-block path (5.3 ms for its 10⁶ samples
